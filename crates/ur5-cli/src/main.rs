@@ -1,0 +1,2 @@
+//! The `ur5` command.
+fn main() {}

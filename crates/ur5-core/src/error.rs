@@ -1,0 +1,118 @@
+//! The one error type of the core: every fallible public function returns [`Result`].
+//!
+//! Variants carry the context that names the bad part (which argument, which joint,
+//! which URDF element) so a message can be shown to a person as it is.
+
+/// Result alias of the core.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// Everything that can be wrong with input to the core.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A joint value is NaN or infinite.
+    #[error("{what}: joint {joint} is {value}, joint values must be finite")]
+    NonFiniteJoint {
+        /// The argument, e.g. `"q"`.
+        what: &'static str,
+        /// Joint index, 1-based as on the robot.
+        joint: usize,
+        /// The offending value.
+        value: f64,
+    },
+    /// A pose entry is NaN or infinite.
+    #[error("{what}: entry ({row}, {col}) is {value}, pose entries must be finite")]
+    NonFinitePose {
+        /// The argument, e.g. `"pose"`.
+        what: &'static str,
+        /// Row of the 4×4 matrix, 0-based.
+        row: usize,
+        /// Column of the 4×4 matrix, 0-based.
+        col: usize,
+        /// The offending value.
+        value: f64,
+    },
+    /// The rotation block of a pose is not orthonormal with determinant +1.
+    #[error(
+        "{what}: rotation is not a proper rotation (‖RᵀR − I‖ = {deviation:.3e}, det R = {det:.6}); \
+         allowed deviation is {tolerance:.0e}"
+    )]
+    NotRotation {
+        /// The argument, e.g. `"pose"`.
+        what: &'static str,
+        /// Frobenius norm of RᵀR − I.
+        deviation: f64,
+        /// Determinant of R.
+        det: f64,
+        /// The largest deviation accepted.
+        tolerance: f64,
+    },
+    /// The last row of a homogeneous matrix is not `[0, 0, 0, 1]`.
+    #[error("{what}: last row is {row:?}, a rigid transform has [0, 0, 0, 1]")]
+    NotHomogeneous {
+        /// The argument, e.g. `"pose"`.
+        what: &'static str,
+        /// The row found.
+        row: [f64; 4],
+    },
+    /// A URDF document could not be read or parsed.
+    #[error("URDF: {message}")]
+    UrdfParse {
+        /// What the parser reported.
+        message: String,
+    },
+    /// A link named as base or tip does not exist in the URDF.
+    #[error("URDF: no link named `{link}`")]
+    UnknownLink {
+        /// The missing link name.
+        link: String,
+    },
+    /// The tip link is not a descendant of the base link.
+    #[error("URDF: no chain of joints leads from `{base}` to `{tip}`")]
+    NoChain {
+        /// Base link name.
+        base: String,
+        /// Tip link name.
+        tip: String,
+    },
+    /// The URDF is not a tree: a link has several parent joints, or the joints form a loop.
+    #[error("URDF: link `{link}` {problem}, the model is not a serial chain")]
+    NotSerial {
+        /// The link where the structure breaks.
+        link: String,
+        /// What is wrong there.
+        problem: &'static str,
+    },
+    /// A joint on the chain has a type the model cannot represent.
+    #[error("URDF: joint `{joint}` is {kind}, only revolute, continuous and fixed joints are supported")]
+    UnsupportedJoint {
+        /// Joint name.
+        joint: String,
+        /// Its URDF type.
+        kind: String,
+    },
+    /// A joint's numbers are unusable (non-finite origin, zero axis, inverted limits).
+    #[error("URDF: joint `{joint}` has {problem}")]
+    InvalidJoint {
+        /// Joint name.
+        joint: String,
+        /// What is wrong.
+        problem: String,
+    },
+    /// The chain does not have exactly six moving joints.
+    #[error("URDF: the chain from `{base}` to `{tip}` has {count} moving joints, a 6-joint arm is required")]
+    JointCount {
+        /// Base link name.
+        base: String,
+        /// Tip link name.
+        tip: String,
+        /// Moving joints found.
+        count: usize,
+    },
+    /// Analytic inverse kinematics needs a robot with the UR geometry.
+    #[error("inverse kinematics: model `{model}` has no UR geometry (build it with `Robot::ur5()`)")]
+    IkUnavailable {
+        /// Model name.
+        model: String,
+    },
+}

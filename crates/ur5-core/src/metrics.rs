@@ -1,0 +1,71 @@
+//! Pose-error metrics and manipulability measures.
+
+use crate::{Jacobian, Joints, Pose, Robot, UrGeometry};
+use nalgebra::{Matrix3, Vector3};
+
+/// Rotation distance d_SO(3)(R, R_d) = sqrt(tr((R − R_d)(R − R_d)ᵀ)), the Frobenius norm of
+/// R − R_d. A rotation error of angle θ gives 2√2·|sin(θ/2)|.
+pub fn d_so3(r: &Matrix3<f64>, r_desired: &Matrix3<f64>) -> f64 {
+    (r - r_desired).norm()
+}
+
+/// Position distance d_R3(r, r_d) = ‖r − r_d‖.
+pub fn d_r3(r: &Vector3<f64>, r_desired: &Vector3<f64>) -> f64 {
+    (r - r_desired).norm()
+}
+
+/// Both distances of a pose from a desired one, (d_SO3, d_R3).
+pub fn pose_distance(g: &Pose, g_desired: &Pose) -> (f64, f64) {
+    (
+        d_so3(g.rotation.matrix(), g_desired.rotation.matrix()),
+        d_r3(&g.translation.vector, &g_desired.translation.vector),
+    )
+}
+
+/// The three manipulability measures of a Jacobian.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Manipulability {
+    /// The smallest singular value σ_min.
+    pub sigma_min: f64,
+    /// The inverse condition number σ_min / σ_max (0 when J = 0).
+    pub inverse_condition: f64,
+    /// |det J|.
+    pub det: f64,
+}
+
+impl Manipulability {
+    /// The measures of `j`, from its singular values.
+    pub fn of(j: &Jacobian) -> Self {
+        let sv = j.singular_values_unordered();
+        let (sigma_min, sigma_max) = (sv.min(), sv.max());
+        let inverse_condition = if sigma_max > 0.0 { sigma_min / sigma_max } else { 0.0 };
+        Self { sigma_min, inverse_condition, det: j.determinant().abs() }
+    }
+
+    /// The smallest of the three measures, the one compared with a singularity threshold.
+    pub fn smallest(&self) -> f64 {
+        self.sigma_min.min(self.inverse_condition).min(self.det)
+    }
+}
+
+impl Robot {
+    /// The manipulability measures of the body Jacobian at `q`.
+    pub fn manipulability(&self, q: &Joints) -> Manipulability {
+        Manipulability::of(&self.body_jacobian(q))
+    }
+}
+
+impl UrGeometry {
+    /// det J_b in closed form: a₂a₃ sin q₃ sin q₅ (a₂ cos q₂ + a₃ cos(q₂+q₃) + d₅ sin(q₂+q₃+q₄)).
+    ///
+    /// Its three factors are the three singularities of a UR arm: elbow stretched (sin q₃ = 0),
+    /// wrist axes aligned (sin q₅ = 0), wrist centre on the joint-1 axis (last factor).
+    pub fn jacobian_det(&self, q: &Joints) -> f64 {
+        let q23 = q[1] + q[2];
+        self.a2
+            * self.a3
+            * q[2].sin()
+            * q[4].sin()
+            * (self.a2 * q[1].cos() + self.a3 * q23.cos() + self.d5 * (q23 + q[3]).sin())
+    }
+}

@@ -1,0 +1,339 @@
+//! Rigid motions: hat/vee, the exponential and logarithm on SO(3) and SE(3), and the adjoint.
+//!
+//! Formulas follow Murray, Li & Sastry, *A Mathematical Introduction to Robotic Manipulation*
+//! (1994), ch. 2. Twists are ordered **linear first**, ξ = (v, ω). Where a formula divides by a
+//! small angle the code switches to its Taylor series (below [`SERIES_ANGLE`]); the logarithm has
+//! its own branch near θ = π, where the skew part of R vanishes and the axis comes from R + Rᵀ.
+
+use nalgebra::{Matrix3, Matrix4, Matrix6, Rotation3, SVD, Vector3, Vector6};
+
+use crate::{Error, Pose, Result};
+
+/// Below this rotation angle (rad) the exp/log coefficients use their Taylor series.
+///
+/// The series are kept to θ⁴, so their truncation error is below θ⁶ ≈ 1e-18 here.
+pub const SERIES_ANGLE: f64 = 1e-3;
+
+/// Largest ‖RᵀR − I‖ (Frobenius) accepted from a caller; within it a rotation is projected
+/// onto SO(3), beyond it the pose is refused with [`Error::NotRotation`].
+pub const ORTHONORMAL_TOL: f64 = 1e-6;
+
+/// Largest deviation of a homogeneous matrix's last row from `[0, 0, 0, 1]` that is accepted.
+pub const HOMOGENEOUS_TOL: f64 = 1e-9;
+
+/// A twist ξ = (v, ω): linear velocity first, then angular (Murray, Li & Sastry order).
+///
+/// As a 6-vector (see [`Twist::to_vector`]) the linear part is in entries 0..3.
+/// Modern Robotics orders (ω, v): swap the halves when comparing with it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Twist {
+    /// Linear part v.
+    pub v: Vector3<f64>,
+    /// Angular part ω.
+    pub w: Vector3<f64>,
+}
+
+impl Twist {
+    /// The twist (v, ω).
+    pub const fn new(v: Vector3<f64>, w: Vector3<f64>) -> Self {
+        Self { v, w }
+    }
+
+    /// The twist of a revolute joint with unit axis `w` through the point `point`:
+    /// ξ = (−ω × q, ω).
+    pub fn revolute(w: Vector3<f64>, point: Vector3<f64>) -> Self {
+        Self::new(-w.cross(&point), w)
+    }
+
+    /// The 6-vector (v, ω).
+    pub fn to_vector(&self) -> Vector6<f64> {
+        Vector6::new(self.v.x, self.v.y, self.v.z, self.w.x, self.w.y, self.w.z)
+    }
+
+    /// The twist of a 6-vector (v, ω).
+    pub fn from_vector(x: &Vector6<f64>) -> Self {
+        Self::new(x.fixed_rows::<3>(0).into_owned(), x.fixed_rows::<3>(3).into_owned())
+    }
+
+    /// ξ̂ ∈ se(3): the 4×4 matrix [[ω̂, v], [0, 0]].
+    pub fn hat(&self) -> Matrix4<f64> {
+        let mut m = Matrix4::zeros();
+        m.fixed_view_mut::<3, 3>(0, 0).copy_from(&hat(&self.w));
+        m.fixed_view_mut::<3, 1>(0, 3).copy_from(&self.v);
+        m
+    }
+
+    /// The twist of a 4×4 matrix in se(3), (ξ̂)^∨. The bottom row and the symmetric part of the
+    /// upper-left block are ignored.
+    pub fn vee(m: &Matrix4<f64>) -> Self {
+        let w = vee(&m.fixed_view::<3, 3>(0, 0).into_owned());
+        Self::new(m.fixed_view::<3, 1>(0, 3).into_owned(), w)
+    }
+
+    /// The rigid motion e^ξ̂ (Murray, Li & Sastry eq. 2.36 with θ = ‖ω‖):
+    /// R = e^ω̂, p = V v with V = I + (1 − cos θ)/θ² ω̂ + (θ − sin θ)/θ³ ω̂².
+    pub fn exp(&self) -> Pose {
+        let theta2 = self.w.norm_squared();
+        let theta = theta2.sqrt();
+        let (a, b, c) = exp_coefficients(theta, theta2);
+        let w_hat = hat(&self.w);
+        let w_hat2 = w_hat * w_hat;
+        let rotation = Matrix3::identity() + w_hat * a + w_hat2 * b;
+        let v_matrix = Matrix3::identity() + w_hat * b + w_hat2 * c;
+        Pose::from_parts((v_matrix * self.v).into(), Rotation3::from_matrix_unchecked(rotation))
+    }
+
+    /// The logarithm of a rigid motion, the twist ξ with e^ξ̂ = g and ‖ω‖ ∈ [0, π]:
+    /// ω = log R (see [`log_so3`]), v = V⁻¹ p with
+    /// V⁻¹ = I − ω̂/2 + (1 − θ sin θ / (2(1 − cos θ)))/θ² ω̂².
+    pub fn log(g: &Pose) -> Self {
+        let w = log_so3(&g.rotation);
+        let theta2 = w.norm_squared();
+        let theta = theta2.sqrt();
+        let k = if theta < SERIES_ANGLE {
+            1.0 / 12.0 + theta2 / 720.0 + theta2 * theta2 / 30240.0
+        } else {
+            let (s, c) = theta.sin_cos();
+            (1.0 - theta * s / (2.0 * (1.0 - c))) / theta2
+        };
+        let w_hat = hat(&w);
+        let v_inv = Matrix3::identity() - w_hat * 0.5 + w_hat * w_hat * k;
+        Self::new(v_inv * g.translation.vector, w)
+    }
+
+    /// The twist scaled by `s`.
+    pub fn scale(&self, s: f64) -> Self {
+        Self::new(self.v * s, self.w * s)
+    }
+}
+
+/// Coefficients (sin θ/θ, (1 − cos θ)/θ², (θ − sin θ)/θ³) of the exponential maps, with their
+/// series below [`SERIES_ANGLE`].
+fn exp_coefficients(theta: f64, theta2: f64) -> (f64, f64, f64) {
+    if theta < SERIES_ANGLE {
+        (
+            1.0 - theta2 / 6.0 + theta2 * theta2 / 120.0,
+            0.5 - theta2 / 24.0 + theta2 * theta2 / 720.0,
+            1.0 / 6.0 - theta2 / 120.0 + theta2 * theta2 / 5040.0,
+        )
+    } else {
+        let s = theta.sin();
+        // 1 − cos θ = 2 sin²(θ/2) avoids the cancellation of 1 − cos θ for small θ.
+        let half = (0.5 * theta).sin();
+        (s / theta, 2.0 * half * half / theta2, (theta - s) / (theta2 * theta))
+    }
+}
+
+/// ω̂ ∈ so(3): the skew matrix with ω̂ x = ω × x.
+pub fn hat(w: &Vector3<f64>) -> Matrix3<f64> {
+    Matrix3::new(0.0, -w.z, w.y, w.z, 0.0, -w.x, -w.y, w.x, 0.0)
+}
+
+/// (ω̂)^∨: the vector of the skew part of a 3×3 matrix, ((m₃₂ − m₂₃)/2, (m₁₃ − m₃₁)/2, (m₂₁ − m₁₂)/2).
+pub fn vee(m: &Matrix3<f64>) -> Vector3<f64> {
+    Vector3::new(
+        0.5 * (m[(2, 1)] - m[(1, 2)]),
+        0.5 * (m[(0, 2)] - m[(2, 0)]),
+        0.5 * (m[(1, 0)] - m[(0, 1)]),
+    )
+}
+
+/// Rodrigues' formula e^ω̂ = I + sin θ/θ ω̂ + (1 − cos θ)/θ² ω̂² with θ = ‖ω‖ (Murray, Li & Sastry
+/// eq. 2.14).
+pub fn exp_so3(w: &Vector3<f64>) -> Rotation3<f64> {
+    let theta2 = w.norm_squared();
+    let (a, b, _) = exp_coefficients(theta2.sqrt(), theta2);
+    let w_hat = hat(w);
+    Rotation3::from_matrix_unchecked(Matrix3::identity() + w_hat * a + w_hat * w_hat * b)
+}
+
+/// The logarithm of a rotation: ω = θ·n with θ ∈ [0, π] and e^ω̂ = R.
+///
+/// θ = atan2(‖(R − Rᵀ)^∨‖, (tr R − 1)/2). For θ ≤ π/2 the axis comes from the skew part,
+/// ω = θ/sin θ · (R − Rᵀ)^∨/2 (series below [`SERIES_ANGLE`]); beyond, from the symmetric part
+/// (R + Rᵀ)/2 = cos θ I + (1 − cos θ) n nᵀ, whose largest column gives n to full precision up
+/// to θ = π, its sign taken from the skew part.
+pub fn log_so3(r: &Rotation3<f64>) -> Vector3<f64> {
+    let m = r.matrix();
+    let skew = vee(m);
+    let s = skew.norm();
+    let c = 0.5 * (m.trace() - 1.0);
+    let theta = s.atan2(c);
+    if c >= 0.0 {
+        let k = if theta < SERIES_ANGLE {
+            let t2 = theta * theta;
+            1.0 + t2 / 6.0 + 7.0 * t2 * t2 / 360.0
+        } else {
+            theta / s
+        };
+        return skew * k;
+    }
+    let sym = (m + m.transpose()) * 0.5;
+    let one_minus_c = 1.0 - c;
+    let (i, _) = (0..3)
+        .map(|i| (i, sym[(i, i)]))
+        .fold((0, f64::NEG_INFINITY), |best, x| if x.1 > best.1 { x } else { best });
+    // Column i of n nᵀ is n_i n; its i-th entry n_i² fixes the scale.
+    let mut col: Vector3<f64> = sym.column(i).into_owned();
+    col[i] -= c;
+    let mut n = col / (col[i] * one_minus_c).sqrt();
+    if n.dot(&skew) < 0.0 {
+        n = -n;
+    }
+    n * theta
+}
+
+/// The adjoint Ad_g = [[R, p̂R], [0, R]] (Murray, Li & Sastry eq. 2.58, (v, ω) order):
+/// maps twists in the frame of g to the frame g is expressed in.
+pub fn adjoint(g: &Pose) -> Matrix6<f64> {
+    let r = g.rotation.matrix();
+    let mut m = Matrix6::zeros();
+    m.fixed_view_mut::<3, 3>(0, 0).copy_from(r);
+    m.fixed_view_mut::<3, 3>(3, 3).copy_from(r);
+    m.fixed_view_mut::<3, 3>(0, 3).copy_from(&(hat(&g.translation.vector) * r));
+    m
+}
+
+/// The inverse adjoint Ad_g⁻¹ = Ad_(g⁻¹) = [[Rᵀ, −Rᵀp̂], [0, Rᵀ]].
+pub fn adjoint_inv(g: &Pose) -> Matrix6<f64> {
+    let rt = g.rotation.matrix().transpose();
+    let mut m = Matrix6::zeros();
+    m.fixed_view_mut::<3, 3>(0, 0).copy_from(&rt);
+    m.fixed_view_mut::<3, 3>(3, 3).copy_from(&rt);
+    m.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-rt * hat(&g.translation.vector)));
+    m
+}
+
+/// A validated pose from a homogeneous 4×4 matrix.
+///
+/// Refuses non-finite entries, a last row other than `[0, 0, 0, 1]` (within
+/// [`HOMOGENEOUS_TOL`]) and a rotation block farther than [`ORTHONORMAL_TOL`] from SO(3);
+/// a rotation within that tolerance is projected onto SO(3) (the nearest rotation, U Vᵀ of
+/// its SVD). `what` names the argument in the error.
+pub fn pose_from_matrix(m: &Matrix4<f64>, what: &'static str) -> Result<Pose> {
+    for row in 0..4 {
+        for col in 0..4 {
+            let value = m[(row, col)];
+            if !value.is_finite() {
+                return Err(Error::NonFinitePose { what, row, col, value });
+            }
+        }
+    }
+    let last = [m[(3, 0)], m[(3, 1)], m[(3, 2)], m[(3, 3)]];
+    let expected = [0.0, 0.0, 0.0, 1.0];
+    if last.iter().zip(expected).any(|(a, b)| (a - b).abs() > HOMOGENEOUS_TOL) {
+        return Err(Error::NotHomogeneous { what, row: last });
+    }
+    let rotation = rotation_from_matrix(&m.fixed_view::<3, 3>(0, 0).into_owned(), what)?;
+    Ok(Pose::from_parts(m.fixed_view::<3, 1>(0, 3).into_owned().into(), rotation))
+}
+
+/// A validated rotation from a 3×3 matrix: finite, within [`ORTHONORMAL_TOL`] of SO(3), and
+/// projected onto it (U Vᵀ of its SVD) unless already orthonormal to rounding.
+pub fn rotation_from_matrix(r: &Matrix3<f64>, what: &'static str) -> Result<Rotation3<f64>> {
+    let deviation = check_rotation(r, what)?;
+    if deviation <= ROUNDING_TOL {
+        return Ok(Rotation3::from_matrix_unchecked(*r));
+    }
+    let svd = SVD::new(*r, true, true);
+    match (svd.u, svd.v_t) {
+        (Some(u), Some(v_t)) => Ok(Rotation3::from_matrix_unchecked(u * v_t)),
+        _ => Err(Error::NotRotation {
+            what,
+            deviation,
+            det: r.determinant(),
+            tolerance: ORTHONORMAL_TOL,
+        }),
+    }
+}
+
+/// ‖RᵀR − I‖ below which a rotation counts as orthonormal to rounding and is not projected.
+const ROUNDING_TOL: f64 = 1e-14;
+
+/// Checks that a 3×3 matrix is finite and within [`ORTHONORMAL_TOL`] of SO(3); returns its
+/// deviation ‖RᵀR − I‖.
+fn check_rotation(r: &Matrix3<f64>, what: &'static str) -> Result<f64> {
+    for row in 0..3 {
+        for col in 0..3 {
+            let value = r[(row, col)];
+            if !value.is_finite() {
+                return Err(Error::NonFinitePose { what, row, col, value });
+            }
+        }
+    }
+    let deviation = (r.transpose() * r - Matrix3::identity()).norm();
+    let det = r.determinant();
+    if deviation > ORTHONORMAL_TOL || det <= 0.0 {
+        return Err(Error::NotRotation { what, deviation, det, tolerance: ORTHONORMAL_TOL });
+    }
+    Ok(deviation)
+}
+
+/// Checks that a pose already built is finite and has a proper rotation (a [`Pose`] can hold
+/// any matrix through `from_matrix_unchecked`), without changing it. `what` names the argument
+/// in the error.
+pub fn check_pose(g: &Pose, what: &'static str) -> Result<()> {
+    let p = &g.translation.vector;
+    if let Some(row) = (0..3).find(|&i| !p[i].is_finite()) {
+        return Err(Error::NonFinitePose { what, row, col: 3, value: p[row] });
+    }
+    check_rotation(g.rotation.matrix(), what).map(|_| ())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn hat_vee_round_trip() {
+        let w = Vector3::new(0.3, -1.2, 2.5);
+        assert_eq!(vee(&hat(&w)), w);
+        assert_relative_eq!(hat(&w) * Vector3::new(1.0, 2.0, 3.0), w.cross(&Vector3::new(1.0, 2.0, 3.0)));
+        let xi = Twist::new(Vector3::new(1.0, 2.0, 3.0), w);
+        assert_eq!(Twist::vee(&xi.hat()), xi);
+        assert_eq!(Twist::from_vector(&xi.to_vector()), xi);
+    }
+
+    #[test]
+    fn exp_of_revolute_twist_rotates_about_its_axis() {
+        // A quarter turn about z through (1, 0, 0) sends the origin to (1, -1, 0).
+        let xi = Twist::revolute(Vector3::z(), Vector3::new(1.0, 0.0, 0.0));
+        let g = xi.scale(std::f64::consts::FRAC_PI_2).exp();
+        assert_relative_eq!(g.translation.vector, Vector3::new(1.0, -1.0, 0.0), epsilon = 1e-15);
+    }
+
+    #[test]
+    fn adjoint_inverse_is_inverse() {
+        let g = Twist::new(Vector3::new(0.1, 0.2, -0.3), Vector3::new(0.4, -0.5, 0.6)).exp();
+        assert_relative_eq!(adjoint(&g) * adjoint_inv(&g), Matrix6::identity(), epsilon = 1e-14);
+        assert_relative_eq!(adjoint(&g.inverse()), adjoint_inv(&g), epsilon = 1e-15);
+    }
+
+    #[test]
+    fn pose_from_matrix_refuses_bad_input() {
+        let mut m = Matrix4::identity();
+        m[(1, 2)] = f64::NAN;
+        assert!(matches!(pose_from_matrix(&m, "pose"), Err(Error::NonFinitePose { row: 1, col: 2, .. })));
+        let mut m = Matrix4::identity();
+        m[(0, 0)] = 2.0;
+        assert!(matches!(pose_from_matrix(&m, "pose"), Err(Error::NotRotation { .. })));
+        let mut m = Matrix4::identity();
+        m[(2, 2)] = -1.0;
+        m[(1, 1)] = -1.0;
+        m[(0, 0)] = -1.0;
+        assert!(matches!(pose_from_matrix(&m, "pose"), Err(Error::NotRotation { .. })));
+        let mut m = Matrix4::identity();
+        m[(3, 0)] = 0.5;
+        assert!(matches!(pose_from_matrix(&m, "pose"), Err(Error::NotHomogeneous { .. })));
+    }
+
+    #[test]
+    fn nearly_orthonormal_rotation_is_projected() {
+        let mut m = exp_so3(&Vector3::new(0.2, 0.3, -0.1)).to_homogeneous();
+        m[(0, 1)] += 1e-8;
+        let g = pose_from_matrix(&m, "pose").unwrap();
+        let r = g.rotation.matrix();
+        assert_relative_eq!(r.transpose() * r, Matrix3::identity(), epsilon = 1e-14);
+    }
+}
