@@ -1,1 +1,65 @@
-fn main() {}
+//! Kinematics benchmarks: the UR5 closed forms, the generic product of exponentials, and the
+//! `k` crate's forward kinematics and Jacobian on the same chain loaded from the project's URDF.
+//!
+//! Run with `cargo bench --bench kinematics`.
+
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use ur5::{Joints, Robot};
+
+const URDF_PATH: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/crates/ur5-core/urdf/ur5.urdf");
+
+fn configuration() -> Joints {
+    Joints::new(0.1, -1.2, 1.4, -1.8, -1.4, 0.3)
+}
+
+fn ur5(c: &mut Criterion) {
+    let robot = Robot::ur5();
+    let q = configuration();
+    let pose = robot.fk(&q);
+    c.bench_function("fk", |b| b.iter(|| robot.fk(black_box(&q))));
+    c.bench_function("frames", |b| b.iter(|| robot.frames(black_box(&q))));
+    c.bench_function("body_jacobian", |b| {
+        b.iter(|| robot.body_jacobian(black_box(&q)))
+    });
+    c.bench_function("fk_and_body_jacobian", |b| {
+        b.iter(|| robot.fk_and_body_jacobian(black_box(&q)))
+    });
+    c.bench_function("space_jacobian", |b| {
+        b.iter(|| robot.space_jacobian(black_box(&q)))
+    });
+    c.bench_function("ik_all", |b| b.iter(|| robot.ik(black_box(&pose), 0.0)));
+    c.bench_function("manipulability", |b| {
+        b.iter(|| robot.manipulability(black_box(&q)))
+    });
+    c.bench_function("poe/fk", |b| b.iter(|| robot.fk_poe(black_box(&q))));
+    c.bench_function("poe/fk_and_body_jacobian", |b| {
+        b.iter(|| robot.fk_and_body_jacobian_poe(black_box(&q)))
+    });
+}
+
+fn k_crate(c: &mut Criterion) {
+    let chain = k::Chain::<f64>::from_urdf_file(URDF_PATH).expect("the project's URDF loads in k");
+    let tip = chain
+        .find("wrist_3_link-tool0_fixed_joint")
+        .expect("tool0 joint in the URDF");
+    let arm = k::SerialChain::from_end(tip);
+    let q = configuration();
+    let q = q.as_slice();
+    c.bench_function("k/fk", |b| {
+        b.iter(|| {
+            arm.set_joint_positions_unchecked(black_box(q));
+            arm.end_transform()
+        })
+    });
+    c.bench_function("k/jacobian", |b| {
+        b.iter(|| {
+            arm.set_joint_positions_unchecked(black_box(q));
+            k::jacobian(&arm)
+        })
+    });
+}
+
+criterion_group!(benches, ur5, k_crate);
+criterion_main!(benches);

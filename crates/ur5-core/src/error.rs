@@ -84,7 +84,9 @@ pub enum Error {
         problem: &'static str,
     },
     /// A joint on the chain has a type the model cannot represent.
-    #[error("URDF: joint `{joint}` is {kind}, only revolute, continuous and fixed joints are supported")]
+    #[error(
+        "URDF: joint `{joint}` is {kind}, only revolute, continuous and fixed joints are supported"
+    )]
     UnsupportedJoint {
         /// Joint name.
         joint: String,
@@ -100,7 +102,9 @@ pub enum Error {
         problem: String,
     },
     /// The chain does not have exactly six moving joints.
-    #[error("URDF: the chain from `{base}` to `{tip}` has {count} moving joints, a 6-joint arm is required")]
+    #[error(
+        "URDF: the chain from `{base}` to `{tip}` has {count} moving joints, a 6-joint arm is required"
+    )]
     JointCount {
         /// Base link name.
         base: String,
@@ -110,7 +114,9 @@ pub enum Error {
         count: usize,
     },
     /// Analytic inverse kinematics needs a robot with the UR geometry.
-    #[error("inverse kinematics: model `{model}` has no UR geometry (build it with `Robot::ur5()`)")]
+    #[error(
+        "inverse kinematics: model `{model}` has no UR geometry (build it with `Robot::ur5()`)"
+    )]
     IkUnavailable {
         /// Model name.
         model: String,

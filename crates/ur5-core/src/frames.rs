@@ -26,7 +26,10 @@ pub const GRIPPER_LENGTH: f64 = 0.1303;
 
 /// g_base_link_base: the pose of `base` in `base_link`, the rotation Rz(π) (its own inverse).
 pub fn base_in_base_link() -> Pose {
-    Pose::from_parts(Translation3::identity(), Rotation3::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI))
+    Pose::from_parts(
+        Translation3::identity(),
+        Rotation3::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI),
+    )
 }
 
 /// g_tool0_gripper: the gripper in the flange frame, the rotation Rz(−π/2) with the translation
@@ -66,16 +69,27 @@ mod tests {
 
     #[test]
     fn gripper_goal_round_trip() {
-        let goal = crate::se3::Twist::new(Vector3::new(0.3, -0.4, 0.2), Vector3::new(3.0, 0.1, 0.2)).exp();
+        let goal =
+            crate::se3::Twist::new(Vector3::new(0.3, -0.4, 0.2), Vector3::new(3.0, 0.1, 0.2)).exp();
         let back = gripper_pose(&tool0_goal(&goal));
-        assert_relative_eq!(back.to_homogeneous(), goal.to_homogeneous(), epsilon = 1e-15);
+        assert_relative_eq!(
+            back.to_homogeneous(),
+            goal.to_homogeneous(),
+            epsilon = 1e-15
+        );
     }
 
     #[test]
     fn base_link_is_base_turned_half_way() {
-        let p = to_base_link(&Pose::translation(1.0, 2.0, 3.0)).translation.vector;
+        let p = to_base_link(&Pose::translation(1.0, 2.0, 3.0))
+            .translation
+            .vector;
         assert_relative_eq!(p, Vector3::new(-1.0, -2.0, 3.0), epsilon = 1e-15);
         let g = Pose::translation(0.1, 0.2, 0.3);
-        assert_relative_eq!(from_base_link(&to_base_link(&g)).to_homogeneous(), g.to_homogeneous(), epsilon = 1e-15);
+        assert_relative_eq!(
+            from_base_link(&to_base_link(&g)).to_homogeneous(),
+            g.to_homogeneous(),
+            epsilon = 1e-15
+        );
     }
 }

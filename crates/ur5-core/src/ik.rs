@@ -203,13 +203,23 @@ impl IkSolutions {
     fn empty(radius: f64) -> Self {
         let none = IkSolution {
             q: Joints::zeros(),
-            branch: Branch { shoulder: Shoulder::Left, elbow: Elbow::Up, wrist: Wrist::Up },
+            branch: Branch {
+                shoulder: Shoulder::Left,
+                elbow: Elbow::Up,
+                wrist: Wrist::Up,
+            },
         };
-        Self { solutions: [none; 8], len: 0, unreachable: None, radius }
+        Self {
+            solutions: [none; 8],
+            len: 0,
+            unreachable: None,
+            radius,
+        }
     }
 
     fn push(&mut self, s: IkSolution) {
-        let same = |o: &IkSolution| (0..6).all(|i| wrap_angle(o.q[i] - s.q[i]).abs() < DUPLICATE_TOL);
+        let same =
+            |o: &IkSolution| (0..6).all(|i| wrap_angle(o.q[i] - s.q[i]).abs() < DUPLICATE_TOL);
         if !self.as_slice().iter().any(same) {
             self.solutions[self.len] = s;
             self.len += 1;
@@ -258,7 +268,10 @@ impl IkSolutions {
                     .filter(|&x| limits[i].contains(x))
                     .min_by(|a, b| (a - current[i]).abs().total_cmp(&(b - current[i]).abs()))?;
             }
-            Some(IkSolution { q, branch: s.branch })
+            Some(IkSolution {
+                q,
+                branch: s.branch,
+            })
         };
         self.iter()
             .filter_map(unwrap)
@@ -269,7 +282,11 @@ impl IkSolutions {
     /// of the base axis drop wrist down (in), beyond it wrist up (out); drop shoulder left.
     /// The distance is the goal's horizontal distance from the base axis.
     pub fn reference(&self) -> Option<IkSolution> {
-        let dropped_wrist = if self.radius < REFERENCE_WRIST_RADIUS { Wrist::Down } else { Wrist::Up };
+        let dropped_wrist = if self.radius < REFERENCE_WRIST_RADIUS {
+            Wrist::Down
+        } else {
+            Wrist::Up
+        };
         self.iter().copied().find(|s| {
             s.branch.elbow == Elbow::Up
                 && s.branch.shoulder == Shoulder::Right
@@ -293,10 +310,16 @@ impl Robot {
     /// pass the current q₆. Errors only for invalid input: a non-finite or non-rigid pose, a
     /// non-finite `q6_preferred`, a model without UR geometry.
     pub fn ik(&self, pose: &Pose, q6_preferred: f64) -> Result<IkSolutions> {
-        let ur = self.ur.as_ref().ok_or_else(|| Error::IkUnavailable { model: self.name.clone() })?;
+        let ur = self.ur.as_ref().ok_or_else(|| Error::IkUnavailable {
+            model: self.name.clone(),
+        })?;
         check_pose(pose, "pose")?;
         if !q6_preferred.is_finite() {
-            return Err(Error::NonFiniteJoint { what: "q6_preferred", joint: 6, value: q6_preferred });
+            return Err(Error::NonFiniteJoint {
+                what: "q6_preferred",
+                joint: 6,
+                value: q6_preferred,
+            });
         }
         let mut out = IkSolutions::empty(pose.translation.vector.xy().norm());
         for candidate in ur.ik_candidates(pose, q6_preferred, &mut out) {
@@ -333,7 +356,10 @@ impl UrGeometry {
         let rho = p5.xy().norm();
         let mut found = [None; 8];
         if rho < self.d4.abs() {
-            out.miss(Unreachable::WristNearBaseAxis { distance: rho, min: self.d4.abs() });
+            out.miss(Unreachable::WristNearBaseAxis {
+                distance: rho,
+                min: self.d4.abs(),
+            });
             return found.into_iter().flatten();
         }
         let psi = p5.y.atan2(p5.x);
@@ -345,7 +371,11 @@ impl UrGeometry {
             let (s1, c1) = q1.sin_cos();
             let x1 = Vector3::new(c1, s1, 0.0);
             let z1 = Vector3::new(s1, -c1, 0.0);
-            let shoulder = if self.d4 * p5.dot(&x1) < 0.0 { Shoulder::Left } else { Shoulder::Right };
+            let shoulder = if self.d4 * p5.dot(&x1) < 0.0 {
+                Shoulder::Left
+            } else {
+                Shoulder::Right
+            };
             let c5 = z6.dot(&z1);
             let s5_abs = z6.dot(&x1).hypot(z6.z);
             for s5 in [s5_abs, -s5_abs] {
@@ -367,25 +397,40 @@ impl UrGeometry {
                 let c3 = (distance * distance - self.a2 * self.a2 - self.a3 * self.a3)
                     / (2.0 * self.a2 * self.a3);
                 if c3.abs() > 1.0 + LABEL_TOL {
-                    out.miss(Unreachable::ElbowOutOfReach { distance, min: reach_min, max: reach_max });
+                    out.miss(Unreachable::ElbowOutOfReach {
+                        distance,
+                        min: reach_min,
+                        max: reach_max,
+                    });
                     continue;
                 }
                 let c3 = c3.clamp(-1.0, 1.0);
                 let s3_abs = (1.0 - c3 * c3).sqrt();
                 let outward = if x >= 0.0 { 1.0 } else { -1.0 };
-                let wrist = if -c234 > LABEL_TOL || (c234.abs() <= LABEL_TOL && outward * s234 > 0.0) {
-                    Wrist::Up
-                } else {
-                    Wrist::Down
-                };
+                let wrist =
+                    if -c234 > LABEL_TOL || (c234.abs() <= LABEL_TOL && outward * s234 > 0.0) {
+                        Wrist::Up
+                    } else {
+                        Wrist::Down
+                    };
                 for s3 in [s3_abs, -s3_abs] {
                     let q3 = s3.atan2(c3);
                     let q2 = y.atan2(x) - (self.a3 * s3).atan2(self.a2 + self.a3 * c3);
                     let q4 = q234 - q2 - q3;
-                    let elbow =
-                        if -outward * self.a2 * self.a3 * s3 > 0.0 { Elbow::Up } else { Elbow::Down };
+                    let elbow = if -outward * self.a2 * self.a3 * s3 > 0.0 {
+                        Elbow::Up
+                    } else {
+                        Elbow::Down
+                    };
                     let q = Joints::new(q1, q2, q3, q4, q5, q6).map(wrap_angle);
-                    found[k] = Some(IkSolution { q, branch: Branch { shoulder, elbow, wrist } });
+                    found[k] = Some(IkSolution {
+                        q,
+                        branch: Branch {
+                            shoulder,
+                            elbow,
+                            wrist,
+                        },
+                    });
                     k += 1;
                 }
             }

@@ -58,7 +58,11 @@ pub type Jacobian = nalgebra::Matrix6<f64>;
 /// Checks that every joint value is finite; `what` names the argument in the error.
 pub fn check_joints(q: &Joints, what: &'static str) -> Result<()> {
     match q.iter().position(|x| !x.is_finite()) {
-        Some(i) => Err(Error::NonFiniteJoint { what, joint: i + 1, value: q[i] }),
+        Some(i) => Err(Error::NonFiniteJoint {
+            what,
+            joint: i + 1,
+            value: q[i],
+        }),
         None => Ok(()),
     }
 }

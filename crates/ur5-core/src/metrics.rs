@@ -1,7 +1,7 @@
 //! Pose-error metrics and manipulability measures.
 
 use crate::{Jacobian, Joints, Pose, Robot, UrGeometry};
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix3, SVD, SymmetricEigen, Vector3, Vector6};
 
 /// Rotation distance d_SO(3)(R, R_d) = sqrt(tr((R − R_d)(R − R_d)ᵀ)), the Frobenius norm of
 /// R − R_d. A rotation error of angle θ gives 2√2·|sin(θ/2)|.
@@ -36,15 +36,39 @@ pub struct Manipulability {
 impl Manipulability {
     /// The measures of `j`, from its singular values.
     pub fn of(j: &Jacobian) -> Self {
-        let sv = j.singular_values_unordered();
+        let sv = singular_values(j);
         let (sigma_min, sigma_max) = (sv.min(), sv.max());
-        let inverse_condition = if sigma_max > 0.0 { sigma_min / sigma_max } else { 0.0 };
-        Self { sigma_min, inverse_condition, det: j.determinant().abs() }
+        let inverse_condition = if sigma_max > 0.0 {
+            sigma_min / sigma_max
+        } else {
+            0.0
+        };
+        Self {
+            sigma_min,
+            inverse_condition,
+            det: j.determinant().abs(),
+        }
     }
 
     /// The smallest of the three measures, the one compared with a singularity threshold.
     pub fn smallest(&self) -> f64 {
         self.sigma_min.min(self.inverse_condition).min(self.det)
+    }
+}
+
+/// Iteration budget of the singular value decomposition. nalgebra's unbounded SVD can cycle
+/// forever on some rank-deficient 6×6 Jacobians (seen at the elbow singularity, sin q₃ = 0).
+const SVD_MAX_ITERATIONS: usize = 500;
+
+/// The singular values of `j`: by SVD within [`SVD_MAX_ITERATIONS`], else as √λ of the
+/// eigenvalues of JᵀJ; all zero if neither converges, so the Jacobian reads as singular.
+fn singular_values(j: &Jacobian) -> Vector6<f64> {
+    if let Some(svd) = SVD::try_new_unordered(*j, false, false, f64::EPSILON, SVD_MAX_ITERATIONS) {
+        return svd.singular_values;
+    }
+    match SymmetricEigen::try_new(j.transpose() * j, f64::EPSILON, SVD_MAX_ITERATIONS) {
+        Some(eigen) => eigen.eigenvalues.map(|x| x.max(0.0).sqrt()),
+        None => Vector6::zeros(),
     }
 }
 

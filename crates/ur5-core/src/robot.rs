@@ -13,7 +13,10 @@ pub struct JointLimit {
 
 impl JointLimit {
     /// The UR5's range, ±2π on every joint.
-    pub const UR5: Self = Self { lower: -std::f64::consts::TAU, upper: std::f64::consts::TAU };
+    pub const UR5: Self = Self {
+        lower: -std::f64::consts::TAU,
+        upper: std::f64::consts::TAU,
+    };
 
     /// Whether `x` lies within the limit (bounds included).
     pub fn contains(&self, x: f64) -> bool {

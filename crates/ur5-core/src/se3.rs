@@ -52,7 +52,10 @@ impl Twist {
 
     /// The twist of a 6-vector (v, ω).
     pub fn from_vector(x: &Vector6<f64>) -> Self {
-        Self::new(x.fixed_rows::<3>(0).into_owned(), x.fixed_rows::<3>(3).into_owned())
+        Self::new(
+            x.fixed_rows::<3>(0).into_owned(),
+            x.fixed_rows::<3>(3).into_owned(),
+        )
     }
 
     /// ξ̂ ∈ se(3): the 4×4 matrix [[ω̂, v], [0, 0]].
@@ -80,7 +83,10 @@ impl Twist {
         let w_hat2 = w_hat * w_hat;
         let rotation = Matrix3::identity() + w_hat * a + w_hat2 * b;
         let v_matrix = Matrix3::identity() + w_hat * b + w_hat2 * c;
-        Pose::from_parts((v_matrix * self.v).into(), Rotation3::from_matrix_unchecked(rotation))
+        Pose::from_parts(
+            (v_matrix * self.v).into(),
+            Rotation3::from_matrix_unchecked(rotation),
+        )
     }
 
     /// The logarithm of a rigid motion, the twist ξ with e^ξ̂ = g and ‖ω‖ ∈ [0, π]:
@@ -93,8 +99,9 @@ impl Twist {
         let k = if theta < SERIES_ANGLE {
             1.0 / 12.0 + theta2 / 720.0 + theta2 * theta2 / 30240.0
         } else {
-            let (s, c) = theta.sin_cos();
-            (1.0 - theta * s / (2.0 * (1.0 - c))) / theta2
+            // θ sin θ / (2(1 − cos θ)) = (θ/2) cot(θ/2), free of the cancellation in 1 − cos θ.
+            let (s, c) = (0.5 * theta).sin_cos();
+            (1.0 - 0.5 * theta * c / s) / theta2
         };
         let w_hat = hat(&w);
         let v_inv = Matrix3::identity() - w_hat * 0.5 + w_hat * w_hat * k;
@@ -120,7 +127,11 @@ fn exp_coefficients(theta: f64, theta2: f64) -> (f64, f64, f64) {
         let s = theta.sin();
         // 1 − cos θ = 2 sin²(θ/2) avoids the cancellation of 1 − cos θ for small θ.
         let half = (0.5 * theta).sin();
-        (s / theta, 2.0 * half * half / theta2, (theta - s) / (theta2 * theta))
+        (
+            s / theta,
+            2.0 * half * half / theta2,
+            (theta - s) / (theta2 * theta),
+        )
     }
 }
 
@@ -172,7 +183,10 @@ pub fn log_so3(r: &Rotation3<f64>) -> Vector3<f64> {
     let one_minus_c = 1.0 - c;
     let (i, _) = (0..3)
         .map(|i| (i, sym[(i, i)]))
-        .fold((0, f64::NEG_INFINITY), |best, x| if x.1 > best.1 { x } else { best });
+        .fold(
+            (0, f64::NEG_INFINITY),
+            |best, x| if x.1 > best.1 { x } else { best },
+        );
     // Column i of n nᵀ is n_i n; its i-th entry n_i² fixes the scale.
     let mut col: Vector3<f64> = sym.column(i).into_owned();
     col[i] -= c;
@@ -190,7 +204,8 @@ pub fn adjoint(g: &Pose) -> Matrix6<f64> {
     let mut m = Matrix6::zeros();
     m.fixed_view_mut::<3, 3>(0, 0).copy_from(r);
     m.fixed_view_mut::<3, 3>(3, 3).copy_from(r);
-    m.fixed_view_mut::<3, 3>(0, 3).copy_from(&(hat(&g.translation.vector) * r));
+    m.fixed_view_mut::<3, 3>(0, 3)
+        .copy_from(&(hat(&g.translation.vector) * r));
     m
 }
 
@@ -200,7 +215,8 @@ pub fn adjoint_inv(g: &Pose) -> Matrix6<f64> {
     let mut m = Matrix6::zeros();
     m.fixed_view_mut::<3, 3>(0, 0).copy_from(&rt);
     m.fixed_view_mut::<3, 3>(3, 3).copy_from(&rt);
-    m.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-rt * hat(&g.translation.vector)));
+    m.fixed_view_mut::<3, 3>(0, 3)
+        .copy_from(&(-rt * hat(&g.translation.vector)));
     m
 }
 
@@ -215,17 +231,29 @@ pub fn pose_from_matrix(m: &Matrix4<f64>, what: &'static str) -> Result<Pose> {
         for col in 0..4 {
             let value = m[(row, col)];
             if !value.is_finite() {
-                return Err(Error::NonFinitePose { what, row, col, value });
+                return Err(Error::NonFinitePose {
+                    what,
+                    row,
+                    col,
+                    value,
+                });
             }
         }
     }
     let last = [m[(3, 0)], m[(3, 1)], m[(3, 2)], m[(3, 3)]];
     let expected = [0.0, 0.0, 0.0, 1.0];
-    if last.iter().zip(expected).any(|(a, b)| (a - b).abs() > HOMOGENEOUS_TOL) {
+    if last
+        .iter()
+        .zip(expected)
+        .any(|(a, b)| (a - b).abs() > HOMOGENEOUS_TOL)
+    {
         return Err(Error::NotHomogeneous { what, row: last });
     }
     let rotation = rotation_from_matrix(&m.fixed_view::<3, 3>(0, 0).into_owned(), what)?;
-    Ok(Pose::from_parts(m.fixed_view::<3, 1>(0, 3).into_owned().into(), rotation))
+    Ok(Pose::from_parts(
+        m.fixed_view::<3, 1>(0, 3).into_owned().into(),
+        rotation,
+    ))
 }
 
 /// A validated rotation from a 3×3 matrix: finite, within [`ORTHONORMAL_TOL`] of SO(3), and
@@ -257,14 +285,24 @@ fn check_rotation(r: &Matrix3<f64>, what: &'static str) -> Result<f64> {
         for col in 0..3 {
             let value = r[(row, col)];
             if !value.is_finite() {
-                return Err(Error::NonFinitePose { what, row, col, value });
+                return Err(Error::NonFinitePose {
+                    what,
+                    row,
+                    col,
+                    value,
+                });
             }
         }
     }
     let deviation = (r.transpose() * r - Matrix3::identity()).norm();
     let det = r.determinant();
     if deviation > ORTHONORMAL_TOL || det <= 0.0 {
-        return Err(Error::NotRotation { what, deviation, det, tolerance: ORTHONORMAL_TOL });
+        return Err(Error::NotRotation {
+            what,
+            deviation,
+            det,
+            tolerance: ORTHONORMAL_TOL,
+        });
     }
     Ok(deviation)
 }
@@ -275,7 +313,12 @@ fn check_rotation(r: &Matrix3<f64>, what: &'static str) -> Result<f64> {
 pub fn check_pose(g: &Pose, what: &'static str) -> Result<()> {
     let p = &g.translation.vector;
     if let Some(row) = (0..3).find(|&i| !p[i].is_finite()) {
-        return Err(Error::NonFinitePose { what, row, col: 3, value: p[row] });
+        return Err(Error::NonFinitePose {
+            what,
+            row,
+            col: 3,
+            value: p[row],
+        });
     }
     check_rotation(g.rotation.matrix(), what).map(|_| ())
 }
@@ -289,7 +332,10 @@ mod tests {
     fn hat_vee_round_trip() {
         let w = Vector3::new(0.3, -1.2, 2.5);
         assert_eq!(vee(&hat(&w)), w);
-        assert_relative_eq!(hat(&w) * Vector3::new(1.0, 2.0, 3.0), w.cross(&Vector3::new(1.0, 2.0, 3.0)));
+        assert_relative_eq!(
+            hat(&w) * Vector3::new(1.0, 2.0, 3.0),
+            w.cross(&Vector3::new(1.0, 2.0, 3.0))
+        );
         let xi = Twist::new(Vector3::new(1.0, 2.0, 3.0), w);
         assert_eq!(Twist::vee(&xi.hat()), xi);
         assert_eq!(Twist::from_vector(&xi.to_vector()), xi);
@@ -300,13 +346,21 @@ mod tests {
         // A quarter turn about z through (1, 0, 0) sends the origin to (1, -1, 0).
         let xi = Twist::revolute(Vector3::z(), Vector3::new(1.0, 0.0, 0.0));
         let g = xi.scale(std::f64::consts::FRAC_PI_2).exp();
-        assert_relative_eq!(g.translation.vector, Vector3::new(1.0, -1.0, 0.0), epsilon = 1e-15);
+        assert_relative_eq!(
+            g.translation.vector,
+            Vector3::new(1.0, -1.0, 0.0),
+            epsilon = 1e-15
+        );
     }
 
     #[test]
     fn adjoint_inverse_is_inverse() {
         let g = Twist::new(Vector3::new(0.1, 0.2, -0.3), Vector3::new(0.4, -0.5, 0.6)).exp();
-        assert_relative_eq!(adjoint(&g) * adjoint_inv(&g), Matrix6::identity(), epsilon = 1e-14);
+        assert_relative_eq!(
+            adjoint(&g) * adjoint_inv(&g),
+            Matrix6::identity(),
+            epsilon = 1e-14
+        );
         assert_relative_eq!(adjoint(&g.inverse()), adjoint_inv(&g), epsilon = 1e-15);
     }
 
@@ -314,18 +368,30 @@ mod tests {
     fn pose_from_matrix_refuses_bad_input() {
         let mut m = Matrix4::identity();
         m[(1, 2)] = f64::NAN;
-        assert!(matches!(pose_from_matrix(&m, "pose"), Err(Error::NonFinitePose { row: 1, col: 2, .. })));
+        assert!(matches!(
+            pose_from_matrix(&m, "pose"),
+            Err(Error::NonFinitePose { row: 1, col: 2, .. })
+        ));
         let mut m = Matrix4::identity();
         m[(0, 0)] = 2.0;
-        assert!(matches!(pose_from_matrix(&m, "pose"), Err(Error::NotRotation { .. })));
+        assert!(matches!(
+            pose_from_matrix(&m, "pose"),
+            Err(Error::NotRotation { .. })
+        ));
         let mut m = Matrix4::identity();
         m[(2, 2)] = -1.0;
         m[(1, 1)] = -1.0;
         m[(0, 0)] = -1.0;
-        assert!(matches!(pose_from_matrix(&m, "pose"), Err(Error::NotRotation { .. })));
+        assert!(matches!(
+            pose_from_matrix(&m, "pose"),
+            Err(Error::NotRotation { .. })
+        ));
         let mut m = Matrix4::identity();
         m[(3, 0)] = 0.5;
-        assert!(matches!(pose_from_matrix(&m, "pose"), Err(Error::NotHomogeneous { .. })));
+        assert!(matches!(
+            pose_from_matrix(&m, "pose"),
+            Err(Error::NotHomogeneous { .. })
+        ));
     }
 
     #[test]

@@ -65,8 +65,14 @@ impl DhRow {
 
 impl UrGeometry {
     /// The UR5, Universal Robots' published DH values.
-    pub const UR5: Self =
-        Self { d1: 0.089159, a2: -0.425, a3: -0.39225, d4: 0.10915, d5: 0.09465, d6: 0.0823 };
+    pub const UR5: Self = Self {
+        d1: 0.089159,
+        a2: -0.425,
+        a3: -0.39225,
+        d4: 0.10915,
+        d5: 0.09465,
+        d6: 0.0823,
+    };
 
     /// The UR arms' twist angles α.
     pub const ALPHA: [f64; 6] = [
@@ -82,15 +88,25 @@ impl UrGeometry {
     pub fn dh_table(&self) -> [DhRow; 6] {
         let a = [0.0, self.a2, self.a3, 0.0, 0.0, 0.0];
         let d = [self.d1, 0.0, 0.0, self.d4, self.d5, self.d6];
-        std::array::from_fn(|i| DhRow { a: a[i], alpha: Self::ALPHA[i], d: d[i] })
+        std::array::from_fn(|i| DhRow {
+            a: a[i],
+            alpha: Self::ALPHA[i],
+            d: d[i],
+        })
     }
 
     /// Every DH frame 1…6 at `q`, in `base`; frame 6 is `tool0`.
     pub fn frames(&self, q: &Joints) -> [Pose; 6] {
         let c = Chain::new(self, q);
         let pose = |p: Vector3<f64>, x, y, z| c.pose(p, x, y, z);
-        let (x2, y2) = (Vector3::new(c.c2, c.s2, 0.0), Vector3::new(-c.s2, c.c2, 0.0));
-        let (x3, y3) = (Vector3::new(c.c23, c.s23, 0.0), Vector3::new(-c.s23, c.c23, 0.0));
+        let (x2, y2) = (
+            Vector3::new(c.c2, c.s2, 0.0),
+            Vector3::new(-c.s2, c.c2, 0.0),
+        );
+        let (x3, y3) = (
+            Vector3::new(c.c23, c.s23, 0.0),
+            Vector3::new(-c.s23, c.c23, 0.0),
+        );
         let z1 = Vector3::z();
         [
             pose(Vector3::zeros(), Vector3::x(), Vector3::y(), z1),
@@ -125,7 +141,10 @@ impl UrGeometry {
         let c = Chain::new(self, q);
         let mut j = Jacobian::zeros();
         for (i, (w, o)) in c.axes().into_iter().enumerate() {
-            let (w, o) = (c.to_base(&w), c.to_base(&o) + Vector3::new(0.0, 0.0, self.d1));
+            let (w, o) = (
+                c.to_base(&w),
+                c.to_base(&o) + Vector3::new(0.0, 0.0, self.d1),
+            );
             j.fixed_view_mut::<3, 1>(0, i).copy_from(&o.cross(&w));
             j.fixed_view_mut::<3, 1>(3, i).copy_from(&w);
         }
@@ -179,13 +198,36 @@ impl Chain {
         // y₅ = −z₄
         let x6 = x5 * c6 - z4 * s6;
         let y6 = -x5 * s6 - z4 * c6;
-        Self { d1: g.d1, c1, s1, c2, s2, c23, s23, p2, p3, p4, p5, p6, x4, z4, x5, z5, x6, y6 }
+        Self {
+            d1: g.d1,
+            c1,
+            s1,
+            c2,
+            s2,
+            c23,
+            s23,
+            p2,
+            p3,
+            p4,
+            p5,
+            p6,
+            x4,
+            z4,
+            x5,
+            z5,
+            x6,
+            y6,
+        }
     }
 
     /// A frame-1 vector (a, b, c) = a x₁ + b y₁ + c z₁ in `base` axes.
     #[inline(always)]
     fn to_base(&self, v: &Vector3<f64>) -> Vector3<f64> {
-        Vector3::new(v.x * self.c1 + v.z * self.s1, v.x * self.s1 - v.z * self.c1, v.y)
+        Vector3::new(
+            v.x * self.c1 + v.z * self.s1,
+            v.x * self.s1 - v.z * self.c1,
+            v.y,
+        )
     }
 
     /// The pose in `base` of a frame whose origin (about p₁) and axes are given in frame 1.
@@ -217,7 +259,8 @@ impl Chain {
         let rt = |u: &Vector3<f64>| Vector3::new(self.x6.dot(u), self.y6.dot(u), self.z5.dot(u));
         let mut j = Jacobian::zeros();
         for (i, (w, o)) in self.axes().iter().enumerate() {
-            j.fixed_view_mut::<3, 1>(0, i).copy_from(&rt(&w.cross(&(self.p6 - o))));
+            j.fixed_view_mut::<3, 1>(0, i)
+                .copy_from(&rt(&w.cross(&(self.p6 - o))));
             j.fixed_view_mut::<3, 1>(3, i).copy_from(&rt(w));
         }
         j

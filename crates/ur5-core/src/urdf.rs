@@ -28,8 +28,9 @@ impl Robot {
 
     /// Loads the chain from `base_link` to `tip_link` of a URDF document.
     pub fn from_urdf_str(xml: &str, base_link: &str, tip_link: &str) -> Result<Self> {
-        let urdf = urdf_rs::read_from_string(xml)
-            .map_err(|e| Error::UrdfParse { message: e.to_string() })?;
+        let urdf = urdf_rs::read_from_string(xml).map_err(|e| Error::UrdfParse {
+            message: e.to_string(),
+        })?;
         let chain = chain(&urdf, base_link, tip_link)?;
         let mut g = Pose::identity();
         let mut screws = Vec::with_capacity(6);
@@ -41,9 +42,10 @@ impl Robot {
             let limit = match joint.joint_type {
                 urdf_rs::JointType::Fixed => continue,
                 urdf_rs::JointType::Revolute => revolute_limit(joint)?,
-                urdf_rs::JointType::Continuous => {
-                    JointLimit { lower: f64::NEG_INFINITY, upper: f64::INFINITY }
-                }
+                urdf_rs::JointType::Continuous => JointLimit {
+                    lower: f64::NEG_INFINITY,
+                    upper: f64::INFINITY,
+                },
                 ref other => {
                     return Err(Error::UnsupportedJoint {
                         joint: joint.name.clone(),
@@ -54,15 +56,25 @@ impl Robot {
             let axis = Vector3::from(joint.axis.xyz.0);
             let norm = axis.norm();
             if !(norm.is_finite() && norm > 0.0) {
-                return Err(invalid(joint, format!("axis {:?}, it must be finite and non-zero", axis.as_slice())));
+                return Err(invalid(
+                    joint,
+                    format!("axis {:?}, it must be finite and non-zero", axis.as_slice()),
+                ));
             }
-            screws.push(Twist::revolute(g.rotation * (axis / norm), g.translation.vector));
+            screws.push(Twist::revolute(
+                g.rotation * (axis / norm),
+                g.translation.vector,
+            ));
             link_home.push(g);
             limits.push(limit);
             names.push(joint.name.clone());
         }
         let count = screws.len();
-        let wrong_count = || Error::JointCount { base: base_link.into(), tip: tip_link.into(), count };
+        let wrong_count = || Error::JointCount {
+            base: base_link.into(),
+            tip: tip_link.into(),
+            count,
+        };
         Ok(Self {
             name: urdf.name.clone(),
             screws: screws.try_into().map_err(|_| wrong_count())?,
@@ -79,25 +91,40 @@ impl Robot {
 fn chain<'a>(urdf: &'a urdf_rs::Robot, base: &str, tip: &str) -> Result<Vec<&'a urdf_rs::Joint>> {
     for link in [base, tip] {
         let known = urdf.links.iter().any(|l| l.name == link)
-            || urdf.joints.iter().any(|j| j.child.link == link || j.parent.link == link);
+            || urdf
+                .joints
+                .iter()
+                .any(|j| j.child.link == link || j.parent.link == link);
         if !known {
             return Err(Error::UnknownLink { link: link.into() });
         }
     }
     let mut parent_joint = std::collections::HashMap::new();
     for joint in &urdf.joints {
-        if parent_joint.insert(joint.child.link.as_str(), joint).is_some() {
-            return Err(Error::NotSerial { link: joint.child.link.clone(), problem: "has several parent joints" });
+        if parent_joint
+            .insert(joint.child.link.as_str(), joint)
+            .is_some()
+        {
+            return Err(Error::NotSerial {
+                link: joint.child.link.clone(),
+                problem: "has several parent joints",
+            });
         }
     }
     let mut joints = Vec::new();
     let mut link = tip;
     while link != base {
         let Some(joint) = parent_joint.get(link) else {
-            return Err(Error::NoChain { base: base.into(), tip: tip.into() });
+            return Err(Error::NoChain {
+                base: base.into(),
+                tip: tip.into(),
+            });
         };
         if joints.len() > urdf.joints.len() {
-            return Err(Error::NotSerial { link: link.into(), problem: "lies on a loop of joints" });
+            return Err(Error::NotSerial {
+                link: link.into(),
+                problem: "lies on a loop of joints",
+            });
         }
         joints.push(*joint);
         link = joint.parent.link.as_str();
@@ -110,7 +137,10 @@ fn chain<'a>(urdf: &'a urdf_rs::Robot, base: &str, tip: &str) -> Result<Vec<&'a 
 fn origin(joint: &urdf_rs::Joint) -> Result<Pose> {
     let (xyz, rpy) = (joint.origin.xyz.0, joint.origin.rpy.0);
     if xyz.iter().chain(rpy.iter()).any(|x| !x.is_finite()) {
-        return Err(invalid(joint, format!("origin xyz {xyz:?} rpy {rpy:?}, it must be finite")));
+        return Err(invalid(
+            joint,
+            format!("origin xyz {xyz:?} rpy {rpy:?}, it must be finite"),
+        ));
     }
     Ok(Pose::from_parts(
         Translation3::new(xyz[0], xyz[1], xyz[2]),
@@ -128,5 +158,8 @@ fn revolute_limit(joint: &urdf_rs::Joint) -> Result<JointLimit> {
 }
 
 fn invalid(joint: &urdf_rs::Joint, problem: String) -> Error {
-    Error::InvalidJoint { joint: joint.name.clone(), problem }
+    Error::InvalidJoint {
+        joint: joint.name.clone(),
+        problem,
+    }
 }

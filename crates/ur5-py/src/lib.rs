@@ -1,1 +1,644 @@
-//! Python binding.
+//! Python binding of [`ur5_core`]: the extension module `ur5._ur5`, re-exported by the Python
+//! package `ur5` (see `python/ur5/__init__.py` and the stubs `python/ur5/_ur5.pyi`).
+//!
+//! Arrays come in as anything NumPy can turn into float64 (lists, other dtypes, strided views)
+//! and go out as fresh float64 arrays. Every invalid input raises `ur5.Ur5Error` (a
+//! `ValueError`) whose message starts with the argument's name; batched calls name the row
+//! (`q[3]: …`) and run without the GIL.
+
+use std::path::PathBuf;
+
+use numpy::{AllowTypeChange, PyArray1, PyArrayDyn, PyArrayLikeDyn, PyArrayMethods};
+use pyo3::create_exception;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use ur5_core::nalgebra::{Matrix3, Matrix4, Vector3};
+use ur5_core::{Error, IkSolution, IkSolutions, Joints, Pose, Robot, check_joints, frames, se3};
+
+create_exception!(
+    ur5,
+    Ur5Error,
+    PyValueError,
+    "Invalid input to ur5: a wrong shape, a NaN or infinite value, a matrix that is not a rigid \
+     transform, an unreadable URDF, or inverse kinematics asked of a model without UR geometry. \
+     The message starts with the name of the offending argument (`q: joint 2 is NaN, …`, \
+     `poses[3]: …` for a row of a batch)."
+);
+
+// ---------------------------------------------------------------------------------------------
+// Errors
+
+fn error(message: impl Into<String>) -> PyErr {
+    Ur5Error::new_err(message.into())
+}
+
+fn core_error(e: Error) -> PyErr {
+    error(e.to_string())
+}
+
+/// A core error about row `row` of the batched argument `what`: the message `what: …` of the
+/// core becomes `what[row]: …`.
+fn row_error(e: Error, what: &str, row: usize) -> PyErr {
+    let message = e.to_string();
+    match message.strip_prefix(what) {
+        Some(rest) if rest.starts_with(':') => error(format!("{what}[{row}]{rest}")),
+        _ => error(format!("{what}[{row}]: {message}")),
+    }
+}
+
+/// A core error of loading a URDF, prefixed with the argument at fault: the link argument for
+/// an unknown link, else the argument holding the document (`path` or `xml`).
+fn urdf_error(e: Error, document: &str, base_link: &str, tip_link: &str) -> PyErr {
+    let argument = match &e {
+        Error::UnknownLink { link } if link == tip_link => "tip_link",
+        Error::UnknownLink { link } if link == base_link => "base_link",
+        _ => document,
+    };
+    error(format!("{argument}: {e}"))
+}
+
+// ---------------------------------------------------------------------------------------------
+// Input
+
+/// The shape and the entries (in C order) of an array-like argument, converted to float64.
+fn read(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(Vec<usize>, Vec<f64>)> {
+    let array: PyArrayLikeDyn<'_, f64, AllowTypeChange> = obj.extract().map_err(|e: PyErr| {
+        error(format!(
+            "{what}: cannot be read as an array of floats ({e})"
+        ))
+    })?;
+    let view = array.as_array();
+    // `iter` walks the logical (C) order whatever the strides.
+    Ok((view.shape().to_vec(), view.iter().copied().collect()))
+}
+
+/// NumPy's notation of a shape: `()`, `(6,)`, `(2, 6)`.
+fn shape_text(shape: &[usize]) -> String {
+    match shape {
+        [n] => format!("({n},)"),
+        _ => format!(
+            "({})",
+            shape
+                .iter()
+                .map(usize::to_string)
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    }
+}
+
+fn wrong_shape(what: &str, expected: &str, shape: &[usize]) -> PyErr {
+    error(format!(
+        "{what}: expected shape {expected}, got {}",
+        shape_text(shape)
+    ))
+}
+
+/// One configuration or a batch of them.
+enum Batch<T> {
+    One(T),
+    Many(Vec<T>),
+}
+
+/// Joint angles of shape (6,) or (N, 6), each checked finite.
+fn joints_batch(obj: &Bound<'_, PyAny>, what: &'static str) -> PyResult<Batch<Joints>> {
+    let (shape, data) = read(obj, what)?;
+    match shape[..] {
+        [6] => {
+            let q = Joints::from_column_slice(&data);
+            check_joints(&q, what).map_err(core_error)?;
+            Ok(Batch::One(q))
+        }
+        [_, 6] => {
+            let qs: Vec<Joints> = data
+                .chunks_exact(6)
+                .map(Joints::from_column_slice)
+                .collect();
+            for (row, q) in qs.iter().enumerate() {
+                check_joints(q, what).map_err(|e| row_error(e, what, row))?;
+            }
+            Ok(Batch::Many(qs))
+        }
+        _ => Err(wrong_shape(what, "(6,) or (N, 6)", &shape)),
+    }
+}
+
+/// Joint angles of shape (6,), checked finite.
+fn joints(obj: &Bound<'_, PyAny>, what: &'static str) -> PyResult<Joints> {
+    let (shape, data) = read(obj, what)?;
+    if shape[..] != [6] {
+        return Err(wrong_shape(what, "(6,)", &shape));
+    }
+    let q = Joints::from_column_slice(&data);
+    check_joints(&q, what).map_err(core_error)?;
+    Ok(q)
+}
+
+/// A rigid transform of shape (4, 4), validated by [`se3::pose_from_matrix`].
+fn pose(obj: &Bound<'_, PyAny>, what: &'static str) -> PyResult<Pose> {
+    let (shape, data) = read(obj, what)?;
+    if shape[..] != [4, 4] {
+        return Err(wrong_shape(what, "(4, 4)", &shape));
+    }
+    se3::pose_from_matrix(&Matrix4::from_row_slice(&data), what).map_err(core_error)
+}
+
+/// Rigid transforms of shape (N, 4, 4), each validated by [`se3::pose_from_matrix`].
+fn poses(obj: &Bound<'_, PyAny>, what: &'static str) -> PyResult<Vec<Pose>> {
+    let (shape, data) = read(obj, what)?;
+    if !matches!(shape[..], [_, 4, 4]) {
+        return Err(wrong_shape(what, "(N, 4, 4)", &shape));
+    }
+    data.chunks_exact(16)
+        .enumerate()
+        .map(|(row, m)| {
+            se3::pose_from_matrix(&Matrix4::from_row_slice(m), what)
+                .map_err(|e| row_error(e, what, row))
+        })
+        .collect()
+}
+
+/// A 3×3 matrix, checked finite and within `ur5_core::se3::ORTHONORMAL_TOL` of a rotation
+/// (returned as given, not projected).
+fn rotation(obj: &Bound<'_, PyAny>, what: &'static str) -> PyResult<Matrix3<f64>> {
+    let (shape, data) = read(obj, what)?;
+    if shape[..] != [3, 3] {
+        return Err(wrong_shape(what, "(3, 3)", &shape));
+    }
+    let r = Matrix3::from_row_slice(&data);
+    se3::rotation_from_matrix(&r, what).map_err(core_error)?;
+    Ok(r)
+}
+
+/// A finite 3-vector.
+fn vector3(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vector3<f64>> {
+    let (shape, data) = read(obj, what)?;
+    if shape[..] != [3] {
+        return Err(wrong_shape(what, "(3,)", &shape));
+    }
+    if let Some(i) = data.iter().position(|x| !x.is_finite()) {
+        return Err(error(format!(
+            "{what}: entry {i} is {}, entries must be finite",
+            data[i]
+        )));
+    }
+    Ok(Vector3::from_column_slice(&data))
+}
+
+// ---------------------------------------------------------------------------------------------
+// Output
+
+fn array<'py>(
+    py: Python<'py>,
+    shape: Vec<usize>,
+    data: Vec<f64>,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    PyArray1::from_vec(py, data).reshape(shape)
+}
+
+/// Appends the 4×4 homogeneous matrix of `g` in C order.
+fn push_pose(out: &mut Vec<f64>, g: &Pose) {
+    out.extend_from_slice(g.to_homogeneous().transpose().as_slice());
+}
+
+fn pose_array<'py>(py: Python<'py>, g: &Pose) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let mut out = Vec::with_capacity(16);
+    push_pose(&mut out, g);
+    array(py, vec![4, 4], out)
+}
+
+// ---------------------------------------------------------------------------------------------
+// Robot
+
+/// A six-joint serial arm of revolute joints (immutable).
+///
+/// Build it with `Robot.ur5()` (the UR5 from its DH table, with analytic inverse kinematics)
+/// or from a URDF with `Robot.from_urdf` / `Robot.from_urdf_str` (kinematics by products of
+/// exponentials; no inverse kinematics).
+///
+/// Conventions: metres and radians; poses are 4×4 homogeneous matrices of `tool0` in the base
+/// frame of the model (`base`, UR's DH frame 0, for `Robot.ur5()`; the URDF's base link for a
+/// URDF model); twists and Jacobian columns are (v, ω), linear part first.
+///
+/// Forward kinematics is the product of exponentials (Murray, Li & Sastry eq. 3.3)
+/// g_st(q) = exp(ξ̂₁q₁) ··· exp(ξ̂₆q₆) g_st(0).
+#[pyclass(frozen, name = "Robot", module = "ur5")]
+struct PyRobot {
+    inner: Robot,
+}
+
+/// Applies `f` to one configuration or to each row of a batch (without the GIL) and returns
+/// the results as an array of shape `item` or (N, *item).
+fn map_joints<'py>(
+    py: Python<'py>,
+    robot: &Robot,
+    q: &Bound<'py, PyAny>,
+    item: &[usize],
+    f: fn(&Robot, &Joints, &mut Vec<f64>),
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let size: usize = item.iter().product();
+    match joints_batch(q, "q")? {
+        Batch::One(q) => {
+            let mut out = Vec::with_capacity(size);
+            f(robot, &q, &mut out);
+            array(py, item.to_vec(), out)
+        }
+        Batch::Many(qs) => {
+            let out = py.detach(|| {
+                let mut out = Vec::with_capacity(size * qs.len());
+                for q in &qs {
+                    f(robot, q, &mut out);
+                }
+                out
+            });
+            let shape = std::iter::once(qs.len())
+                .chain(item.iter().copied())
+                .collect();
+            array(py, shape, out)
+        }
+    }
+}
+
+impl PyRobot {
+    fn ik_core(&self, pose_obj: &Bound<'_, PyAny>, q6_preferred: f64) -> PyResult<IkSolutions> {
+        let g = pose(pose_obj, "pose")?;
+        self.inner.ik(&g, q6_preferred).map_err(core_error)
+    }
+}
+
+#[pymethods]
+impl PyRobot {
+    /// The UR5 from Universal Robots' published DH table, in the `base` frame (UR's DH frame
+    /// 0, z up), with closed-form kinematics and analytic inverse kinematics.
+    #[staticmethod]
+    fn ur5() -> Self {
+        Self {
+            inner: Robot::ur5(),
+        }
+    }
+
+    /// Loads the chain from `base_link` to `tip_link` of the URDF file at `path` (str or
+    /// os.PathLike). Joints must be revolute, continuous or fixed, six of them moving.
+    ///
+    /// Raises Ur5Error when the file cannot be read or parsed or the chain is unusable; the
+    /// message starts with `path:` (or `base_link:` / `tip_link:` for a link the file lacks).
+    #[staticmethod]
+    #[pyo3(signature = (path, base_link = "base_link", tip_link = "tool0"))]
+    fn from_urdf(path: PathBuf, base_link: &str, tip_link: &str) -> PyResult<Self> {
+        Robot::from_urdf(path, base_link, tip_link)
+            .map(|inner| Self { inner })
+            .map_err(|e| urdf_error(e, "path", base_link, tip_link))
+    }
+
+    /// Loads the chain from `base_link` to `tip_link` of a URDF document given as text
+    /// (e.g. `ur5.UR5_URDF`).
+    ///
+    /// Raises Ur5Error when the text cannot be parsed or the chain is unusable; the message
+    /// starts with `xml:` (or `base_link:` / `tip_link:` for a link the document lacks).
+    #[staticmethod]
+    #[pyo3(signature = (xml, base_link = "base_link", tip_link = "tool0"))]
+    fn from_urdf_str(xml: &str, base_link: &str, tip_link: &str) -> PyResult<Self> {
+        Robot::from_urdf_str(xml, base_link, tip_link)
+            .map(|inner| Self { inner })
+            .map_err(|e| urdf_error(e, "xml", base_link, tip_link))
+    }
+
+    /// The model's name (str).
+    #[getter]
+    fn name(&self) -> &str {
+        self.inner.name()
+    }
+
+    /// The joint names, base to tip (list of 6 str).
+    #[getter]
+    fn joint_names(&self) -> Vec<String> {
+        self.inner.joint_names().to_vec()
+    }
+
+    /// The joint limits in radians, an array of shape (6, 2): row i is (lower, upper) of
+    /// joint i + 1 (±inf for a continuous URDF joint).
+    #[getter]
+    fn limits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let data = self
+            .inner
+            .limits()
+            .iter()
+            .flat_map(|l| [l.lower, l.upper])
+            .collect();
+        array(py, vec![6, 2], data)
+    }
+
+    /// Forward kinematics g_st(q): the pose of the tip (`tool0`) in the base frame as a 4×4
+    /// homogeneous matrix, g_st(q) = exp(ξ̂₁q₁) ··· exp(ξ̂₆q₆) g_st(0) (product of exponentials; the UR5
+    /// model evaluates the equal closed-form DH product).
+    ///
+    /// q: joint angles (rad), shape (6,) -> (4, 4), or a batch (N, 6) -> (N, 4, 4) computed
+    /// without the GIL.
+    fn fk<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        map_joints(py, &self.inner, q, &[4, 4], |r, q, out| {
+            push_pose(out, &r.fk(q))
+        })
+    }
+
+    /// The body Jacobian J_b(q), shape (6, 6): column i is the twist of joint i + 1 in the tool
+    /// frame, (v, ω) with the linear part in rows 0..3, so that the tool's body velocity is
+    /// V_b = J_b q̇ (the hat of V_b is g⁻¹ ġ).
+    ///
+    /// q: shape (6,) -> (6, 6), or a batch (N, 6) -> (N, 6, 6) computed without the GIL.
+    fn body_jacobian<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        map_joints(py, &self.inner, q, &[6, 6], |r, q, out| {
+            out.extend_from_slice(r.body_jacobian(q).transpose().as_slice());
+        })
+    }
+
+    /// The space Jacobian J_s(q) = Ad_g J_b(q), shape (6, 6): column i is the twist of joint
+    /// i + 1 in the base frame, (v, ω) with the linear part in rows 0..3, so that the tool's
+    /// spatial velocity is V_s = J_s q̇ (the hat of V_s is ġ g⁻¹).
+    ///
+    /// q: shape (6,) -> (6, 6), or a batch (N, 6) -> (N, 6, 6) computed without the GIL.
+    fn space_jacobian<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        map_joints(py, &self.inner, q, &[6, 6], |r, q, out| {
+            out.extend_from_slice(r.space_jacobian(q).transpose().as_slice());
+        })
+    }
+
+    /// The pose in the base frame of each joint's link frame, shape (6, 4, 4): for the UR5 DH
+    /// frames 1…6, the last being `tool0`.
+    ///
+    /// q: shape (6,) -> (6, 4, 4), or a batch (N, 6) -> (N, 6, 4, 4) computed without the GIL.
+    fn frames<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        map_joints(py, &self.inner, q, &[6, 4, 4], |r, q, out| {
+            for g in r.frames(q) {
+                push_pose(out, &g);
+            }
+        })
+    }
+
+    /// The manipulability measures of the body Jacobian at q (shape (6,)), a dict with the
+    /// smallest singular value "sigma_min", the inverse condition number
+    /// "inverse_condition" = σ_min / σ_max and "det" = |det J_b|.
+    fn manipulability<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let m = self.inner.manipulability(&joints(q, "q")?);
+        let dict = PyDict::new(py);
+        dict.set_item("sigma_min", m.sigma_min)?;
+        dict.set_item("inverse_condition", m.inverse_condition)?;
+        dict.set_item("det", m.det)?;
+        Ok(dict)
+    }
+
+    /// Every joint configuration q with fk(q) = pose (the 4×4 pose of `tool0` in `base`): a
+    /// list of at most 8 IkSolution, each verified by forward kinematics (d_SO3 and d_R3 at
+    /// most 1e-9), angles wrapped to [-π, π], no two alike. An unreachable pose gives [];
+    /// `ik_reason` says why.
+    ///
+    /// q6_preferred: the value joint 6 takes where the wrist is singular (sin q5 ≈ 0); pass
+    /// the current q6. Raises Ur5Error for an invalid pose or a model without UR geometry.
+    #[pyo3(signature = (pose, *, q6_preferred = 0.0))]
+    fn ik(&self, pose: &Bound<'_, PyAny>, q6_preferred: f64) -> PyResult<Vec<PyIkSolution>> {
+        Ok(self
+            .ik_core(pose, q6_preferred)?
+            .iter()
+            .map(|&inner| PyIkSolution { inner })
+            .collect())
+    }
+
+    /// Why `ik(pose)` lacks some or all branches, as a sentence (the first obstacle met), or
+    /// None when every branch was found.
+    #[pyo3(signature = (pose, *, q6_preferred = 0.0))]
+    fn ik_reason(&self, pose: &Bound<'_, PyAny>, q6_preferred: f64) -> PyResult<Option<String>> {
+        Ok(self
+            .ik_core(pose, q6_preferred)?
+            .unreachable()
+            .map(|u| u.to_string()))
+    }
+
+    /// The solution of `pose` nearest to `current` (shape (6,)) in Euclidean joint distance,
+    /// each joint taken as whichever of qi, qi − 2π, qi + 2π within the joint limits is
+    /// closest to its current value (so q may lie outside [-π, π]); q6 at a wrist singularity
+    /// keeps its current value. None when no solution fits the limits.
+    fn ik_nearest(
+        &self,
+        pose: &Bound<'_, PyAny>,
+        current: &Bound<'_, PyAny>,
+    ) -> PyResult<Option<PyIkSolution>> {
+        let g = self::pose(pose, "pose")?;
+        let current = joints(current, "current")?;
+        let nearest = self.inner.ik_nearest(&g, &current).map_err(core_error)?;
+        Ok(nearest.map(|inner| PyIkSolution { inner }))
+    }
+
+    /// The reference project's choice among the solutions of `pose`: elbow up, shoulder right,
+    /// and wrist down within 0.3 m of the base axis (horizontal distance of the goal), wrist
+    /// up beyond. None when that branch has no solution.
+    #[pyo3(signature = (pose, *, q6_preferred = 0.0))]
+    fn ik_reference(
+        &self,
+        pose: &Bound<'_, PyAny>,
+        q6_preferred: f64,
+    ) -> PyResult<Option<PyIkSolution>> {
+        Ok(self
+            .ik_core(pose, q6_preferred)?
+            .reference()
+            .map(|inner| PyIkSolution { inner }))
+    }
+
+    /// `ik` of each pose of a batch of shape (N, 4, 4), computed without the GIL: a list of N
+    /// lists of IkSolution.
+    #[pyo3(signature = (poses, *, q6_preferred = 0.0))]
+    fn ik_batch(
+        &self,
+        py: Python<'_>,
+        poses: &Bound<'_, PyAny>,
+        q6_preferred: f64,
+    ) -> PyResult<Vec<Vec<PyIkSolution>>> {
+        let goals = self::poses(poses, "poses")?;
+        let robot = &self.inner;
+        let solved: Result<Vec<IkSolutions>, Error> =
+            py.detach(|| goals.iter().map(|g| robot.ik(g, q6_preferred)).collect());
+        Ok(solved
+            .map_err(core_error)?
+            .iter()
+            .map(|s| s.iter().map(|&inner| PyIkSolution { inner }).collect())
+            .collect())
+    }
+
+    fn __repr__(&self) -> String {
+        let ik = if self.inner.ur_geometry().is_some() {
+            "analytic"
+        } else {
+            "none"
+        };
+        format!("Robot(name='{}', ik='{ik}')", self.inner.name())
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// IkSolution
+
+/// One inverse-kinematics solution: joint angles and the branch they lie on.
+///
+/// Attributes: `q` (float64 array (6,), rad), `shoulder` ("left" or "right": the side of the
+/// reach the shoulder offset lies on, seen from above), `elbow` ("up" or "down": the elbow
+/// above or below the shoulder–wrist line), `wrist` ("up" or "down": wrist 2 above or below
+/// wrist 1; when level, "up" means farther out along the reach).
+#[pyclass(frozen, eq, name = "IkSolution", module = "ur5")]
+#[derive(PartialEq)]
+struct PyIkSolution {
+    inner: IkSolution,
+}
+
+#[pymethods]
+impl PyIkSolution {
+    /// The joint angles, radians, a float64 array of shape (6,) (a fresh copy).
+    #[getter]
+    fn q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.inner.q.as_slice())
+    }
+
+    /// "left" or "right".
+    #[getter]
+    fn shoulder(&self) -> &'static str {
+        self.inner.branch.shoulder.as_str()
+    }
+
+    /// "up" or "down".
+    #[getter]
+    fn elbow(&self) -> &'static str {
+        self.inner.branch.elbow.as_str()
+    }
+
+    /// "up" or "down".
+    #[getter]
+    fn wrist(&self) -> &'static str {
+        self.inner.branch.wrist.as_str()
+    }
+
+    fn __repr__(&self) -> String {
+        let q: Vec<String> = self.inner.q.iter().map(|x| format!("{x:.6}")).collect();
+        format!(
+            "IkSolution(q=[{}], shoulder='{}', elbow='{}', wrist='{}')",
+            q.join(", "),
+            self.shoulder(),
+            self.elbow(),
+            self.wrist()
+        )
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Functions
+
+/// Rotation distance d_SO3(R, Rd) = ||R − Rd||_F = sqrt(tr((R − Rd)(R − Rd)ᵀ)), the Frobenius
+/// norm; a rotation error of angle θ gives 2√2·|sin(θ/2)|. R and Rd: rotation matrices (3, 3).
+#[pyfunction]
+#[allow(non_snake_case)]
+fn d_so3(R: &Bound<'_, PyAny>, Rd: &Bound<'_, PyAny>) -> PyResult<f64> {
+    Ok(ur5_core::d_so3(&rotation(R, "R")?, &rotation(Rd, "Rd")?))
+}
+
+/// Position distance d_R3(r, rd) = ||r − rd||, the Euclidean norm; r and rd of shape (3,).
+#[pyfunction]
+fn d_r3(r: &Bound<'_, PyAny>, rd: &Bound<'_, PyAny>) -> PyResult<f64> {
+    Ok(ur5_core::d_r3(&vector3(r, "r")?, &vector3(rd, "rd")?))
+}
+
+/// g_tool0_gripper, the gripper's tool centre point in `tool0` (4, 4): the rotation Rz(−π/2)
+/// with the translation (0, 0, GRIPPER_LENGTH).
+#[pyfunction]
+fn gripper_in_tool0(py: Python<'_>) -> PyResult<Bound<'_, PyArrayDyn<f64>>> {
+    pose_array(py, &frames::gripper_in_tool0())
+}
+
+/// The tool0 goal (4, 4) that puts the gripper at `gripper_goal` (4, 4, in `base`):
+/// g_base_tool0 = g_base_gripper · g_tool0_gripper⁻¹.
+#[pyfunction]
+fn tool0_goal<'py>(
+    py: Python<'py>,
+    gripper_goal: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    pose_array(
+        py,
+        &frames::tool0_goal(&pose(gripper_goal, "gripper_goal")?),
+    )
+}
+
+/// The gripper pose (4, 4) of a tool0 pose (4, 4): g_base_gripper = g_base_tool0 ·
+/// g_tool0_gripper.
+#[pyfunction]
+fn gripper_pose<'py>(
+    py: Python<'py>,
+    tool0_pose: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    pose_array(py, &frames::gripper_pose(&pose(tool0_pose, "tool0_pose")?))
+}
+
+/// g_base_link_base, the pose (4, 4) of `base` (UR's DH frame 0) in a ROS URDF's `base_link`:
+/// the rotation Rz(π), its own inverse.
+#[pyfunction]
+fn base_in_base_link(py: Python<'_>) -> PyResult<Bound<'_, PyArrayDyn<f64>>> {
+    pose_array(py, &frames::base_in_base_link())
+}
+
+/// A pose (4, 4) given in `base` expressed in `base_link`: g_base_link_x = g_base_link_base ·
+/// g_base_x.
+#[pyfunction]
+fn to_base_link<'py>(
+    py: Python<'py>,
+    pose: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    pose_array(py, &frames::to_base_link(&self::pose(pose, "pose")?))
+}
+
+/// A pose (4, 4) given in `base_link` expressed in `base`: g_base_x = g_base_link_base⁻¹ ·
+/// g_base_link_x.
+#[pyfunction]
+fn from_base_link<'py>(
+    py: Python<'py>,
+    pose: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    pose_array(py, &frames::from_base_link(&self::pose(pose, "pose")?))
+}
+
+/// UR5 kinematics (ur5-core): product-of-exponentials forward kinematics, body and space
+/// Jacobians with (v, ω) columns, manipulability, analytic inverse kinematics with all eight
+/// branches, URDF models and the fixed frame transforms.
+#[pymodule]
+fn _ur5(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("Ur5Error", py.get_type::<Ur5Error>())?;
+    m.add_class::<PyRobot>()?;
+    m.add_class::<PyIkSolution>()?;
+    m.add_function(wrap_pyfunction!(d_so3, m)?)?;
+    m.add_function(wrap_pyfunction!(d_r3, m)?)?;
+    m.add_function(wrap_pyfunction!(gripper_in_tool0, m)?)?;
+    m.add_function(wrap_pyfunction!(tool0_goal, m)?)?;
+    m.add_function(wrap_pyfunction!(gripper_pose, m)?)?;
+    m.add_function(wrap_pyfunction!(base_in_base_link, m)?)?;
+    m.add_function(wrap_pyfunction!(to_base_link, m)?)?;
+    m.add_function(wrap_pyfunction!(from_base_link, m)?)?;
+    m.add("UR5_URDF", ur5_core::urdf::UR5_URDF)?;
+    m.add("GRIPPER_LENGTH", frames::GRIPPER_LENGTH)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

@@ -1,0 +1,199 @@
+//! `ur5 ik`: every joint solution that puts tool0 (or the gripper) at a pose.
+
+use std::io::Write;
+
+use clap::Args;
+use serde::Serialize;
+use ur5_core::nalgebra::{Matrix4, Rotation3, Translation3};
+use ur5_core::{IkSolutions, Pose, Robot, frames, se3};
+
+use crate::{Failure, FrameArg, Outcome, parse};
+
+/// Arguments of `ur5 ik`.
+#[derive(Debug, Args)]
+#[command(
+    group = clap::ArgGroup::new("goal").required(true).args(["pose", "xyz"]),
+    after_help = "\
+Exit codes: 0 solutions found, 1 no solution (the reason is printed), 2 bad input.
+
+Examples:
+  ur5 ik --xyz -0.3,0.2,0.1 --rpy 180,0,-90
+  ur5 ik --frame gripper --json --pose 1,0,0,0.4,0,-1,0,0.1,0,0,-1,0.2,0,0,0,1"
+)]
+pub struct IkArgs {
+    /// The frame the goal pose is for: the flange, or the gripper's tool centre point (then the
+    /// flange goal is goal · gripper_in_tool0⁻¹).
+    #[arg(long, value_enum, default_value_t = FrameArg::Tool0)]
+    frame: FrameArg,
+    /// Print one JSON object {frame, solutions: [{q, shoulder, elbow, wrist}, …]}; with no
+    /// solution, "solutions": [] and "unreachable": the reason.
+    #[arg(long)]
+    json: bool,
+    /// The goal as a homogeneous 4×4 matrix in base, its 16 entries row by row, comma-separated
+    /// (the rotation block must be orthonormal, the last row 0,0,0,1).
+    #[arg(long, value_name = "M00,M01,...,M33", allow_hyphen_values = true, conflicts_with_all = ["xyz", "rpy"])]
+    pose: Option<String>,
+    /// The goal's position in base, metres (with --rpy).
+    #[arg(
+        long,
+        value_name = "X,Y,Z",
+        allow_hyphen_values = true,
+        requires = "rpy"
+    )]
+    xyz: Option<String>,
+    /// The goal's orientation as roll, pitch, yaw in degrees, R = Rz(yaw)·Ry(pitch)·Rx(roll)
+    /// (with --xyz).
+    #[arg(
+        long,
+        value_name = "R,P,Y",
+        allow_hyphen_values = true,
+        requires = "xyz"
+    )]
+    rpy: Option<String>,
+    /// The value q6 takes (radians) where the wrist is singular (q5 = 0 or π) and only q4 ± q6
+    /// is determined.
+    #[arg(
+        long,
+        value_name = "RAD",
+        default_value = "0",
+        allow_hyphen_values = true
+    )]
+    q6: String,
+}
+
+/// A validated `ik` request.
+struct Request {
+    frame: FrameArg,
+    json: bool,
+    /// The goal of tool0 in base.
+    tool0_goal: Pose,
+    q6_preferred: f64,
+}
+
+/// The answer of `ik`.
+#[derive(Serialize)]
+struct Report {
+    frame: &'static str,
+    solutions: Vec<SolutionReport>,
+    /// Why there is no solution; only present when there is none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    unreachable: Option<String>,
+}
+
+/// One solution with its branch labels.
+#[derive(Serialize)]
+struct SolutionReport {
+    q: [f64; 6],
+    shoulder: &'static str,
+    elbow: &'static str,
+    wrist: &'static str,
+}
+
+impl IkArgs {
+    /// Checks the arguments and turns the goal into a tool0 pose.
+    fn validate(&self) -> Result<Request, Failure> {
+        let goal = match (&self.pose, &self.xyz, &self.rpy) {
+            (Some(pose), _, _) => {
+                let entries = parse::list::<16>(pose, "--pose")?;
+                se3::pose_from_matrix(&Matrix4::from_row_slice(&entries), "--pose")?
+            }
+            (None, Some(xyz), Some(rpy)) => {
+                let [x, y, z] = parse::finite_list::<3>(xyz, "--xyz")?;
+                let [roll, pitch, yaw] = parse::finite_list::<3>(rpy, "--rpy")?;
+                let rotation = Rotation3::from_euler_angles(
+                    roll.to_radians(),
+                    pitch.to_radians(),
+                    yaw.to_radians(),
+                );
+                Pose::from_parts(Translation3::new(x, y, z), rotation)
+            }
+            // clap enforces the goal group and the --xyz/--rpy pairing.
+            _ => {
+                return Err(Failure::Input(
+                    "give the goal as --pose or as --xyz with --rpy".into(),
+                ));
+            }
+        };
+        let tool0_goal = match self.frame {
+            FrameArg::Tool0 => goal,
+            FrameArg::Gripper => frames::tool0_goal(&goal),
+        };
+        let q6_preferred = parse::finite(&self.q6, "--q6")?;
+        Ok(Request {
+            frame: self.frame,
+            json: self.json,
+            tool0_goal,
+            q6_preferred,
+        })
+    }
+}
+
+/// Validates, solves and prints.
+pub fn run(args: &IkArgs, out: &mut impl Write) -> Result<Outcome, Failure> {
+    let request = args.validate()?;
+    let solutions = Robot::ur5().ik(&request.tool0_goal, request.q6_preferred)?;
+    let report = report(request.frame, &solutions);
+    if request.json {
+        serde_json::to_writer(&mut *out, &report)?;
+        writeln!(out)?;
+    } else {
+        write_human(&report, &solutions, out)?;
+    }
+    Ok(if solutions.is_empty() {
+        Outcome::NoSolution
+    } else {
+        Outcome::Done
+    })
+}
+
+/// The report of a set of solutions.
+fn report(frame: FrameArg, solutions: &IkSolutions) -> Report {
+    let unreachable = solutions.is_empty().then(|| reason(solutions));
+    Report {
+        frame: frame.as_str(),
+        solutions: solutions
+            .iter()
+            .map(|s| SolutionReport {
+                q: std::array::from_fn(|i| s.q[i]),
+                shoulder: s.branch.shoulder.as_str(),
+                elbow: s.branch.elbow.as_str(),
+                wrist: s.branch.wrist.as_str(),
+            })
+            .collect(),
+        unreachable,
+    }
+}
+
+/// Why branches are missing, as text.
+fn reason(solutions: &IkSolutions) -> String {
+    match solutions.unreachable() {
+        Some(why) => why.to_string(),
+        None => "no branch of the inverse kinematics reaches the pose".to_owned(),
+    }
+}
+
+/// The human-readable form of a report.
+fn write_human(
+    report: &Report,
+    solutions: &IkSolutions,
+    out: &mut impl Write,
+) -> std::io::Result<()> {
+    if report.solutions.is_empty() {
+        return writeln!(out, "no solution: {}", reason(solutions));
+    }
+    let count = report.solutions.len();
+    let noun = if count == 1 { "solution" } else { "solutions" };
+    writeln!(out, "{count} {noun} for {} (q1 … q6, rad):", report.frame)?;
+    for (i, s) in report.solutions.iter().enumerate() {
+        let labels = format!(
+            "shoulder {:<5}  elbow {:<4}  wrist {:<4}",
+            s.shoulder, s.elbow, s.wrist
+        );
+        let q = s.q.map(|x| format!("{x:>10.6}")).join(" ");
+        writeln!(out, "  {}  {labels}  {q}", i + 1)?;
+    }
+    if let Some(why) = solutions.unreachable() {
+        writeln!(out, "other branches are missing: {why}")?;
+    }
+    Ok(())
+}

@@ -1,0 +1,313 @@
+//! Analytic inverse kinematics against forward kinematics (the product of exponentials, not the
+//! closed form IK verifies itself with), branch labels against the joint positions, degenerate
+//! and unreachable poses, the selection policies and the gripper offset.
+
+mod common;
+
+use std::f64::consts::{FRAC_PI_2, PI, TAU};
+
+use proptest::prelude::*;
+use ur5::frames::{gripper_in_tool0, gripper_pose, tool0_goal};
+use ur5::ik::DUPLICATE_TOL;
+use ur5::metrics::pose_distance;
+use ur5::nalgebra::{Vector2, Vector3};
+use ur5::{
+    Elbow, Error, IkSolution, Joints, Pose, Robot, Shoulder, Unreachable, Wrist, wrap_angle,
+};
+
+fn same_joints(a: &Joints, b: &Joints, tol: f64) -> bool {
+    (0..6).all(|i| wrap_angle(a[i] - b[i]).abs() < tol)
+}
+
+/// The labels read off the joint positions of `frames(q)`, or `None` where a label is within
+/// `margin` of its boundary. Independent of the solver's own arithmetic.
+fn labels_from_geometry(
+    robot: &Robot,
+    q: &Joints,
+    margin: f64,
+) -> Option<(Shoulder, Elbow, Wrist)> {
+    let f = robot.frames(q);
+    let origin = |i: usize| f[i].translation.vector;
+    let (shoulder, elbow, wrist1, wrist2) = (origin(0), origin(1), origin(2), origin(4));
+    let wrist1_offset = origin(3);
+    // Shoulder: the offset from the arm plane to wrist 1, against "left" of the reach.
+    let reach = wrist2.xy().normalize();
+    let left = Vector2::new(-reach.y, reach.x);
+    let offset = (wrist1_offset - wrist1).xy();
+    let side = offset.dot(&left);
+    // Elbow: above the shoulder–wrist line, horizontal axis pointing to the wrist's side.
+    let outward = (wrist1 - shoulder).xy();
+    if outward.norm() < margin {
+        return None;
+    }
+    let h = outward.normalize();
+    let plane = |p: Vector3<f64>| Vector2::new((p - shoulder).xy().dot(&h), p.z - shoulder.z);
+    let (w, e) = (plane(wrist1), plane(elbow));
+    let above = w.x * e.y - w.y * e.x;
+    // Wrist: wrist 2 above wrist 1, or when level farther out.
+    let rise = wrist2.z - wrist1_offset.z;
+    let out = (wrist2 - wrist1_offset).xy().dot(&h);
+    if side.abs() < margin || above.abs() < margin || (rise.abs() < margin && rise.abs() > 1e-9) {
+        return None;
+    }
+    let wrist_up = if rise.abs() <= 1e-9 {
+        out > 0.0
+    } else {
+        rise > 0.0
+    };
+    Some((
+        if side > 0.0 {
+            Shoulder::Left
+        } else {
+            Shoulder::Right
+        },
+        if above > 0.0 { Elbow::Up } else { Elbow::Down },
+        if wrist_up { Wrist::Up } else { Wrist::Down },
+    ))
+}
+
+proptest! {
+    #![proptest_config(common::config(10_000))]
+
+    #[test]
+    fn every_solution_reproduces_the_pose(q in common::joints_full_range()) {
+        let robot = Robot::ur5();
+        let pose = robot.fk(&q);
+        let solutions = robot.ik(&pose, q[5]).unwrap();
+        prop_assert!(!solutions.is_empty());
+        prop_assert!(solutions.len() <= 8);
+        for s in &solutions {
+            let (d_so3, d_r3) = pose_distance(&robot.fk_poe(&s.q), &pose);
+            prop_assert!(d_so3 <= 1e-9 && d_r3 <= 1e-9, "{s:?}: {d_so3:e} {d_r3:e}");
+            prop_assert!(s.q.iter().all(|x| (-PI..=PI).contains(x)));
+        }
+        prop_assert!(
+            solutions.iter().any(|s| same_joints(&s.q, &q, 1e-7)),
+            "{q:?} not among {:?}", solutions.as_slice()
+        );
+        // No two solutions alike, no branch twice.
+        let all = solutions.as_slice();
+        for (i, a) in all.iter().enumerate() {
+            for b in &all[i + 1..] {
+                prop_assert!(!same_joints(&a.q, &b.q, DUPLICATE_TOL));
+                prop_assert_ne!(a.branch, b.branch);
+            }
+        }
+    }
+
+    #[test]
+    fn labels_match_the_joint_positions(q in common::joints()) {
+        let robot = Robot::ur5();
+        for s in &robot.ik(&robot.fk(&q), q[5]).unwrap() {
+            if let Some((shoulder, elbow, wrist)) = labels_from_geometry(&robot, &s.q, 1e-6) {
+                prop_assert_eq!(s.branch.shoulder, shoulder, "{:?}", s);
+                prop_assert_eq!(s.branch.elbow, elbow, "{:?}", s);
+                prop_assert_eq!(s.branch.wrist, wrist, "{:?}", s);
+            }
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(common::config(2_000))]
+
+    /// Gripper-down goals over the table, the main use: level wrists, labels by "out".
+    #[test]
+    fn gripper_down_goals(x in -0.7..0.7f64, y in -0.7..0.7f64, z in 0.0..0.4f64, yaw in -PI..PI) {
+        prop_assume!(Vector2::new(x, y).norm() > 0.25);
+        let robot = Robot::ur5();
+        let down = ur5::se3::exp_so3(&Vector3::new(PI, 0.0, 0.0)) * ur5::se3::exp_so3(&Vector3::new(0.0, 0.0, yaw));
+        let goal = Pose::from_parts(Vector3::new(x, y, z).into(), down);
+        let tool = tool0_goal(&goal);
+        for s in &robot.ik(&tool, 0.0).unwrap() {
+            let (d_so3, d_r3) = pose_distance(&gripper_pose(&robot.fk_poe(&s.q)), &goal);
+            prop_assert!(d_so3 <= 1e-9 && d_r3 <= 1e-9);
+            if let Some((shoulder, elbow, wrist)) = labels_from_geometry(&robot, &s.q, 1e-6) {
+                prop_assert_eq!((s.branch.shoulder, s.branch.elbow, s.branch.wrist), (shoulder, elbow, wrist));
+            }
+        }
+    }
+}
+
+#[test]
+fn generic_poses_have_eight_distinct_solutions() {
+    let robot = Robot::ur5();
+    for q in [
+        Joints::new(0.1, -1.2, 1.4, -1.8, -1.4, 0.3),
+        Joints::new(-2.0, -0.6, -1.0, 0.5, 2.2, -1.0),
+        Joints::new(1.0, -2.0, 0.8, -0.3, 0.9, 3.0),
+    ] {
+        let solutions = robot.ik(&robot.fk(&q), 0.0).unwrap();
+        assert_eq!(solutions.len(), 8, "{q:?}");
+        let mut branches: Vec<_> = solutions.iter().map(|s| s.branch).collect();
+        branches.dedup();
+        assert_eq!(branches.len(), 8);
+        assert_eq!(solutions.unreachable(), None);
+    }
+}
+
+#[test]
+fn wrist_singularity_takes_the_preferred_q6() {
+    let robot = Robot::ur5();
+    let q = Joints::new(0.4, -1.0, 1.2, -0.5, 0.0, 0.7);
+    let pose = robot.fk(&q);
+    for preferred in [0.0, 0.7, -2.5] {
+        let solutions = robot.ik(&pose, preferred).unwrap();
+        assert!(!solutions.is_empty());
+        for s in &solutions {
+            assert!(s.q.iter().all(|x| x.is_finite()));
+            let (d_so3, d_r3) = pose_distance(&robot.fk_poe(&s.q), &pose);
+            assert!(d_so3 <= 1e-9 && d_r3 <= 1e-9);
+            if s.q[4].abs() < 1e-9 {
+                assert!((wrap_angle(s.q[5] - preferred)).abs() < 1e-12, "{s:?}");
+            }
+        }
+    }
+    // With the preferred value the original configuration itself comes back.
+    assert!(
+        robot
+            .ik(&pose, 0.7)
+            .unwrap()
+            .iter()
+            .any(|s| same_joints(&s.q, &q, 1e-9))
+    );
+}
+
+#[test]
+fn unreachable_poses_give_an_empty_set_and_a_reason() {
+    let robot = Robot::ur5();
+    let far = Pose::translation(3.0, 0.0, 0.0);
+    let solutions = robot.ik(&far, 0.0).unwrap();
+    assert!(solutions.is_empty());
+    assert!(matches!(
+        solutions.unreachable(),
+        Some(Unreachable::ElbowOutOfReach { .. })
+    ));
+    // Tool pointing down with the wrist-2 centre on the joint-1 axis.
+    let on_axis = tool0_goal(&Pose::from_parts(
+        Vector3::new(0.0, 0.0, 0.3).into(),
+        ur5::se3::exp_so3(&Vector3::new(PI, 0.0, 0.0)),
+    ));
+    let on_axis = Pose::from_parts(Vector3::new(0.0, 0.0, 0.4).into(), on_axis.rotation);
+    let solutions = robot.ik(&on_axis, 0.0).unwrap();
+    assert!(solutions.is_empty());
+    let reason = solutions.unreachable().unwrap();
+    assert!(matches!(reason, Unreachable::WristNearBaseAxis { .. }));
+    assert!(reason.to_string().contains("base axis"), "{reason}");
+}
+
+#[test]
+fn boundary_poses_give_finite_answers() {
+    let robot = Robot::ur5();
+    // Arm stretched (q3 = 0), wrist centre exactly d4 from the base axis, and both at once.
+    for q in [
+        Joints::new(0.3, -0.4, 0.0, 0.5, 1.0, 0.2),
+        Joints::new(0.3, -0.4, 0.0, -0.4, 0.0, 0.2),
+        Joints::new(0.0, -FRAC_PI_2, 0.0, -FRAC_PI_2, 0.0, 0.0),
+    ] {
+        let solutions = robot.ik(&robot.fk(&q), q[5]).unwrap();
+        for s in &solutions {
+            assert!(s.q.iter().all(|x| x.is_finite()), "{s:?}");
+        }
+    }
+}
+
+#[test]
+fn invalid_input_is_refused() {
+    let robot = Robot::ur5();
+    let mut m = Pose::identity().to_homogeneous();
+    m[(0, 3)] = f64::NAN;
+    let bad = Pose::from_parts(
+        Vector3::new(f64::NAN, 0.0, 0.0).into(),
+        Pose::identity().rotation,
+    );
+    assert!(matches!(
+        robot.ik(&bad, 0.0),
+        Err(Error::NonFinitePose { what: "pose", .. })
+    ));
+    let skewed = ur5::nalgebra::Rotation3::from_matrix_unchecked(ur5::nalgebra::Matrix3::new(
+        1.0, 0.1, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0,
+    ));
+    let skewed = Pose::from_parts(Vector3::new(0.3, 0.3, 0.3).into(), skewed);
+    assert!(matches!(
+        robot.ik(&skewed, 0.0),
+        Err(Error::NotRotation { .. })
+    ));
+    assert!(matches!(
+        robot.ik(&Pose::identity(), f64::NAN),
+        Err(Error::NonFiniteJoint { .. })
+    ));
+    let current = Joints::new(0.0, f64::INFINITY, 0.0, 0.0, 0.0, 0.0);
+    assert!(matches!(
+        robot.ik_nearest(&Pose::identity(), &current),
+        Err(Error::NonFiniteJoint { joint: 2, .. })
+    ));
+    let urdf = Robot::from_urdf_str(ur5::urdf::UR5_URDF, "base_link", "tool0").unwrap();
+    assert!(matches!(
+        urdf.ik(&Pose::identity(), 0.0),
+        Err(Error::IkUnavailable { .. })
+    ));
+}
+
+#[test]
+fn nearest_keeps_the_current_branch_and_turn() {
+    let robot = Robot::ur5();
+    let q = Joints::new(0.1, -1.2, 1.4, -1.8, -1.4, 0.3);
+    let pose = robot.fk(&q);
+    let nearest = robot
+        .ik_nearest(&pose, &(q + Joints::repeat(0.05)))
+        .unwrap()
+        .unwrap();
+    assert!(same_joints(&nearest.q, &q, 1e-9));
+    assert!((nearest.q - q).amax() < 1e-9);
+    // Joint 1 a full turn away: the ±2π variant within the limits is chosen.
+    let mut turned = q;
+    turned[0] -= TAU;
+    let nearest = robot.ik_nearest(&pose, &turned).unwrap().unwrap();
+    assert!((nearest.q - turned).amax() < 1e-9, "{nearest:?}");
+    // Limits that admit no variant give none.
+    let tight = [ur5::JointLimit {
+        lower: 5.0,
+        upper: 6.0,
+    }; 6];
+    assert_eq!(robot.ik(&pose, 0.0).unwrap().nearest(&q, &tight), None);
+}
+
+#[test]
+fn reference_policy_follows_its_filter() {
+    let robot = Robot::ur5();
+    let down = ur5::se3::exp_so3(&Vector3::new(PI, 0.0, 0.0));
+    for (x, y, dropped) in [
+        (0.25, -0.1, Wrist::Down),
+        (0.4, -0.45, Wrist::Up),
+        (-0.3, -0.45, Wrist::Up),
+    ] {
+        let goal = tool0_goal(&Pose::from_parts(Vector3::new(x, y, 0.1).into(), down));
+        let solutions = robot.ik(&goal, 0.0).unwrap();
+        let chosen: IkSolution = solutions.reference().unwrap();
+        assert_eq!(chosen.branch.elbow, Elbow::Up);
+        assert_eq!(chosen.branch.shoulder, Shoulder::Right);
+        assert_ne!(chosen.branch.wrist, dropped);
+    }
+}
+
+/// DESIGN: a gripper goal becomes a tool0 goal by right-multiplying with the inverse offset, and
+/// fk(q) · g_tool0_gripper reproduces the gripper goal.
+#[test]
+fn gripper_offset_reproduces_the_gripper_goal() {
+    let robot = Robot::ur5();
+    let gripper_goal = Pose::from_parts(
+        Vector3::new(0.30, -0.45, 0.05).into(),
+        ur5::se3::exp_so3(&Vector3::new(PI, 0.0, 0.0)),
+    );
+    let solutions = robot.ik(&tool0_goal(&gripper_goal), 0.0).unwrap();
+    assert!(!solutions.is_empty());
+    for s in &solutions {
+        let reached = robot.fk(&s.q) * gripper_in_tool0();
+        let (d_so3, d_r3) = pose_distance(&reached, &gripper_goal);
+        assert!(d_so3 <= 1e-9 && d_r3 <= 1e-9);
+        // The flange sits 0.1303 m above the gripper point when the gripper points down.
+        let flange = robot.fk(&s.q).translation.vector;
+        assert!((flange - Vector3::new(0.30, -0.45, 0.05 + 0.1303)).norm() < 1e-9);
+    }
+}
