@@ -1,17 +1,13 @@
 """The type stubs ur5/_ur5.pyi agree with the compiled module (mypy's stubtest)."""
 
-import importlib.util
 import os
 import pathlib
 import subprocess
 import sys
 
-import pytest
-
 ALLOWLIST = pathlib.Path(__file__).parents[2] / "crates" / "ur5-py" / "stubtest-allowlist.txt"
 
 
-@pytest.mark.skipif(importlib.util.find_spec("mypy") is None, reason="mypy is not installed")
 def test_stubtest(tmp_path):
     command = [sys.executable, "-m", "mypy.stubtest", "ur5", "--mypy-config-file", os.devnull]
     if ALLOWLIST.exists():

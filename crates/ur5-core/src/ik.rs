@@ -343,6 +343,9 @@ impl Robot {
 
 impl UrGeometry {
     /// The unverified candidates (see the module docs); obstacles are recorded in `out`.
+    ///
+    /// Sines and cosines are carried algebraically from the pose; each angle costs one `atan2`.
+    /// The wrist flip (q₅, q₆, q₂₃₄) → (−q₅, q₆ + π, q₂₃₄ + π) gives the second wrist branch.
     fn ik_candidates(
         &self,
         pose: &Pose,
@@ -353,22 +356,36 @@ impl UrGeometry {
         let (x6, y6, z6): (Vector3<f64>, Vector3<f64>, Vector3<f64>) =
             (r.column(0).into(), r.column(1).into(), r.column(2).into());
         let p5 = pose.translation.vector - z6 * self.d6;
-        let rho = p5.xy().norm();
+        let rho = (p5.x * p5.x + p5.y * p5.y).sqrt();
         let mut found = [None; 8];
-        if rho < self.d4.abs() {
+        if rho < self.d4.abs() || rho == 0.0 {
             out.miss(Unreachable::WristNearBaseAxis {
                 distance: rho,
                 min: self.d4.abs(),
             });
             return found.into_iter().flatten();
         }
-        let psi = p5.y.atan2(p5.x);
-        let offset = (self.d4 / rho).clamp(-1.0, 1.0).asin();
-        let reach_max = self.a2.abs() + self.a3.abs();
-        let reach_min = (self.a2.abs() - self.a3.abs()).abs();
+        // q₁ = ψ + α or ψ + π − α, with (cos ψ, sin ψ) = p₅xy/ρ and sin α = d₄/ρ.
+        let (c_psi, s_psi) = (p5.x / rho, p5.y / rho);
+        let s_alpha = (self.d4 / rho).clamp(-1.0, 1.0);
+        let c_alpha = (1.0 - s_alpha * s_alpha).sqrt();
+        let shoulders = [
+            (
+                c_psi * c_alpha - s_psi * s_alpha,
+                s_psi * c_alpha + c_psi * s_alpha,
+            ),
+            (
+                -(c_psi * c_alpha + s_psi * s_alpha),
+                -(s_psi * c_alpha - c_psi * s_alpha),
+            ),
+        ];
+        let reach = (
+            (self.a2.abs() - self.a3.abs()).abs(),
+            self.a2.abs() + self.a3.abs(),
+        );
         let mut k = 0;
-        for q1 in [psi + offset, psi + std::f64::consts::PI - offset] {
-            let (s1, c1) = q1.sin_cos();
+        for (c1, s1) in shoulders {
+            let q1 = libm::atan2(s1, c1);
             let x1 = Vector3::new(c1, s1, 0.0);
             let z1 = Vector3::new(s1, -c1, 0.0);
             let shoulder = if self.d4 * p5.dot(&x1) < 0.0 {
@@ -377,64 +394,118 @@ impl UrGeometry {
                 Shoulder::Right
             };
             let c5 = z6.dot(&z1);
-            let s5_abs = z6.dot(&x1).hypot(z6.z);
-            for s5 in [s5_abs, -s5_abs] {
-                let q5 = s5.atan2(c5);
-                let q6 = if s5_abs < WRIST_SINGULAR_TOL {
-                    q6_preferred
-                } else {
-                    (-z1.dot(&y6) * s5.signum()).atan2(z1.dot(&x6) * s5.signum())
-                };
-                let (s6, c6) = q6.sin_cos();
-                let x5 = x6 * c6 - y6 * s6;
-                let x4 = x5 * c5 - z6 * s5;
-                let (c234, s234) = (x4.dot(&x1), x4.z);
-                let q234 = s234.atan2(c234);
-                // Wrist 1 in the arm plane, about the shoulder: p₄ = p₅ − d₅z₄, z₄ = (s₂₃₄, −c₂₃₄, 0)₁.
-                let x = p5.dot(&x1) - self.d5 * s234;
-                let y = p5.z - self.d1 + self.d5 * c234;
-                let distance = x.hypot(y);
-                let c3 = (distance * distance - self.a2 * self.a2 - self.a3 * self.a3)
-                    / (2.0 * self.a2 * self.a3);
-                if c3.abs() > 1.0 + LABEL_TOL {
-                    out.miss(Unreachable::ElbowOutOfReach {
-                        distance,
-                        min: reach_min,
-                        max: reach_max,
-                    });
-                    continue;
-                }
-                let c3 = c3.clamp(-1.0, 1.0);
-                let s3_abs = (1.0 - c3 * c3).sqrt();
-                let outward = if x >= 0.0 { 1.0 } else { -1.0 };
-                let wrist =
-                    if -c234 > LABEL_TOL || (c234.abs() <= LABEL_TOL && outward * s234 > 0.0) {
-                        Wrist::Up
-                    } else {
-                        Wrist::Down
-                    };
-                for s3 in [s3_abs, -s3_abs] {
-                    let q3 = s3.atan2(c3);
-                    let q2 = y.atan2(x) - (self.a3 * s3).atan2(self.a2 + self.a3 * c3);
-                    let q4 = q234 - q2 - q3;
-                    let elbow = if -outward * self.a2 * self.a3 * s3 > 0.0 {
-                        Elbow::Up
-                    } else {
-                        Elbow::Down
-                    };
-                    let q = Joints::new(q1, q2, q3, q4, q5, q6).map(wrap_angle);
-                    found[k] = Some(IkSolution {
-                        q,
-                        branch: Branch {
-                            shoulder,
-                            elbow,
-                            wrist,
-                        },
-                    });
+            let (a, b) = (z6.dot(&x1), z6.z);
+            let s5 = (a * a + b * b).sqrt();
+            let singular = s5 < WRIST_SINGULAR_TOL;
+            let (s6, c6, q6) = if singular {
+                let (s, c) = libm::sincos(q6_preferred);
+                (s, c, q6_preferred)
+            } else {
+                let (s, c) = (-z1.dot(&y6), z1.dot(&x6));
+                let h = (s * s + c * c).sqrt();
+                (s / h, c / h, libm::atan2(s, c))
+            };
+            let x4 = (x6 * c6 - y6 * s6) * c5 - z6 * s5;
+            let (c234, s234) = (x4.dot(&x1), x4.z);
+            let wrist = WristAngles {
+                q5: libm::atan2(s5, c5),
+                q6,
+                q234: libm::atan2(s234, c234),
+                c234,
+                s234,
+            };
+            let flips = if singular { 1 } else { 2 };
+            for w in [wrist, wrist.flipped()].into_iter().take(flips) {
+                for s in self.arm_candidates(&p5, &x1, &w, q1, shoulder, reach, out) {
+                    found[k] = Some(s);
                     k += 1;
                 }
             }
         }
         found.into_iter().flatten()
+    }
+
+    /// Both elbows of one shoulder and wrist: the planar 2R arm reaching wrist 1,
+    /// p₄ = p₅ − d₅z₄ with z₄ = (s₂₃₄, −c₂₃₄, 0) in frame 1.
+    #[allow(clippy::too_many_arguments)]
+    fn arm_candidates(
+        &self,
+        p5: &Vector3<f64>,
+        x1: &Vector3<f64>,
+        w: &WristAngles,
+        q1: f64,
+        shoulder: Shoulder,
+        (reach_min, reach_max): (f64, f64),
+        out: &mut IkSolutions,
+    ) -> impl Iterator<Item = IkSolution> + use<> {
+        let x = p5.dot(x1) - self.d5 * w.s234;
+        let y = p5.z - self.d1 + self.d5 * w.c234;
+        let distance = (x * x + y * y).sqrt();
+        let c3 = (distance * distance - self.a2 * self.a2 - self.a3 * self.a3)
+            / (2.0 * self.a2 * self.a3);
+        let mut found = [None; 2];
+        if c3.abs() > 1.0 + LABEL_TOL {
+            out.miss(Unreachable::ElbowOutOfReach {
+                distance,
+                min: reach_min,
+                max: reach_max,
+            });
+            return found.into_iter().flatten();
+        }
+        let c3 = c3.clamp(-1.0, 1.0);
+        let s3 = (1.0 - c3 * c3).sqrt();
+        let outward = if x >= 0.0 { 1.0 } else { -1.0 };
+        let level = w.c234.abs() <= LABEL_TOL;
+        let wrist = if -w.c234 > LABEL_TOL || (level && outward * w.s234 > 0.0) {
+            Wrist::Up
+        } else {
+            Wrist::Down
+        };
+        // q₂ = atan2(y, x) − atan2(a₃ sin q₃, a₂ + a₃ cos q₃); the other elbow negates q₃ and β.
+        let phi = libm::atan2(y, x);
+        let beta = libm::atan2(self.a3 * s3, self.a2 + self.a3 * c3);
+        let q3 = libm::atan2(s3, c3);
+        for (slot, sign) in found.iter_mut().zip([1.0, -1.0]) {
+            let (q2, q3) = (phi - sign * beta, sign * q3);
+            let elbow = if -outward * self.a2 * self.a3 * sign * s3 > 0.0 {
+                Elbow::Up
+            } else {
+                Elbow::Down
+            };
+            let q = Joints::new(q1, q2, q3, w.q234 - q2 - q3, w.q5, w.q6).map(wrap_angle);
+            *slot = Some(IkSolution {
+                q,
+                branch: Branch {
+                    shoulder,
+                    elbow,
+                    wrist,
+                },
+            });
+        }
+        found.into_iter().flatten()
+    }
+}
+
+/// The wrist angles of one candidate, with cos and sin of q₂₃₄.
+#[derive(Clone, Copy)]
+struct WristAngles {
+    q5: f64,
+    q6: f64,
+    q234: f64,
+    c234: f64,
+    s234: f64,
+}
+
+impl WristAngles {
+    /// The other wrist branch: (q₅, q₆, q₂₃₄) → (−q₅, q₆ + π, q₂₃₄ + π).
+    fn flipped(self) -> Self {
+        use std::f64::consts::PI;
+        Self {
+            q5: -self.q5,
+            q6: self.q6 + PI,
+            q234: self.q234 + PI,
+            c234: -self.c234,
+            s234: -self.s234,
+        }
     }
 }

@@ -70,5 +70,8 @@ pub fn check_joints(q: &Joints, what: &'static str) -> Result<()> {
 /// Wraps an angle into [−π, π] (x − 2πk for the integer k that brings it there).
 pub fn wrap_angle(x: f64) -> f64 {
     use std::f64::consts::{PI, TAU};
-    (x + PI).rem_euclid(TAU) - PI
+    if (-PI..=PI).contains(&x) {
+        return x;
+    }
+    (x - TAU * (x / TAU).round()).clamp(-PI, PI)
 }

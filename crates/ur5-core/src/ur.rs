@@ -178,12 +178,12 @@ struct Chain {
 impl Chain {
     #[inline(always)]
     fn new(g: &UrGeometry, q: &Joints) -> Self {
-        let (s1, c1) = q[0].sin_cos();
-        let (s2, c2) = q[1].sin_cos();
-        let (s3, c3) = q[2].sin_cos();
-        let (s4, c4) = q[3].sin_cos();
-        let (s5, c5) = q[4].sin_cos();
-        let (s6, c6) = q[5].sin_cos();
+        let (s1, c1) = libm::sincos(q[0]);
+        let (s2, c2) = libm::sincos(q[1]);
+        let (s3, c3) = libm::sincos(q[2]);
+        let (s4, c4) = libm::sincos(q[3]);
+        let (s5, c5) = libm::sincos(q[4]);
+        let (s6, c6) = libm::sincos(q[5]);
         let (c23, s23) = (c2 * c3 - s2 * s3, s2 * c3 + c2 * s3);
         let (c234, s234) = (c23 * c4 - s23 * s4, s23 * c4 + c23 * s4);
         let p2 = Vector3::new(g.a2 * c2, g.a2 * s2, 0.0);

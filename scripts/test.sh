@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Runs every test of the project on a fresh machine: formatting, lints, the Rust tests, then
+# the Python binding built into a virtual environment (.venv) and its pytest suite.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+echo "== cargo fmt --check"
+cargo fmt --all -- --check
+
+echo "== cargo clippy"
+cargo clippy --workspace --all-targets --locked -- -D warnings
+
+echo "== cargo test"
+cargo test --workspace --locked
+
+echo "== Python: build the binding into .venv and run pytest"
+python3 -m venv .venv
+.venv/bin/python -m pip install --quiet --upgrade pip
+.venv/bin/python -m pip install --quiet "maturin>=1.9.4,<2" numpy pytest mypy
+# Build in the shared target directory so the Rust crates compiled above are reused.
+CARGO_TARGET_DIR="$PWD/target" .venv/bin/python -m pip install --quiet --force-reinstall --no-deps --no-build-isolation ./crates/ur5-py
+.venv/bin/python -m pytest
