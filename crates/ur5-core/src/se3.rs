@@ -5,7 +5,7 @@
 //! small angle the code switches to its Taylor series (below [`SERIES_ANGLE`]); the logarithm has
 //! its own branch near θ = π, where the skew part of R vanishes and the axis comes from R + Rᵀ.
 
-use nalgebra::{Matrix3, Matrix4, Matrix6, Rotation3, SVD, Vector3, Vector6};
+use nalgebra::{Matrix3, Matrix4, Matrix6, Rotation3, SMatrix, SVD, Vector3, Vector6};
 
 use crate::{Error, Pose, Result};
 
@@ -227,19 +227,7 @@ pub fn adjoint_inv(g: &Pose) -> Matrix6<f64> {
 /// a rotation within that tolerance is projected onto SO(3) (the nearest rotation, U Vᵀ of
 /// its SVD). `what` names the argument in the error.
 pub fn pose_from_matrix(m: &Matrix4<f64>, what: &'static str) -> Result<Pose> {
-    for row in 0..4 {
-        for col in 0..4 {
-            let value = m[(row, col)];
-            if !value.is_finite() {
-                return Err(Error::NonFinitePose {
-                    what,
-                    row,
-                    col,
-                    value,
-                });
-            }
-        }
-    }
+    check_finite(m, what)?;
     let last = [m[(3, 0)], m[(3, 1)], m[(3, 2)], m[(3, 3)]];
     let expected = [0.0, 0.0, 0.0, 1.0];
     if last
@@ -278,22 +266,27 @@ pub fn rotation_from_matrix(r: &Matrix3<f64>, what: &'static str) -> Result<Rota
 /// ‖RᵀR − I‖ below which a rotation counts as orthonormal to rounding and is not projected.
 const ROUNDING_TOL: f64 = 1e-14;
 
+/// Refuses the first non-finite entry of `m`, naming its row and column.
+fn check_finite<const R: usize, const C: usize>(
+    m: &SMatrix<f64, R, C>,
+    what: &'static str,
+) -> Result<()> {
+    match m.iter().position(|x| !x.is_finite()) {
+        // Entries are stored column by column.
+        Some(i) => Err(Error::NonFinitePose {
+            what,
+            row: i % R,
+            col: i / R,
+            value: m[i],
+        }),
+        None => Ok(()),
+    }
+}
+
 /// Checks that a 3×3 matrix is finite and within [`ORTHONORMAL_TOL`] of SO(3); returns its
 /// deviation ‖RᵀR − I‖.
 fn check_rotation(r: &Matrix3<f64>, what: &'static str) -> Result<f64> {
-    for row in 0..3 {
-        for col in 0..3 {
-            let value = r[(row, col)];
-            if !value.is_finite() {
-                return Err(Error::NonFinitePose {
-                    what,
-                    row,
-                    col,
-                    value,
-                });
-            }
-        }
-    }
+    check_finite(r, what)?;
     let deviation = (r.transpose() * r - Matrix3::identity()).norm();
     let det = r.determinant();
     if deviation > ORTHONORMAL_TOL || det <= 0.0 {
