@@ -28,12 +28,13 @@ fn labels_from_geometry(
 ) -> Option<(Shoulder, Elbow, Wrist)> {
     let f = robot.frames(q);
     let origin = |i: usize| f[i].translation.vector;
-    let (shoulder, elbow, wrist1, wrist2) = (origin(0), origin(1), origin(2), origin(4));
-    let wrist1_offset = origin(3);
-    // Shoulder: the offset from the arm plane to wrist 1, against "left" of the reach.
-    let reach = wrist2.xy().normalize();
+    // DH frame i lies on joint i + 1: shoulder, elbow, wrist 1, wrist 2, wrist 3.
+    let (shoulder, elbow, wrist1, wrist2, wrist3) =
+        (origin(0), origin(1), origin(2), origin(3), origin(4));
+    // Shoulder: the offset from the arm plane along the wrist-1 axis, against "left" of the reach.
+    let reach = wrist3.xy().normalize();
     let left = Vector2::new(-reach.y, reach.x);
-    let offset = (wrist1_offset - wrist1).xy();
+    let offset = (wrist2 - wrist1).xy();
     let side = offset.dot(&left);
     // Elbow: above the shoulder–wrist line, horizontal axis pointing to the wrist's side.
     let outward = (wrist1 - shoulder).xy();
@@ -44,9 +45,9 @@ fn labels_from_geometry(
     let plane = |p: Vector3<f64>| Vector2::new((p - shoulder).xy().dot(&h), p.z - shoulder.z);
     let (w, e) = (plane(wrist1), plane(elbow));
     let above = w.x * e.y - w.y * e.x;
-    // Wrist: wrist 2 above wrist 1, or when level farther out.
-    let rise = wrist2.z - wrist1_offset.z;
-    let out = (wrist2 - wrist1_offset).xy().dot(&h);
+    // Wrist: wrist 3 above wrist 2, or when level farther out.
+    let rise = wrist3.z - wrist2.z;
+    let out = (wrist3 - wrist2).xy().dot(&h);
     if side.abs() < margin || above.abs() < margin || (rise.abs() < margin && rise.abs() > 1e-9) {
         return None;
     }
@@ -183,7 +184,7 @@ fn unreachable_poses_give_an_empty_set_and_a_reason() {
         solutions.unreachable(),
         Some(Unreachable::ElbowOutOfReach { .. })
     ));
-    // Tool pointing down with the wrist-2 centre on the joint-1 axis.
+    // Tool pointing down with the wrist centre on the joint-1 axis.
     let on_axis = tool0_goal(&Pose::from_parts(
         Vector3::new(0.0, 0.0, 0.3).into(),
         ur5::se3::exp_so3(&Vector3::new(PI, 0.0, 0.0)),

@@ -1,6 +1,7 @@
 //! Analytic inverse kinematics of a UR arm: every solution, labelled by branch.
 //!
-//! With p₅ = p − d₆z₆ the wrist-2 centre of the tool pose (R, p), the UR geometry
+//! With p₅ = p − d₆z₆ the wrist centre (wrist 3, DH frame 5's origin) of the tool pose (R, p),
+//! the UR geometry
 //! (see [`crate::ur`]) gives, in order:
 //!
 //! 1. q₁ from p₅·z₁ = d₄: q₁ = ψ + asin(d₄/ρ) or ψ + π − asin(d₄/ρ), ψ = atan2(p₅y, p₅x),
@@ -9,7 +10,8 @@
 //! 3. q₆ from z₁·x₆ = sin q₅ cos q₆ and z₁·y₆ = −sin q₅ sin q₆ (the caller's preferred value
 //!    when |sin q₅| < [`WRIST_SINGULAR_TOL`]: only q₂₃₄ ± q₆ is then fixed);
 //! 4. q₂₃₄ from x₄ = cos q₅ x₅ − sin q₅ z₅ with x₅ = cos q₆ x₆ − sin q₆ y₆;
-//! 5. q₃ and q₂ from the planar 2R arm reaching p₄ = p₅ − d₅z₄ (law of cosines, both elbows;
+//! 5. q₃ and q₂ from the planar 2R arm reaching wrist 1 (p₄ = p₅ − d₅z₄ projected on the
+//!    arm plane) (law of cosines, both elbows;
 //!    no solution beyond reach), and q₄ = q₂₃₄ − q₂ − q₃.
 //!
 //! That is up to 2 × 2 × 2 = 8 solutions. Each is wrapped into [−π, π], checked by forward
@@ -65,16 +67,17 @@ pub enum Elbow {
     Down,
 }
 
-/// Where wrist 2 is relative to wrist 1 (the reference project calls this wrist out/in).
+/// Where the wrist centre is relative to wrist 2 (the reference project calls this wrist out/in).
 ///
-/// **Up** means wrist 2 (joint 5) lies above wrist 1 (joint 4). When the two are level within
-/// [`LABEL_TOL`], as for every pose with the tool pointing straight down, **up** means wrist 2
-/// lies farther out along the arm's reach than wrist 1 ("wrist out").
+/// **Up** means wrist 3 (joint 6, the wrist centre) lies above wrist 2 (joint 5) along the
+/// joint-5 axis. When the two are level within [`LABEL_TOL`], as for every pose with the tool
+/// pointing straight down, **up** means wrist 3 lies farther out along the arm's reach than
+/// wrist 2 ("wrist out").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Wrist {
-    /// Wrist 2 above (or, level, outside) wrist 1.
+    /// Wrist 3 above (or, level, outside) wrist 2.
     Up,
-    /// Wrist 2 below (or, level, inside) wrist 1.
+    /// Wrist 3 below (or, level, inside) wrist 2.
     Down,
 }
 
@@ -144,9 +147,9 @@ pub struct IkSolution {
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[non_exhaustive]
 pub enum Unreachable {
-    /// The wrist-2 centre is closer to the base axis than the shoulder offset d₄ allows.
+    /// The wrist centre is closer to the base axis than the shoulder offset d₄ allows.
     WristNearBaseAxis {
-        /// Horizontal distance of the wrist-2 centre from the base axis (m).
+        /// Horizontal distance of the wrist centre from the base axis (m).
         distance: f64,
         /// The smallest possible, |d₄| (m).
         min: f64,

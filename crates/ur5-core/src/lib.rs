@@ -34,6 +34,7 @@ pub mod ik;
 pub mod kinematics;
 pub mod metrics;
 pub mod robot;
+pub mod safety;
 pub mod se3;
 pub mod ur;
 pub mod urdf;
@@ -43,6 +44,7 @@ pub use frames::Frame;
 pub use ik::{Branch, Elbow, IkSolution, IkSolutions, Shoulder, Unreachable, Wrist};
 pub use metrics::{Manipulability, d_r3, d_so3};
 pub use robot::{JointLimit, Robot};
+pub use safety::{ArmPoint, SafetyLimits, Violation};
 pub use se3::Twist;
 pub use ur::UrGeometry;
 

@@ -500,8 +500,8 @@ impl PyRobot {
 ///
 /// Attributes: `q` (float64 array (6,), rad), `shoulder` ("left" or "right": the side of the
 /// reach the shoulder offset lies on, seen from above), `elbow` ("up" or "down": the elbow
-/// above or below the shoulder–wrist line), `wrist` ("up" or "down": wrist 2 above or below
-/// wrist 1; when level, "up" means farther out along the reach).
+/// above or below the shoulder–wrist line), `wrist` ("up" or "down": wrist 3, the wrist centre,
+/// above or below wrist 2; when level, "up" means farther out along the reach).
 #[pyclass(frozen, eq, name = "IkSolution", module = "ur5")]
 #[derive(PartialEq)]
 struct PyIkSolution {

@@ -52,7 +52,7 @@ class IkSolution:
         """The elbow above or below the shoulder-wrist line."""
     @property
     def wrist(self) -> Literal["up", "down"]:
-        """Wrist 2 above or below wrist 1 (level: "up" means farther out along the reach)."""
+        """Wrist 3 (the wrist centre) above or below wrist 2 (level: "up" means farther out along the reach)."""
     def __eq__(self, other: object, /) -> bool: ...
     def __ne__(self, other: object, /) -> bool: ...
     __hash__: ClassVar[None]  # type: ignore[assignment]

@@ -1,0 +1,237 @@
+//! Safety checks on a configuration before it is executed: manipulability (distance from a
+//! singularity), the floor, the joint limits, finite values, and the joint-speed bound.
+//!
+//! A controller proposes the next configuration, asks [`SafetyLimits::check`] about it, and
+//! only yields the step if the answer is `Ok`; the [`Violation`] says what would have gone wrong.
+
+use crate::frames::gripper_in_tool0;
+use crate::{Joints, Manipulability, Robot};
+
+/// The thresholds of the checks.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SafetyLimits {
+    /// Smallest allowed value of the smallest manipulability measure
+    /// ([`Manipulability::smallest`]). Default 0.003.
+    pub singularity_threshold: f64,
+    /// Height above the floor z = 0 (m) that every point from the elbow outwards must keep.
+    /// Default 0.01 m.
+    pub floor_margin: f64,
+    /// Largest joint speed (rad/s); faster steps are scaled down as a whole. Default 1 rad/s
+    /// (the UR5's hardware limit is π rad/s).
+    pub max_joint_speed: f64,
+}
+
+impl Default for SafetyLimits {
+    fn default() -> Self {
+        Self {
+            singularity_threshold: 0.003,
+            floor_margin: 0.01,
+            max_joint_speed: 1.0,
+        }
+    }
+}
+
+/// A point of the arm whose height is checked against the floor: the joint centres from the
+/// elbow outwards, the flange and the gripper point.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ArmPoint {
+    /// The elbow, joint 3 (DH frame 2's origin).
+    Elbow,
+    /// Wrist 1, joint 4 (DH frame 3's origin).
+    Wrist1,
+    /// Wrist 2, joint 5 (DH frame 4's origin).
+    Wrist2,
+    /// Wrist 3, joint 6 (DH frame 5's origin), the wrist centre.
+    Wrist3,
+    /// The flange, tool0.
+    Tool0,
+    /// The gripper's tool centre point.
+    Gripper,
+}
+
+impl ArmPoint {
+    /// Its name in messages and logs.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Self::Elbow => "elbow",
+            Self::Wrist1 => "wrist 1",
+            Self::Wrist2 => "wrist 2",
+            Self::Wrist3 => "wrist 3",
+            Self::Tool0 => "tool0",
+            Self::Gripper => "gripper",
+        }
+    }
+}
+
+/// Which manipulability measure fell below the threshold.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Measure {
+    /// The smallest singular value σ_min of J_b.
+    SigmaMin,
+    /// The inverse condition number σ_min / σ_max.
+    InverseCondition,
+    /// |det J_b|.
+    Determinant,
+}
+
+impl Measure {
+    /// Its name in messages and logs.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Self::SigmaMin => "sigma_min",
+            Self::InverseCondition => "inverse_condition",
+            Self::Determinant => "det",
+        }
+    }
+}
+
+/// Why a configuration may not be executed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum Violation {
+    /// A joint value is NaN or infinite.
+    NonFinite {
+        /// Joint index, 1-based.
+        joint: usize,
+    },
+    /// A joint is outside its limits.
+    JointLimit {
+        /// Joint index, 1-based.
+        joint: usize,
+        /// Its value (rad).
+        value: f64,
+    },
+    /// A point of the arm is below the floor margin.
+    Floor {
+        /// The lowest offending point.
+        point: ArmPoint,
+        /// Its height (m).
+        z: f64,
+    },
+    /// The configuration is too close to a singularity.
+    Singular {
+        /// The smallest measure.
+        measure: Measure,
+        /// Its value.
+        value: f64,
+    },
+}
+
+impl std::fmt::Display for Violation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::NonFinite { joint } => write!(f, "joint {joint} is not finite"),
+            Self::JointLimit { joint, value } => {
+                write!(f, "joint {joint} at {value:.4} rad is outside its limits")
+            }
+            Self::Floor { point, z } => {
+                write!(
+                    f,
+                    "the {} would be at z = {z:.4} m, below the floor margin",
+                    point.as_str()
+                )
+            }
+            Self::Singular { measure, value } => {
+                write!(f, "near a singularity: {} = {value:.3e}", measure.as_str())
+            }
+        }
+    }
+}
+
+impl Robot {
+    /// The heights (m) of the points checked against the floor, from the elbow outwards.
+    ///
+    /// The joint centres are the origins of the frames on joints 3…6: DH frames 2…5 for UR
+    /// models, the child links of joints 3…6 for URDF models.
+    pub fn floor_heights(&self, q: &Joints) -> [(ArmPoint, f64); 6] {
+        let frames = self.frames(q);
+        // DH frame i sits on joint i + 1; a URDF joint's child link sits on the joint itself.
+        let (first, tool0) = match self.ur {
+            Some(_) => (1, frames[5]),
+            None => (2, self.fk(q)),
+        };
+        let z = |i: usize| frames[first + i].translation.vector.z;
+        let wrist3 = if first == 1 {
+            z(3)
+        } else {
+            frames[5].translation.vector.z
+        };
+        [
+            (ArmPoint::Elbow, z(0)),
+            (ArmPoint::Wrist1, z(1)),
+            (ArmPoint::Wrist2, z(2)),
+            (ArmPoint::Wrist3, wrist3),
+            (ArmPoint::Tool0, tool0.translation.vector.z),
+            (
+                ArmPoint::Gripper,
+                (tool0 * gripper_in_tool0()).translation.vector.z,
+            ),
+        ]
+    }
+}
+
+impl SafetyLimits {
+    /// Checks a proposed configuration: finite, within the joint limits, every point from the
+    /// elbow outwards at least [`floor_margin`](Self::floor_margin) above z = 0, and the
+    /// smallest manipulability measure at least the threshold. Returns the measures on success.
+    pub fn check(&self, robot: &Robot, q: &Joints) -> Result<Manipulability, Violation> {
+        if let Some(i) = q.iter().position(|x| !x.is_finite()) {
+            return Err(Violation::NonFinite { joint: i + 1 });
+        }
+        if let Some(i) = (0..6).find(|&i| !robot.limits()[i].contains(q[i])) {
+            return Err(Violation::JointLimit {
+                joint: i + 1,
+                value: q[i],
+            });
+        }
+        let lowest = robot
+            .floor_heights(q)
+            .into_iter()
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .filter(|&(_, z)| z < self.floor_margin);
+        if let Some((point, z)) = lowest {
+            return Err(Violation::Floor { point, z });
+        }
+        let m = robot.manipulability(q);
+        let (measure, value) = [
+            (Measure::SigmaMin, m.sigma_min),
+            (Measure::InverseCondition, m.inverse_condition),
+            (Measure::Determinant, m.det),
+        ]
+        .into_iter()
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .unwrap_or((Measure::SigmaMin, m.sigma_min));
+        if value < self.singularity_threshold || value.is_nan() {
+            return Err(Violation::Singular { measure, value });
+        }
+        Ok(m)
+    }
+
+    /// The joint step `dq` taken in `dt` seconds, scaled down as a whole (direction kept) so that
+    /// no joint exceeds [`max_joint_speed`](Self::max_joint_speed): dq · min(1, v_max·dt / max|dqᵢ|).
+    pub fn limit_speed(&self, dq: &Joints, dt: f64) -> Joints {
+        let largest = dq.amax();
+        let allowed = self.max_joint_speed * dt;
+        if largest > allowed {
+            dq * (allowed / largest)
+        } else {
+            *dq
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn speed_limit_keeps_direction() {
+        let limits = SafetyLimits::default();
+        let dq = Joints::new(0.1, -0.05, 0.0, 0.02, 0.0, 0.0);
+        let scaled = limits.limit_speed(&dq, 0.008);
+        assert!((scaled.amax() - 0.008).abs() < 1e-15);
+        assert!((scaled.normalize() - dq.normalize()).amax() < 1e-15);
+        let small = Joints::repeat(1e-4);
+        assert_eq!(limits.limit_speed(&small, 0.008), small);
+    }
+}
