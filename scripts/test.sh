@@ -18,5 +18,5 @@ python3 -m venv .venv
 .venv/bin/python -m pip install --quiet --upgrade pip
 .venv/bin/python -m pip install --quiet "maturin>=1.9.4,<2" numpy pytest mypy
 # Build in the shared target directory so the Rust crates compiled above are reused.
-CARGO_TARGET_DIR="$PWD/target" .venv/bin/python -m pip install --quiet --force-reinstall --no-deps --no-build-isolation ./crates/ur5-py
+CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$PWD/target}" .venv/bin/python -m pip install --quiet --force-reinstall --no-deps --no-build-isolation ./crates/ur5-py
 .venv/bin/python -m pytest
