@@ -159,10 +159,14 @@ fn wrist_singularity_takes_the_preferred_q6() {
             assert!(s.q.iter().all(|x| x.is_finite()));
             let (d_so3, d_r3) = pose_distance(&robot.fk_poe(&s.q), &pose);
             assert!(d_so3 <= 1e-9 && d_r3 <= 1e-9);
-            if s.q[4].abs() < 1e-9 {
-                assert!((wrap_angle(s.q[5] - preferred)).abs() < 1e-12, "{s:?}");
+            // Where the wrist is singular, one wrist branch keeps the preferred q6 and the
+            // flipped one has it plus π.
+            if s.q[4].sin().abs() < 1e-9 {
+                let offset = wrap_angle(s.q[5] - preferred).abs();
+                assert!(offset < 1e-12 || (offset - PI).abs() < 1e-12, "{s:?}");
             }
         }
+        assert_eq!(solutions.len(), 8, "both wrist branches at sin q5 = 0");
     }
     // With the preferred value the original configuration itself comes back.
     assert!(
@@ -311,4 +315,36 @@ fn gripper_offset_reproduces_the_gripper_goal() {
         let flange = robot.fk(&s.q).translation.vector;
         assert!((flange - Vector3::new(0.30, -0.45, 0.05 + 0.1303)).norm() < 1e-9);
     }
+}
+
+/// Regression: rounding put the wrist centre 3e-17 m inside |d₄| on the shoulder singularity and
+/// every solution was refused.
+#[test]
+fn shoulder_singularity_is_solved() {
+    let robot = Robot::ur5();
+    for q1 in [0.3, 1.1, 2.0, -0.7, 0.123] {
+        let q = Joints::new(q1, -2.1480205381021324, 1.0, 0.3, 0.8, 0.2);
+        let solutions = robot.ik(&robot.fk(&q), q[5]).unwrap();
+        assert!(
+            solutions.iter().any(|s| same_joints(&s.q, &q, 1e-6)),
+            "{q:?}: {:?}",
+            solutions.unreachable()
+        );
+    }
+}
+
+/// Regression: a rotation 1e-8 off SO(3) was accepted and then every candidate failed the
+/// fk check against it; IK now solves for its projection onto SO(3).
+#[test]
+fn nearly_orthonormal_goal_is_solved() {
+    let robot = Robot::ur5();
+    let q = Joints::new(0.1, -1.2, 1.4, -1.8, -1.5, 0.3);
+    let mut m = robot.fk(&q).to_homogeneous();
+    m[(0, 1)] += 1e-8;
+    let rotation =
+        ur5::nalgebra::Rotation3::from_matrix_unchecked(m.fixed_view::<3, 3>(0, 0).into_owned());
+    let pose = Pose::from_parts(robot.fk(&q).translation, rotation);
+    let solutions = robot.ik(&pose, q[5]).unwrap();
+    assert_eq!(solutions.len(), 8, "{:?}", solutions.unreachable());
+    assert!(solutions.iter().any(|s| same_joints(&s.q, &q, 1e-7)));
 }

@@ -298,9 +298,14 @@ def test_ik_wrist_singular_uses_q6_preferred(robot):
     solutions = robot.ik(pose, q6_preferred=0.7)
     assert solutions
     check_solutions(robot, pose, solutions)
-    for s in solutions:
-        if abs(math.sin(s.q[4])) < 1e-9:
-            assert s.q[5] == pytest.approx(0.7)
+    # Where the wrist is singular, one wrist branch keeps the preferred q6, the flipped one adds pi.
+    singular = [s for s in solutions if abs(math.sin(s.q[4])) < 1e-9]
+    assert singular
+    for s in singular:
+        offset = abs(math.remainder(s.q[5] - 0.7, 2 * math.pi))
+        assert offset == pytest.approx(0.0, abs=1e-12) or offset == pytest.approx(math.pi, abs=1e-12)
+    assert any(s.q[5] == pytest.approx(0.7) for s in singular)
+    assert len(solutions) == 8
 
 
 def test_ik_nearest_and_reference(robot):

@@ -8,7 +8,8 @@
 //!    ρ = ‖(p₅x, p₅y)‖ (no solution when ρ < |d₄|: the wrist centre is too near the base axis);
 //! 2. q₅ from z₆·z₁ = cos q₅ and ‖z₆ × z₁‖ = |sin q₅|, both signs;
 //! 3. q₆ from z₁·x₆ = sin q₅ cos q₆ and z₁·y₆ = −sin q₅ sin q₆ (the caller's preferred value
-//!    when |sin q₅| < [`WRIST_SINGULAR_TOL`]: only q₂₃₄ ± q₆ is then fixed);
+//!    when |sin q₅| < [`WRIST_SINGULAR_TOL`]: only q₂₃₄ ± q₆ is then fixed; the flipped wrist
+//!    branch then has the preferred value + π);
 //! 4. q₂₃₄ from x₄ = cos q₅ x₅ − sin q₅ z₅ with x₅ = cos q₆ x₆ − sin q₆ y₆;
 //! 5. q₃ and q₂ from the planar 2R arm reaching wrist 1 (p₄ = p₅ − d₅z₄ projected on the
 //!    arm plane) (law of cosines, both elbows;
@@ -22,7 +23,7 @@ use nalgebra::Vector3;
 
 use crate::metrics::pose_distance;
 use crate::robot::JointLimit;
-use crate::se3::check_pose;
+use crate::se3::validate_pose;
 use crate::{Error, Joints, Pose, Result, Robot, UrGeometry, check_joints, wrap_angle};
 
 /// Largest d_SO3 and d_R3 (m) between a solution's forward kinematics and the goal.
@@ -33,6 +34,10 @@ pub const WRIST_SINGULAR_TOL: f64 = 1e-10;
 
 /// Two solutions closer than this in every (wrapped) joint are one solution.
 pub const DUPLICATE_TOL: f64 = 1e-9;
+
+/// Slack (m, or the dimensionless cos q₃) by which a pose may miss a reach boundary through
+/// rounding and still be solved; the fk check then decides.
+pub const REACH_TOL: f64 = 1e-12;
 
 /// Tolerance of the geometric tests that decide a label (m, or a dimensionless component).
 pub const LABEL_TOL: f64 = 1e-9;
@@ -309,14 +314,16 @@ impl<'a> IntoIterator for &'a IkSolutions {
 impl Robot {
     /// Every solution of q with fk(q) = `pose` (tool0 in base), at most 8, with their branches.
     ///
-    /// `q6_preferred` is the value joint 6 takes where the wrist is singular (sin q₅ ≈ 0);
-    /// pass the current q₆. Errors only for invalid input: a non-finite or non-rigid pose, a
+    /// `q6_preferred` is the value joint 6 takes where the wrist is singular (sin q₅ ≈ 0) on one
+    /// wrist branch (the flipped branch has it + π); pass the current q₆. A rotation off SO(3)
+    /// within [`ORTHONORMAL_TOL`](crate::se3::ORTHONORMAL_TOL) is solved for its projection. Errors only for invalid input: a non-finite or non-rigid pose, a
     /// non-finite `q6_preferred`, a model without UR geometry.
     pub fn ik(&self, pose: &Pose, q6_preferred: f64) -> Result<IkSolutions> {
         let ur = self.ur.as_ref().ok_or_else(|| Error::IkUnavailable {
             model: self.name.clone(),
         })?;
-        check_pose(pose, "pose")?;
+        // Solve for the nearest rigid pose, so that a rotation off SO(3) by rounding still verifies.
+        let pose = &validate_pose(pose, "pose")?;
         if !q6_preferred.is_finite() {
             return Err(Error::NonFiniteJoint {
                 what: "q6_preferred",
@@ -361,7 +368,8 @@ impl UrGeometry {
         let p5 = pose.translation.vector - z6 * self.d6;
         let rho = (p5.x * p5.x + p5.y * p5.y).sqrt();
         let mut found = [None; 8];
-        if rho < self.d4.abs() || rho == 0.0 {
+        // Rounding can put ρ a hair below |d₄| on the shoulder singularity itself.
+        if rho < self.d4.abs() - REACH_TOL || rho == 0.0 {
             out.miss(Unreachable::WristNearBaseAxis {
                 distance: rho,
                 min: self.d4.abs(),
@@ -417,8 +425,7 @@ impl UrGeometry {
                 c234,
                 s234,
             };
-            let flips = if singular { 1 } else { 2 };
-            for w in [wrist, wrist.flipped()].into_iter().take(flips) {
+            for w in [wrist, wrist.flipped()] {
                 for s in self.arm_candidates(&p5, &x1, &w, q1, shoulder, reach, out) {
                     found[k] = Some(s);
                     k += 1;
@@ -447,7 +454,7 @@ impl UrGeometry {
         let c3 = (distance * distance - self.a2 * self.a2 - self.a3 * self.a3)
             / (2.0 * self.a2 * self.a3);
         let mut found = [None; 2];
-        if c3.abs() > 1.0 + LABEL_TOL {
+        if c3.abs() > 1.0 + REACH_TOL {
             out.miss(Unreachable::ElbowOutOfReach {
                 distance,
                 min: reach_min,

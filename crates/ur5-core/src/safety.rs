@@ -209,7 +209,12 @@ impl SafetyLimits {
 
     /// The joint step `dq` taken in `dt` seconds, scaled down as a whole (direction kept) so that
     /// no joint exceeds [`max_joint_speed`](Self::max_joint_speed): dq · min(1, v_max·dt / max|dqᵢ|).
+    ///
+    /// A `dt` that is not finite and positive allows no motion: the step is zero.
     pub fn limit_speed(&self, dq: &Joints, dt: f64) -> Joints {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Joints::zeros();
+        }
         let largest = dq.amax();
         let allowed = self.max_joint_speed * dt;
         if largest > allowed {
@@ -233,5 +238,8 @@ mod tests {
         assert!((scaled.normalize() - dq.normalize()).amax() < 1e-15);
         let small = Joints::repeat(1e-4);
         assert_eq!(limits.limit_speed(&small, 0.008), small);
+        for dt in [0.0, -0.01, f64::NAN, f64::INFINITY] {
+            assert_eq!(limits.limit_speed(&dq, dt), Joints::zeros());
+        }
     }
 }

@@ -300,10 +300,10 @@ fn check_rotation(r: &Matrix3<f64>, what: &'static str) -> Result<f64> {
     Ok(deviation)
 }
 
-/// Checks that a pose already built is finite and has a proper rotation (a [`Pose`] can hold
-/// any matrix through `from_matrix_unchecked`), without changing it. `what` names the argument
-/// in the error.
-pub fn check_pose(g: &Pose, what: &'static str) -> Result<()> {
+/// A validated copy of a pose already built (a [`Pose`] can hold any matrix through
+/// `from_matrix_unchecked`): finite, its rotation within [`ORTHONORMAL_TOL`] of SO(3) and
+/// projected onto it unless orthonormal to rounding. `what` names the argument in the error.
+pub fn validate_pose(g: &Pose, what: &'static str) -> Result<Pose> {
     let p = &g.translation.vector;
     if let Some(row) = (0..3).find(|&i| !p[i].is_finite()) {
         return Err(Error::NonFinitePose {
@@ -313,7 +313,10 @@ pub fn check_pose(g: &Pose, what: &'static str) -> Result<()> {
             value: p[row],
         });
     }
-    check_rotation(g.rotation.matrix(), what).map(|_| ())
+    Ok(Pose::from_parts(
+        g.translation,
+        rotation_from_matrix(g.rotation.matrix(), what)?,
+    ))
 }
 
 #[cfg(test)]
