@@ -113,6 +113,16 @@ pub enum Error {
         /// Moving joints found.
         count: usize,
     },
+    /// A controller or task setting is out of its range.
+    #[error("{name} is {value}, it must be {requirement}")]
+    InvalidSetting {
+        /// The setting, e.g. `"gain"`.
+        name: &'static str,
+        /// The value given.
+        value: f64,
+        /// What it must be, e.g. `"finite and positive"`.
+        requirement: &'static str,
+    },
     /// Analytic inverse kinematics needs a robot with the UR geometry.
     #[error(
         "inverse kinematics: model `{model}` has no UR geometry (build it with `Robot::ur5()`)"

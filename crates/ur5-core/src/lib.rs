@@ -28,6 +28,7 @@
 
 pub use nalgebra;
 
+pub mod control;
 pub mod error;
 pub mod frames;
 pub mod ik;

@@ -175,6 +175,15 @@ impl SafetyLimits {
     /// elbow outwards at least [`floor_margin`](Self::floor_margin) above z = 0, and the
     /// smallest manipulability measure at least the threshold. Returns the measures on success.
     pub fn check(&self, robot: &Robot, q: &Joints) -> Result<Manipulability, Violation> {
+        self.check_configuration(robot, q)?;
+        let m = robot.manipulability(q);
+        self.check_manipulability(&m)?;
+        Ok(m)
+    }
+
+    /// The checks of [`check`](Self::check) but the manipulability one: finite values, joint
+    /// limits, floor.
+    pub fn check_configuration(&self, robot: &Robot, q: &Joints) -> Result<(), Violation> {
         if let Some(i) = q.iter().position(|x| !x.is_finite()) {
             return Err(Violation::NonFinite { joint: i + 1 });
         }
@@ -189,10 +198,15 @@ impl SafetyLimits {
             .into_iter()
             .min_by(|a, b| a.1.total_cmp(&b.1))
             .filter(|&(_, z)| z < self.floor_margin);
-        if let Some((point, z)) = lowest {
-            return Err(Violation::Floor { point, z });
+        match lowest {
+            Some((point, z)) => Err(Violation::Floor { point, z }),
+            None => Ok(()),
         }
-        let m = robot.manipulability(q);
+    }
+
+    /// The manipulability check of [`check`](Self::check): the smallest measure must reach
+    /// [`singularity_threshold`](Self::singularity_threshold).
+    pub fn check_manipulability(&self, m: &Manipulability) -> Result<(), Violation> {
         let (measure, value) = [
             (Measure::SigmaMin, m.sigma_min),
             (Measure::InverseCondition, m.inverse_condition),
@@ -204,7 +218,7 @@ impl SafetyLimits {
         if value < self.singularity_threshold || value.is_nan() {
             return Err(Violation::Singular { measure, value });
         }
-        Ok(m)
+        Ok(())
     }
 
     /// The joint step `dq` taken in `dt` seconds, scaled down as a whole (direction kept) so that

@@ -1,0 +1,96 @@
+//! Damped least squares with variable damping: q ← q − K·dt·J_bᵀ(J_b J_bᵀ + λ²I)⁻¹ ξ, with
+//! λ² = 0 while σ_min ≥ ε and λ² = λ_max²(1 − (σ_min/ε)²) inside the singular band σ_min < ε
+//! (Nakamura & Hanafusa; Chiaverini). Near a singularity the arm slows down instead of aborting.
+
+use nalgebra::{Matrix6, Vector6};
+
+use super::stepper::{JacobianController, Rule};
+use super::{AbortReason, Reference, Settings};
+use crate::{Error, Jacobian, Joints, Manipulability, Result, Robot};
+
+/// The variable damping: the band ε on σ_min and the largest damping λ_max.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Damping {
+    /// Width ε of the singular band on σ_min. Default 0.05.
+    pub band: f64,
+    /// Damping λ_max at σ_min = 0. Default 0.05.
+    pub max: f64,
+}
+
+impl Default for Damping {
+    fn default() -> Self {
+        Self {
+            band: 0.05,
+            max: 0.05,
+        }
+    }
+}
+
+impl Damping {
+    /// λ² for the smallest singular value σ_min.
+    pub fn lambda_squared(&self, sigma_min: f64) -> f64 {
+        if sigma_min >= self.band {
+            0.0
+        } else {
+            let r = sigma_min / self.band;
+            self.max * self.max * (1.0 - r * r)
+        }
+    }
+}
+
+/// The damped-least-squares rule.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct DampedLeastSquaresRule {
+    damping: Damping,
+}
+
+impl Rule for DampedLeastSquaresRule {
+    fn delta(
+        &self,
+        j: &Jacobian,
+        xi: &Vector6<f64>,
+        m: &Manipulability,
+        s: &Settings,
+    ) -> Result<Joints, AbortReason> {
+        let a = j * j.transpose() + Matrix6::identity() * self.damping.lambda_squared(m.sigma_min);
+        a.cholesky()
+            .map(|c| j.transpose() * c.solve(&(xi * (-s.gain * s.dt))))
+            .filter(|d| d.iter().all(|x| x.is_finite()))
+            .ok_or(AbortReason::NonFinite)
+    }
+
+    fn aborts_near_singularity(&self) -> bool {
+        false
+    }
+}
+
+/// Damped-least-squares control towards a goal or a moving reference.
+pub type DampedLeastSquares = JacobianController<DampedLeastSquaresRule>;
+
+impl DampedLeastSquares {
+    /// Damped least squares from `q0` towards `reference` with `damping`.
+    pub fn new(
+        robot: Robot,
+        q0: &Joints,
+        reference: impl Reference + 'static,
+        settings: Settings,
+        damping: Damping,
+    ) -> Result<Self, Error> {
+        for (name, value) in [("damping band", damping.band), ("damping max", damping.max)] {
+            if !(value > 0.0 && value.is_finite()) {
+                return Err(Error::InvalidSetting {
+                    name,
+                    value,
+                    requirement: "finite and positive",
+                });
+            }
+        }
+        Self::build(
+            robot,
+            q0,
+            Box::new(reference),
+            settings,
+            DampedLeastSquaresRule { damping },
+        )
+    }
+}

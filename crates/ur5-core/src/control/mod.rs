@@ -1,0 +1,294 @@
+//! Controllers as iterators of control ticks.
+//!
+//! Every controller is a value built from validated [`Settings`] (construction returns
+//! `Result`), then iterated: each [`Step`] is one tick of `dt` seconds whose configuration has
+//! passed the safety checks of [`crate::safety`] before it is yielded. When the iterator ends,
+//! [`Finish`] says why ([`Outcome`]), with the final errors and the step count.
+//!
+//! The pose error is the twist ξ = (log(g_d⁻¹ g))^∨ from the desired frame g_d to the current
+//! tool frame g, (v, ω) order; driving it to zero with the body velocity V_b = −Kξ gives the
+//! update rules of the controllers:
+//!
+//! | controller | update |
+//! |---|---|
+//! | [`ResolvedRate`] | q ← q − K·dt·J_b⁻¹ ξ |
+//! | [`TransposeJacobian`] | q ← q − K·dt·J_bᵀ ξ, or Buss's adaptive α in place of K·dt |
+//! | [`DampedLeastSquares`] | q ← q − K·dt·J_bᵀ(J_b J_bᵀ + λ²I)⁻¹ ξ, λ growing near singularities |
+
+mod damped_least_squares;
+mod reference;
+mod resolved_rate;
+mod stepper;
+mod transpose_jacobian;
+
+pub use damped_least_squares::{DampedLeastSquares, Damping};
+pub use reference::{Reference, StraightLine};
+pub use resolved_rate::ResolvedRate;
+pub use stepper::JacobianController;
+pub use transpose_jacobian::{StepSize, TransposeJacobian};
+
+use crate::safety::{ArmPoint, Measure, SafetyLimits, Violation};
+use crate::{Error, Joints, Manipulability, Pose, Result, Twist};
+
+/// One control tick: the configuration reached at time `t` and how far it is from the goal.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Step {
+    /// Time since the controller started (s).
+    pub t: f64,
+    /// Joint angles (rad).
+    pub q: Joints,
+    /// Joint velocity over the tick (rad/s).
+    pub qd: Joints,
+    /// `tool0` in `base`.
+    pub pose: Pose,
+    /// Error twist ξ = (log(g_d⁻¹ g))^∨ to the goal at `t`, (v, ω).
+    pub xi: Twist,
+    /// d_SO3 to the goal.
+    pub d_so3: f64,
+    /// d_R3 to the goal (m).
+    pub d_r3: f64,
+    /// Manipulability of J_b at `q`.
+    pub manipulability: Manipulability,
+}
+
+/// Why a controller stopped before reaching its goal.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum AbortReason {
+    /// The next configuration would be too close to a singularity.
+    Singular {
+        /// The smallest manipulability measure.
+        measure: Measure,
+        /// Its value.
+        value: f64,
+    },
+    /// A point of the arm would go below the floor margin.
+    Floor {
+        /// The point.
+        point: ArmPoint,
+        /// Its height (m).
+        z: f64,
+    },
+    /// A joint would leave its limits.
+    JointLimit {
+        /// Joint index, 1-based.
+        joint: usize,
+        /// The value it would take (rad).
+        value: f64,
+    },
+    /// Keeping a Cartesian path would need a joint to move faster than the speed limit.
+    BranchJump {
+        /// Joint index, 1-based.
+        joint: usize,
+        /// The joint change the next sample would need (rad).
+        delta: f64,
+    },
+    /// The update produced a non-finite value.
+    NonFinite,
+}
+
+impl From<Violation> for AbortReason {
+    fn from(v: Violation) -> Self {
+        match v {
+            Violation::NonFinite { .. } => Self::NonFinite,
+            Violation::JointLimit { joint, value } => Self::JointLimit { joint, value },
+            Violation::Floor { point, z } => Self::Floor { point, z },
+            Violation::Singular { measure, value } => Self::Singular { measure, value },
+        }
+    }
+}
+
+impl std::fmt::Display for AbortReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Singular { measure, value } => {
+                write!(
+                    f,
+                    "singular: {} = {value:.3e} below the threshold",
+                    measure.as_str()
+                )
+            }
+            Self::Floor { point, z } => {
+                write!(f, "floor: the {} would be at z = {z:.4} m", point.as_str())
+            }
+            Self::JointLimit { joint, value } => {
+                write!(f, "joint limit: joint {joint} would be at {value:.4} rad")
+            }
+            Self::BranchJump { joint, delta } => {
+                write!(
+                    f,
+                    "branch jump: joint {joint} would need to move {delta:.4} rad in one tick"
+                )
+            }
+            Self::NonFinite => write!(f, "the update is not finite"),
+        }
+    }
+}
+
+/// How a controller ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Outcome {
+    /// Within both tolerances of the goal (at or after the reference's end).
+    Converged,
+    /// Stopped before a step that would have been unsafe or invalid.
+    Aborted {
+        /// Why.
+        reason: AbortReason,
+    },
+    /// The step budget ran out first.
+    StepBudget,
+}
+
+/// The end of a run: its outcome, the errors at the last configuration, and the step count.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Finish {
+    /// Why the controller stopped.
+    pub outcome: Outcome,
+    /// d_SO3 to the goal at the last configuration.
+    pub d_so3: f64,
+    /// d_R3 to the goal at the last configuration (m).
+    pub d_r3: f64,
+    /// Steps yielded.
+    pub steps: usize,
+}
+
+/// Settings shared by the controllers. Defaults: the `precise` preset of resolved-rate control.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Settings {
+    /// Gain K (1/s).
+    pub gain: f64,
+    /// Control period dt (s). Default 0.008 s, the UR5 controller's 125 Hz.
+    pub dt: f64,
+    /// Converged when d_R3 is at most this (m).
+    pub position_tolerance: f64,
+    /// Converged when the rotation error angle ‖ω‖ is at most this (rad).
+    pub rotation_tolerance: f64,
+    /// Largest number of steps before the run ends with [`Outcome::StepBudget`].
+    pub max_steps: usize,
+    /// Singularity threshold, floor margin and joint-speed limit.
+    pub safety: SafetyLimits,
+}
+
+/// Which controller a preset is for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Method {
+    /// [`ResolvedRate`].
+    ResolvedRate,
+    /// [`TransposeJacobian`].
+    TransposeJacobian,
+    /// [`DampedLeastSquares`].
+    DampedLeastSquares,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self::precise(Method::ResolvedRate)
+    }
+}
+
+impl Settings {
+    /// The course project's settings: resolved-rate K = 0.2 stopping at 2 cm and 1°,
+    /// transpose-Jacobian K = 0.4 stopping at 5 cm and 5° (damped least squares as resolved-rate).
+    pub fn reference(method: Method) -> Self {
+        let (gain, position_tolerance, degrees) = match method {
+            Method::ResolvedRate | Method::DampedLeastSquares => (0.2, 0.02, 1.0),
+            Method::TransposeJacobian => (0.4, 0.05, 5.0),
+        };
+        Self {
+            gain,
+            dt: 0.008,
+            position_tolerance,
+            rotation_tolerance: f64::to_radians(degrees),
+            max_steps: 200_000,
+            safety: SafetyLimits::default(),
+        }
+    }
+
+    /// Tight tolerances: resolved-rate and damped least squares stop at 0.1 mm and 0.01°,
+    /// transpose-Jacobian at 1 mm and 0.1°.
+    ///
+    /// Gains: with the error decaying as (1 − K·dt)ⁿ, K = 2 /s takes a 0.5 m error to 0.1 mm in
+    /// ln(5000)/(K·dt) ≈ 530 ticks (rr, dls), on top of the ticks the 1 rad/s joint-speed limit
+    /// imposes on long moves. Transpose-Jacobian's rate is K·dt·σ² along each singular direction;
+    /// σ_min of a UR5 over the table is around 0.1, so K = 40 /s.
+    pub fn precise(method: Method) -> Self {
+        let (gain, position_tolerance, degrees) = match method {
+            Method::ResolvedRate | Method::DampedLeastSquares => (2.0, 1e-4, 0.01),
+            Method::TransposeJacobian => (40.0, 1e-3, 0.1),
+        };
+        Self {
+            gain,
+            dt: 0.008,
+            position_tolerance,
+            rotation_tolerance: f64::to_radians(degrees),
+            max_steps: 20_000,
+            safety: SafetyLimits::default(),
+        }
+    }
+
+    /// Refuses a setting out of range: gain, dt and tolerances must be finite and positive, the
+    /// step budget positive, the speed limit finite and positive, the singularity threshold and
+    /// floor margin finite (the margin may be negative to allow going below z = 0).
+    pub fn validate(&self) -> Result<()> {
+        let positive = "finite and positive";
+        let checks = [
+            (
+                "gain",
+                self.gain,
+                self.gain > 0.0 && self.gain.is_finite(),
+                positive,
+            ),
+            (
+                "dt",
+                self.dt,
+                self.dt > 0.0 && self.dt.is_finite(),
+                positive,
+            ),
+            (
+                "position tolerance",
+                self.position_tolerance,
+                self.position_tolerance > 0.0 && self.position_tolerance.is_finite(),
+                positive,
+            ),
+            (
+                "rotation tolerance",
+                self.rotation_tolerance,
+                self.rotation_tolerance > 0.0 && self.rotation_tolerance.is_finite(),
+                positive,
+            ),
+            (
+                "max joint speed",
+                self.safety.max_joint_speed,
+                self.safety.max_joint_speed > 0.0 && self.safety.max_joint_speed.is_finite(),
+                positive,
+            ),
+            (
+                "singularity threshold",
+                self.safety.singularity_threshold,
+                self.safety.singularity_threshold >= 0.0
+                    && self.safety.singularity_threshold.is_finite(),
+                "finite and not negative",
+            ),
+            (
+                "floor margin",
+                self.safety.floor_margin,
+                self.safety.floor_margin.is_finite(),
+                "finite",
+            ),
+            (
+                "max steps",
+                self.max_steps as f64,
+                self.max_steps > 0,
+                "positive",
+            ),
+        ];
+        match checks.into_iter().find(|c| !c.2) {
+            Some((name, value, _, requirement)) => Err(Error::InvalidSetting {
+                name,
+                value,
+                requirement,
+            }),
+            None => Ok(()),
+        }
+    }
+}

@@ -1,0 +1,59 @@
+//! Resolved-rate control: q ← q − K·dt·J_b⁻¹ ξ, by an LU solve of J_b Δq = −K·dt·ξ.
+
+use nalgebra::Vector6;
+
+use super::stepper::{JacobianController, Rule};
+use super::{AbortReason, Reference, Settings};
+use crate::safety::Measure;
+use crate::{Jacobian, Joints, Manipulability, Result, Robot};
+
+/// The resolved-rate rule.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ResolvedRateRule;
+
+impl Rule for ResolvedRateRule {
+    fn delta(
+        &self,
+        j: &Jacobian,
+        xi: &Vector6<f64>,
+        m: &Manipulability,
+        s: &Settings,
+    ) -> Result<Joints, AbortReason> {
+        j.lu()
+            .solve(&(xi * (-s.gain * s.dt)))
+            .filter(|d| d.iter().all(|x| x.is_finite()))
+            .ok_or(AbortReason::Singular {
+                measure: Measure::Determinant,
+                value: m.det,
+            })
+    }
+}
+
+/// Resolved-rate control (inverse body Jacobian) towards a goal or a moving reference.
+///
+/// ```
+/// use ur5_core::control::{ResolvedRate, Settings, Outcome};
+/// use ur5_core::{Joints, Robot};
+///
+/// let robot = Robot::ur5();
+/// let q0 = Joints::new(0.3, -1.2, 1.2, -1.6, -1.5, 0.2);
+/// let goal = robot.fk(&Joints::new(0.5, -1.0, 1.0, -1.5, -1.4, 0.4));
+/// let mut rr = ResolvedRate::new(robot, &q0, goal, Settings::default()).unwrap();
+/// let last = rr.by_ref().last().unwrap();
+/// assert_eq!(rr.finish().unwrap().outcome, Outcome::Converged);
+/// assert!(last.d_r3 <= 1e-4);
+/// ```
+pub type ResolvedRate = JacobianController<ResolvedRateRule>;
+
+impl ResolvedRate {
+    /// Resolved-rate control from `q0` towards `reference` (a [`crate::Pose`] or any
+    /// [`Reference`]).
+    pub fn new(
+        robot: Robot,
+        q0: &Joints,
+        reference: impl Reference + 'static,
+        settings: Settings,
+    ) -> Result<Self, crate::Error> {
+        Self::build(robot, q0, Box::new(reference), settings, ResolvedRateRule)
+    }
+}

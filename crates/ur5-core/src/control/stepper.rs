@@ -1,0 +1,196 @@
+//! The loop shared by the Jacobian controllers: error twist, update, speed bound, safety check,
+//! step.
+
+use std::iter::FusedIterator;
+
+use nalgebra::Vector6;
+
+use super::{AbortReason, Finish, Outcome, Reference, Settings, Step};
+use crate::metrics::pose_distance;
+use crate::{Jacobian, Joints, Manipulability, Pose, Result, Robot, Twist, check_joints};
+
+/// An update rule: the joint step for the error twist ξ at a configuration with body
+/// Jacobian J and its manipulability.
+pub trait Rule {
+    /// Δq for one tick (before the speed bound), or why there is none.
+    fn delta(
+        &self,
+        j: &Jacobian,
+        xi: &Vector6<f64>,
+        m: &Manipulability,
+        settings: &Settings,
+    ) -> std::result::Result<Joints, AbortReason>;
+
+    /// Whether a step below the singularity threshold aborts (it does unless the rule slows
+    /// down near singularities by itself).
+    fn aborts_near_singularity(&self) -> bool {
+        true
+    }
+}
+
+/// Where the arm is: configuration, pose, Jacobian, manipulability, and the error to the goal.
+#[derive(Debug, Clone, Copy)]
+struct State {
+    q: Joints,
+    pose: Pose,
+    jacobian: Jacobian,
+    manipulability: Manipulability,
+    xi: Twist,
+    d_so3: f64,
+    d_r3: f64,
+}
+
+impl State {
+    fn new(robot: &Robot, q: Joints, goal: &Pose) -> Self {
+        let (pose, jacobian) = robot.fk_and_body_jacobian(&q);
+        let xi = Twist::log(&(goal.inverse() * pose));
+        let (d_so3, d_r3) = pose_distance(&pose, goal);
+        Self {
+            q,
+            pose,
+            jacobian,
+            manipulability: Manipulability::of(&jacobian),
+            xi,
+            d_so3,
+            d_r3,
+        }
+    }
+}
+
+/// A controller stepping the arm by a [`Rule`] towards a [`Reference`]; the concrete
+/// controllers are this type with their rule ([`super::ResolvedRate`], …).
+pub struct JacobianController<R: Rule> {
+    robot: Robot,
+    reference: Box<dyn Reference>,
+    settings: Settings,
+    rule: R,
+    state: State,
+    t: f64,
+    steps: usize,
+    finish: Option<Finish>,
+}
+
+impl<R: Rule> JacobianController<R> {
+    /// Validates everything and places the arm at `q0`.
+    pub(crate) fn build(
+        robot: Robot,
+        q0: &Joints,
+        reference: Box<dyn Reference>,
+        settings: Settings,
+        rule: R,
+    ) -> Result<Self> {
+        check_joints(q0, "q0")?;
+        settings.validate()?;
+        let end = reference.end_time();
+        if !(end.is_finite() && end >= 0.0) {
+            return Err(crate::Error::InvalidSetting {
+                name: "reference end time",
+                value: end,
+                requirement: "finite and not negative",
+            });
+        }
+        crate::se3::validate_pose(&reference.pose(0.0), "goal")?;
+        crate::se3::validate_pose(&reference.pose(end), "goal")?;
+        let state = State::new(&robot, *q0, &reference.pose(0.0));
+        Ok(Self {
+            robot,
+            reference,
+            settings,
+            rule,
+            state,
+            t: 0.0,
+            steps: 0,
+            finish: None,
+        })
+    }
+
+    /// How the run ended, once the iterator has returned `None`.
+    pub fn finish(&self) -> Option<Finish> {
+        self.finish
+    }
+
+    /// The current joint angles.
+    pub fn q(&self) -> &Joints {
+        &self.state.q
+    }
+
+    /// The settings in use.
+    pub fn settings(&self) -> &Settings {
+        &self.settings
+    }
+
+    /// Ends the run with `outcome`; returns `None` for `next` to pass on.
+    fn stop(&mut self, outcome: Outcome) -> Option<Step> {
+        let s = &self.state;
+        self.finish = Some(Finish {
+            outcome,
+            d_so3: s.d_so3,
+            d_r3: s.d_r3,
+            steps: self.steps,
+        });
+        None
+    }
+
+    fn converged(&self) -> bool {
+        self.t >= self.reference.end_time()
+            && self.state.d_r3 <= self.settings.position_tolerance
+            && self.state.xi.w.norm() <= self.settings.rotation_tolerance
+    }
+}
+
+impl<R: Rule> Iterator for JacobianController<R> {
+    type Item = Step;
+
+    fn next(&mut self) -> Option<Step> {
+        if self.finish.is_some() {
+            return None;
+        }
+        if self.converged() {
+            return self.stop(Outcome::Converged);
+        }
+        if self.steps >= self.settings.max_steps {
+            return self.stop(Outcome::StepBudget);
+        }
+        let s = &self.settings;
+        let xi = self.state.xi.to_vector();
+        let delta = match self
+            .rule
+            .delta(&self.state.jacobian, &xi, &self.state.manipulability, s)
+        {
+            Ok(d) => s.safety.limit_speed(&d, s.dt),
+            Err(reason) => return self.stop(Outcome::Aborted { reason }),
+        };
+        let q = self.state.q + delta;
+        if let Err(v) = s.safety.check_configuration(&self.robot, &q) {
+            return self.stop(Outcome::Aborted { reason: v.into() });
+        }
+        let t = self.t + s.dt;
+        let next = State::new(&self.robot, q, &self.reference.pose(t));
+        if self.rule.aborts_near_singularity()
+            && let Err(v) = s.safety.check_manipulability(&next.manipulability)
+        {
+            return self.stop(Outcome::Aborted { reason: v.into() });
+        }
+        if !(next.d_r3.is_finite() && next.d_so3.is_finite()) {
+            return self.stop(Outcome::Aborted {
+                reason: AbortReason::NonFinite,
+            });
+        }
+        let qd = delta / s.dt;
+        self.state = next;
+        self.t = t;
+        self.steps += 1;
+        Some(Step {
+            t,
+            q,
+            qd,
+            pose: next.pose,
+            xi: next.xi,
+            d_so3: next.d_so3,
+            d_r3: next.d_r3,
+            manipulability: next.manipulability,
+        })
+    }
+}
+
+impl<R: Rule> FusedIterator for JacobianController<R> {}
