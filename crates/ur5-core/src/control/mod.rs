@@ -15,13 +15,17 @@
 //! | [`TransposeJacobian`] | q ← q − K·dt·J_bᵀ ξ, or Buss's adaptive α in place of K·dt |
 //! | [`DampedLeastSquares`] | q ← q − K·dt·J_bᵀ(J_b J_bᵀ + λ²I)⁻¹ ξ, λ growing near singularities |
 
+mod cartesian_line;
 mod damped_least_squares;
+mod joint_move;
 mod reference;
 mod resolved_rate;
 mod stepper;
 mod transpose_jacobian;
 
+pub use cartesian_line::CartesianLine;
 pub use damped_least_squares::{DampedLeastSquares, Damping};
+pub use joint_move::{JointMove, QUINTIC_PEAK_VELOCITY, quintic};
 pub use reference::{Reference, StraightLine};
 pub use resolved_rate::ResolvedRate;
 pub use stepper::JacobianController;

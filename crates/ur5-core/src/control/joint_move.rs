@@ -1,0 +1,223 @@
+//! A joint-space move: the straight line from q₀ to q₁ in joint space, time-scaled by the quintic
+//! s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ so that it starts and ends at rest.
+
+use std::iter::FusedIterator;
+
+use super::{AbortReason, Finish, Outcome, Settings, Step};
+use crate::metrics::pose_distance;
+use crate::{Error, Joints, Manipulability, Pose, Result, Robot, Twist, check_joints};
+
+/// Peak of the quintic's velocity ds/dτ = 30τ² − 60τ³ + 30τ⁴, reached at τ = ½.
+pub const QUINTIC_PEAK_VELOCITY: f64 = 15.0 / 8.0;
+
+/// The quintic time scaling s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ for τ in [0, 1] (clamped outside): s and
+/// ds/dτ are 0 at τ = 0 and 1 at τ = 1, ds/dτ and d²s/dτ² are 0 at both ends.
+pub fn quintic(tau: f64) -> f64 {
+    let t = tau.clamp(0.0, 1.0);
+    t * t * t * (10.0 + t * (-15.0 + 6.0 * t))
+}
+
+/// A point-to-point move in joint space: q(t) = q₀ + s(t/T)·(q₁ − q₀) with the quintic
+/// s(τ) = 10τ³ − 15τ⁴ + 6τ⁵, sampled every dt, the last sample exactly at q₁.
+///
+/// The joint velocity is q̇ = (q₁ − q₀)·s′(t/T)/T, whose peak is 15/8 · |Δqᵢ|/T on joint i, so
+/// the duration is the shortest whole number of ticks with no joint faster than the speed limit
+/// v_max ([`crate::SafetyLimits::max_joint_speed`]):
+///
+/// T = n·dt, n = ⌈max(15/8 · maxᵢ|Δqᵢ| / v_max, dt) / dt⌉.
+///
+/// Each sample passes [`crate::SafetyLimits::check_configuration`] (finite, joint limits, floor)
+/// before it is yielded; the move does **not** stop near singularities (a joint-space move
+/// passes through them harmlessly), it reports the manipulability in each [`Step`]. The errors
+/// of a step (`xi`, `d_so3`, `d_r3`) are relative to the final pose fk(q₁). The run ends with
+/// [`Outcome::Converged`] after the last sample, or earlier with [`Outcome::Aborted`] (a sample
+/// failed a check) or [`Outcome::StepBudget`] (more than `max_steps` ticks).
+///
+/// ```
+/// use ur5_core::control::{JointMove, Outcome, Settings};
+/// use ur5_core::{Joints, Robot};
+///
+/// let robot = Robot::ur5();
+/// let q0 = Joints::new(0.3, -1.2, 1.2, -1.6, -1.5, 0.2);
+/// let q1 = Joints::new(0.8, -1.0, 1.0, -1.5, -1.4, 0.4);
+/// let mut mv = JointMove::new(robot, &q0, &q1, Settings::default()).unwrap();
+/// let last = mv.by_ref().last().unwrap();
+/// assert_eq!(mv.finish().unwrap().outcome, Outcome::Converged);
+/// assert_eq!(last.q, q1);
+/// assert!(last.d_r3 == 0.0 && last.d_so3 == 0.0);
+/// ```
+#[derive(Debug, Clone)]
+pub struct JointMove {
+    robot: Robot,
+    q0: Joints,
+    q1: Joints,
+    goal: Pose,
+    settings: Settings,
+    ticks: usize,
+    q: Joints,
+    d_so3: f64,
+    d_r3: f64,
+    steps: usize,
+    finish: Option<Finish>,
+}
+
+impl JointMove {
+    /// The move from `q0` to `q1`. Errors for a non-finite `q0` or `q1`, invalid `settings`
+    /// ([`Settings::validate`]), or a `q1` outside the robot's joint limits
+    /// ([`Error::InvalidSetting`] named `"q1"`, with the first offending joint value).
+    pub fn new(robot: Robot, q0: &Joints, q1: &Joints, settings: Settings) -> Result<Self> {
+        check_joints(q0, "q0")?;
+        check_joints(q1, "q1")?;
+        settings.validate()?;
+        if let Some(i) = (0..6).find(|&i| !robot.limits()[i].contains(q1[i])) {
+            return Err(Error::InvalidSetting {
+                name: "q1",
+                value: q1[i],
+                requirement: "within the joint limits",
+            });
+        }
+        let dt = settings.dt;
+        let shortest = QUINTIC_PEAK_VELOCITY * (q1 - q0).amax() / settings.safety.max_joint_speed;
+        // A saturating cast: an absurdly long move ends on the step budget.
+        let ticks = ((shortest.max(dt) / dt).ceil() as usize).max(1);
+        let goal = robot.fk(q1);
+        let (d_so3, d_r3) = pose_distance(&robot.fk(q0), &goal);
+        Ok(Self {
+            robot,
+            q0: *q0,
+            q1: *q1,
+            goal,
+            settings,
+            ticks,
+            q: *q0,
+            d_so3,
+            d_r3,
+            steps: 0,
+            finish: None,
+        })
+    }
+
+    /// How the run ended, once the iterator has returned `None`.
+    pub fn finish(&self) -> Option<Finish> {
+        self.finish
+    }
+
+    /// The current joint angles (q₀ before the first step).
+    pub fn q(&self) -> &Joints {
+        &self.q
+    }
+
+    /// The settings in use.
+    pub fn settings(&self) -> &Settings {
+        &self.settings
+    }
+
+    /// The target configuration q₁.
+    pub fn target(&self) -> &Joints {
+        &self.q1
+    }
+
+    /// The final pose fk(q₁), which the errors of each step refer to.
+    pub fn goal(&self) -> &Pose {
+        &self.goal
+    }
+
+    /// The number of ticks n of the whole move.
+    pub fn ticks(&self) -> usize {
+        self.ticks
+    }
+
+    /// The duration T = n·dt of the whole move (s).
+    pub fn duration(&self) -> f64 {
+        self.ticks as f64 * self.settings.dt
+    }
+
+    /// The configuration of tick `k` (0 ≤ k ≤ n): exactly q₁ at k = n.
+    fn sample(&self, k: usize) -> Joints {
+        if k >= self.ticks {
+            self.q1
+        } else {
+            self.q0 + (self.q1 - self.q0) * quintic(k as f64 / self.ticks as f64)
+        }
+    }
+
+    /// Ends the run with `outcome`; returns `None` for `next` to pass on.
+    fn stop(&mut self, outcome: Outcome) -> Option<Step> {
+        self.finish = Some(Finish {
+            outcome,
+            d_so3: self.d_so3,
+            d_r3: self.d_r3,
+            steps: self.steps,
+        });
+        None
+    }
+}
+
+impl Iterator for JointMove {
+    type Item = Step;
+
+    fn next(&mut self) -> Option<Step> {
+        if self.finish.is_some() {
+            return None;
+        }
+        if self.steps >= self.ticks {
+            return self.stop(Outcome::Converged);
+        }
+        let s = self.settings;
+        if self.steps >= s.max_steps {
+            return self.stop(Outcome::StepBudget);
+        }
+        let k = self.steps + 1;
+        let q = self.sample(k);
+        if let Err(v) = s.safety.check_configuration(&self.robot, &q) {
+            return self.stop(Outcome::Aborted { reason: v.into() });
+        }
+        let (pose, jacobian) = self.robot.fk_and_body_jacobian(&q);
+        let xi = Twist::log(&(self.goal.inverse() * pose));
+        let (d_so3, d_r3) = pose_distance(&pose, &self.goal);
+        let qd = (q - self.q) / s.dt;
+        let finite = xi.to_vector().iter().all(|x| x.is_finite())
+            && qd.iter().all(|x| x.is_finite())
+            && d_so3.is_finite()
+            && d_r3.is_finite();
+        if !finite {
+            return self.stop(Outcome::Aborted {
+                reason: AbortReason::NonFinite,
+            });
+        }
+        self.q = q;
+        self.d_so3 = d_so3;
+        self.d_r3 = d_r3;
+        self.steps = k;
+        Some(Step {
+            t: k as f64 * s.dt,
+            q,
+            qd,
+            pose,
+            xi,
+            d_so3,
+            d_r3,
+            manipulability: Manipulability::of(&jacobian),
+        })
+    }
+}
+
+impl FusedIterator for JointMove {}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quintic_ends_and_peak() {
+        assert_eq!(quintic(0.0), 0.0);
+        assert_eq!(quintic(1.0), 1.0);
+        assert_eq!(quintic(0.5), 0.5);
+        assert_eq!(quintic(-1.0), 0.0);
+        assert_eq!(quintic(2.0), 1.0);
+        // ds/dτ at τ = ½ by a central difference.
+        let h = 1e-6;
+        let peak = (quintic(0.5 + h) - quintic(0.5 - h)) / (2.0 * h);
+        assert!((peak - QUINTIC_PEAK_VELOCITY).abs() < 1e-8, "{peak}");
+    }
+}
