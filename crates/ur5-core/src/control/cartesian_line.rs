@@ -2,6 +2,7 @@
 
 use std::iter::FusedIterator;
 
+use super::joint_move::whole_ticks;
 use super::{AbortReason, Finish, Outcome, Reference, Settings, Step, StraightLine};
 use crate::metrics::pose_distance;
 use crate::se3::validate_pose;
@@ -13,9 +14,9 @@ use crate::{Joints, Manipulability, Pose, Result, Robot, Twist, check_joints};
 ///
 /// **Timing.** At `speed` v and `angular_speed` ω the path takes T = max(‖r₁ − r₀‖/v, θ/ω), θ
 /// the rotation angle between the end orientations. It is slowed down uniformly to the next
-/// whole number of ticks, n = max(⌈T/dt⌉, 1), so the tool moves at v·T/(n·dt) ≤ v (and turns at
-/// ω·T/(n·dt) ≤ ω) and tick k (1 ≤ k ≤ n) commands the pose of [`line`](Self::line) at
-/// t = k·dt, the last one exactly the goal.
+/// whole number of ticks, n = max(⌈T/dt⌉, 1) (less a relative 1e-12 of rounding), so the tool
+/// moves at v·T/(n·dt) ≤ v (and turns at ω·T/(n·dt) ≤ ω) and tick k (1 ≤ k ≤ n) commands the
+/// pose of [`line`](Self::line) at t = k·dt, the last one exactly the goal.
 ///
 /// **Stops.** Before a sample is yielded:
 /// - if keeping the line would need a joint to move more than v_max·dt in one tick
@@ -26,11 +27,12 @@ use crate::{Joints, Manipulability, Pose, Result, Robot, Twist, check_joints};
 /// - the configuration must pass [`crate::SafetyLimits::check_configuration`] (finite, joint
 ///   limits, floor), else the run aborts with that reason;
 /// - a sample with no inverse-kinematics solution within the joint limits (the wrist centre
-///   too near the base axis or out of reach) aborts with [`AbortReason::NonFinite`].
+///   too near the base axis or out of reach) aborts with [`AbortReason::Unreachable`].
 ///
 /// The manipulability is reported, not checked: the branch-jump bound is what keeps the arm
 /// away from singularities. The errors of a step (`xi`, `d_so3`, `d_r3`) are relative to the
-/// line's pose at that tick (rounding-level, about 1e-12 and below). The run ends with
+/// line's pose at that tick (rounding-level, about 1e-12 and below), and so are those of the
+/// [`Finish`] (the last yielded tick's, zero before the first). The run ends with
 /// [`Outcome::Converged`] after the last sample, or earlier with [`Outcome::Aborted`] or
 /// [`Outcome::StepBudget`] (more than `max_steps` ticks).
 ///
@@ -80,11 +82,10 @@ impl CartesianLine {
         let line = StraightLine::new(&from, &to, speed, angular_speed)?;
         let dt = settings.dt;
         let duration = line.duration();
-        // A saturating cast: an absurdly long path ends on the step budget.
-        let ticks = ((duration / dt).ceil() as usize).max(1);
+        let ticks = whole_ticks(duration / dt);
         let slow_down = duration / (ticks as f64 * dt);
-        let line = if slow_down > 0.0 && slow_down < 1.0 {
-            // Retimed to exactly `ticks` ticks; keep the given speeds if rounding underflows.
+        let line = if slow_down > 0.0 && slow_down.is_finite() {
+            // Retimed to `ticks` ticks; keep the given speeds if the product underflows.
             StraightLine::new(&from, &to, speed * slow_down, angular_speed * slow_down)
                 .unwrap_or(line)
         } else {
@@ -179,7 +180,7 @@ impl Iterator for CartesianLine {
         };
         let q = match self.robot.ik_nearest(&desired, &self.q) {
             Ok(Some(solution)) => solution.q,
-            Ok(None) | Err(_) => return self.abort(AbortReason::NonFinite),
+            Ok(None) | Err(_) => return self.abort(AbortReason::Unreachable { t }),
         };
         let delta = q - self.q;
         let joint = delta.iamax();

@@ -17,12 +17,19 @@ pub fn quintic(tau: f64) -> f64 {
     t * t * t * (10.0 + t * (-15.0 + 6.0 * t))
 }
 
+/// The whole number of ticks n ≥ 1 covering `ratio` = duration/dt: ⌈ratio⌉, less a relative
+/// 1e-12 so that a ratio meant to be whole (2 s / 0.008 s = 250.00000000000003) is not
+/// rounded up by one tick. The cast saturates: an absurdly long motion ends on the step budget.
+pub(crate) fn whole_ticks(ratio: f64) -> usize {
+    ((ratio * (1.0 - 1e-12)).ceil() as usize).max(1)
+}
+
 /// A point-to-point move in joint space: q(t) = q₀ + s(t/T)·(q₁ − q₀) with the quintic
 /// s(τ) = 10τ³ − 15τ⁴ + 6τ⁵, sampled every dt, the last sample exactly at q₁.
 ///
 /// The joint velocity is q̇ = (q₁ − q₀)·s′(t/T)/T, whose peak is 15/8 · |Δqᵢ|/T on joint i, so
 /// the duration is the shortest whole number of ticks with no joint faster than the speed limit
-/// v_max ([`crate::SafetyLimits::max_joint_speed`]):
+/// v_max ([`crate::SafetyLimits::max_joint_speed`]) (to rounding, a relative 1e-12):
 ///
 /// T = n·dt, n = ⌈max(15/8 · maxᵢ|Δqᵢ| / v_max, dt) / dt⌉.
 ///
@@ -78,8 +85,7 @@ impl JointMove {
         }
         let dt = settings.dt;
         let shortest = QUINTIC_PEAK_VELOCITY * (q1 - q0).amax() / settings.safety.max_joint_speed;
-        // A saturating cast: an absurdly long move ends on the step budget.
-        let ticks = ((shortest.max(dt) / dt).ceil() as usize).max(1);
+        let ticks = whole_ticks(shortest.max(dt) / dt);
         let goal = robot.fk(q1);
         let (d_so3, d_r3) = pose_distance(&robot.fk(q0), &goal);
         Ok(Self {

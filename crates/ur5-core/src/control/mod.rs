@@ -24,12 +24,12 @@ mod stepper;
 mod transpose_jacobian;
 
 pub use cartesian_line::CartesianLine;
-pub use damped_least_squares::{DampedLeastSquares, Damping};
+pub use damped_least_squares::{DampedLeastSquares, DampedLeastSquaresRule, Damping};
 pub use joint_move::{JointMove, QUINTIC_PEAK_VELOCITY, quintic};
 pub use reference::{Reference, StraightLine};
-pub use resolved_rate::ResolvedRate;
-pub use stepper::JacobianController;
-pub use transpose_jacobian::{StepSize, TransposeJacobian};
+pub use resolved_rate::{ResolvedRate, ResolvedRateRule};
+pub use stepper::{JacobianController, Rule};
+pub use transpose_jacobian::{StepSize, TransposeJacobian, TransposeJacobianRule};
 
 use crate::safety::{ArmPoint, Measure, SafetyLimits, Violation};
 use crate::{Error, Joints, Manipulability, Pose, Result, Twist};
@@ -87,6 +87,11 @@ pub enum AbortReason {
         /// The joint change the next sample would need (rad).
         delta: f64,
     },
+    /// No inverse-kinematics solution exists for the path's pose at time `t`.
+    Unreachable {
+        /// Time of the sample (s).
+        t: f64,
+    },
     /// The update produced a non-finite value.
     NonFinite,
 }
@@ -124,6 +129,10 @@ impl std::fmt::Display for AbortReason {
                     "branch jump: joint {joint} would need to move {delta:.4} rad in one tick"
                 )
             }
+            Self::Unreachable { t } => write!(
+                f,
+                "unreachable: no joint solution for the path at t = {t:.3} s"
+            ),
             Self::NonFinite => write!(f, "the update is not finite"),
         }
     }
