@@ -362,3 +362,115 @@ fn unreached_goal_spends_the_step_budget() {
     assert_eq!((finish.outcome, finish.steps), (Outcome::StepBudget, 10));
     assert!(finish.d_r3 > 0.0);
 }
+
+/// The segments of the default move-and-place task (gripper down at (±0.30, −0.45, 0.05) m,
+/// 0.10 m approach height, home = the mean of the above-pose configurations with the shoulder
+/// raised by 0.3 rad): each finishes within the step budgets the precise gains were chosen
+/// for, 2,000 steps for resolved-rate and damped least squares, 5,000 for transpose-Jacobian.
+#[test]
+fn precise_gains_meet_the_step_budgets_on_the_default_task() {
+    let robot = Robot::ur5();
+    let seed = Joints::from(SEED);
+    let config = |x: f64, z: f64| {
+        robot
+            .ik(&gripper_down(x, -0.45, z, 0.0), 0.0)
+            .expect("a valid pose")
+            .iter()
+            .filter(|s| s.branch.elbow == Elbow::Up)
+            .min_by(|a, b| (a.q - seed).norm().total_cmp(&(b.q - seed).norm()))
+            .expect("reachable")
+            .q
+    };
+    let (above_start, above_target) = (config(0.3, 0.15), config(-0.3, 0.15));
+    let mut home = (above_start + above_target) / 2.0;
+    home[1] -= 0.3;
+    let goals = [
+        gripper_down(0.3, -0.45, 0.15, 0.0),
+        gripper_down(0.3, -0.45, 0.05, 0.0),
+        gripper_down(0.3, -0.45, 0.15, 0.0),
+        gripper_down(-0.3, -0.45, 0.15, 0.0),
+        gripper_down(-0.3, -0.45, 0.05, 0.0),
+        gripper_down(-0.3, -0.45, 0.15, 0.0),
+        robot.fk(&home),
+    ];
+    for method in [
+        Method::ResolvedRate,
+        Method::DampedLeastSquares,
+        Method::TransposeJacobian,
+    ] {
+        let settings = Settings::precise(method);
+        let budget = if method == Method::TransposeJacobian {
+            5_000
+        } else {
+            2_000
+        };
+        let mut q = home;
+        for (i, goal) in goals.iter().enumerate() {
+            let finish = match method {
+                Method::ResolvedRate => {
+                    let mut c = ResolvedRate::new(robot.clone(), &q, *goal, settings).unwrap();
+                    q = c.by_ref().last().map_or(q, |s| s.q);
+                    c.finish()
+                }
+                Method::DampedLeastSquares => {
+                    let mut c = DampedLeastSquares::new(
+                        robot.clone(),
+                        &q,
+                        *goal,
+                        settings,
+                        Damping::default(),
+                    )
+                    .unwrap();
+                    q = c.by_ref().last().map_or(q, |s| s.q);
+                    c.finish()
+                }
+                Method::TransposeJacobian => {
+                    let mut c =
+                        TransposeJacobian::new(robot.clone(), &q, *goal, settings, StepSize::Fixed)
+                            .unwrap();
+                    q = c.by_ref().last().map_or(q, |s| s.q);
+                    c.finish()
+                }
+            }
+            .unwrap();
+            eprintln!("{method:?} segment {i}: {finish:?}");
+            assert_eq!(finish.outcome, Outcome::Converged, "{method:?} segment {i}");
+            assert!(
+                finish.steps <= budget,
+                "{method:?} segment {i}: {} steps",
+                finish.steps
+            );
+        }
+    }
+}
+
+/// Following a moving reference: resolved-rate tracking a vertical 0.1 m descent keeps the tool
+/// within a millimetre of the line and ends on the goal.
+#[test]
+fn resolved_rate_follows_a_moving_reference() {
+    let robot = Robot::ur5();
+    let seed = Joints::from(SEED);
+    let above = gripper_down(0.3, -0.45, 0.15, 0.0);
+    let q0 = robot.ik_nearest(&above, &seed).unwrap().unwrap().q;
+    let line =
+        ur5::control::StraightLine::new(&above, &gripper_down(0.3, -0.45, 0.05, 0.0), 0.05, 1.0)
+            .unwrap();
+    let settings = Settings {
+        gain: 20.0,
+        ..Settings::precise(Method::ResolvedRate)
+    };
+    let mut rr = ResolvedRate::new(robot, &q0, line, settings).unwrap();
+    let steps: Vec<Step> = rr.by_ref().collect();
+    assert_eq!(rr.finish().unwrap().outcome, Outcome::Converged);
+    let axis = above.translation.vector.xy();
+    let worst = steps
+        .iter()
+        .map(|s| (s.pose.translation.vector.xy() - axis).norm())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "largest horizontal deviation {worst:e} m over {} steps",
+        steps.len()
+    );
+    assert!(worst < 1e-3, "{worst}");
+    assert!(steps.last().unwrap().t >= line.duration());
+}
