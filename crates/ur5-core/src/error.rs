@@ -123,6 +123,12 @@ pub enum Error {
         /// What it must be, e.g. `"finite and positive"`.
         requirement: &'static str,
     },
+    /// A task cannot be planned: a goal out of reach or unsafe, or no safe home.
+    #[error("cannot plan the task: {reason}")]
+    Unplannable {
+        /// What stands in the way.
+        reason: String,
+    },
     /// Analytic inverse kinematics needs a robot with the UR geometry.
     #[error(
         "inverse kinematics: model `{model}` has no UR geometry (build it with `Robot::ur5()`)"

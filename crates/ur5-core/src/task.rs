@@ -1,0 +1,538 @@
+//! The move-and-place task: from home to above the start pose, straight down to it, back up,
+//! over to above the target, straight down, up, and home again.
+//!
+//! Goals are given for the gripper and become tool0 goals through the gripper offset
+//! ([`crate::frames::tool0_goal`]); above-poses are the goals raised by the approach height along
+//! base z. The vertical segments follow a straight line ([`StraightLine`]) so the last motion
+//! into each goal is strictly vertical; the `ik` method drives them by analytic IK at every tick
+//! ([`CartesianLine`]), the Jacobian methods by following the line as a moving reference.
+
+use nalgebra::{Rotation3, Vector3};
+
+use crate::control::{
+    CartesianLine, DampedLeastSquares, Damping, Finish, JointMove, Method, Outcome, ResolvedRate,
+    Settings, Step, StepSize, StraightLine, TransposeJacobian,
+};
+use crate::frames::{gripper_pose, tool0_goal};
+use crate::ik::Elbow;
+use crate::metrics::pose_distance;
+use crate::se3::validate_pose;
+use crate::{Error, Joints, Pose, Result, Robot, wrap_angle};
+
+/// How the task drives the arm.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum TaskMethod {
+    /// Analytic IK: joint moves between IK solutions, Cartesian lines for the vertical segments.
+    Ik,
+    /// Resolved-rate control.
+    ResolvedRate,
+    /// Transpose-Jacobian control.
+    TransposeJacobian,
+    /// Damped least squares.
+    DampedLeastSquares,
+}
+
+impl TaskMethod {
+    /// The short name used on the command line: `ik`, `rr`, `tj`, `dls`.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Self::Ik => "ik",
+            Self::ResolvedRate => "rr",
+            Self::TransposeJacobian => "tj",
+            Self::DampedLeastSquares => "dls",
+        }
+    }
+
+    /// The controller whose settings preset applies (resolved-rate's for `ik`).
+    pub fn control_method(&self) -> Method {
+        match self {
+            Self::Ik | Self::ResolvedRate => Method::ResolvedRate,
+            Self::TransposeJacobian => Method::TransposeJacobian,
+            Self::DampedLeastSquares => Method::DampedLeastSquares,
+        }
+    }
+}
+
+/// The segment names, in order.
+pub const SEGMENTS: [&str; 7] = [
+    "home -> above start",
+    "above start -> start",
+    "start -> above start",
+    "above start -> above target",
+    "above target -> target",
+    "target -> above target",
+    "above target -> home",
+];
+
+/// Segments that end at the start (index 1) and at the target (index 4): where the errors are
+/// reported.
+pub const GOAL_SEGMENTS: [usize; 2] = [1, 4];
+
+/// The vertical segments: into and out of each goal.
+pub const VERTICAL_SEGMENTS: [usize; 4] = [1, 2, 4, 5];
+
+/// How much joint 2 is turned to lift the tool from the averaged above-pose configuration to home
+/// (rad), with joint 3 turned back by half as much to keep the forearm's pitch.
+pub const HOME_LIFT: f64 = 0.4;
+
+/// Smallest height of home's gripper above the higher above-pose (m).
+pub const HOME_CLEARANCE: f64 = 0.05;
+
+/// The gripper pointing straight down (its z axis along −z of base) at (x, y, z), its x axis
+/// at angle `yaw` from base x: R = Rx(π)·Rz(−yaw).
+pub fn gripper_down(x: f64, y: f64, z: f64, yaw: f64) -> Pose {
+    let r = Rotation3::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
+        * Rotation3::from_axis_angle(&Vector3::z_axis(), -yaw);
+    Pose::from_parts(Vector3::new(x, y, z).into(), r)
+}
+
+/// The task's inputs. Defaults: start gripper at (0.30, −0.45, 0.05) m and target at
+/// (−0.30, −0.45, 0.05) m, both pointing down; approach height 0.10 m; tool speed on the
+/// vertical lines 0.05 m/s; the precise preset of the method.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MovePlace {
+    /// Gripper pose at the start, in base.
+    pub start: Pose,
+    /// Gripper pose at the target, in base.
+    pub target: Pose,
+    /// Height of the above-poses over the goals (m).
+    pub approach_height: f64,
+    /// Tool speed along the vertical lines (m/s).
+    pub line_speed: f64,
+    /// How the arm is driven.
+    pub method: TaskMethod,
+    /// Controller settings (gain, dt, tolerances, safety limits).
+    pub settings: Settings,
+}
+
+impl MovePlace {
+    /// The default task driven by `method` with its precise preset.
+    pub fn new(method: TaskMethod) -> Self {
+        Self {
+            start: gripper_down(0.30, -0.45, 0.05, 0.0),
+            target: gripper_down(-0.30, -0.45, 0.05, 0.0),
+            approach_height: 0.10,
+            line_speed: 0.05,
+            method,
+            settings: Settings::precise(method.control_method()),
+        }
+    }
+}
+
+/// A checked plan: the tool0 goal of every segment's end, the IK configurations of the
+/// above-poses, and home.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Plan {
+    /// tool0 goal at the end of each segment (the last is home's pose).
+    pub goals: [Pose; 7],
+    /// Gripper goals at the end of each segment.
+    pub gripper_goals: [Pose; 7],
+    /// The configuration at home.
+    pub home: Joints,
+    /// IK configurations at above start, start, above target, target (the chosen branch).
+    pub configurations: [Joints; 4],
+}
+
+impl MovePlace {
+    /// Validates the inputs and plans the task: IK of the four goal poses on one branch (the
+    /// reference selection where it is safe, else the safe elbow-up solution nearest the other
+    /// goals), and home = the wrapped mean of the above-pose configurations with joint 2 turned
+    /// by [`HOME_LIFT`] (the direction that raises the tool) and joint 3 back by half of it.
+    /// Refuses a goal that is unreachable or below the floor margin, and a home that is not at
+    /// least [`HOME_CLEARANCE`] above the above-poses, above the floor, and clear of singularities.
+    pub fn plan(&self, robot: &Robot) -> Result<Plan> {
+        self.settings.validate()?;
+        for (name, value) in [
+            ("approach height", self.approach_height),
+            ("line speed", self.line_speed),
+        ] {
+            if !(value > 0.0 && value.is_finite()) {
+                return Err(Error::InvalidSetting {
+                    name,
+                    value,
+                    requirement: "finite and positive",
+                });
+            }
+        }
+        let start = validate_pose(&self.start, "start")?;
+        let target = validate_pose(&self.target, "target")?;
+        let lift = |g: &Pose| {
+            Pose::from_parts(
+                (g.translation.vector + Vector3::z() * self.approach_height).into(),
+                g.rotation,
+            )
+        };
+        let gripper = [lift(&start), start, lift(&target), target];
+        let tool = gripper.map(|g| tool0_goal(&g));
+        let configurations = self.branch(robot, &tool)?;
+        let home = self.home(robot, &configurations, &gripper)?;
+        let home_gripper = gripper_pose(&robot.fk(&home));
+        let gripper_goals = [
+            gripper[0],
+            gripper[1],
+            gripper[0],
+            gripper[2],
+            gripper[3],
+            gripper[2],
+            home_gripper,
+        ];
+        Ok(Plan {
+            goals: gripper_goals.map(|g| tool0_goal(&g)),
+            gripper_goals,
+            home,
+            configurations,
+        })
+    }
+
+    /// One IK configuration per goal, all on the same branch.
+    fn branch(&self, robot: &Robot, tool: &[Pose; 4]) -> Result<[Joints; 4]> {
+        let names = ["above start", "start", "above target", "target"];
+        let safety = &self.settings.safety;
+        let mut solutions = Vec::with_capacity(4);
+        for (goal, name) in tool.iter().zip(names) {
+            let s = robot.ik(goal, 0.0)?;
+            if s.is_empty() {
+                let why = s
+                    .unreachable()
+                    .map_or("no solution".to_owned(), |r| r.to_string());
+                return Err(Error::Unplannable {
+                    reason: format!("the {name} pose is out of reach: {why}"),
+                });
+            }
+            solutions.push(s);
+        }
+        // The branch of the reference selection at above start, if it is safe at every goal.
+        let safe_on = |branch| -> Option<[Joints; 4]> {
+            let mut out = [Joints::zeros(); 4];
+            for (i, s) in solutions.iter().enumerate() {
+                let q = s.iter().find(|x| x.branch == branch)?.q;
+                safety.check(robot, &q).ok()?;
+                out[i] = q;
+            }
+            Some(out)
+        };
+        let reference = solutions[0].reference().and_then(|s| safe_on(s.branch));
+        let fallback = || {
+            solutions[0]
+                .iter()
+                .filter(|s| s.branch.elbow == Elbow::Up)
+                .find_map(|s| safe_on(s.branch))
+        };
+        reference.or_else(fallback).ok_or_else(|| Error::Unplannable {
+            reason: "no elbow-up branch reaches all four poses above the floor and clear of singularities".into(),
+        })
+    }
+
+    fn home(&self, robot: &Robot, q: &[Joints; 4], gripper: &[Pose; 4]) -> Result<Joints> {
+        let mean = ((q[0] + q[2]) / 2.0).map(wrap_angle);
+        let raised = |sign: f64| {
+            let mut h = mean;
+            h[1] += sign * HOME_LIFT;
+            h[2] -= sign * HOME_LIFT / 2.0;
+            h
+        };
+        let height = |h: &Joints| gripper_pose(&robot.fk(h)).translation.vector.z;
+        let home = [raised(1.0), raised(-1.0)]
+            .into_iter()
+            .max_by(|a, b| height(a).total_cmp(&height(b)))
+            .unwrap_or(mean);
+        let above = gripper[0]
+            .translation
+            .vector
+            .z
+            .max(gripper[2].translation.vector.z);
+        if height(&home) < above + HOME_CLEARANCE {
+            return Err(Error::Unplannable {
+                reason: format!(
+                    "home's gripper would be at z = {:.3} m, not {HOME_CLEARANCE} m above the above-poses",
+                    height(&home)
+                ),
+            });
+        }
+        if let Err(v) = self.settings.safety.check(robot, &home) {
+            return Err(Error::Unplannable {
+                reason: format!("home is unsafe: {v}"),
+            });
+        }
+        Ok(home)
+    }
+
+    /// Plans the task and returns the run, an iterator of [`TaskStep`]s.
+    pub fn run(&self, robot: &Robot) -> Result<MovePlaceRun> {
+        let plan = self.plan(robot)?;
+        let mut run = MovePlaceRun {
+            robot: robot.clone(),
+            task: *self,
+            plan,
+            segment: 0,
+            current: None,
+            q: plan.home,
+            reports: Vec::with_capacity(7),
+            done: false,
+            t: 0.0,
+            segment_start: 0.0,
+            deviation: 0.0,
+            min_manipulability: f64::INFINITY,
+        };
+        run.current = Some(run.segment_controller(0)?);
+        Ok(run)
+    }
+}
+
+/// One tick of the task: the segment it belongs to and the controller's step (time from the
+/// start of the task).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TaskStep {
+    /// Segment index into [`SEGMENTS`].
+    pub segment: usize,
+    /// The step, `t` counted from the start of the task.
+    pub step: Step,
+}
+
+/// How one segment ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SegmentReport {
+    /// Segment index into [`SEGMENTS`].
+    pub segment: usize,
+    /// The controller's finish (outcome, final errors to the segment's tool0 goal, steps).
+    pub finish: Finish,
+    /// Simulated time the segment took (s).
+    pub sim_time: f64,
+    /// Gripper errors (d_SO3, d_R3) at the segment's end to its gripper goal.
+    pub gripper_error: (f64, f64),
+    /// For a vertical segment, the largest horizontal distance of the gripper from the vertical
+    /// line through its goal (m); `None` for the others.
+    pub max_vertical_deviation: Option<f64>,
+    /// The smallest of the three manipulability measures over the segment's steps.
+    pub min_manipulability: f64,
+}
+
+/// The running task: an iterator of [`TaskStep`]s over the seven segments, stopping after the
+/// last one or at the first segment that does not converge.
+pub struct MovePlaceRun {
+    robot: Robot,
+    task: MovePlace,
+    plan: Plan,
+    segment: usize,
+    current: Option<Segment>,
+    q: Joints,
+    reports: Vec<SegmentReport>,
+    done: bool,
+    t: f64,
+    segment_start: f64,
+    deviation: f64,
+    min_manipulability: f64,
+}
+
+/// The controller of one segment.
+enum Segment {
+    Joint(JointMove),
+    Line(CartesianLine),
+    Rr(ResolvedRate),
+    Tj(TransposeJacobian),
+    Dls(DampedLeastSquares),
+}
+
+impl Segment {
+    fn next(&mut self) -> Option<Step> {
+        match self {
+            Self::Joint(c) => c.next(),
+            Self::Line(c) => c.next(),
+            Self::Rr(c) => c.next(),
+            Self::Tj(c) => c.next(),
+            Self::Dls(c) => c.next(),
+        }
+    }
+
+    fn finish(&self) -> Option<Finish> {
+        match self {
+            Self::Joint(c) => c.finish(),
+            Self::Line(c) => c.finish(),
+            Self::Rr(c) => c.finish(),
+            Self::Tj(c) => c.finish(),
+            Self::Dls(c) => c.finish(),
+        }
+    }
+}
+
+impl MovePlaceRun {
+    /// The plan being executed.
+    pub fn plan(&self) -> &Plan {
+        &self.plan
+    }
+
+    /// The reports of the segments finished so far.
+    pub fn reports(&self) -> &[SegmentReport] {
+        &self.reports
+    }
+
+    /// Whether every segment converged (meaningful once the iterator has ended).
+    pub fn converged(&self) -> bool {
+        self.reports.len() == SEGMENTS.len()
+            && self
+                .reports
+                .iter()
+                .all(|r| r.finish.outcome == Outcome::Converged)
+    }
+
+    fn segment_controller(&self, i: usize) -> Result<Segment> {
+        let (robot, s) = (self.robot.clone(), self.task.settings);
+        let goal = self.plan.goals[i];
+        let vertical = VERTICAL_SEGMENTS.contains(&i);
+        let from = if i == 0 {
+            self.robot.fk(&self.q)
+        } else {
+            self.plan.goals[i - 1]
+        };
+        let line = || {
+            StraightLine::new(
+                &from,
+                &goal,
+                self.task.line_speed,
+                10.0 * self.task.line_speed,
+            )
+        };
+        Ok(match (self.task.method, vertical) {
+            (TaskMethod::Ik, true) => Segment::Line(CartesianLine::new(
+                robot,
+                &self.q,
+                &goal,
+                self.task.line_speed,
+                10.0 * self.task.line_speed,
+                s,
+            )?),
+            (TaskMethod::Ik, false) => {
+                let target = match i {
+                    0 | 2 => self.plan.configurations[0],
+                    3 => self.plan.configurations[2],
+                    _ => self.plan.home,
+                };
+                let q1 = nearest_turn(&target, &self.q, &robot);
+                Segment::Joint(JointMove::new(robot, &self.q, &q1, s)?)
+            }
+            (TaskMethod::ResolvedRate, true) => {
+                Segment::Rr(ResolvedRate::new(robot, &self.q, line()?, s)?)
+            }
+            (TaskMethod::ResolvedRate, false) => {
+                Segment::Rr(ResolvedRate::new(robot, &self.q, goal, s)?)
+            }
+            (TaskMethod::TransposeJacobian, true) => Segment::Tj(TransposeJacobian::new(
+                robot,
+                &self.q,
+                line()?,
+                s,
+                StepSize::Adaptive,
+            )?),
+            (TaskMethod::TransposeJacobian, false) => Segment::Tj(TransposeJacobian::new(
+                robot,
+                &self.q,
+                goal,
+                s,
+                StepSize::Fixed,
+            )?),
+            (TaskMethod::DampedLeastSquares, true) => Segment::Dls(DampedLeastSquares::new(
+                robot,
+                &self.q,
+                line()?,
+                s,
+                Damping::default(),
+            )?),
+            (TaskMethod::DampedLeastSquares, false) => Segment::Dls(DampedLeastSquares::new(
+                robot,
+                &self.q,
+                goal,
+                s,
+                Damping::default(),
+            )?),
+        })
+    }
+
+    /// Updates the figures of merit of the current segment with a step.
+    fn track(&mut self, step: &Step) {
+        self.min_manipulability = self.min_manipulability.min(step.manipulability.smallest());
+        if VERTICAL_SEGMENTS.contains(&self.segment) {
+            // Segments 1 and 2 descend to and rise from the start, 4 and 5 the target.
+            let goal = &self.plan.gripper_goals[if self.segment < 3 { 1 } else { 4 }];
+            let gripper = gripper_pose(&step.pose).translation.vector;
+            let off = (gripper.xy() - goal.translation.vector.xy()).norm();
+            self.deviation = self.deviation.max(off);
+        }
+    }
+
+    /// Closes the current segment and opens the next; `false` when the run is over.
+    fn advance(&mut self, finish: Finish, sim_time: f64) -> bool {
+        let gripper_error = pose_distance(
+            &gripper_pose(&self.robot.fk(&self.q)),
+            &self.plan.gripper_goals[self.segment],
+        );
+        let vertical = VERTICAL_SEGMENTS.contains(&self.segment);
+        self.reports.push(SegmentReport {
+            segment: self.segment,
+            finish,
+            sim_time,
+            gripper_error,
+            max_vertical_deviation: vertical.then_some(self.deviation),
+            min_manipulability: self.min_manipulability,
+        });
+        self.deviation = 0.0;
+        self.min_manipulability = f64::INFINITY;
+        if finish.outcome != Outcome::Converged || self.segment + 1 == SEGMENTS.len() {
+            return false;
+        }
+        self.segment += 1;
+        match self.segment_controller(self.segment) {
+            Ok(c) => {
+                self.current = Some(c);
+                true
+            }
+            Err(_) => false,
+        }
+    }
+}
+
+/// `target` with each joint turned by −2π, 0 or +2π, whichever lies within the limits and
+/// nearest the current value (the same configuration of the arm, the shortest joint move).
+fn nearest_turn(target: &Joints, current: &Joints, robot: &Robot) -> Joints {
+    use std::f64::consts::TAU;
+    let mut q = *target;
+    for i in 0..6 {
+        q[i] = [target[i], target[i] - TAU, target[i] + TAU]
+            .into_iter()
+            .filter(|&x| robot.limits()[i].contains(x))
+            .min_by(|a, b| (a - current[i]).abs().total_cmp(&(b - current[i]).abs()))
+            .unwrap_or(target[i]);
+    }
+    q
+}
+
+impl Iterator for MovePlaceRun {
+    type Item = TaskStep;
+
+    fn next(&mut self) -> Option<TaskStep> {
+        while !self.done {
+            let current = self.current.as_mut()?;
+            if let Some(mut step) = current.next() {
+                step.t += self.segment_start;
+                self.q = step.q;
+                self.t = step.t;
+                self.track(&step);
+                return Some(TaskStep {
+                    segment: self.segment,
+                    step,
+                });
+            }
+            let finish = current.finish().unwrap_or(Finish {
+                outcome: Outcome::StepBudget,
+                d_so3: f64::NAN,
+                d_r3: f64::NAN,
+                steps: 0,
+            });
+            let sim_time = self.t - self.segment_start;
+            self.done = !self.advance(finish, sim_time);
+            self.segment_start = self.t;
+        }
+        None
+    }
+}
+
+impl std::iter::FusedIterator for MovePlaceRun {}
