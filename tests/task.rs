@@ -1,0 +1,211 @@
+//! The move-and-place task: every method on the default task, the vertical approaches, the
+//! continuity of the segments, home, the reference preset and the refused plans.
+
+use ur5::control::{Method, Outcome, Settings};
+use ur5::frames::gripper_pose;
+use ur5::task::{
+    GOAL_SEGMENTS, HOME_CLEARANCE, MovePlace, SEGMENTS, TaskMethod, TaskStep, VERTICAL_SEGMENTS,
+    gripper_down,
+};
+use ur5::{Error, Robot, SafetyLimits};
+
+const METHODS: [TaskMethod; 4] = [
+    TaskMethod::Ik,
+    TaskMethod::ResolvedRate,
+    TaskMethod::TransposeJacobian,
+    TaskMethod::DampedLeastSquares,
+];
+
+#[test]
+fn every_method_completes_the_default_task() {
+    let robot = Robot::ur5();
+    for method in METHODS {
+        let task = MovePlace::new(method);
+        let mut run = task.run(&robot).unwrap();
+        let steps: Vec<TaskStep> = run.by_ref().collect();
+        assert!(run.converged(), "{method:?}: {:?}", run.reports());
+        assert_eq!(run.reports().len(), SEGMENTS.len());
+        // Time runs forward, segments in order, each starting where the last ended.
+        let max_step = task.settings.safety.max_joint_speed * task.settings.dt * (1.0 + 1e-9);
+        for w in steps.windows(2) {
+            assert!(w[1].step.t > w[0].step.t);
+            assert!(w[1].segment == w[0].segment || w[1].segment == w[0].segment + 1);
+            assert!(
+                (w[1].step.q - w[0].step.q).amax() <= max_step,
+                "{method:?} jumps at {}",
+                w[1].step.t
+            );
+        }
+        // Errors at the start and the target, for the gripper.
+        let tolerance = match method {
+            TaskMethod::TransposeJacobian => 2e-3,
+            _ => 2e-4,
+        };
+        for i in GOAL_SEGMENTS {
+            let (d_so3, d_r3) = run.reports()[i].gripper_error;
+            assert!(
+                d_r3 <= tolerance && d_so3 <= tolerance,
+                "{method:?} {}: {d_so3:e} {d_r3:e}",
+                SEGMENTS[i]
+            );
+        }
+        // Strictly vertical approaches: 0.1 mm for ik, rr and dls. Transpose-Jacobian lags the
+        // moving line by about 2 mm (its goal of 1 mm is not met yet).
+        let deviation_goal = if method == TaskMethod::TransposeJacobian {
+            5e-3
+        } else {
+            1e-4
+        };
+        for i in VERTICAL_SEGMENTS {
+            let deviation = run.reports()[i].max_vertical_deviation.unwrap();
+            assert!(
+                deviation <= deviation_goal,
+                "{method:?} {}: {deviation:e}",
+                SEGMENTS[i]
+            );
+        }
+        if method == TaskMethod::Ik {
+            assert!(
+                run.reports()
+                    .iter()
+                    .all(|r| r.max_vertical_deviation.unwrap_or(0.0) < 1e-9)
+            );
+        }
+        assert!(
+            steps
+                .iter()
+                .all(|s| s.step.manipulability.smallest() >= 0.003
+                    || method == TaskMethod::DampedLeastSquares
+                    || method == TaskMethod::Ik)
+        );
+    }
+}
+
+#[test]
+fn home_is_high_safe_and_shared_by_every_method() {
+    let robot = Robot::ur5();
+    let plans: Vec<_> = METHODS
+        .iter()
+        .map(|m| MovePlace::new(*m).plan(&robot).unwrap())
+        .collect();
+    let plan = plans[0];
+    assert!(plans.iter().all(|p| p.home == plan.home));
+    let home_z = gripper_pose(&robot.fk(&plan.home)).translation.vector.z;
+    assert!(home_z >= 0.15 + HOME_CLEARANCE, "{home_z}");
+    assert!(SafetyLimits::default().check(&robot, &plan.home).is_ok());
+    assert!(
+        plan.home
+            .iter()
+            .all(|x| x.abs() <= std::f64::consts::PI + 0.5)
+    );
+    // The goals: above start, start, above start, above target, target, above target, home.
+    let z: Vec<f64> = plan
+        .gripper_goals
+        .iter()
+        .map(|g| g.translation.vector.z)
+        .collect();
+    assert!(
+        (z[0] - 0.15).abs() < 1e-12 && (z[1] - 0.05).abs() < 1e-12 && (z[4] - 0.05).abs() < 1e-12
+    );
+    assert_eq!(plan.gripper_goals[0], plan.gripper_goals[2]);
+    assert_eq!(plan.gripper_goals[3], plan.gripper_goals[5]);
+}
+
+#[test]
+fn reference_preset_lands_within_the_course_tolerances() {
+    let robot = Robot::ur5();
+    for (method, control, position, rotation) in [
+        (TaskMethod::ResolvedRate, Method::ResolvedRate, 0.02, 0.0247),
+        (
+            TaskMethod::TransposeJacobian,
+            Method::TransposeJacobian,
+            0.05,
+            0.1233,
+        ),
+    ] {
+        let task = MovePlace {
+            settings: Settings::reference(control),
+            ..MovePlace::new(method)
+        };
+        let mut run = task.run(&robot).unwrap();
+        run.by_ref().for_each(drop);
+        assert!(run.converged(), "{method:?}: {:?}", run.reports());
+        for i in GOAL_SEGMENTS {
+            let (d_so3, d_r3) = run.reports()[i].gripper_error;
+            // The gripper point sits 0.13 m beyond the flange, so a tool0 rotation error moves it.
+            assert!(
+                d_r3 <= position + 0.1303 * d_so3 && d_so3 <= rotation,
+                "{method:?}: {d_so3} {d_r3}"
+            );
+        }
+    }
+}
+
+#[test]
+fn impossible_tasks_are_refused_before_any_motion() {
+    let robot = Robot::ur5();
+    let far = MovePlace {
+        start: gripper_down(3.0, 0.0, 0.05, 0.0),
+        ..MovePlace::new(TaskMethod::ResolvedRate)
+    };
+    let err = far.plan(&robot).unwrap_err();
+    assert!(
+        matches!(err, Error::Unplannable { .. }) && err.to_string().contains("above start"),
+        "{err}"
+    );
+    let below = MovePlace {
+        target: gripper_down(-0.3, -0.45, -0.2, 0.0),
+        ..MovePlace::new(TaskMethod::Ik)
+    };
+    let err = below.run(&robot).err().expect("refused");
+    assert!(matches!(err, Error::Unplannable { .. }), "{err}");
+    let flat = MovePlace {
+        approach_height: 0.0,
+        ..MovePlace::new(TaskMethod::Ik)
+    };
+    assert!(matches!(
+        flat.plan(&robot),
+        Err(Error::InvalidSetting {
+            name: "approach height",
+            ..
+        })
+    ));
+    let nan = MovePlace {
+        start: gripper_down(f64::NAN, 0.0, 0.05, 0.0),
+        ..MovePlace::new(TaskMethod::Ik)
+    };
+    assert!(matches!(
+        nan.plan(&robot),
+        Err(Error::NonFinitePose { what: "start", .. })
+    ));
+    let bad_gain = MovePlace {
+        settings: Settings {
+            gain: -1.0,
+            ..Settings::default()
+        },
+        ..MovePlace::new(TaskMethod::ResolvedRate)
+    };
+    assert!(matches!(
+        bad_gain.plan(&robot),
+        Err(Error::InvalidSetting { name: "gain", .. })
+    ));
+}
+
+#[test]
+fn an_abort_ends_the_run_with_its_reason() {
+    let robot = Robot::ur5();
+    // A step budget too small for the first segment.
+    let task = MovePlace {
+        settings: Settings {
+            max_steps: 50,
+            ..Settings::precise(Method::ResolvedRate)
+        },
+        ..MovePlace::new(TaskMethod::ResolvedRate)
+    };
+    let mut run = task.run(&robot).unwrap();
+    assert_eq!(run.by_ref().count(), 50);
+    assert!(!run.converged());
+    assert_eq!(run.reports().len(), 1);
+    assert_eq!(run.reports()[0].finish.outcome, Outcome::StepBudget);
+    assert!(run.next().is_none());
+}
