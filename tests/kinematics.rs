@@ -158,3 +158,43 @@ fn wrap_angle_stays_in_range() {
         );
     }
 }
+
+/// The warm-started Jacobi tracker agrees with the SVD, along a slow trajectory (one sweep or
+/// two per call) and on unrelated configurations (a cold start each time).
+#[test]
+fn manipulability_tracker_matches_the_svd() {
+    let robot = Robot::ur5();
+    let mut tracker = ur5::ManipulabilityTracker::new();
+    let (a, b) = (
+        Joints::new(0.3, -1.2, 1.2, -1.6, -1.5, 0.2),
+        Joints::new(-2.0, -0.6, -1.0, 0.5, 0.1, -1.0),
+    );
+    let mut runner = proptest::test_runner::TestRunner::new(common::config(1));
+    let random = common::joints();
+    for k in 0..3000 {
+        let q = if k < 2000 {
+            a + (b - a) * (k as f64 / 2000.0)
+        } else {
+            use proptest::strategy::ValueTree;
+            random.new_tree(&mut runner).expect("a sample").current()
+        };
+        let j = robot.body_jacobian(&q);
+        let (fast, exact) = (tracker.measure(&j), Manipulability::of(&j));
+        let scale = j.norm();
+        assert!(
+            (fast.sigma_min - exact.sigma_min).abs() <= 1e-13 * scale,
+            "{q:?}: {fast:?} {exact:?}"
+        );
+        assert!(
+            (fast.inverse_condition - exact.inverse_condition).abs() <= 1e-12,
+            "{q:?}"
+        );
+        assert_eq!(fast.det, exact.det);
+    }
+    // Non-finite input neither panics nor poisons the next call.
+    let mut nan = robot.body_jacobian(&a);
+    nan[(2, 3)] = f64::NAN;
+    let _ = tracker.measure(&nan);
+    let j = robot.body_jacobian(&b);
+    assert!((tracker.measure(&j).sigma_min - Manipulability::of(&j).sigma_min).abs() < 1e-13);
+}

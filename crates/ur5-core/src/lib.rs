@@ -44,7 +44,7 @@ pub mod urdf;
 pub use error::{Error, Result};
 pub use frames::Frame;
 pub use ik::{Branch, Elbow, IkSolution, IkSolutions, Shoulder, Unreachable, Wrist};
-pub use metrics::{Manipulability, d_r3, d_so3};
+pub use metrics::{Manipulability, ManipulabilityTracker, d_r3, d_so3};
 pub use robot::{JointLimit, Robot};
 pub use safety::{ArmPoint, SafetyLimits, Violation};
 pub use se3::Twist;

@@ -1,7 +1,7 @@
 //! Pose-error metrics and manipulability measures.
 
 use crate::{Jacobian, Joints, Pose, Robot, UrGeometry};
-use nalgebra::{Matrix3, SVD, SymmetricEigen, Vector3, Vector6};
+use nalgebra::{Matrix3, Matrix6, SVD, SymmetricEigen, Vector3, Vector6};
 
 /// Rotation distance d_SO(3)(R, R_d) = sqrt(tr((R − R_d)(R − R_d)ᵀ)), the Frobenius norm of
 /// R − R_d. A rotation error of angle θ gives 2√2·|sin(θ/2)|.
@@ -91,5 +91,116 @@ impl UrGeometry {
             * q[2].sin()
             * q[4].sin()
             * (self.a2 * q[1].cos() + self.a3 * q23.cos() + self.d5 * (q23 + q[3]).sin())
+    }
+}
+
+/// Manipulability of a sequence of Jacobians that change little from one call to the next,
+/// the per-run scratch of a controller.
+///
+/// The singular values come from one-sided Jacobi rotations (Hestenes): the columns of W = J V
+/// are rotated pairwise until orthogonal, then σᵢ = ‖wᵢ‖ and V holds the right singular
+/// vectors. Starting from the previous call's V, one or two sweeps suffice where a cold
+/// decomposition needs six or more. Columns left at an angle cos θ = δ from orthogonal perturb
+/// the σᵢ by O(δ²), so [`JACOBI_TOL`] = 1e-9 leaves them exact to rounding; they agree with
+/// [`Manipulability::of`] to about 1e-15.
+#[derive(Debug, Clone)]
+pub struct ManipulabilityTracker {
+    v: [Vector6<f64>; 6],
+    calls: u32,
+}
+
+/// Columns count as orthogonal when |wₚ·w_q| ≤ this · ‖wₚ‖‖w_q‖.
+pub const JACOBI_TOL: f64 = 1e-9;
+
+/// Sweeps before giving up on a decomposition (it then restarts cold on the next call).
+const JACOBI_MAX_SWEEPS: usize = 40;
+
+/// Calls between re-orthonormalisations of V against rounding drift.
+const JACOBI_REFRESH: u32 = 4096;
+
+impl Default for ManipulabilityTracker {
+    fn default() -> Self {
+        Self {
+            v: identity_columns(),
+            calls: 0,
+        }
+    }
+}
+
+fn identity_columns() -> [Vector6<f64>; 6] {
+    std::array::from_fn(|i| Vector6::from_fn(|r, _| if r == i { 1.0 } else { 0.0 }))
+}
+
+impl ManipulabilityTracker {
+    /// A tracker with no history.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The three measures of `j`.
+    pub fn measure(&mut self, j: &Jacobian) -> Manipulability {
+        let sv = self.singular_values(j);
+        let (sigma_min, sigma_max) = (sv.min(), sv.max());
+        let inverse_condition = if sigma_max > 0.0 {
+            sigma_min / sigma_max
+        } else {
+            0.0
+        };
+        Manipulability {
+            sigma_min,
+            inverse_condition,
+            det: j.determinant().abs(),
+        }
+    }
+
+    /// The singular values of `j` (unordered).
+    pub fn singular_values(&mut self, j: &Jacobian) -> Vector6<f64> {
+        if !j.iter().all(|x| x.is_finite()) {
+            self.v = identity_columns();
+            return singular_values(j);
+        }
+        self.calls += 1;
+        if self.calls.is_multiple_of(JACOBI_REFRESH) {
+            let q = Matrix6::from_columns(&self.v).qr().q();
+            self.v = std::array::from_fn(|i| q.column(i).into_owned());
+        }
+        let mut w: [Vector6<f64>; 6] = std::array::from_fn(|i| j * self.v[i]);
+        let mut norm2: [f64; 6] = std::array::from_fn(|i| w[i].norm_squared());
+        for _ in 0..JACOBI_MAX_SWEEPS {
+            if !self.sweep(&mut w, &mut norm2) {
+                return Vector6::from_fn(|i, _| w[i].norm());
+            }
+        }
+        self.v = identity_columns();
+        singular_values(j)
+    }
+
+    /// One cyclic sweep over the column pairs; whether any pair needed a rotation.
+    fn sweep(&mut self, w: &mut [Vector6<f64>; 6], norm2: &mut [f64; 6]) -> bool {
+        let mut rotated = false;
+        for p in 0..5 {
+            for q in p + 1..6 {
+                let (alpha, beta) = (norm2[p], norm2[q]);
+                let gamma = w[p].dot(&w[q]);
+                if gamma.abs() <= JACOBI_TOL * (alpha * beta).sqrt() {
+                    continue;
+                }
+                rotated = true;
+                // The rotation that zeroes wₚ·w_q: t = tan θ, the smaller root of t² + 2ζt − 1 = 0.
+                let zeta = (beta - alpha) / (2.0 * gamma);
+                let t = zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt());
+                let c = 1.0 / (1.0 + t * t).sqrt();
+                let s = c * t;
+                let (wp, wq) = (w[p], w[q]);
+                w[p] = wp * c - wq * s;
+                w[q] = wp * s + wq * c;
+                let (vp, vq) = (self.v[p], self.v[q]);
+                self.v[p] = vp * c - vq * s;
+                self.v[q] = vp * s + vq * c;
+                norm2[p] = alpha - t * gamma;
+                norm2[q] = beta + t * gamma;
+            }
+        }
+        rotated
     }
 }

@@ -6,7 +6,7 @@ use super::joint_move::whole_ticks;
 use super::{AbortReason, Finish, Outcome, Reference, Settings, Step, StraightLine};
 use crate::metrics::pose_distance;
 use crate::se3::validate_pose;
-use crate::{Joints, Manipulability, Pose, Result, Robot, Twist, check_joints};
+use crate::{Joints, ManipulabilityTracker, Pose, Result, Robot, Twist, check_joints};
 
 /// A straight tool path from fk(q₀) to a goal pose: position along the segment, orientation
 /// along the SO(3) geodesic ([`StraightLine`]), solved by analytic inverse kinematics at every
@@ -61,6 +61,7 @@ pub struct CartesianLine {
     d_r3: f64,
     steps: usize,
     finish: Option<Finish>,
+    tracker: ManipulabilityTracker,
 }
 
 impl CartesianLine {
@@ -102,6 +103,7 @@ impl CartesianLine {
             d_r3: 0.0,
             steps: 0,
             finish: None,
+            tracker: ManipulabilityTracker::new(),
         })
     }
 
@@ -213,7 +215,7 @@ impl Iterator for CartesianLine {
             xi,
             d_so3,
             d_r3,
-            manipulability: Manipulability::of(&jacobian),
+            manipulability: self.tracker.measure(&jacobian),
         })
     }
 }

@@ -5,7 +5,7 @@ use std::iter::FusedIterator;
 
 use super::{AbortReason, Finish, Outcome, Settings, Step};
 use crate::metrics::pose_distance;
-use crate::{Error, Joints, Manipulability, Pose, Result, Robot, Twist, check_joints};
+use crate::{Error, Joints, ManipulabilityTracker, Pose, Result, Robot, Twist, check_joints};
 
 /// Peak of the quintic's velocity ds/dτ = 30τ² − 60τ³ + 30τ⁴, reached at τ = ½.
 pub const QUINTIC_PEAK_VELOCITY: f64 = 15.0 / 8.0;
@@ -66,6 +66,7 @@ pub struct JointMove {
     d_r3: f64,
     steps: usize,
     finish: Option<Finish>,
+    tracker: ManipulabilityTracker,
 }
 
 impl JointMove {
@@ -100,6 +101,7 @@ impl JointMove {
             d_r3,
             steps: 0,
             finish: None,
+            tracker: ManipulabilityTracker::new(),
         })
     }
 
@@ -203,7 +205,7 @@ impl Iterator for JointMove {
             xi,
             d_so3,
             d_r3,
-            manipulability: Manipulability::of(&jacobian),
+            manipulability: self.tracker.measure(&jacobian),
         })
     }
 }

@@ -7,7 +7,10 @@ use nalgebra::Vector6;
 
 use super::{AbortReason, Finish, Outcome, Reference, Settings, Step};
 use crate::metrics::pose_distance;
-use crate::{Jacobian, Joints, Manipulability, Pose, Result, Robot, Twist, check_joints};
+use crate::{
+    Jacobian, Joints, Manipulability, ManipulabilityTracker, Pose, Result, Robot, Twist,
+    check_joints,
+};
 
 /// An update rule: the joint step for the error twist ξ at a configuration with body
 /// Jacobian J and its manipulability.
@@ -41,7 +44,7 @@ struct State {
 }
 
 impl State {
-    fn new(robot: &Robot, q: Joints, goal: &Pose) -> Self {
+    fn new(robot: &Robot, q: Joints, goal: &Pose, tracker: &mut ManipulabilityTracker) -> Self {
         let (pose, jacobian) = robot.fk_and_body_jacobian(&q);
         let xi = Twist::log(&(goal.inverse() * pose));
         let (d_so3, d_r3) = pose_distance(&pose, goal);
@@ -49,7 +52,7 @@ impl State {
             q,
             pose,
             jacobian,
-            manipulability: Manipulability::of(&jacobian),
+            manipulability: tracker.measure(&jacobian),
             xi,
             d_so3,
             d_r3,
@@ -65,6 +68,7 @@ pub struct JacobianController<R: Rule> {
     settings: Settings,
     rule: R,
     state: State,
+    tracker: ManipulabilityTracker,
     t: f64,
     steps: usize,
     finish: Option<Finish>,
@@ -91,13 +95,15 @@ impl<R: Rule> JacobianController<R> {
         }
         crate::se3::validate_pose(&reference.pose(0.0), "goal")?;
         crate::se3::validate_pose(&reference.pose(end), "goal")?;
-        let state = State::new(&robot, *q0, &reference.pose(0.0));
+        let mut tracker = ManipulabilityTracker::new();
+        let state = State::new(&robot, *q0, &reference.pose(0.0), &mut tracker);
         Ok(Self {
             robot,
             reference,
             settings,
             rule,
             state,
+            tracker,
             t: 0.0,
             steps: 0,
             finish: None,
@@ -165,7 +171,7 @@ impl<R: Rule> Iterator for JacobianController<R> {
             return self.stop(Outcome::Aborted { reason: v.into() });
         }
         let t = self.t + s.dt;
-        let next = State::new(&self.robot, q, &self.reference.pose(t));
+        let next = State::new(&self.robot, q, &self.reference.pose(t), &mut self.tracker);
         if self.rule.aborts_near_singularity()
             && let Err(v) = s.safety.check_manipulability(&next.manipulability)
         {
