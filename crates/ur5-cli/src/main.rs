@@ -1,5 +1,5 @@
-//! The `ur5` command: forward and inverse kinematics of a Universal Robots UR5 arm from the
-//! command line.
+//! The `ur5` command: forward and inverse kinematics of a Universal Robots UR5 arm, and runs of
+//! the move-and-place task, from the command line.
 //!
 //! Each subcommand lives in its own module and follows the same three steps: **parse** (clap),
 //! **validate** (turn the arguments into checked values, failing with [`Failure::Input`] before
@@ -8,6 +8,7 @@
 
 mod fk;
 mod ik;
+mod move_place;
 mod parse;
 
 use std::ffi::OsString;
@@ -19,15 +20,18 @@ use clap::{Parser, Subcommand, ValueEnum};
 /// Exit codes, shown at the end of `ur5 --help`.
 const EXIT_CODES: &str = "\
 Exit codes:
-  0  success (for `ik`: at least one solution)
-  1  no solution: the pose is out of reach (`ik`)
+  0  success (for `ik`: at least one solution; for `move-place`: every segment converged)
+  1  no solution: the pose is out of reach (`ik`); a segment aborted or ran out of steps
+     (`move-place`, the report is printed and one line on stderr names the segment and reason)
   2  bad input: a malformed or non-finite number, a wrong count of numbers, a matrix that is not
-     a rigid transform, an unknown frame, flag or subcommand; one line on stderr names it
+     a rigid transform, a setting out of range, a task that cannot be planned (a goal out of
+     reach or below the floor margin), an unknown frame, method, flag or subcommand; one line on
+     stderr names it and nothing is printed on stdout
   3  standard output could not be written";
 
-/// Forward and inverse kinematics of a Universal Robots UR5 arm.
+/// Forward and inverse kinematics of a Universal Robots UR5 arm, and the move-and-place task.
 ///
-/// Units are metres and radians (`ik --rpy` takes degrees). Poses are given in the robot's
+/// Units are metres and radians (`ik --rpy` and the angles of `move-place` take degrees). Poses are given in the robot's
 /// `base` frame (UR's DH frame 0, z up along joint 1). `tool0` is the flange; `gripper` is the
 /// tool centre point of the gripper, 0.1303 m beyond the flange along its z axis and turned by
 /// −90° about it. Negative numbers can be written as they are: `ur5 fk -0.5 -1.2 1.4 -1.8 -1.57 0`.
@@ -46,6 +50,8 @@ enum Command {
     Fk(fk::FkArgs),
     /// Inverse kinematics: every joint solution (up to 8, with branch labels) reaching a pose.
     Ik(ik::IkArgs),
+    /// Move and place: run the task's seven segments with a controller, report the goal errors.
+    MovePlace(move_place::MovePlaceArgs),
 }
 
 /// The frame a pose refers to (`--frame`).
@@ -68,12 +74,15 @@ impl FrameArg {
 }
 
 /// How a run that was not stopped by an error ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Outcome {
     /// The answer was printed (exit code 0).
     Done,
     /// The question has no answer, e.g. an unreachable pose; that was printed (exit code 1).
     NoSolution,
+    /// The run stopped before its end (a `move-place` segment aborted or ran out of steps); the
+    /// report was printed, the message names the segment and the reason (exit code 1).
+    Stopped(String),
 }
 
 /// Why a run stopped.
@@ -109,6 +118,7 @@ fn run(cli: &Cli, out: &mut impl Write) -> Result<Outcome, Failure> {
     let outcome = match &cli.command {
         Command::Fk(args) => fk::run(args, out)?,
         Command::Ik(args) => ik::run(args, out)?,
+        Command::MovePlace(args) => move_place::run(args, out)?,
     };
     out.flush()?;
     Ok(outcome)
@@ -174,6 +184,10 @@ fn main() -> ExitCode {
     match run(&cli, &mut out) {
         Ok(Outcome::Done) => ExitCode::SUCCESS,
         Ok(Outcome::NoSolution) => ExitCode::from(1),
+        Ok(Outcome::Stopped(message)) => {
+            report(&format!("error: {message}"));
+            ExitCode::from(1)
+        }
         Err(Failure::Input(message)) => {
             report(&format!("error: {message}"));
             ExitCode::from(2)

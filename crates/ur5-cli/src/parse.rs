@@ -23,22 +23,28 @@ pub fn finite(text: &str, what: &str) -> Result<f64, Failure> {
     }
 }
 
-/// Exactly `N` comma-separated numbers (blanks around them allowed), not checked for
-/// finiteness.
-pub fn list<const N: usize>(text: &str, what: &str) -> Result<[f64; N], Failure> {
-    let parts: Vec<&str> = if text.trim().is_empty() {
+/// One finite, strictly positive number.
+pub fn positive(text: &str, what: &str) -> Result<f64, Failure> {
+    let x = finite(text, what)?;
+    if x > 0.0 {
+        Ok(x)
+    } else {
+        Err(Failure::Input(format!("{what}: {x} is not positive")))
+    }
+}
+
+/// The comma-separated parts of `text`; none for a blank text.
+fn split(text: &str) -> Vec<&str> {
+    if text.trim().is_empty() {
         Vec::new()
     } else {
         text.split(',').collect()
-    };
-    if parts.len() != N {
-        return Err(Failure::Input(format!(
-            "{what}: expected {N} numbers, got {}",
-            parts.len()
-        )));
     }
-    let mut out = [0.0; N];
-    for (i, (slot, part)) in out.iter_mut().zip(&parts).enumerate() {
+}
+
+/// Parses `parts` into `out` (of the same length); the error names the first bad part.
+fn parse_parts(parts: &[&str], what: &str, out: &mut [f64]) -> Result<(), Failure> {
+    for (i, (slot, part)) in out.iter_mut().zip(parts).enumerate() {
         let part = part.trim();
         *slot = part.parse().map_err(|_| {
             Failure::Input(format!(
@@ -47,20 +53,58 @@ pub fn list<const N: usize>(text: &str, what: &str) -> Result<[f64; N], Failure>
             ))
         })?;
     }
-    Ok(out)
+    Ok(())
 }
 
-/// Exactly `N` comma-separated finite numbers.
-pub fn finite_list<const N: usize>(text: &str, what: &str) -> Result<[f64; N], Failure> {
-    let values = list::<N>(text, what)?;
+/// Refuses the first non-finite value.
+fn check_finite(values: &[f64], what: &str) -> Result<(), Failure> {
     match values.iter().position(|x| !x.is_finite()) {
         Some(i) => Err(Failure::Input(format!(
             "{what}: number {} is {}, values must be finite",
             i + 1,
             values[i]
         ))),
-        None => Ok(values),
+        None => Ok(()),
     }
+}
+
+/// Exactly `N` comma-separated numbers (blanks around them allowed), not checked for
+/// finiteness.
+pub fn list<const N: usize>(text: &str, what: &str) -> Result<[f64; N], Failure> {
+    let parts = split(text);
+    if parts.len() != N {
+        return Err(Failure::Input(format!(
+            "{what}: expected {N} numbers, got {}",
+            parts.len()
+        )));
+    }
+    let mut out = [0.0; N];
+    parse_parts(&parts, what, &mut out)?;
+    Ok(out)
+}
+
+/// Comma-separated finite numbers, as many as one of `counts` (ascending).
+pub fn finite_list_of(text: &str, what: &str, counts: &[usize]) -> Result<Vec<f64>, Failure> {
+    let parts = split(text);
+    if !counts.contains(&parts.len()) {
+        let expected: Vec<String> = counts.iter().map(usize::to_string).collect();
+        return Err(Failure::Input(format!(
+            "{what}: expected {} numbers, got {}",
+            expected.join(" or "),
+            parts.len()
+        )));
+    }
+    let mut out = vec![0.0; parts.len()];
+    parse_parts(&parts, what, &mut out)?;
+    check_finite(&out, what)?;
+    Ok(out)
+}
+
+/// Exactly `N` comma-separated finite numbers.
+pub fn finite_list<const N: usize>(text: &str, what: &str) -> Result<[f64; N], Failure> {
+    let values = list::<N>(text, what)?;
+    check_finite(&values, what)?;
+    Ok(values)
 }
 
 #[cfg(test)]
@@ -101,5 +145,36 @@ mod tests {
             message(number("1.2.3", "Q2")),
             "Q2: '1.2.3' is not a number"
         );
+    }
+
+    #[test]
+    fn lists_of_several_lengths_and_positive_numbers() {
+        assert!(matches!(
+            finite_list_of(" -0.3,0.2, 1", "--start", &[3, 6]).as_deref(),
+            Ok([-0.3, 0.2, 1.0])
+        ));
+        assert_eq!(
+            finite_list_of("1,2,3,4,5,6", "--start", &[3, 6]).ok(),
+            Some(vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0])
+        );
+        assert_eq!(
+            message(finite_list_of("1,2", "--start", &[3, 6])),
+            "--start: expected 3 or 6 numbers, got 2"
+        );
+        assert_eq!(
+            message(finite_list_of("1,y,2", "--start", &[3, 6])),
+            "--start: number 2 ('y') is not a number"
+        );
+        assert_eq!(
+            message(finite_list_of("nan,0,0.05", "--start", &[3, 6])),
+            "--start: number 1 is NaN, values must be finite"
+        );
+        assert!(matches!(positive(" 0.5", "--gain"), Ok(0.5)));
+        assert_eq!(
+            message(positive("-1", "--gain")),
+            "--gain: -1 is not positive"
+        );
+        assert_eq!(message(positive("0", "--dt")), "--dt: 0 is not positive");
+        assert_eq!(message(positive("inf", "--dt")), "--dt: inf is not finite");
     }
 }
