@@ -158,7 +158,7 @@ fn impossible_tasks_are_refused_before_any_motion() {
         ..MovePlace::new(TaskMethod::Ik)
     };
     let err = below.run(&robot).err().expect("refused");
-    assert!(matches!(err, Error::Unplannable { .. }), "{err}");
+    assert!(matches!(err, Error::Unplannable { .. }) && err.to_string().contains("floor"), "{err}");
     let flat = MovePlace {
         approach_height: 0.0,
         ..MovePlace::new(TaskMethod::Ik)

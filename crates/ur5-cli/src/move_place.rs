@@ -290,7 +290,11 @@ fn report(
 }
 
 /// Why the run did not finish, in one line naming the segment; `None` if it converged.
-fn stop_message(reports: &[SegmentReport], converged: bool) -> Option<String> {
+fn stop_message(
+    reports: &[SegmentReport],
+    converged: bool,
+    start_error: Option<&(usize, ur5_core::Error)>,
+) -> Option<String> {
     if converged {
         return None;
     }
@@ -318,10 +322,13 @@ fn stop_message(reports: &[SegmentReport], converged: bool) -> Option<String> {
                 ),
             },
             // Every segment run converged, but the next one could not be started.
-            None => format!(
-                "{} could not be started",
-                name(reports.len().min(SEGMENTS.len() - 1))
-            ),
+            None => match start_error {
+                Some((segment, e)) => format!("{} could not be started: {e}", name(*segment)),
+                None => format!(
+                    "{} could not be started",
+                    name(reports.len().min(SEGMENTS.len() - 1))
+                ),
+            },
         },
     )
 }
@@ -390,10 +397,12 @@ pub fn run(args: &MovePlaceArgs, out: &mut impl Write) -> Result<Outcome, Failur
     } else {
         write_human(&request, &plan, &report, out)?;
     }
-    Ok(match stop_message(run.reports(), converged) {
-        None => Outcome::Done,
-        Some(message) => Outcome::Stopped(message),
-    })
+    Ok(
+        match stop_message(run.reports(), converged, run.start_error()) {
+            None => Outcome::Done,
+            Some(message) => Outcome::Stopped(message),
+        },
+    )
 }
 
 /// `x` with `decimals` decimals, without the sign of a value that rounds to zero.

@@ -164,6 +164,20 @@ impl MovePlace {
         };
         let gripper = [lift(&start), start, lift(&target), target];
         let tool = gripper.map(|g| tool0_goal(&g));
+        let margin = self.settings.safety.floor_margin;
+        for (g, name) in gripper
+            .iter()
+            .zip(["above start", "start", "above target", "target"])
+        {
+            let z = g.translation.vector.z;
+            if z < margin {
+                return Err(Error::Unplannable {
+                    reason: format!(
+                        "the {name} gripper pose is at z = {z:.4} m, below the floor margin {margin} m"
+                    ),
+                });
+            }
+        }
         let configurations = self.branch(robot, &tool)?;
         let home = self.home(robot, &configurations, &gripper)?;
         let home_gripper = gripper_pose(&robot.fk(&home));
@@ -273,6 +287,7 @@ impl MovePlace {
             segment_start: 0.0,
             deviation: 0.0,
             min_manipulability: f64::INFINITY,
+            start_error: None,
         };
         run.current = Some(run.segment_controller(0)?);
         Ok(run)
@@ -322,6 +337,7 @@ pub struct MovePlaceRun {
     segment_start: f64,
     deviation: f64,
     min_manipulability: f64,
+    start_error: Option<(usize, Error)>,
 }
 
 /// The controller of one segment.
@@ -364,6 +380,12 @@ impl MovePlaceRun {
     /// The reports of the segments finished so far.
     pub fn reports(&self) -> &[SegmentReport] {
         &self.reports
+    }
+
+    /// The segment that could not be started after its predecessor converged, and why (its
+    /// controller refused the configuration reached, e.g. a target beyond the joint limits).
+    pub fn start_error(&self) -> Option<&(usize, Error)> {
+        self.start_error.as_ref()
     }
 
     /// Whether every segment converged (meaningful once the iterator has ended).
@@ -485,7 +507,10 @@ impl MovePlaceRun {
                 self.current = Some(c);
                 true
             }
-            Err(_) => false,
+            Err(e) => {
+                self.start_error = Some((self.segment, e));
+                false
+            }
         }
     }
 }
