@@ -49,10 +49,9 @@ fn every_method_completes_the_default_task() {
                 SEGMENTS[i]
             );
         }
-        // Strictly vertical approaches: 0.1 mm for ik, rr and dls. Transpose-Jacobian lags the
-        // moving line by about 2 mm (its goal of 1 mm is not met yet).
+        // Strictly vertical approaches: 0.1 mm for ik, rr and dls, 1 mm for transpose-Jacobian.
         let deviation_goal = if method == TaskMethod::TransposeJacobian {
-            5e-3
+            1e-3
         } else {
             1e-4
         };
@@ -158,7 +157,10 @@ fn impossible_tasks_are_refused_before_any_motion() {
         ..MovePlace::new(TaskMethod::Ik)
     };
     let err = below.run(&robot).err().expect("refused");
-    assert!(matches!(err, Error::Unplannable { .. }) && err.to_string().contains("floor"), "{err}");
+    assert!(
+        matches!(err, Error::Unplannable { .. }) && err.to_string().contains("floor"),
+        "{err}"
+    );
     let flat = MovePlace {
         approach_height: 0.0,
         ..MovePlace::new(TaskMethod::Ik)

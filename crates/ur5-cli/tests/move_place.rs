@@ -92,9 +92,8 @@ fn every_method_converges_on_the_default_task_with_the_precise_preset() {
             assert!(d_so3 <= max_so3, "{method}: d_SO3 {d_so3}");
         }
         let deviation = number(&v, "max_vertical_deviation");
-        // The goal for every method is 0.1 mm off the vertical line. Transpose-Jacobian
-        // following the moving reference is not there yet (about 2 mm); the target is 1 mm.
-        let max_deviation = if method == "tj" { 5e-3 } else { 1e-4 };
+        // Off the vertical line: 0.1 mm for ik, rr and dls, 1 mm for transpose-Jacobian.
+        let max_deviation = if method == "tj" { 1e-3 } else { 1e-4 };
         assert!(
             deviation <= max_deviation,
             "{method}: deviation {deviation}"

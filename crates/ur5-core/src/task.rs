@@ -88,7 +88,7 @@ pub fn gripper_down(x: f64, y: f64, z: f64, yaw: f64) -> Pose {
 
 /// The task's inputs. Defaults: start gripper at (0.30, −0.45, 0.05) m and target at
 /// (−0.30, −0.45, 0.05) m, both pointing down; approach height 0.10 m; tool speed on the
-/// vertical lines 0.05 m/s; the precise preset of the method.
+/// vertical lines [`MovePlace::default_line_speed`]; the precise preset of the method.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MovePlace {
     /// Gripper pose at the start, in base.
@@ -106,13 +106,23 @@ pub struct MovePlace {
 }
 
 impl MovePlace {
+    /// The default tool speed on the vertical lines (m/s): 0.05, and 0.02 for transpose-Jacobian
+    /// control, which lags a moving reference sideways in proportion to its speed (2.1 mm at
+    /// 0.05 m/s, 0.85 mm at 0.02 m/s on the default task) and must stay within 1 mm of the line.
+    pub fn default_line_speed(method: TaskMethod) -> f64 {
+        match method {
+            TaskMethod::TransposeJacobian => 0.02,
+            _ => 0.05,
+        }
+    }
+
     /// The default task driven by `method` with its precise preset.
     pub fn new(method: TaskMethod) -> Self {
         Self {
             start: gripper_down(0.30, -0.45, 0.05, 0.0),
             target: gripper_down(-0.30, -0.45, 0.05, 0.0),
             approach_height: 0.10,
-            line_speed: 0.05,
+            line_speed: Self::default_line_speed(method),
             method,
             settings: Settings::precise(method.control_method()),
         }
