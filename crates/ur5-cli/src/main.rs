@@ -8,6 +8,9 @@
 
 mod fk;
 mod ik;
+// The MCAP log of a move-and-place run, used only by its tests until a subcommand writes it.
+#[cfg_attr(not(test), allow(dead_code))]
+mod log;
 mod parse;
 
 use std::ffi::OsString;
