@@ -8,6 +8,7 @@
 
 mod fk;
 mod ik;
+mod log;
 mod move_place;
 mod parse;
 

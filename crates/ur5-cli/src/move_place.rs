@@ -10,10 +10,12 @@ use serde::Serialize;
 use ur5_core::control::{Outcome as ControlOutcome, Settings};
 use ur5_core::nalgebra::{Rotation3, Translation3};
 use ur5_core::task::{
-    GOAL_SEGMENTS, MovePlace, MovePlaceRun, Plan, SEGMENTS, SegmentReport, TaskMethod, gripper_down,
+    GOAL_SEGMENTS, MovePlace, MovePlaceRun, Plan, SEGMENTS, SegmentReport, TaskMethod, TaskStep,
+    gripper_down,
 };
 use ur5_core::{Pose, Robot};
 
+use crate::log::{RunLog, write_mcap};
 use crate::{Failure, Outcome, parse};
 
 /// Arguments of `ur5 move-place`.
@@ -85,6 +87,10 @@ pub struct MovePlaceArgs {
     /// Print only the error table.
     #[arg(long, conflicts_with = "json")]
     quiet: bool,
+    /// Where to write the run's MCAP log for Foxglove or Lichtblick (written whole or not at
+    /// all). Default: move-place-<METHOD>.mcap in the current directory.
+    #[arg(long, value_name = "FILE.mcap")]
+    out: Option<std::path::PathBuf>,
 }
 
 /// The method of the task (`--method`).
@@ -366,27 +372,60 @@ impl Progress {
 }
 
 /// Runs the task to its end, announcing each segment as it starts.
-fn drive(run: &mut MovePlaceRun, progress: &Progress) {
+fn drive(run: &mut MovePlaceRun, progress: &Progress) -> Vec<TaskStep> {
     let mut current = None;
+    let mut steps = Vec::new();
     for step in run.by_ref() {
         if current != Some(step.segment) {
             current = Some(step.segment);
             progress.segment(step.segment);
         }
+        steps.push(step);
     }
     progress.clear();
+    steps
+}
+
+/// The log file: `--out`, or move-place-<method>.mcap. Its directory must exist, so that a bad
+/// path is refused before any motion.
+fn log_path(args: &MovePlaceArgs) -> Result<std::path::PathBuf, Failure> {
+    let path = args.out.clone().unwrap_or_else(|| {
+        format!("move-place-{}.mcap", args.method.task_method().as_str()).into()
+    });
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
+    };
+    if path.file_name().is_none() || !dir.is_dir() {
+        return Err(Failure::Input(format!(
+            "--out: {} is not a file in an existing directory",
+            path.display()
+        )));
+    }
+    Ok(path)
 }
 
 /// Validates, plans, runs and prints.
 pub fn run(args: &MovePlaceArgs, out: &mut impl Write) -> Result<Outcome, Failure> {
     let request = args.validate()?;
+    let path = log_path(args)?;
     let robot = Robot::ur5();
     let clock = Instant::now();
     // Planning refuses unreachable and unsafe goals before any motion.
     let mut run = request.task.run(&robot)?;
     let plan = *run.plan();
-    drive(&mut run, &Progress::new(!request.quiet));
+    let steps = drive(&mut run, &Progress::new(!request.quiet));
     let compute_time = clock.elapsed().as_secs_f64();
+    // The log is written before anything is printed: if it fails, stdout stays empty.
+    let method = request.task.method.as_str();
+    let log = RunLog {
+        robot: &robot,
+        task: &request.task,
+        plan: &plan,
+        method,
+    };
+    write_mcap(&path, &log, &steps, run.reports())
+        .map_err(|e| Failure::Input(format!("--out {}: {e}", path.display())))?;
     let converged = run.converged();
     let report = report(request.task.method, converged, run.reports(), compute_time);
     if request.json {
@@ -396,6 +435,11 @@ pub fn run(args: &MovePlaceArgs, out: &mut impl Write) -> Result<Outcome, Failur
         write_errors(&report.errors, out)?;
     } else {
         write_human(&request, &plan, &report, out)?;
+        writeln!(
+            out,
+            "log: {} (open it in Foxglove or Lichtblick)",
+            path.display()
+        )?;
     }
     Ok(
         match stop_message(run.reports(), converged, run.start_error()) {

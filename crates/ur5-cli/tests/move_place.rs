@@ -1,5 +1,6 @@
 //! End-to-end tests of `ur5 move-place`: run the binary, parse what it prints.
 
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 
 use serde_json::Value;
@@ -7,13 +8,25 @@ use ur5_core::task::SEGMENTS;
 
 const METHODS: [&str; 4] = ["ik", "rr", "tj", "dls"];
 
-fn ur5(args: &[&str]) -> Output {
+/// A scratch directory of this test process, where the runs write their logs.
+fn scratch() -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("ur5-move-place-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("a scratch directory");
+    dir
+}
+
+fn ur5_in(dir: &Path, args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_ur5"))
         .arg("move-place")
         .args(args)
+        .current_dir(dir)
         .stdin(Stdio::null())
         .output()
         .expect("the ur5 binary runs")
+}
+
+fn ur5(args: &[&str]) -> Output {
+    ur5_in(&scratch(), args)
 }
 
 fn stdout(o: &Output) -> String {
@@ -300,4 +313,46 @@ fn running_out_of_steps_exits_1() {
     assert_eq!(v["segments"].as_array().map(Vec::len), Some(1));
     assert!(v["errors"]["start"].is_null() && v["errors"]["target"].is_null());
     assert!(v["max_vertical_deviation"].is_null());
+}
+
+/// The run's log lands at `--out` (or move-place-<method>.mcap), whole: an MCAP file with its
+/// magic at both ends; bad input and a bad path leave no file.
+#[test]
+fn the_log_is_written_whole_or_not_at_all() {
+    let dir = scratch().join("log");
+    std::fs::create_dir_all(&dir).expect("a directory");
+    let o = ur5_in(&dir, &["--method", "ik"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let bytes = std::fs::read(dir.join("move-place-ik.mcap")).expect("the default log exists");
+    assert!(bytes.starts_with(b"\x89MCAP0\r\n") && bytes.ends_with(b"\x89MCAP0\r\n"));
+    assert!(stdout(&o).contains("move-place-ik.mcap"));
+    let named = dir.join("run.mcap");
+    let o = ur5_in(
+        &dir,
+        &["--method", "rr", "--out", named.to_str().expect("UTF-8")],
+    );
+    assert_eq!(o.status.code(), Some(0));
+    assert!(named.is_file());
+    // Bad input: exit 2 and no file.
+    let refused = dir.join("refused.mcap");
+    let o = ur5_in(
+        &dir,
+        &[
+            "--start",
+            "3,0,0.05",
+            "--out",
+            refused.to_str().expect("UTF-8"),
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(!refused.exists());
+    let o = ur5_in(&dir, &["--out", "/no/such/dir/run.mcap"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(stderr(&o).lines().count(), 1, "{}", stderr(&o));
+    assert!(stdout(&o).is_empty());
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .expect("listing")
+        .map(|e| e.expect("entry").file_name())
+        .collect();
+    assert_eq!(leftovers.len(), 2, "{leftovers:?}");
 }
