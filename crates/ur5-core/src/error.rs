@@ -138,3 +138,16 @@ pub enum Error {
         model: String,
     },
 }
+
+/// Refuses each `(name, value)` whose value is not finite and positive, with
+/// [`Error::InvalidSetting`] naming the first.
+pub fn check_positive(settings: &[(&'static str, f64)]) -> Result<()> {
+    match settings.iter().find(|(_, v)| !(*v > 0.0 && v.is_finite())) {
+        Some(&(name, value)) => Err(Error::InvalidSetting {
+            name,
+            value,
+            requirement: "finite and positive",
+        }),
+        None => Ok(()),
+    }
+}

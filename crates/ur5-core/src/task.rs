@@ -152,18 +152,10 @@ impl MovePlace {
     /// least [`HOME_CLEARANCE`] above the above-poses, above the floor, and clear of singularities.
     pub fn plan(&self, robot: &Robot) -> Result<Plan> {
         self.settings.validate()?;
-        for (name, value) in [
+        crate::error::check_positive(&[
             ("approach height", self.approach_height),
             ("line speed", self.line_speed),
-        ] {
-            if !(value > 0.0 && value.is_finite()) {
-                return Err(Error::InvalidSetting {
-                    name,
-                    value,
-                    requirement: "finite and positive",
-                });
-            }
-        }
+        ])?;
         let start = validate_pose(&self.start, "start")?;
         let target = validate_pose(&self.target, "target")?;
         let lift = |g: &Pose| {

@@ -76,15 +76,10 @@ impl DampedLeastSquares {
         settings: Settings,
         damping: Damping,
     ) -> Result<Self, Error> {
-        for (name, value) in [("damping band", damping.band), ("damping max", damping.max)] {
-            if !(value > 0.0 && value.is_finite()) {
-                return Err(Error::InvalidSetting {
-                    name,
-                    value,
-                    requirement: "finite and positive",
-                });
-            }
-        }
+        crate::error::check_positive(&[
+            ("damping band", damping.band),
+            ("damping max", damping.max),
+        ])?;
         Self::build(
             robot,
             q0,

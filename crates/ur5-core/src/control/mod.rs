@@ -243,51 +243,23 @@ impl Settings {
     /// step budget positive, the speed limit finite and positive, the singularity threshold and
     /// floor margin finite (the margin may be negative to allow going below z = 0).
     pub fn validate(&self) -> Result<()> {
-        let positive = "finite and positive";
-        let checks = [
-            (
-                "gain",
-                self.gain,
-                self.gain > 0.0 && self.gain.is_finite(),
-                positive,
-            ),
-            (
-                "dt",
-                self.dt,
-                self.dt > 0.0 && self.dt.is_finite(),
-                positive,
-            ),
-            (
-                "position tolerance",
-                self.position_tolerance,
-                self.position_tolerance > 0.0 && self.position_tolerance.is_finite(),
-                positive,
-            ),
-            (
-                "rotation tolerance",
-                self.rotation_tolerance,
-                self.rotation_tolerance > 0.0 && self.rotation_tolerance.is_finite(),
-                positive,
-            ),
-            (
-                "max joint speed",
-                self.safety.max_joint_speed,
-                self.safety.max_joint_speed > 0.0 && self.safety.max_joint_speed.is_finite(),
-                positive,
-            ),
+        crate::error::check_positive(&[
+            ("gain", self.gain),
+            ("dt", self.dt),
+            ("position tolerance", self.position_tolerance),
+            ("rotation tolerance", self.rotation_tolerance),
+            ("max joint speed", self.safety.max_joint_speed),
+        ])?;
+        let threshold = self.safety.singularity_threshold;
+        let margin = self.safety.floor_margin;
+        let others = [
             (
                 "singularity threshold",
-                self.safety.singularity_threshold,
-                self.safety.singularity_threshold >= 0.0
-                    && self.safety.singularity_threshold.is_finite(),
+                threshold,
+                threshold >= 0.0 && threshold.is_finite(),
                 "finite and not negative",
             ),
-            (
-                "floor margin",
-                self.safety.floor_margin,
-                self.safety.floor_margin.is_finite(),
-                "finite",
-            ),
+            ("floor margin", margin, margin.is_finite(), "finite"),
             (
                 "max steps",
                 self.max_steps as f64,
@@ -295,7 +267,7 @@ impl Settings {
                 "positive",
             ),
         ];
-        match checks.into_iter().find(|c| !c.2) {
+        match others.into_iter().find(|c| !c.2) {
             Some((name, value, _, requirement)) => Err(Error::InvalidSetting {
                 name,
                 value,

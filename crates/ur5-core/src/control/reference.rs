@@ -1,7 +1,7 @@
 //! Goals that may move: a fixed pose, or a straight tool path followed in time.
 
 use crate::se3::{exp_so3, log_so3, validate_pose};
-use crate::{Error, Pose, Result};
+use crate::{Pose, Result};
 
 /// A desired tool0 pose as a function of time, reached at [`end_time`](Reference::end_time).
 ///
@@ -37,15 +37,7 @@ impl StraightLine {
     pub fn new(from: &Pose, to: &Pose, speed: f64, angular_speed: f64) -> Result<Self> {
         let from = validate_pose(from, "from")?;
         let to = validate_pose(to, "to")?;
-        for (name, value) in [("speed", speed), ("angular speed", angular_speed)] {
-            if !(value > 0.0 && value.is_finite()) {
-                return Err(Error::InvalidSetting {
-                    name,
-                    value,
-                    requirement: "finite and positive",
-                });
-            }
-        }
+        crate::error::check_positive(&[("speed", speed), ("angular speed", angular_speed)])?;
         let distance = (to.translation.vector - from.translation.vector).norm();
         let angle = log_so3(&(from.rotation.inverse() * to.rotation)).norm();
         Ok(Self {
