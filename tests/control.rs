@@ -474,3 +474,51 @@ fn resolved_rate_follows_a_moving_reference() {
     assert!(worst < 1e-3, "{worst}");
     assert!(steps.last().unwrap().t >= line.duration());
 }
+
+/// Every step's manipulability is that of its configuration: the tracked σ_min and σ_min/σ_max
+/// within 1e-7 relative of the SVD, the determinant to rounding, for each controller over the
+/// seeded pairs.
+#[test]
+fn steps_report_the_manipulability_of_their_configuration() {
+    let robot = Robot::ur5();
+    let mut worst = 0.0_f64;
+    for (q0, goal) in pairs(20) {
+        let rr = ResolvedRate::new(
+            robot.clone(),
+            &q0,
+            goal,
+            Settings::precise(Method::ResolvedRate),
+        );
+        let tj = TransposeJacobian::new(
+            robot.clone(),
+            &q0,
+            goal,
+            Settings::precise(Method::TransposeJacobian),
+            StepSize::Fixed,
+        );
+        let dls = DampedLeastSquares::new(
+            robot.clone(),
+            &q0,
+            goal,
+            Settings::precise(Method::DampedLeastSquares),
+            Damping::default(),
+        );
+        let runs: [Box<dyn Iterator<Item = Step>>; 3] = [
+            Box::new(rr.unwrap()),
+            Box::new(tj.unwrap()),
+            Box::new(dls.unwrap()),
+        ];
+        for step in runs.into_iter().flatten() {
+            let (m, exact) = (step.manipulability, robot.manipulability(&step.q));
+            worst = worst
+                .max((m.sigma_min / exact.sigma_min - 1.0).abs())
+                .max((m.inverse_condition / exact.inverse_condition - 1.0).abs());
+            assert!(
+                (m.det - exact.det).abs() <= 1e-12 * exact.det,
+                "{:?}",
+                step.q
+            );
+        }
+    }
+    assert!(worst <= 1e-7, "off by {worst:e}");
+}

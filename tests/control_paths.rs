@@ -129,11 +129,13 @@ fn joint_move_errors_refer_to_the_final_pose() {
         assert!((step.d_so3 - d_so3).abs() < 1e-15 && (step.d_r3 - d_r3).abs() < 1e-15);
         assert!((step.xi.v.norm() > 0.0) == (step.q != q1));
         let (m, exact) = (step.manipulability, robot.manipulability(&step.q));
+        // Tracked measures: within 1e-7 relative of the SVD (see ManipulabilityTracker).
         assert!(
-            (m.sigma_min - exact.sigma_min).abs() < 1e-12 && m.det == exact.det,
+            (m.sigma_min / exact.sigma_min - 1.0).abs() < 1e-7
+                && (m.inverse_condition / exact.inverse_condition - 1.0).abs() < 1e-7
+                && (m.det - exact.det).abs() <= 1e-12 * exact.det,
             "{m:?} {exact:?}"
         );
-        assert!((m.inverse_condition - exact.inverse_condition).abs() < 1e-12);
     }
     // The error shrinks all the way (d_R3 of this move is monotone).
     assert!(steps.windows(2).all(|w| w[1].d_r3 <= w[0].d_r3 + 1e-12));

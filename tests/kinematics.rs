@@ -159,8 +159,9 @@ fn wrap_angle_stays_in_range() {
     }
 }
 
-/// The warm-started Jacobi tracker agrees with the SVD, along a slow trajectory (one sweep or
-/// two per call) and on unrelated configurations (a cold start each time).
+/// The tracker agrees with the SVD to 1e-7 relative along a trajectory at the controllers' speed
+/// limit and on unrelated configurations (where it takes the SVD), and its determinant is the LU
+/// one.
 #[test]
 fn manipulability_tracker_matches_the_svd() {
     let robot = Robot::ur5();
@@ -169,32 +170,39 @@ fn manipulability_tracker_matches_the_svd() {
         Joints::new(0.3, -1.2, 1.2, -1.6, -1.5, 0.2),
         Joints::new(-2.0, -0.6, -1.0, 0.5, 0.1, -1.0),
     );
+    // 0.008 rad on the joint that moves most: 1 rad/s at 125 Hz.
+    let steps = ((b - a).amax() / 0.008).ceil() as usize;
     let mut runner = proptest::test_runner::TestRunner::new(common::config(1));
     let random = common::joints();
-    for k in 0..3000 {
-        let q = if k < 2000 {
-            a + (b - a) * (k as f64 / 2000.0)
+    let (mut worst_min, mut worst_ratio) = (0.0_f64, 0.0_f64);
+    for k in 0..steps + 1000 {
+        let q = if k <= steps {
+            a + (b - a) * (k as f64 / steps as f64)
         } else {
             use proptest::strategy::ValueTree;
             random.new_tree(&mut runner).expect("a sample").current()
         };
         let j = robot.body_jacobian(&q);
-        let (fast, exact) = (tracker.measure(&j), Manipulability::of(&j));
-        let scale = j.norm();
+        let lu = ur5::lu::Lu6::new(&j);
+        let (fast, exact) = (tracker.measure(&j, &lu), Manipulability::of(&j));
+        worst_min = worst_min.max((fast.sigma_min / exact.sigma_min - 1.0).abs());
+        worst_ratio =
+            worst_ratio.max((fast.inverse_condition / exact.inverse_condition - 1.0).abs());
         assert!(
-            (fast.sigma_min - exact.sigma_min).abs() <= 1e-13 * scale,
+            (fast.det - exact.det).abs() <= 1e-12 * exact.det.max(1e-3),
             "{q:?}: {fast:?} {exact:?}"
         );
-        assert!(
-            (fast.inverse_condition - exact.inverse_condition).abs() <= 1e-12,
-            "{q:?}"
-        );
-        assert_eq!(fast.det, exact.det);
     }
+    assert!(worst_min <= 1e-7, "sigma_min off by {worst_min:e}");
+    assert!(
+        worst_ratio <= 1e-7,
+        "inverse condition off by {worst_ratio:e}"
+    );
     // Non-finite input neither panics nor poisons the next call.
     let mut nan = robot.body_jacobian(&a);
     nan[(2, 3)] = f64::NAN;
-    let _ = tracker.measure(&nan);
+    let _ = tracker.measure(&nan, &ur5::lu::Lu6::new(&nan));
     let j = robot.body_jacobian(&b);
-    assert!((tracker.measure(&j).sigma_min - Manipulability::of(&j).sigma_min).abs() < 1e-13);
+    let m = tracker.measure(&j, &ur5::lu::Lu6::new(&j));
+    assert!((m.sigma_min - Manipulability::of(&j).sigma_min).abs() < 1e-13);
 }

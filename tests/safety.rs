@@ -22,6 +22,19 @@ proptest! {
             prop_assert!((za - zb).abs() < 1e-12, "{:?}: {} vs {}", pa, za, zb);
         }
     }
+
+    /// The one-pass evaluation of a control tick equals fk, J_b and the floor heights taken
+    /// separately, for the closed form and the URDF model.
+    #[test]
+    fn one_pass_kinematics_match_the_separate_ones(q in common::joints()) {
+        let urdf = Robot::from_urdf_str(ur5::urdf::UR5_URDF, "base_link", "tool0").expect("URDF loads");
+        for robot in [Robot::ur5(), urdf] {
+            let (pose, jacobian, heights) = robot.fk_jacobian_and_floor_heights(&q);
+            prop_assert_eq!(pose, robot.fk(&q));
+            prop_assert_eq!(jacobian, robot.body_jacobian(&q));
+            prop_assert_eq!(heights, robot.floor_heights(&q));
+        }
+    }
 }
 
 #[test]

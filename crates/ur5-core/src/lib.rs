@@ -33,6 +33,7 @@ pub mod error;
 pub mod frames;
 pub mod ik;
 pub mod kinematics;
+pub mod lu;
 pub mod metrics;
 pub mod robot;
 pub mod safety;

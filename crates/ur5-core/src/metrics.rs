@@ -1,7 +1,8 @@
 //! Pose-error metrics and manipulability measures.
 
+use crate::lu::Lu6;
 use crate::{Jacobian, Joints, Pose, Robot, UrGeometry};
-use nalgebra::{Matrix3, Matrix6, SVD, SymmetricEigen, Vector3, Vector6};
+use nalgebra::{Matrix3, SVD, SymmetricEigen, Vector3, Vector6};
 
 /// Rotation distance d_SO(3)(R, R_d) = sqrt(tr((R − R_d)(R − R_d)ᵀ)), the Frobenius norm of
 /// R − R_d. A rotation error of angle θ gives 2√2·|sin(θ/2)|.
@@ -37,7 +38,11 @@ impl Manipulability {
     /// The measures of `j`, from its singular values.
     pub fn of(j: &Jacobian) -> Self {
         let sv = singular_values(j);
-        let (sigma_min, sigma_max) = (sv.min(), sv.max());
+        Self::from_extremes(sv.min(), sv.max(), j.determinant().abs())
+    }
+
+    /// The measures from σ_min, σ_max and |det|.
+    fn from_extremes(sigma_min: f64, sigma_max: f64, det: f64) -> Self {
         let inverse_condition = if sigma_max > 0.0 {
             sigma_min / sigma_max
         } else {
@@ -46,7 +51,7 @@ impl Manipulability {
         Self {
             sigma_min,
             inverse_condition,
-            det: j.determinant().abs(),
+            det,
         }
     }
 
@@ -97,38 +102,55 @@ impl UrGeometry {
 /// Manipulability of a sequence of Jacobians that change little from one call to the next,
 /// the per-run scratch of a controller.
 ///
-/// The singular values come from one-sided Jacobi rotations (Hestenes): the columns of W = J V
-/// are rotated pairwise until orthogonal, then σᵢ = ‖wᵢ‖ and V holds the right singular
-/// vectors. Starting from the previous call's V, one or two sweeps suffice where a cold
-/// decomposition needs six or more. Columns left at an angle cos θ = δ from orthogonal perturb
-/// the σᵢ by O(δ²), so [`JACOBI_TOL`] = 1e-9 leaves them exact to rounding; they agree with
-/// [`Manipulability::of`] to about 1e-15.
+/// σ_max² and σ_min² are the extreme eigenvalues of M = JᵀJ. The tracker keeps unit estimates
+/// v_max and v_min of their eigenvectors from the previous call and refines them on the new J:
+///
+/// - power iteration for σ_max: u = J v, z = Jᵀu = M v, v ← z/‖z‖, with the estimate
+///   σ_max = ‖z‖/‖u‖ (the square root of vᵀM²v / vᵀMv);
+/// - inverse iteration for σ_min, with the LU factors of J: y = J⁻ᵀv, x = J⁻¹y = M⁻¹v,
+///   v ← x/‖x‖, with the estimate σ_min = ‖y‖/‖x‖ (the square root of the Rayleigh quotient
+///   xᵀMx / xᵀx).
+///
+/// Each iterates until an iteration turns v by at most [`TRACK_TURN_TOL`] (1 − |v·v'|) or
+/// changes the estimate by at most [`TRACK_ESTIMATE_TOL`] relative; from the previous call's
+/// vectors that takes two to four iterations, and the estimates agree with the SVD to about
+/// 1e-8 relative (the tests' bound is 1e-7). Inverse iteration gains a factor (σ_min/σ₂)² per
+/// iteration, so σ_min converges fastest near a singularity. The determinant is the LU one.
+/// The first call, a non-finite or singular J, and an iteration that does not settle within
+/// [`TRACK_MAX_ITERATIONS`] (the previous vectors do not fit this J, e.g. after a jump) use
+/// the SVD instead ([`Manipulability::of`]) and restart the estimates from its singular
+/// vectors.
 #[derive(Debug, Clone)]
 pub struct ManipulabilityTracker {
-    v: [Vector6<f64>; 6],
-    calls: u32,
+    largest: Vector6<f64>,
+    smallest: Vector6<f64>,
+    warm: bool,
 }
 
-/// Columns count as orthogonal when |wₚ·w_q| ≤ this · ‖wₚ‖‖w_q‖.
-pub const JACOBI_TOL: f64 = 1e-9;
+/// An iteration has settled when it turns its unit vector v to v' by 1 − |v·v'| ≤ this.
+pub const TRACK_TURN_TOL: f64 = 1e-10;
 
-/// Sweeps before giving up on a decomposition (it then restarts cold on the next call).
-const JACOBI_MAX_SWEEPS: usize = 40;
+/// Or when its estimate changed by at most this, relative, from the previous iteration's.
+pub const TRACK_ESTIMATE_TOL: f64 = 1e-9;
 
-/// Calls between re-orthonormalisations of V against rounding drift.
-const JACOBI_REFRESH: u32 = 4096;
+/// Iterations before the tracker gives up and takes the SVD.
+pub const TRACK_MAX_ITERATIONS: usize = 8;
+
+/// Whether the iteration from `v` to `next`, with `estimate` after the previous iteration's
+/// `previous`, has settled.
+fn settled(v: &Vector6<f64>, next: &Vector6<f64>, estimate: f64, previous: f64) -> bool {
+    1.0 - v.dot(next).abs() <= TRACK_TURN_TOL
+        || (estimate - previous).abs() <= TRACK_ESTIMATE_TOL * estimate
+}
 
 impl Default for ManipulabilityTracker {
     fn default() -> Self {
         Self {
-            v: identity_columns(),
-            calls: 0,
+            largest: Vector6::zeros(),
+            smallest: Vector6::zeros(),
+            warm: false,
         }
     }
-}
-
-fn identity_columns() -> [Vector6<f64>; 6] {
-    std::array::from_fn(|i| Vector6::from_fn(|r, _| if r == i { 1.0 } else { 0.0 }))
 }
 
 impl ManipulabilityTracker {
@@ -137,70 +159,86 @@ impl ManipulabilityTracker {
         Self::default()
     }
 
-    /// The three measures of `j`.
-    pub fn measure(&mut self, j: &Jacobian) -> Manipulability {
-        let sv = self.singular_values(j);
-        let (sigma_min, sigma_max) = (sv.min(), sv.max());
-        let inverse_condition = if sigma_max > 0.0 {
-            sigma_min / sigma_max
-        } else {
-            0.0
+    /// The three measures of `j`, whose LU factors are `lu` ([`Lu6::new`]).
+    pub fn measure(&mut self, j: &Jacobian, lu: &Lu6) -> Manipulability {
+        let det = lu.determinant().abs();
+        if self.warm && j.iter().all(|x| x.is_finite()) {
+            let largest = self.refine_largest(j);
+            let smallest = self.refine_smallest(lu);
+            if let (Some(sigma_max), Some(sigma_min)) = (largest, smallest) {
+                return Manipulability::from_extremes(sigma_min, sigma_max, det);
+            }
+        }
+        self.seed(j, det)
+    }
+
+    /// The measures from the SVD, which also restarts both eigenvector estimates.
+    fn seed(&mut self, j: &Jacobian, det: f64) -> Manipulability {
+        SEEDS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        self.warm = false;
+        let svd = match SVD::try_new_unordered(*j, false, true, f64::EPSILON, SVD_MAX_ITERATIONS) {
+            Some(svd) => svd,
+            None => return Manipulability::of(j),
         };
-        Manipulability {
-            sigma_min,
-            inverse_condition,
-            det: j.determinant().abs(),
-        }
+        let (Some(v_t), sv) = (svd.v_t, svd.singular_values) else {
+            return Manipulability::of(j);
+        };
+        let (min, max) = (sv.imin(), sv.imax());
+        self.largest = v_t.row(max).transpose();
+        self.smallest = v_t.row(min).transpose();
+        self.warm = true;
+        Manipulability::from_extremes(sv[min], sv[max], det)
     }
 
-    /// The singular values of `j` (unordered).
-    pub fn singular_values(&mut self, j: &Jacobian) -> Vector6<f64> {
-        if !j.iter().all(|x| x.is_finite()) {
-            self.v = identity_columns();
-            return singular_values(j);
-        }
-        self.calls += 1;
-        if self.calls.is_multiple_of(JACOBI_REFRESH) {
-            let q = Matrix6::from_columns(&self.v).qr().q();
-            self.v = std::array::from_fn(|i| q.column(i).into_owned());
-        }
-        let mut w: [Vector6<f64>; 6] = std::array::from_fn(|i| j * self.v[i]);
-        let mut norm2: [f64; 6] = std::array::from_fn(|i| w[i].norm_squared());
-        for _ in 0..JACOBI_MAX_SWEEPS {
-            if !self.sweep(&mut w, &mut norm2) {
-                return Vector6::from_fn(|i, _| w[i].norm());
-            }
-        }
-        self.v = identity_columns();
-        singular_values(j)
+    /// σ_max by power iteration from the previous v_max; `None` if it does not settle.
+    fn refine_largest(&mut self, j: &Jacobian) -> Option<f64> {
+        let (v, sigma) = iterate(self.largest, |v| {
+            let u = j * v;
+            let z = j.tr_mul(&u);
+            let u_norm = u.norm();
+            (u_norm > 0.0).then(|| (z, z.norm() / u_norm))
+        })?;
+        self.largest = v;
+        Some(sigma)
     }
 
-    /// One cyclic sweep over the column pairs; whether any pair needed a rotation.
-    fn sweep(&mut self, w: &mut [Vector6<f64>; 6], norm2: &mut [f64; 6]) -> bool {
-        let mut rotated = false;
-        for p in 0..5 {
-            for q in p + 1..6 {
-                let (alpha, beta) = (norm2[p], norm2[q]);
-                let gamma = w[p].dot(&w[q]);
-                if gamma.abs() <= JACOBI_TOL * (alpha * beta).sqrt() {
-                    continue;
-                }
-                rotated = true;
-                // The rotation that zeroes wₚ·w_q: t = tan θ, the smaller root of t² + 2ζt − 1 = 0.
-                let zeta = (beta - alpha) / (2.0 * gamma);
-                let t = zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt());
-                let c = 1.0 / (1.0 + t * t).sqrt();
-                let s = c * t;
-                let (wp, wq) = (w[p], w[q]);
-                w[p] = wp * c - wq * s;
-                w[q] = wp * s + wq * c;
-                let (vp, vq) = (self.v[p], self.v[q]);
-                self.v[p] = vp * c - vq * s;
-                self.v[q] = vp * s + vq * c;
-                norm2[p] = alpha - t * gamma;
-                norm2[q] = beta + t * gamma;
-            }
-        }
-        rotated
+    /// σ_min by inverse iteration from the previous v_min; `None` if J is singular or it does
+    /// not settle.
+    fn refine_smallest(&mut self, lu: &Lu6) -> Option<f64> {
+        let (v, sigma) = iterate(self.smallest, |v| {
+            let y = lu.solve_transpose(v)?;
+            let x = lu.solve(&y)?;
+            Some((x, y.norm() / x.norm()))
+        })?;
+        self.smallest = v;
+        Some(sigma)
     }
 }
+
+/// Repeats `step`, which maps a unit vector v to a vector w along the improved eigenvector
+/// estimate and the singular value estimate, from `v` until it has [`settled`]; the final
+/// unit vector and estimate, or `None` if a step fails or it does not settle within
+/// [`TRACK_MAX_ITERATIONS`].
+fn iterate(
+    mut v: Vector6<f64>,
+    step: impl Fn(&Vector6<f64>) -> Option<(Vector6<f64>, f64)>,
+) -> Option<(Vector6<f64>, f64)> {
+    let mut previous = f64::NAN;
+    for _ in 0..TRACK_MAX_ITERATIONS {
+        let (w, estimate) = step(&v)?;
+        let norm = w.norm();
+        if !(norm > 0.0 && norm.is_finite()) {
+            return None;
+        }
+        let next = w / norm;
+        let done = settled(&v, &next, estimate, previous);
+        (v, previous) = (next, estimate);
+        if done {
+            return Some((v, estimate));
+        }
+    }
+    None
+}
+
+#[allow(missing_docs)]
+pub static SEEDS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);

@@ -5,7 +5,7 @@
 //! only yields the step if the answer is `Ok`; the [`Violation`] says what would have gone wrong.
 
 use crate::frames::gripper_in_tool0;
-use crate::{Joints, Manipulability, Robot};
+use crate::{Jacobian, Joints, Manipulability, Pose, Robot};
 
 /// The thresholds of the checks.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -144,29 +144,41 @@ impl Robot {
     /// The joint centres are the origins of the frames on joints 3…6: DH frames 2…5 for UR
     /// models, the child links of joints 3…6 for URDF models.
     pub fn floor_heights(&self, q: &Joints) -> [(ArmPoint, f64); 6] {
+        match &self.ur {
+            Some(ur) => ur.floor_heights(q),
+            None => self.floor_heights_from_frames(q),
+        }
+    }
+
+    /// [`floor_heights`](Self::floor_heights) from the joint frames (URDF models): the child
+    /// links of joints 3…6, then tool0 and the gripper point.
+    pub fn floor_heights_from_frames(&self, q: &Joints) -> [(ArmPoint, f64); 6] {
         let frames = self.frames(q);
-        // DH frame i sits on joint i + 1; a URDF joint's child link sits on the joint itself.
-        let (first, tool0) = match self.ur {
-            Some(_) => (1, frames[5]),
-            None => (2, self.fk(q)),
-        };
-        let z = |i: usize| frames[first + i].translation.vector.z;
-        let wrist3 = if first == 1 {
-            z(3)
-        } else {
-            frames[5].translation.vector.z
-        };
+        let tool0 = self.fk(q);
+        let z = |g: &Pose| g.translation.vector.z;
         [
-            (ArmPoint::Elbow, z(0)),
-            (ArmPoint::Wrist1, z(1)),
-            (ArmPoint::Wrist2, z(2)),
-            (ArmPoint::Wrist3, wrist3),
-            (ArmPoint::Tool0, tool0.translation.vector.z),
-            (
-                ArmPoint::Gripper,
-                (tool0 * gripper_in_tool0()).translation.vector.z,
-            ),
+            (ArmPoint::Elbow, z(&frames[2])),
+            (ArmPoint::Wrist1, z(&frames[3])),
+            (ArmPoint::Wrist2, z(&frames[4])),
+            (ArmPoint::Wrist3, z(&frames[5])),
+            (ArmPoint::Tool0, z(&tool0)),
+            (ArmPoint::Gripper, z(&(tool0 * gripper_in_tool0()))),
         ]
+    }
+
+    /// `tool0`'s pose, the body Jacobian and the [floor heights](Self::floor_heights) at `q`;
+    /// for UR models from one pass over the chain.
+    pub fn fk_jacobian_and_floor_heights(
+        &self,
+        q: &Joints,
+    ) -> (Pose, Jacobian, [(ArmPoint, f64); 6]) {
+        match &self.ur {
+            Some(ur) => ur.fk_jacobian_and_floor_heights(q),
+            None => {
+                let (pose, jacobian) = self.fk_and_body_jacobian_poe(q);
+                (pose, jacobian, self.floor_heights_from_frames(q))
+            }
+        }
     }
 }
 
@@ -184,18 +196,43 @@ impl SafetyLimits {
     /// The checks of [`check`](Self::check) but the manipulability one: finite values, joint
     /// limits, floor.
     pub fn check_configuration(&self, robot: &Robot, q: &Joints) -> Result<(), Violation> {
+        self.check_joint_values(robot, q)?;
+        self.check_floor(&robot.floor_heights(q))
+    }
+
+    /// [`check_configuration`](Self::check_configuration), then tool0's pose and the body
+    /// Jacobian at `q`: the checks and the kinematics of a control tick, from one pass over the
+    /// chain for UR models.
+    pub fn checked_kinematics(
+        &self,
+        robot: &Robot,
+        q: &Joints,
+    ) -> Result<(Pose, Jacobian), Violation> {
+        self.check_joint_values(robot, q)?;
+        let (pose, jacobian, heights) = robot.fk_jacobian_and_floor_heights(q);
+        self.check_floor(&heights)?;
+        Ok((pose, jacobian))
+    }
+
+    /// Finite values within the joint limits.
+    pub fn check_joint_values(&self, robot: &Robot, q: &Joints) -> Result<(), Violation> {
         if let Some(i) = q.iter().position(|x| !x.is_finite()) {
             return Err(Violation::NonFinite { joint: i + 1 });
         }
-        if let Some(i) = (0..6).find(|&i| !robot.limits()[i].contains(q[i])) {
-            return Err(Violation::JointLimit {
+        match (0..6).find(|&i| !robot.limits()[i].contains(q[i])) {
+            Some(i) => Err(Violation::JointLimit {
                 joint: i + 1,
                 value: q[i],
-            });
+            }),
+            None => Ok(()),
         }
-        let lowest = robot
-            .floor_heights(q)
-            .into_iter()
+    }
+
+    /// The floor check on [`Robot::floor_heights`]: the lowest point must keep the margin.
+    pub fn check_floor(&self, heights: &[(ArmPoint, f64); 6]) -> Result<(), Violation> {
+        let lowest = heights
+            .iter()
+            .copied()
             .min_by(|a, b| a.1.total_cmp(&b.1))
             .filter(|&(_, z)| z < self.floor_margin);
         match lowest {

@@ -100,12 +100,13 @@ impl Twist {
             1.0 / 12.0 + theta2 / 720.0 + theta2 * theta2 / 30240.0
         } else {
             // θ sin θ / (2(1 − cos θ)) = (θ/2) cot(θ/2), free of the cancellation in 1 − cos θ.
-            let (s, c) = (0.5 * theta).sin_cos();
+            let (s, c) = libm::sincos(0.5 * theta);
             (1.0 - 0.5 * theta * c / s) / theta2
         };
-        let w_hat = hat(&w);
-        let v_inv = Matrix3::identity() - w_hat * 0.5 + w_hat * w_hat * k;
-        Self::new(v_inv * g.translation.vector, w)
+        // V⁻¹p = (I − ω̂/2 + k ω̂²) p, with ω̂p = ω × p.
+        let p = &g.translation.vector;
+        let wp = w.cross(p);
+        Self::new(p - wp * 0.5 + w.cross(&wp) * k, w)
     }
 
     /// The twist scaled by `s`.
@@ -169,7 +170,7 @@ pub fn log_so3(r: &Rotation3<f64>) -> Vector3<f64> {
     let skew = vee(m);
     let s = skew.norm();
     let c = 0.5 * (m.trace() - 1.0);
-    let theta = s.atan2(c);
+    let theta = libm::atan2(s, c);
     if c >= 0.0 {
         let k = if theta < SERIES_ANGLE {
             let t2 = theta * theta;

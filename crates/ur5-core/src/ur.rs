@@ -19,7 +19,8 @@
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
-use crate::{Jacobian, Joints, Pose};
+use crate::frames::gripper_in_tool0;
+use crate::{ArmPoint, Jacobian, Joints, Pose};
 
 /// The six DH lengths of a UR arm (metres); the twist angles are fixed at
 /// α = (π/2, 0, 0, π/2, −π/2, 0) and the other lengths (a₁, a₄, a₅, a₆, d₂, d₃) are zero.
@@ -130,6 +131,26 @@ impl UrGeometry {
         (c.pose(c.p6, c.x6, c.y6, c.z5), c.body_jacobian())
     }
 
+    /// `tool0` in `base`, the body Jacobian and the floor heights at `q`, from one pass over the
+    /// chain: what a control tick needs.
+    pub fn fk_jacobian_and_floor_heights(
+        &self,
+        q: &Joints,
+    ) -> (Pose, Jacobian, [(ArmPoint, f64); 6]) {
+        let c = Chain::new(self, q);
+        (
+            c.pose(c.p6, c.x6, c.y6, c.z5),
+            c.body_jacobian(),
+            c.floor_heights(),
+        )
+    }
+
+    /// The heights above z = 0 of the arm points checked against the floor (see
+    /// [`crate::Robot::floor_heights`]).
+    pub fn floor_heights(&self, q: &Joints) -> [(ArmPoint, f64); 6] {
+        Chain::new(self, q).floor_heights()
+    }
+
     /// The body Jacobian J_b at `q`: column i is (Rᵀ(ωᵢ × (p − oᵢ)), Rᵀωᵢ) for joint axis ωᵢ
     /// through oᵢ and tool0 at (R, p).
     pub fn body_jacobian(&self, q: &Joints) -> Jacobian {
@@ -237,6 +258,24 @@ impl Chain {
         let mut origin = self.to_base(&p);
         origin.z += self.d1;
         Pose::from_parts(origin.into(), Rotation3::from_matrix_unchecked(r))
+    }
+
+    /// Heights of the joint centres from the elbow out, tool0 and the gripper point: the base z
+    /// of a frame-1 point (a, b, c) about p₁ is d₁ + b, and the gripper point is
+    /// p₆ + R t with t the gripper offset's translation.
+    #[inline(always)]
+    fn floor_heights(&self) -> [(ArmPoint, f64); 6] {
+        let z = |p: &Vector3<f64>| self.d1 + p.y;
+        let t = gripper_in_tool0().translation.vector;
+        let gripper = z(&self.p6) + self.x6.y * t.x + self.y6.y * t.y + self.z5.y * t.z;
+        [
+            (ArmPoint::Elbow, z(&self.p2)),
+            (ArmPoint::Wrist1, z(&self.p3)),
+            (ArmPoint::Wrist2, z(&self.p4)),
+            (ArmPoint::Wrist3, z(&self.p5)),
+            (ArmPoint::Tool0, z(&self.p6)),
+            (ArmPoint::Gripper, gripper),
+        ]
     }
 
     /// Each joint's axis ωᵢ and a point oᵢ on it, in frame 1 about p₁.

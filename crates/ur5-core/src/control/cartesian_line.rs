@@ -4,6 +4,7 @@ use std::iter::FusedIterator;
 
 use super::joint_move::whole_ticks;
 use super::{AbortReason, Finish, Outcome, Reference, Settings, Step, StraightLine};
+use crate::lu::Lu6;
 use crate::metrics::pose_distance;
 use crate::se3::validate_pose;
 use crate::{Joints, ManipulabilityTracker, Pose, Result, Robot, Twist, check_joints};
@@ -192,10 +193,10 @@ impl Iterator for CartesianLine {
                 delta: delta[joint],
             });
         }
-        if let Err(v) = s.safety.check_configuration(&self.robot, &q) {
-            return self.abort(v.into());
-        }
-        let (pose, jacobian) = self.robot.fk_and_body_jacobian(&q);
+        let (pose, jacobian) = match s.safety.checked_kinematics(&self.robot, &q) {
+            Ok(kinematics) => kinematics,
+            Err(v) => return self.abort(v.into()),
+        };
         let xi = Twist::log(&(desired.inverse() * pose));
         let (d_so3, d_r3) = pose_distance(&pose, &desired);
         let finite =
@@ -215,7 +216,7 @@ impl Iterator for CartesianLine {
             xi,
             d_so3,
             d_r3,
-            manipulability: self.tracker.measure(&jacobian),
+            manipulability: self.tracker.measure(&jacobian, &Lu6::new(&jacobian)),
         })
     }
 }

@@ -6,6 +6,7 @@ use nalgebra::{Matrix6, Vector6};
 
 use super::stepper::{JacobianController, Rule};
 use super::{AbortReason, Reference, Settings};
+use crate::lu::Lu6;
 use crate::{Error, Jacobian, Joints, Manipulability, Result, Robot};
 
 /// The variable damping: the band ε on σ_min and the largest damping λ_max.
@@ -48,13 +49,22 @@ impl Rule for DampedLeastSquaresRule {
     fn delta(
         &self,
         j: &Jacobian,
+        lu: &Lu6,
         xi: &Vector6<f64>,
         m: &Manipulability,
         s: &Settings,
     ) -> Result<Joints, AbortReason> {
-        let a = j * j.transpose() + Matrix6::identity() * self.damping.lambda_squared(m.sigma_min);
-        a.cholesky()
-            .map(|c| j.transpose() * c.solve(&(xi * (-s.gain * s.dt))))
+        let lambda_squared = self.damping.lambda_squared(m.sigma_min);
+        let b = xi * (-s.gain * s.dt);
+        // Undamped, Jᵀ(J Jᵀ)⁻¹ is J⁻¹ for the square regular J: one solve with its LU factors.
+        let delta = if lambda_squared == 0.0 {
+            lu.solve(&b)
+        } else {
+            (j * j.transpose() + Matrix6::identity() * lambda_squared)
+                .cholesky()
+                .map(|c| j.tr_mul(&c.solve(&b)))
+        };
+        delta
             .filter(|d| d.iter().all(|x| x.is_finite()))
             .ok_or(AbortReason::NonFinite)
     }

@@ -4,6 +4,7 @@
 use std::iter::FusedIterator;
 
 use super::{AbortReason, Finish, Outcome, Settings, Step};
+use crate::lu::Lu6;
 use crate::metrics::pose_distance;
 use crate::{Error, Joints, ManipulabilityTracker, Pose, Result, Robot, Twist, check_joints};
 
@@ -177,10 +178,10 @@ impl Iterator for JointMove {
         }
         let k = self.steps + 1;
         let q = self.sample(k);
-        if let Err(v) = s.safety.check_configuration(&self.robot, &q) {
-            return self.stop(Outcome::Aborted { reason: v.into() });
-        }
-        let (pose, jacobian) = self.robot.fk_and_body_jacobian(&q);
+        let (pose, jacobian) = match s.safety.checked_kinematics(&self.robot, &q) {
+            Ok(kinematics) => kinematics,
+            Err(v) => return self.stop(Outcome::Aborted { reason: v.into() }),
+        };
         let xi = Twist::log(&(self.goal.inverse() * pose));
         let (d_so3, d_r3) = pose_distance(&pose, &self.goal);
         let qd = (q - self.q) / s.dt;
@@ -205,7 +206,7 @@ impl Iterator for JointMove {
             xi,
             d_so3,
             d_r3,
-            manipulability: self.tracker.measure(&jacobian),
+            manipulability: self.tracker.measure(&jacobian, &Lu6::new(&jacobian)),
         })
     }
 }

@@ -4,6 +4,7 @@ use nalgebra::Vector6;
 
 use super::stepper::{JacobianController, Rule};
 use super::{AbortReason, Reference, Settings};
+use crate::lu::Lu6;
 use crate::safety::Measure;
 use crate::{Jacobian, Joints, Manipulability, Result, Robot};
 
@@ -14,13 +15,13 @@ pub struct ResolvedRateRule;
 impl Rule for ResolvedRateRule {
     fn delta(
         &self,
-        j: &Jacobian,
+        _j: &Jacobian,
+        lu: &Lu6,
         xi: &Vector6<f64>,
         m: &Manipulability,
         s: &Settings,
     ) -> Result<Joints, AbortReason> {
-        j.lu()
-            .solve(&(xi * (-s.gain * s.dt)))
+        lu.solve(&(xi * (-s.gain * s.dt)))
             .filter(|d| d.iter().all(|x| x.is_finite()))
             .ok_or(AbortReason::Singular {
                 measure: Measure::Determinant,

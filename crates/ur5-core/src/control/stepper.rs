@@ -6,6 +6,7 @@ use std::iter::FusedIterator;
 use nalgebra::Vector6;
 
 use super::{AbortReason, Finish, Outcome, Reference, Settings, Step};
+use crate::lu::Lu6;
 use crate::metrics::pose_distance;
 use crate::{
     Jacobian, Joints, Manipulability, ManipulabilityTracker, Pose, Result, Robot, Twist,
@@ -15,10 +16,11 @@ use crate::{
 /// An update rule: the joint step for the error twist ξ at a configuration with body
 /// Jacobian J and its manipulability.
 pub trait Rule {
-    /// Δq for one tick (before the speed bound), or why there is none.
+    /// Δq for one tick (before the speed bound), or why there is none; `lu` factorises `j`.
     fn delta(
         &self,
         j: &Jacobian,
+        lu: &Lu6,
         xi: &Vector6<f64>,
         m: &Manipulability,
         settings: &Settings,
@@ -37,6 +39,7 @@ struct State {
     q: Joints,
     pose: Pose,
     jacobian: Jacobian,
+    lu: Lu6,
     manipulability: Manipulability,
     xi: Twist,
     d_so3: f64,
@@ -44,15 +47,24 @@ struct State {
 }
 
 impl State {
-    fn new(robot: &Robot, q: Joints, goal: &Pose, tracker: &mut ManipulabilityTracker) -> Self {
-        let (pose, jacobian) = robot.fk_and_body_jacobian(&q);
+    /// The state at `q`, where tool0 is at `pose` with body Jacobian `jacobian`, for the goal
+    /// `goal`.
+    fn new(
+        q: Joints,
+        pose: Pose,
+        jacobian: Jacobian,
+        goal: &Pose,
+        tracker: &mut ManipulabilityTracker,
+    ) -> Self {
         let xi = Twist::log(&(goal.inverse() * pose));
         let (d_so3, d_r3) = pose_distance(&pose, goal);
+        let lu = Lu6::new(&jacobian);
         Self {
             q,
             pose,
             jacobian,
-            manipulability: tracker.measure(&jacobian),
+            lu,
+            manipulability: tracker.measure(&jacobian, &lu),
             xi,
             d_so3,
             d_r3,
@@ -96,7 +108,8 @@ impl<R: Rule> JacobianController<R> {
         crate::se3::validate_pose(&reference.pose(0.0), "goal")?;
         crate::se3::validate_pose(&reference.pose(end), "goal")?;
         let mut tracker = ManipulabilityTracker::new();
-        let state = State::new(&robot, *q0, &reference.pose(0.0), &mut tracker);
+        let (pose, jacobian) = robot.fk_and_body_jacobian(q0);
+        let state = State::new(*q0, pose, jacobian, &reference.pose(0.0), &mut tracker);
         Ok(Self {
             robot,
             reference,
@@ -159,19 +172,24 @@ impl<R: Rule> Iterator for JacobianController<R> {
         }
         let s = &self.settings;
         let xi = self.state.xi.to_vector();
-        let delta = match self
-            .rule
-            .delta(&self.state.jacobian, &xi, &self.state.manipulability, s)
-        {
+        let delta = match self.rule.delta(
+            &self.state.jacobian,
+            &self.state.lu,
+            &xi,
+            &self.state.manipulability,
+            s,
+        ) {
             Ok(d) => s.safety.limit_speed(&d, s.dt),
             Err(reason) => return self.stop(Outcome::Aborted { reason }),
         };
         let q = self.state.q + delta;
-        if let Err(v) = s.safety.check_configuration(&self.robot, &q) {
-            return self.stop(Outcome::Aborted { reason: v.into() });
-        }
+        let (pose, jacobian) = match s.safety.checked_kinematics(&self.robot, &q) {
+            Ok(kinematics) => kinematics,
+            Err(v) => return self.stop(Outcome::Aborted { reason: v.into() }),
+        };
         let t = self.t + s.dt;
-        let next = State::new(&self.robot, q, &self.reference.pose(t), &mut self.tracker);
+        let goal = self.reference.pose(t);
+        let next = State::new(q, pose, jacobian, &goal, &mut self.tracker);
         if self.rule.aborts_near_singularity()
             && let Err(v) = s.safety.check_manipulability(&next.manipulability)
         {

@@ -6,6 +6,7 @@ use nalgebra::Vector6;
 
 use super::stepper::{JacobianController, Rule};
 use super::{AbortReason, Reference, Settings};
+use crate::lu::Lu6;
 use crate::{Jacobian, Joints, Manipulability, Result, Robot};
 
 /// How the transpose-Jacobian step is scaled.
@@ -28,6 +29,7 @@ impl Rule for TransposeJacobianRule {
     fn delta(
         &self,
         j: &Jacobian,
+        _lu: &Lu6,
         xi: &Vector6<f64>,
         _m: &Manipulability,
         s: &Settings,
