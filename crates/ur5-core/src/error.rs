@@ -129,6 +129,23 @@ pub enum Error {
         /// What stands in the way.
         reason: String,
     },
+    /// An outline or path is unusable: too few points, a non-finite value, a malformed line.
+    #[error("outline: {}{problem}", line.map_or(String::new(), |l| format!("line {l}: ")))]
+    Outline {
+        /// The 1-based line of the text it came from, if any.
+        line: Option<usize>,
+        /// What is wrong.
+        problem: String,
+    },
+    /// Some points of an outline cannot be traced: out of reach, below the floor, near a
+    /// singularity, or only on another IK branch.
+    #[error("cannot trace the outline: {reason} at point{} {}", if points.len() == 1 { "" } else { "s" }, list(points))]
+    OutlineUnreachable {
+        /// The points concerned, 1-based in the outline's order.
+        points: Vec<usize>,
+        /// What is wrong there.
+        reason: String,
+    },
     /// Analytic inverse kinematics needs a robot with the UR geometry.
     #[error(
         "inverse kinematics: model `{model}` has no UR geometry (build it with `Robot::ur5()`)"
@@ -137,6 +154,15 @@ pub enum Error {
         /// Model name.
         model: String,
     },
+}
+
+/// "1, 2, 5": the numbers separated by commas.
+fn list(points: &[usize]) -> String {
+    points
+        .iter()
+        .map(|p| p.to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// Refuses each `(name, value)` whose value is not finite and positive, with

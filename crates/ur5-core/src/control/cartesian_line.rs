@@ -1,4 +1,6 @@
-//! A straight tool path followed by analytic inverse kinematics at every tick.
+//! A tool path followed by analytic inverse kinematics at every tick: any [`Reference`]
+//! ([`IkFollower`]), and the straight line of the `ik` method's vertical moves
+//! ([`CartesianLine`]).
 
 use std::iter::FusedIterator;
 
@@ -7,7 +9,7 @@ use super::{AbortReason, Finish, Outcome, Reference, Settings, Step, StraightLin
 use crate::lu::Lu6;
 use crate::metrics::pose_distance;
 use crate::se3::validate_pose;
-use crate::{Joints, ManipulabilityTracker, Pose, Result, Robot, Twist, check_joints};
+use crate::{Error, Joints, ManipulabilityTracker, Pose, Result, Robot, Twist, check_joints};
 
 /// A straight tool path from fk(q₀) to a goal pose: position along the segment, orientation
 /// along the SO(3) geodesic ([`StraightLine`]), solved by analytic inverse kinematics at every
@@ -50,10 +52,17 @@ use crate::{Joints, ManipulabilityTracker, Pose, Result, Robot, Twist, check_joi
 /// assert_eq!(line.finish().unwrap().outcome, Outcome::Converged);
 /// assert!(last.d_r3 < 1e-9 && last.d_so3 < 1e-9);
 /// ```
+pub type CartesianLine = IkFollower<StraightLine>;
+
+/// A tool path given as a [`Reference`] (its pose at time t), solved by analytic inverse
+/// kinematics at every tick, each solution the one nearest the previous joints
+/// ([`Robot::ik_nearest`]): tick k (1 ≤ k ≤ n, n = max(⌈T/dt⌉, 1) for the path's end time T)
+/// commands `path.pose(k·dt)`, the last one `path.pose(T)`. The stops, the errors and the
+/// outcome are those described at [`CartesianLine`], the straight-line case.
 #[derive(Debug, Clone)]
-pub struct CartesianLine {
+pub struct IkFollower<P: Reference> {
     robot: Robot,
-    line: StraightLine,
+    path: P,
     to: Pose,
     settings: Settings,
     ticks: usize,
@@ -93,12 +102,39 @@ impl CartesianLine {
         } else {
             line
         };
+        let mut follower = Self::follow(robot, q0, line, settings)?;
+        follower.to = to;
+        Ok(follower)
+    }
+
+    /// The path as followed in time, retimed to the whole number of ticks: tick k commands
+    /// `line().pose(k·dt)`.
+    pub fn line(&self) -> &StraightLine {
+        &self.path
+    }
+}
+
+impl<P: Reference> IkFollower<P> {
+    /// Follows `path` from `q0`. Errors for a non-finite `q0`, invalid `settings`, a path whose
+    /// end time is not finite and non-negative or whose end pose is not a rigid transform.
+    pub fn follow(robot: Robot, q0: &Joints, path: P, settings: Settings) -> Result<Self> {
+        check_joints(q0, "q0")?;
+        settings.validate()?;
+        let end = path.end_time();
+        if !(end.is_finite() && end >= 0.0) {
+            return Err(Error::InvalidSetting {
+                name: "path end time",
+                value: end,
+                requirement: "finite and not negative",
+            });
+        }
+        let to = validate_pose(&path.pose(end), "path end")?;
         Ok(Self {
             robot,
-            line,
+            ticks: whole_ticks(end / settings.dt),
+            path,
             to,
             settings,
-            ticks,
             q: *q0,
             d_so3: 0.0,
             d_r3: 0.0,
@@ -106,6 +142,11 @@ impl CartesianLine {
             finish: None,
             tracker: ManipulabilityTracker::new(),
         })
+    }
+
+    /// The path being followed.
+    pub fn path(&self) -> &P {
+        &self.path
     }
 
     /// How the run ended, once the iterator has returned `None`.
@@ -121,12 +162,6 @@ impl CartesianLine {
     /// The settings in use.
     pub fn settings(&self) -> &Settings {
         &self.settings
-    }
-
-    /// The path as followed in time, retimed to the whole number of ticks: tick k commands
-    /// `line().pose(k·dt)`.
-    pub fn line(&self) -> &StraightLine {
-        &self.line
     }
 
     /// The goal pose, the last sample.
@@ -160,7 +195,7 @@ impl CartesianLine {
     }
 }
 
-impl Iterator for CartesianLine {
+impl<P: Reference> Iterator for IkFollower<P> {
     type Item = Step;
 
     fn next(&mut self) -> Option<Step> {
@@ -179,7 +214,7 @@ impl Iterator for CartesianLine {
         let desired = if k >= self.ticks {
             self.to
         } else {
-            self.line.pose(t)
+            self.path.pose(t)
         };
         let q = match self.robot.ik_nearest(&desired, &self.q) {
             Ok(Some(solution)) => solution.q,
@@ -221,4 +256,4 @@ impl Iterator for CartesianLine {
     }
 }
 
-impl FusedIterator for CartesianLine {}
+impl<P: Reference> FusedIterator for IkFollower<P> {}

@@ -1,4 +1,5 @@
-//! Damped least squares with variable damping: q ← q − K·dt·J_bᵀ(J_b J_bᵀ + λ²I)⁻¹ ξ, with
+//! Damped least squares with variable damping: q ← q + J_bᵀ(J_b J_bᵀ + λ²I)⁻¹(ζ − K·dt·ξ)
+//! (ζ the motion of a moving reference over the tick, zero for a fixed goal), with
 //! λ² = 0 while σ_min ≥ ε and λ² = λ_max²(1 − (σ_min/ε)²) inside the singular band σ_min < ε
 //! (Nakamura & Hanafusa; Chiaverini). Near a singularity the arm slows down instead of aborting.
 
@@ -51,11 +52,12 @@ impl Rule for DampedLeastSquaresRule {
         j: &Jacobian,
         lu: &Lu6,
         xi: &Vector6<f64>,
+        feedforward: &Vector6<f64>,
         m: &Manipulability,
         s: &Settings,
     ) -> Result<Joints, AbortReason> {
         let lambda_squared = self.damping.lambda_squared(m.sigma_min);
-        let b = xi * (-s.gain * s.dt);
+        let b = xi * (-s.gain * s.dt) + feedforward;
         // Undamped, Jᵀ(J Jᵀ)⁻¹ is J⁻¹ for the square regular J: one solve with its LU factors.
         let delta = if lambda_squared == 0.0 {
             lu.solve(&b)

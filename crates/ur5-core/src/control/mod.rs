@@ -23,10 +23,11 @@ mod resolved_rate;
 mod stepper;
 mod transpose_jacobian;
 
-pub use cartesian_line::CartesianLine;
+pub use cartesian_line::{CartesianLine, IkFollower};
 pub use damped_least_squares::{DampedLeastSquares, DampedLeastSquaresRule, Damping};
+pub(crate) use joint_move::whole_ticks;
 pub use joint_move::{JointMove, QUINTIC_PEAK_VELOCITY, quintic};
-pub use reference::{Reference, StraightLine};
+pub use reference::{Polyline, Reference, StraightLine};
 pub use resolved_rate::{ResolvedRate, ResolvedRateRule};
 pub use stepper::{JacobianController, Rule};
 pub use transpose_jacobian::{StepSize, TransposeJacobian, TransposeJacobianRule};

@@ -1,7 +1,9 @@
-//! Goals that may move: a fixed pose, or a straight tool path followed in time.
+//! Goals that may move: a fixed pose, a straight tool path or a polyline followed in time.
+
+use nalgebra::{Rotation3, Vector3};
 
 use crate::se3::{exp_so3, log_so3, validate_pose};
-use crate::{Pose, Result};
+use crate::{Error, Pose, Result};
 
 /// A desired tool0 pose as a function of time, reached at [`end_time`](Reference::end_time).
 ///
@@ -71,5 +73,135 @@ impl Reference for StraightLine {
 
     fn end_time(&self) -> f64 {
         self.duration
+    }
+}
+
+/// A polyline tool path at constant speed with a fixed orientation: the position runs along
+/// straight edges between the corners c₀, c₁, … at `speed`, turning sharply at each corner,
+/// r = c_k + (s − s_k)(c_{k+1} − c_k)/‖c_{k+1} − c_k‖ at arc length s in edge k
+/// (s_k ≤ s ≤ s_{k+1}), s = min(speed·t, L) for the total length L; the rotation is the same
+/// throughout.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Polyline {
+    corners: Vec<Vector3<f64>>,
+    /// Arc length at each corner, from 0 to the total length.
+    lengths: Vec<f64>,
+    rotation: Rotation3<f64>,
+    speed: f64,
+}
+
+impl Polyline {
+    /// The path through `corners` (at least two, finite) with the fixed `rotation` at `speed`
+    /// (m/s). Repeated consecutive corners are kept (a zero-length edge takes no time).
+    pub fn new(corners: Vec<Vector3<f64>>, rotation: Rotation3<f64>, speed: f64) -> Result<Self> {
+        crate::error::check_positive(&[("speed", speed)])?;
+        if corners.len() < 2 {
+            return Err(Error::Outline {
+                line: None,
+                problem: format!("{} points, a path needs at least two", corners.len()),
+            });
+        }
+        if let Some(i) = corners
+            .iter()
+            .position(|c| !c.iter().all(|x| x.is_finite()))
+        {
+            return Err(Error::Outline {
+                line: None,
+                problem: format!("point {} is not finite: {:?}", i + 1, corners[i].as_slice()),
+            });
+        }
+        let rotation = validate_pose(
+            &Pose::from_parts(Vector3::zeros().into(), rotation),
+            "rotation",
+        )?
+        .rotation;
+        let mut lengths = Vec::with_capacity(corners.len());
+        let mut total = 0.0;
+        lengths.push(0.0);
+        for edge in corners.windows(2) {
+            total += (edge[1] - edge[0]).norm();
+            lengths.push(total);
+        }
+        Ok(Self {
+            corners,
+            lengths,
+            rotation,
+            speed,
+        })
+    }
+
+    /// The corners, in order.
+    pub fn corners(&self) -> &[Vector3<f64>] {
+        &self.corners
+    }
+
+    /// The fixed orientation.
+    pub fn rotation(&self) -> &Rotation3<f64> {
+        &self.rotation
+    }
+
+    /// The total length L (m).
+    pub fn length(&self) -> f64 {
+        self.lengths.last().copied().unwrap_or(0.0)
+    }
+
+    /// The tool speed (m/s).
+    pub fn speed(&self) -> f64 {
+        self.speed
+    }
+
+    /// The same path at another speed.
+    pub fn with_speed(&self, speed: f64) -> Result<Self> {
+        Self::new(self.corners.clone(), self.rotation, speed)
+    }
+
+    /// The position at arc length `s` (clamped to [0, L]).
+    pub fn point_at(&self, s: f64) -> Vector3<f64> {
+        let s = s.clamp(0.0, self.length());
+        let k = self.edge_at(s);
+        let edge = self.lengths[k + 1] - self.lengths[k];
+        if edge <= 0.0 {
+            return self.corners[k];
+        }
+        let f = (s - self.lengths[k]) / edge;
+        self.corners[k].lerp(&self.corners[k + 1], f)
+    }
+
+    /// The edge that arc length `s` lies on: k for s_k ≤ s < s_{k+1} (the last edge at L).
+    pub fn edge_at(&self, s: f64) -> usize {
+        self.lengths
+            .partition_point(|&l| l <= s)
+            .clamp(1, self.corners.len() - 1)
+            - 1
+    }
+
+    /// The distance from `p` to the nearest point of the path (m).
+    pub fn distance(&self, p: &Vector3<f64>) -> f64 {
+        self.corners
+            .windows(2)
+            .map(|e| segment_distance(p, &e[0], &e[1]))
+            .fold(f64::INFINITY, f64::min)
+    }
+}
+
+/// The distance from `p` to the segment from `a` to `b`.
+fn segment_distance(p: &Vector3<f64>, a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
+    let ab = b - a;
+    let len2 = ab.norm_squared();
+    let f = if len2 > 0.0 {
+        ((p - a).dot(&ab) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (p - (a + ab * f)).norm()
+}
+
+impl Reference for Polyline {
+    fn pose(&self, t: f64) -> Pose {
+        Pose::from_parts(self.point_at(self.speed * t).into(), self.rotation)
+    }
+
+    fn end_time(&self) -> f64 {
+        self.length() / self.speed
     }
 }

@@ -1,4 +1,5 @@
-//! Resolved-rate control: q ← q − K·dt·J_b⁻¹ ξ, by an LU solve of J_b Δq = −K·dt·ξ.
+//! Resolved-rate control: q ← q + J_b⁻¹(ζ − K·dt·ξ), by an LU solve of J_b Δq = ζ − K·dt·ξ,
+//! with ζ the motion of a moving reference over the tick (zero for a fixed goal).
 
 use nalgebra::Vector6;
 
@@ -18,10 +19,11 @@ impl Rule for ResolvedRateRule {
         _j: &Jacobian,
         lu: &Lu6,
         xi: &Vector6<f64>,
+        feedforward: &Vector6<f64>,
         m: &Manipulability,
         s: &Settings,
     ) -> Result<Joints, AbortReason> {
-        lu.solve(&(xi * (-s.gain * s.dt)))
+        lu.solve(&(xi * (-s.gain * s.dt) + feedforward))
             .filter(|d| d.iter().all(|x| x.is_finite()))
             .ok_or(AbortReason::Singular {
                 measure: Measure::Determinant,

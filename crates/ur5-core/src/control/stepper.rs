@@ -8,6 +8,7 @@ use nalgebra::Vector6;
 use super::{AbortReason, Finish, Outcome, Reference, Settings, Step};
 use crate::lu::Lu6;
 use crate::metrics::pose_distance;
+use crate::se3::adjoint;
 use crate::{
     Jacobian, Joints, Manipulability, ManipulabilityTracker, Pose, Result, Robot, Twist,
     check_joints,
@@ -16,12 +17,15 @@ use crate::{
 /// An update rule: the joint step for the error twist ξ at a configuration with body
 /// Jacobian J and its manipulability.
 pub trait Rule {
-    /// Δq for one tick (before the speed bound), or why there is none; `lu` factorises `j`.
+    /// Δq for one tick (before the speed bound), or why there is none; `lu` factorises `j`,
+    /// `feedforward` is the tool displacement (a body twist) that keeps up with a moving
+    /// reference over the tick, zero for a fixed goal.
     fn delta(
         &self,
         j: &Jacobian,
         lu: &Lu6,
         xi: &Vector6<f64>,
+        feedforward: &Vector6<f64>,
         m: &Manipulability,
         settings: &Settings,
     ) -> std::result::Result<Joints, AbortReason>;
@@ -38,6 +42,7 @@ pub trait Rule {
 struct State {
     q: Joints,
     pose: Pose,
+    desired: Pose,
     jacobian: Jacobian,
     lu: Lu6,
     manipulability: Manipulability,
@@ -62,6 +67,7 @@ impl State {
         Self {
             q,
             pose,
+            desired: *goal,
             jacobian,
             lu,
             manipulability: tracker.measure(&jacobian, &lu),
@@ -150,6 +156,17 @@ impl<R: Rule> JacobianController<R> {
         None
     }
 
+    /// The reference's motion over the next tick in the tool frame: ζ = log(g_d(t)⁻¹ g_d(t+dt))
+    /// taken to the tool by Ad_{g⁻¹g_d}; zero once the reference has stopped.
+    fn feedforward(&self) -> Vector6<f64> {
+        if self.t >= self.reference.end_time() {
+            return Vector6::zeros();
+        }
+        let next = self.reference.pose(self.t + self.settings.dt);
+        let zeta = Twist::log(&(self.state.desired.inverse() * next)).to_vector();
+        adjoint(&(self.state.pose.inverse() * self.state.desired)) * zeta
+    }
+
     fn converged(&self) -> bool {
         self.t >= self.reference.end_time()
             && self.state.d_r3 <= self.settings.position_tolerance
@@ -172,10 +189,12 @@ impl<R: Rule> Iterator for JacobianController<R> {
         }
         let s = &self.settings;
         let xi = self.state.xi.to_vector();
+        let feedforward = self.feedforward();
         let delta = match self.rule.delta(
             &self.state.jacobian,
             &self.state.lu,
             &xi,
+            &feedforward,
             &self.state.manipulability,
             s,
         ) {

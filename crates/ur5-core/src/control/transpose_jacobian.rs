@@ -1,6 +1,7 @@
 //! Transpose-Jacobian control: q ← q − K·dt·J_bᵀ ξ, or with Buss's adaptive step
 //! α = ⟨ξ, J Jᵀ ξ⟩ / ‖J Jᵀ ξ‖² in place of K·dt (the step that minimises ‖ξ − α J Jᵀ ξ‖ of the
-//! linearised error).
+//! linearised error). A moving reference adds β J_bᵀ ζ, ζ its motion over the tick and β the
+//! same best step for ζ: the transpose's feedforward, which leaves a lag where J Jᵀ turns ζ.
 
 use nalgebra::Vector6;
 
@@ -31,28 +32,33 @@ impl Rule for TransposeJacobianRule {
         j: &Jacobian,
         _lu: &Lu6,
         xi: &Vector6<f64>,
+        feedforward: &Vector6<f64>,
         _m: &Manipulability,
         s: &Settings,
     ) -> Result<Joints, AbortReason> {
-        let jt_xi = j.transpose() * xi;
+        let jt_xi = j.tr_mul(xi);
         let alpha = match self.step {
             StepSize::Fixed => s.gain * s.dt,
-            StepSize::Adaptive => {
-                let j_jt_xi = j * jt_xi;
-                let norm2 = j_jt_xi.norm_squared();
-                if norm2 > 0.0 {
-                    xi.dot(&j_jt_xi) / norm2
-                } else {
-                    0.0
-                }
-            }
+            StepSize::Adaptive => best_step(j, xi, &jt_xi),
         };
-        let delta = jt_xi * -alpha;
+        let jt_ff = j.tr_mul(feedforward);
+        let delta = jt_ff * best_step(j, feedforward, &jt_ff) - jt_xi * alpha;
         if delta.iter().all(|x| x.is_finite()) {
             Ok(delta)
         } else {
             Err(AbortReason::NonFinite)
         }
+    }
+}
+
+/// The scalar α minimising ‖e − α J Jᵀe‖ (Buss): ⟨e, J Jᵀe⟩ / ‖J Jᵀe‖², 0 for e = 0.
+fn best_step(j: &Jacobian, e: &Vector6<f64>, jt_e: &Joints) -> f64 {
+    let j_jt_e = j * jt_e;
+    let norm2 = j_jt_e.norm_squared();
+    if norm2 > 0.0 {
+        e.dot(&j_jt_e) / norm2
+    } else {
+        0.0
     }
 }
 

@@ -9,49 +9,13 @@
 
 use nalgebra::{Rotation3, Vector3};
 
-use crate::control::{
-    CartesianLine, DampedLeastSquares, Damping, Finish, JointMove, Method, Outcome, ResolvedRate,
-    Settings, Step, StepSize, StraightLine, TransposeJacobian,
-};
+use super::{Event, Motion, Runner, TaskMethod, TaskStep, lifted_home};
+use crate::control::{Finish, Outcome, Settings, Step};
 use crate::frames::{gripper_pose, tool0_goal};
 use crate::ik::Elbow;
 use crate::metrics::pose_distance;
 use crate::se3::validate_pose;
-use crate::{Error, Joints, Pose, Result, Robot, wrap_angle};
-
-/// How the task drives the arm.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum TaskMethod {
-    /// Analytic IK: joint moves between IK solutions, Cartesian lines for the vertical segments.
-    Ik,
-    /// Resolved-rate control.
-    ResolvedRate,
-    /// Transpose-Jacobian control.
-    TransposeJacobian,
-    /// Damped least squares.
-    DampedLeastSquares,
-}
-
-impl TaskMethod {
-    /// The short name used on the command line: `ik`, `rr`, `tj`, `dls`.
-    pub fn as_str(&self) -> &'static str {
-        match self {
-            Self::Ik => "ik",
-            Self::ResolvedRate => "rr",
-            Self::TransposeJacobian => "tj",
-            Self::DampedLeastSquares => "dls",
-        }
-    }
-
-    /// The controller whose settings preset applies (resolved-rate's for `ik`).
-    pub fn control_method(&self) -> Method {
-        match self {
-            Self::Ik | Self::ResolvedRate => Method::ResolvedRate,
-            Self::TransposeJacobian => Method::TransposeJacobian,
-            Self::DampedLeastSquares => Method::DampedLeastSquares,
-        }
-    }
-}
+use crate::{Error, Joints, Pose, Result, Robot};
 
 /// The segment names, in order.
 pub const SEGMENTS: [&str; 7] = [
@@ -70,10 +34,6 @@ pub const GOAL_SEGMENTS: [usize; 2] = [1, 4];
 
 /// The vertical segments: into and out of each goal.
 pub const VERTICAL_SEGMENTS: [usize; 4] = [1, 2, 4, 5];
-
-/// How much joint 2 is turned to lift the tool from the averaged above-pose configuration to home
-/// (rad), with joint 3 turned back by half as much to keep the forearm's pitch.
-pub const HOME_LIFT: f64 = 0.4;
 
 /// Smallest height of home's gripper above the higher above-pose (m).
 pub const HOME_CLEARANCE: f64 = 0.05;
@@ -147,7 +107,7 @@ impl MovePlace {
     /// Validates the inputs and plans the task: IK of the four goal poses on one branch (the
     /// reference selection where it is safe, else the safe elbow-up solution nearest the other
     /// goals), and home = the wrapped mean of the above-pose configurations with joint 2 turned
-    /// by [`HOME_LIFT`] (the direction that raises the tool) and joint 3 back by half of it.
+    /// by [`HOME_LIFT`](super::HOME_LIFT) (the direction that raises the tool) and joint 3 back by half of it.
     /// Refuses a goal that is unreachable or below the floor margin, and a home that is not at
     /// least [`HOME_CLEARANCE`] above the above-poses, above the floor, and clear of singularities.
     pub fn plan(&self, robot: &Robot) -> Result<Plan> {
@@ -240,18 +200,8 @@ impl MovePlace {
     }
 
     fn home(&self, robot: &Robot, q: &[Joints; 4], gripper: &[Pose; 4]) -> Result<Joints> {
-        let mean = ((q[0] + q[2]) / 2.0).map(wrap_angle);
-        let raised = |sign: f64| {
-            let mut h = mean;
-            h[1] += sign * HOME_LIFT;
-            h[2] -= sign * HOME_LIFT / 2.0;
-            h
-        };
+        let home = lifted_home(robot, &q[0], &q[2]);
         let height = |h: &Joints| gripper_pose(&robot.fk(h)).translation.vector.z;
-        let home = [raised(1.0), raised(-1.0)]
-            .into_iter()
-            .max_by(|a, b| height(a).total_cmp(&height(b)))
-            .unwrap_or(mean);
         let above = gripper[0]
             .translation
             .vector
@@ -276,34 +226,46 @@ impl MovePlace {
     /// Plans the task and returns the run, an iterator of [`TaskStep`]s.
     pub fn run(&self, robot: &Robot) -> Result<MovePlaceRun> {
         let plan = self.plan(robot)?;
-        let mut run = MovePlaceRun {
+        let runner = Runner::new(
+            robot,
+            self.method,
+            &self.settings,
+            &plan.home,
+            self.motions(&plan),
+        )?;
+        Ok(MovePlaceRun {
             robot: robot.clone(),
-            task: *self,
             plan,
-            segment: 0,
-            current: None,
-            q: plan.home,
-            reports: Vec::with_capacity(7),
-            done: false,
-            t: 0.0,
-            segment_start: 0.0,
+            runner,
+            reports: Vec::with_capacity(SEGMENTS.len()),
             deviation: 0.0,
             min_manipulability: f64::INFINITY,
-            start_error: None,
-        };
-        run.current = Some(run.segment_controller(0)?);
-        Ok(run)
+        })
     }
-}
 
-/// One tick of the task: the segment it belongs to and the controller's step (time from the
-/// start of the task).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TaskStep {
-    /// Segment index into [`SEGMENTS`].
-    pub segment: usize,
-    /// The step, `t` counted from the start of the task.
-    pub step: Step,
+    /// The seven segments: joint-space (or controller) moves between the configurations,
+    /// straight lines into and out of the goals.
+    fn motions(&self, plan: &Plan) -> Vec<Motion> {
+        (0..SEGMENTS.len())
+            .map(|i| {
+                let goal = plan.goals[i];
+                if VERTICAL_SEGMENTS.contains(&i) {
+                    Motion::Line {
+                        from: plan.goals[i - 1],
+                        to: goal,
+                        speed: self.line_speed,
+                    }
+                } else {
+                    let target = match i {
+                        0 | 2 => plan.configurations[0],
+                        3 => plan.configurations[2],
+                        _ => plan.home,
+                    };
+                    Motion::Configuration(target, goal)
+                }
+            })
+            .collect()
+    }
 }
 
 /// How one segment ended.
@@ -328,49 +290,11 @@ pub struct SegmentReport {
 /// last one or at the first segment that does not converge.
 pub struct MovePlaceRun {
     robot: Robot,
-    task: MovePlace,
     plan: Plan,
-    segment: usize,
-    current: Option<Segment>,
-    q: Joints,
+    runner: Runner,
     reports: Vec<SegmentReport>,
-    done: bool,
-    t: f64,
-    segment_start: f64,
     deviation: f64,
     min_manipulability: f64,
-    start_error: Option<(usize, Error)>,
-}
-
-/// The controller of one segment.
-enum Segment {
-    Joint(JointMove),
-    Line(CartesianLine),
-    Rr(ResolvedRate),
-    Tj(TransposeJacobian),
-    Dls(DampedLeastSquares),
-}
-
-impl Segment {
-    fn next(&mut self) -> Option<Step> {
-        match self {
-            Self::Joint(c) => c.next(),
-            Self::Line(c) => c.next(),
-            Self::Rr(c) => c.next(),
-            Self::Tj(c) => c.next(),
-            Self::Dls(c) => c.next(),
-        }
-    }
-
-    fn finish(&self) -> Option<Finish> {
-        match self {
-            Self::Joint(c) => c.finish(),
-            Self::Line(c) => c.finish(),
-            Self::Rr(c) => c.finish(),
-            Self::Tj(c) => c.finish(),
-            Self::Dls(c) => c.finish(),
-        }
-    }
 }
 
 impl MovePlaceRun {
@@ -387,7 +311,7 @@ impl MovePlaceRun {
     /// The segment that could not be started after its predecessor converged, and why (its
     /// controller refused the configuration reached, e.g. a target beyond the joint limits).
     pub fn start_error(&self) -> Option<&(usize, Error)> {
-        self.start_error.as_ref()
+        self.runner.start_error()
     }
 
     /// Whether every segment converged (meaningful once the iterator has ended).
@@ -399,99 +323,27 @@ impl MovePlaceRun {
                 .all(|r| r.finish.outcome == Outcome::Converged)
     }
 
-    fn segment_controller(&self, i: usize) -> Result<Segment> {
-        let (robot, s) = (self.robot.clone(), self.task.settings);
-        let goal = self.plan.goals[i];
-        let vertical = VERTICAL_SEGMENTS.contains(&i);
-        let from = if i == 0 {
-            self.robot.fk(&self.q)
-        } else {
-            self.plan.goals[i - 1]
-        };
-        let line = || {
-            StraightLine::new(
-                &from,
-                &goal,
-                self.task.line_speed,
-                10.0 * self.task.line_speed,
-            )
-        };
-        Ok(match (self.task.method, vertical) {
-            (TaskMethod::Ik, true) => Segment::Line(CartesianLine::new(
-                robot,
-                &self.q,
-                &goal,
-                self.task.line_speed,
-                10.0 * self.task.line_speed,
-                s,
-            )?),
-            (TaskMethod::Ik, false) => {
-                let target = match i {
-                    0 | 2 => self.plan.configurations[0],
-                    3 => self.plan.configurations[2],
-                    _ => self.plan.home,
-                };
-                let q1 = nearest_turn(&target, &self.q, &robot);
-                Segment::Joint(JointMove::new(robot, &self.q, &q1, s)?)
-            }
-            (TaskMethod::ResolvedRate, true) => {
-                Segment::Rr(ResolvedRate::new(robot, &self.q, line()?, s)?)
-            }
-            (TaskMethod::ResolvedRate, false) => {
-                Segment::Rr(ResolvedRate::new(robot, &self.q, goal, s)?)
-            }
-            (TaskMethod::TransposeJacobian, true) => Segment::Tj(TransposeJacobian::new(
-                robot,
-                &self.q,
-                line()?,
-                s,
-                StepSize::Adaptive,
-            )?),
-            (TaskMethod::TransposeJacobian, false) => Segment::Tj(TransposeJacobian::new(
-                robot,
-                &self.q,
-                goal,
-                s,
-                StepSize::Fixed,
-            )?),
-            (TaskMethod::DampedLeastSquares, true) => Segment::Dls(DampedLeastSquares::new(
-                robot,
-                &self.q,
-                line()?,
-                s,
-                Damping::default(),
-            )?),
-            (TaskMethod::DampedLeastSquares, false) => Segment::Dls(DampedLeastSquares::new(
-                robot,
-                &self.q,
-                goal,
-                s,
-                Damping::default(),
-            )?),
-        })
-    }
-
     /// Updates the figures of merit of the current segment with a step.
-    fn track(&mut self, step: &Step) {
+    fn track(&mut self, segment: usize, step: &Step) {
         self.min_manipulability = self.min_manipulability.min(step.manipulability.smallest());
-        if VERTICAL_SEGMENTS.contains(&self.segment) {
+        if VERTICAL_SEGMENTS.contains(&segment) {
             // Segments 1 and 2 descend to and rise from the start, 4 and 5 the target.
-            let goal = &self.plan.gripper_goals[if self.segment < 3 { 1 } else { 4 }];
+            let goal = &self.plan.gripper_goals[if segment < 3 { 1 } else { 4 }];
             let gripper = gripper_pose(&step.pose).translation.vector;
             let off = (gripper.xy() - goal.translation.vector.xy()).norm();
             self.deviation = self.deviation.max(off);
         }
     }
 
-    /// Closes the current segment and opens the next; `false` when the run is over.
-    fn advance(&mut self, finish: Finish, sim_time: f64) -> bool {
+    /// Records how a segment ended.
+    fn close(&mut self, segment: usize, finish: Finish, sim_time: f64) {
         let gripper_error = pose_distance(
-            &gripper_pose(&self.robot.fk(&self.q)),
-            &self.plan.gripper_goals[self.segment],
+            &gripper_pose(&self.robot.fk(self.runner.q())),
+            &self.plan.gripper_goals[segment],
         );
-        let vertical = VERTICAL_SEGMENTS.contains(&self.segment);
+        let vertical = VERTICAL_SEGMENTS.contains(&segment);
         self.reports.push(SegmentReport {
-            segment: self.segment,
+            segment,
             finish,
             sim_time,
             gripper_error,
@@ -500,65 +352,26 @@ impl MovePlaceRun {
         });
         self.deviation = 0.0;
         self.min_manipulability = f64::INFINITY;
-        if finish.outcome != Outcome::Converged || self.segment + 1 == SEGMENTS.len() {
-            return false;
-        }
-        self.segment += 1;
-        match self.segment_controller(self.segment) {
-            Ok(c) => {
-                self.current = Some(c);
-                true
-            }
-            Err(e) => {
-                self.start_error = Some((self.segment, e));
-                false
-            }
-        }
     }
-}
-
-/// `target` with each joint turned by −2π, 0 or +2π, whichever lies within the limits and
-/// nearest the current value (the same configuration of the arm, the shortest joint move).
-fn nearest_turn(target: &Joints, current: &Joints, robot: &Robot) -> Joints {
-    use std::f64::consts::TAU;
-    let mut q = *target;
-    for i in 0..6 {
-        q[i] = [target[i], target[i] - TAU, target[i] + TAU]
-            .into_iter()
-            .filter(|&x| robot.limits()[i].contains(x))
-            .min_by(|a, b| (a - current[i]).abs().total_cmp(&(b - current[i]).abs()))
-            .unwrap_or(target[i]);
-    }
-    q
 }
 
 impl Iterator for MovePlaceRun {
     type Item = TaskStep;
 
     fn next(&mut self) -> Option<TaskStep> {
-        while !self.done {
-            let current = self.current.as_mut()?;
-            if let Some(mut step) = current.next() {
-                step.t += self.segment_start;
-                self.q = step.q;
-                self.t = step.t;
-                self.track(&step);
-                return Some(TaskStep {
-                    segment: self.segment,
-                    step,
-                });
+        loop {
+            match self.runner.next()? {
+                Event::Step(s) => {
+                    self.track(s.segment, &s.step);
+                    return Some(s);
+                }
+                Event::End {
+                    segment,
+                    finish,
+                    sim_time,
+                } => self.close(segment, finish, sim_time),
             }
-            let finish = current.finish().unwrap_or(Finish {
-                outcome: Outcome::StepBudget,
-                d_so3: f64::NAN,
-                d_r3: f64::NAN,
-                steps: 0,
-            });
-            let sim_time = self.t - self.segment_start;
-            self.done = !self.advance(finish, sim_time);
-            self.segment_start = self.t;
         }
-        None
     }
 }
 

@@ -1,0 +1,367 @@
+//! Tasks built from controller segments: move-and-place ([`MovePlace`]) and tracing an
+//! outline ([`Trace`]).
+//!
+//! A task plans its goals first (every goal reachable on one IK branch, above the floor, clear
+//! of singularities) and then runs as an iterator of [`TaskStep`]s, one controller per
+//! segment, each segment starting where the last one ended.
+
+mod move_place;
+mod outline;
+mod trace;
+
+pub use move_place::{
+    GOAL_SEGMENTS, HOME_CLEARANCE, MovePlace, MovePlaceRun, Plan, SEGMENTS, SegmentReport,
+    VERTICAL_SEGMENTS, gripper_down,
+};
+pub use outline::{Outline, Plane, tree};
+pub use trace::{
+    APPROACH_DISTANCE, CHECK_SPACING, OUTLINE_SEGMENT, TRACE_SEGMENTS, TRACE_SPEED, TREE_ORIGIN,
+    Trace, TracePlan, TraceReport, TraceRun, TraceSegment,
+};
+
+use crate::control::{
+    CartesianLine, DampedLeastSquares, Damping, Finish, IkFollower, JointMove, Method, Outcome,
+    Polyline, Reference, ResolvedRate, Settings, Step, StepSize, StraightLine, TransposeJacobian,
+    whole_ticks,
+};
+use crate::{Error, Joints, Pose, Result, Robot, wrap_angle};
+
+/// How the task drives the arm.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum TaskMethod {
+    /// Analytic IK: joint moves between IK solutions, Cartesian lines for the vertical segments.
+    Ik,
+    /// Resolved-rate control.
+    ResolvedRate,
+    /// Transpose-Jacobian control.
+    TransposeJacobian,
+    /// Damped least squares.
+    DampedLeastSquares,
+}
+
+impl TaskMethod {
+    /// The short name used on the command line: `ik`, `rr`, `tj`, `dls`.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Self::Ik => "ik",
+            Self::ResolvedRate => "rr",
+            Self::TransposeJacobian => "tj",
+            Self::DampedLeastSquares => "dls",
+        }
+    }
+
+    /// The controller whose settings preset applies (resolved-rate's for `ik`).
+    pub fn control_method(&self) -> Method {
+        match self {
+            Self::Ik | Self::ResolvedRate => Method::ResolvedRate,
+            Self::TransposeJacobian => Method::TransposeJacobian,
+            Self::DampedLeastSquares => Method::DampedLeastSquares,
+        }
+    }
+}
+
+/// One tick of the task: the segment it belongs to and the controller's step (time from the
+/// start of the task).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TaskStep {
+    /// Segment index into [`SEGMENTS`].
+    pub segment: usize,
+    /// The step, `t` counted from the start of the task.
+    pub step: Step,
+}
+
+/// What one segment of a task does.
+#[derive(Debug, Clone)]
+pub(crate) enum Motion {
+    /// To a configuration and its tool0 pose: a joint move for `ik`, the controller towards the
+    /// pose for the others.
+    Configuration(Joints, Pose),
+    /// Along the straight line between two tool0 poses at `speed` (m/s).
+    Line {
+        /// Where the line starts.
+        from: Pose,
+        /// Where it ends.
+        to: Pose,
+        /// Tool speed (m/s).
+        speed: f64,
+    },
+    /// Along a polyline of tool0 poses.
+    Path(Polyline),
+}
+
+/// The controller of one segment.
+pub(crate) enum Segment {
+    Joint(JointMove),
+    Line(CartesianLine),
+    Path(IkFollower<Polyline>),
+    Rr(ResolvedRate),
+    Tj(TransposeJacobian),
+    Dls(DampedLeastSquares),
+}
+
+impl Segment {
+    pub(crate) fn next(&mut self) -> Option<Step> {
+        match self {
+            Self::Joint(c) => c.next(),
+            Self::Line(c) => c.next(),
+            Self::Path(c) => c.next(),
+            Self::Rr(c) => c.next(),
+            Self::Tj(c) => c.next(),
+            Self::Dls(c) => c.next(),
+        }
+    }
+
+    pub(crate) fn finish(&self) -> Option<Finish> {
+        match self {
+            Self::Joint(c) => c.finish(),
+            Self::Line(c) => c.finish(),
+            Self::Path(c) => c.finish(),
+            Self::Rr(c) => c.finish(),
+            Self::Tj(c) => c.finish(),
+            Self::Dls(c) => c.finish(),
+        }
+    }
+}
+
+/// The controller that drives `motion` from `q` by `method`. Lines and paths are moving
+/// references for the Jacobian methods (transpose-Jacobian with Buss's adaptive step on them),
+/// analytic IK at every tick for `ik`; the angular speed on a line is ten times its speed (per
+/// second, in rad per m).
+pub(crate) fn start_segment(
+    robot: &Robot,
+    method: TaskMethod,
+    settings: &Settings,
+    q: &Joints,
+    motion: &Motion,
+) -> Result<Segment> {
+    let (robot, s) = (robot.clone(), *settings);
+    Ok(match motion {
+        Motion::Configuration(target, goal) => match method {
+            TaskMethod::Ik => {
+                let q1 = nearest_turn(target, q, &robot);
+                Segment::Joint(JointMove::new(robot, q, &q1, s)?)
+            }
+            TaskMethod::ResolvedRate => Segment::Rr(ResolvedRate::new(robot, q, *goal, s)?),
+            TaskMethod::TransposeJacobian => {
+                Segment::Tj(TransposeJacobian::new(robot, q, *goal, s, StepSize::Fixed)?)
+            }
+            TaskMethod::DampedLeastSquares => Segment::Dls(DampedLeastSquares::new(
+                robot,
+                q,
+                *goal,
+                s,
+                Damping::default(),
+            )?),
+        },
+        Motion::Line { from, to, speed } => match method {
+            TaskMethod::Ik => {
+                Segment::Line(CartesianLine::new(robot, q, to, *speed, 10.0 * speed, s)?)
+            }
+            _ => {
+                let line = StraightLine::new(from, to, *speed, 10.0 * speed)?;
+                moving(robot, method, s, q, line)?
+            }
+        },
+        Motion::Path(path) => match method {
+            TaskMethod::Ik => {
+                let retimed = retimed(path, s.dt)?;
+                Segment::Path(IkFollower::follow(robot, q, retimed, s)?)
+            }
+            _ => moving(robot, method, s, q, path.clone())?,
+        },
+    })
+}
+
+/// A Jacobian controller following a moving reference.
+fn moving(
+    robot: Robot,
+    method: TaskMethod,
+    s: Settings,
+    q: &Joints,
+    reference: impl Reference + 'static,
+) -> Result<Segment> {
+    Ok(match method {
+        TaskMethod::Ik | TaskMethod::ResolvedRate => {
+            Segment::Rr(ResolvedRate::new(robot, q, reference, s)?)
+        }
+        TaskMethod::TransposeJacobian => Segment::Tj(TransposeJacobian::new(
+            robot,
+            q,
+            reference,
+            s,
+            StepSize::Adaptive,
+        )?),
+        TaskMethod::DampedLeastSquares => Segment::Dls(DampedLeastSquares::new(
+            robot,
+            q,
+            reference,
+            s,
+            Damping::default(),
+        )?),
+    })
+}
+
+/// `path` slowed down uniformly so that it ends on a whole tick, as [`CartesianLine`] does.
+fn retimed(path: &Polyline, dt: f64) -> Result<Polyline> {
+    let duration = path.end_time();
+    let ticks = whole_ticks(duration / dt);
+    let slow_down = duration / (ticks as f64 * dt);
+    if slow_down > 0.0 && slow_down.is_finite() {
+        path.with_speed(path.speed() * slow_down)
+    } else {
+        Ok(path.clone())
+    }
+}
+
+/// `target` with each joint turned by −2π, 0 or +2π, whichever lies within the limits and
+/// nearest the current value (the same configuration of the arm, the shortest joint move).
+fn nearest_turn(target: &Joints, current: &Joints, robot: &Robot) -> Joints {
+    use std::f64::consts::TAU;
+    let mut q = *target;
+    for i in 0..6 {
+        q[i] = [target[i], target[i] - TAU, target[i] + TAU]
+            .into_iter()
+            .filter(|&x| robot.limits()[i].contains(x))
+            .min_by(|a, b| (a - current[i]).abs().total_cmp(&(b - current[i]).abs()))
+            .unwrap_or(target[i]);
+    }
+    q
+}
+
+/// How far joint 2 turns to lift the tool from an averaged configuration to a home (rad), with
+/// joint 3 turned back by half as much to keep the forearm's pitch.
+pub const HOME_LIFT: f64 = 0.4;
+
+/// The wrapped mean of `a` and `b` with joint 2 turned by ±[`HOME_LIFT`] and joint 3 back by
+/// half of it, the sign that puts the gripper higher.
+pub(crate) fn lifted_home(robot: &Robot, a: &Joints, b: &Joints) -> Joints {
+    let mean = ((a + b) / 2.0).map(wrap_angle);
+    let raised = |sign: f64| {
+        let mut h = mean;
+        h[1] += sign * HOME_LIFT;
+        h[2] -= sign * HOME_LIFT / 2.0;
+        h
+    };
+    let height = |h: &Joints| {
+        crate::frames::gripper_pose(&robot.fk(h))
+            .translation
+            .vector
+            .z
+    };
+    let (up, down) = (raised(1.0), raised(-1.0));
+    if height(&up) >= height(&down) {
+        up
+    } else {
+        down
+    }
+}
+
+/// What happened in one call of [`Runner::next`].
+// Steps travel by value on the hot path; boxing the large variant would allocate every tick.
+#[allow(clippy::large_enum_variant)]
+pub(crate) enum Event {
+    /// A tick of the current segment.
+    Step(TaskStep),
+    /// A segment ended (converged or not); the runner opens the next one only after a
+    /// converged segment.
+    End {
+        /// Its index.
+        segment: usize,
+        /// How its controller ended.
+        finish: Finish,
+        /// Simulated time it took (s).
+        sim_time: f64,
+    },
+}
+
+/// The segments of a task run one after the other, each from where the last one ended.
+pub(crate) struct Runner {
+    robot: Robot,
+    method: TaskMethod,
+    settings: Settings,
+    motions: Vec<Motion>,
+    segment: usize,
+    current: Option<Segment>,
+    q: Joints,
+    t: f64,
+    segment_start: f64,
+    start_error: Option<(usize, Error)>,
+}
+
+impl Runner {
+    /// Starts the first of `motions` at `q0`.
+    pub(crate) fn new(
+        robot: &Robot,
+        method: TaskMethod,
+        settings: &Settings,
+        q0: &Joints,
+        motions: Vec<Motion>,
+    ) -> Result<Self> {
+        let first = match motions.first() {
+            Some(m) => start_segment(robot, method, settings, q0, m)?,
+            None => {
+                return Err(Error::Unplannable {
+                    reason: "a task needs at least one segment".into(),
+                });
+            }
+        };
+        Ok(Self {
+            robot: robot.clone(),
+            method,
+            settings: *settings,
+            motions,
+            segment: 0,
+            current: Some(first),
+            q: *q0,
+            t: 0.0,
+            segment_start: 0.0,
+            start_error: None,
+        })
+    }
+
+    /// The configuration reached.
+    pub(crate) fn q(&self) -> &Joints {
+        &self.q
+    }
+
+    /// The segment that could not be started after its predecessor converged, and why.
+    pub(crate) fn start_error(&self) -> Option<&(usize, Error)> {
+        self.start_error.as_ref()
+    }
+
+    /// The next tick, or the end of a segment; `None` once the run is over.
+    pub(crate) fn next(&mut self) -> Option<Event> {
+        let current = self.current.as_mut()?;
+        if let Some(mut step) = current.next() {
+            step.t += self.segment_start;
+            self.q = step.q;
+            self.t = step.t;
+            return Some(Event::Step(TaskStep {
+                segment: self.segment,
+                step,
+            }));
+        }
+        let finish = current.finish().unwrap_or(Finish {
+            outcome: Outcome::StepBudget,
+            d_so3: f64::NAN,
+            d_r3: f64::NAN,
+            steps: 0,
+        });
+        let end = Event::End {
+            segment: self.segment,
+            finish,
+            sim_time: self.t - self.segment_start,
+        };
+        self.segment_start = self.t;
+        self.current = None;
+        if finish.outcome == Outcome::Converged && self.segment + 1 < self.motions.len() {
+            self.segment += 1;
+            let motion = &self.motions[self.segment];
+            match start_segment(&self.robot, self.method, &self.settings, &self.q, motion) {
+                Ok(c) => self.current = Some(c),
+                Err(e) => self.start_error = Some((self.segment, e)),
+            }
+        }
+        Some(end)
+    }
+}

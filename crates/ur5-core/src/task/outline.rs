@@ -1,0 +1,238 @@
+//! Outlines to trace: polylines drawn in a plane (or given in the base frame), the built-in
+//! Christmas tree, and the CSV form they are read from and written to.
+
+use nalgebra::Vector3;
+
+use crate::{Error, Result};
+
+/// A plane of the base frame to draw in: the drawing's x and y axes and the plane's normal.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Plane {
+    /// Vertical, facing along base y: drawing x = base x, drawing y = base z.
+    #[default]
+    Xz,
+    /// Vertical, facing along base x: drawing x = base y, drawing y = base z.
+    Yz,
+    /// Horizontal (the table): drawing x = base x, drawing y = base y.
+    Xy,
+}
+
+impl Plane {
+    /// The base-frame directions of the drawing's x and y axes and the plane's normal.
+    pub fn axes(&self) -> [Vector3<f64>; 3] {
+        match self {
+            Self::Xz => [Vector3::x(), Vector3::z(), Vector3::y()],
+            Self::Yz => [Vector3::y(), Vector3::z(), Vector3::x()],
+            Self::Xy => [Vector3::x(), Vector3::y(), Vector3::z()],
+        }
+    }
+
+    /// Its name on the command line: `xz`, `yz`, `xy`.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Self::Xz => "xz",
+            Self::Yz => "yz",
+            Self::Xy => "xy",
+        }
+    }
+}
+
+impl std::str::FromStr for Plane {
+    type Err = Error;
+
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "xz" => Ok(Self::Xz),
+            "yz" => Ok(Self::Yz),
+            "xy" => Ok(Self::Xy),
+            _ => Err(Error::Outline {
+                line: None,
+                problem: format!("plane `{s}` is not one of xz, yz, xy"),
+            }),
+        }
+    }
+}
+
+/// An outline: at least two finite points, either in a drawing plane (x, y in metres, placed
+/// in the base frame by [`Outline::place`]) or already in the base frame (x, y, z).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outline {
+    points: Vec<Vector3<f64>>,
+    planar: bool,
+}
+
+impl Outline {
+    /// An outline in a drawing plane from its (x, y) points.
+    pub fn planar(points: &[[f64; 2]]) -> Result<Self> {
+        Self::checked(
+            points
+                .iter()
+                .map(|p| Vector3::new(p[0], p[1], 0.0))
+                .collect(),
+            true,
+        )
+    }
+
+    /// An outline of base-frame points.
+    pub fn spatial(points: &[[f64; 3]]) -> Result<Self> {
+        Self::checked(points.iter().map(|&p| Vector3::from(p)).collect(), false)
+    }
+
+    fn checked(points: Vec<Vector3<f64>>, planar: bool) -> Result<Self> {
+        if let Some(i) = points.iter().position(|p| !p.iter().all(|x| x.is_finite())) {
+            return Err(Error::Outline {
+                line: None,
+                problem: format!("point {} is not finite", i + 1),
+            });
+        }
+        if points.len() < 2 {
+            return Err(Error::Outline {
+                line: None,
+                problem: format!("{} point(s), an outline needs at least two", points.len()),
+            });
+        }
+        Ok(Self { points, planar })
+    }
+
+    /// Reads an outline from CSV text: one point per line, `x,y` in the drawing plane or
+    /// `x,y,z` in the base frame (metres), every line the same kind; `#` starts a comment and
+    /// blank lines are skipped. Errors name the 1-based line.
+    pub fn from_csv_str(text: &str) -> Result<Self> {
+        let mut points = Vec::new();
+        let mut arity = None;
+        for (n, raw) in text.lines().enumerate() {
+            let line = raw.split('#').next().unwrap_or("").trim();
+            if line.is_empty() {
+                continue;
+            }
+            let bad = |problem: String| Error::Outline {
+                line: Some(n + 1),
+                problem,
+            };
+            let values = line
+                .split(',')
+                .map(|field| parse_coordinate(field.trim()))
+                .collect::<std::result::Result<Vec<f64>, String>>()
+                .map_err(bad)?;
+            if !matches!(values.len(), 2 | 3) {
+                return Err(bad(format!(
+                    "{} values, a point is x,y or x,y,z",
+                    values.len()
+                )));
+            }
+            match arity {
+                Some(a) if a != values.len() => {
+                    return Err(bad(format!(
+                        "{} values after lines of {a}: mixed 2D and 3D points",
+                        values.len()
+                    )));
+                }
+                _ => arity = Some(values.len()),
+            }
+            points.push(Vector3::new(
+                values[0],
+                values[1],
+                *values.get(2).unwrap_or(&0.0),
+            ));
+        }
+        if points.is_empty() {
+            return Err(Error::Outline {
+                line: None,
+                problem: "no points (empty, or only comments)".into(),
+            });
+        }
+        Self::checked(points, arity == Some(2))
+    }
+
+    /// The CSV form read by [`from_csv_str`](Self::from_csv_str), with 17 significant digits
+    /// (it reads back exactly).
+    pub fn to_csv(&self) -> String {
+        self.points
+            .iter()
+            .map(|p| {
+                if self.planar {
+                    format!("{:e},{:e}\n", p.x, p.y)
+                } else {
+                    format!("{:e},{:e},{:e}\n", p.x, p.y, p.z)
+                }
+            })
+            .collect()
+    }
+
+    /// The points; planar ones have z = 0.
+    pub fn points(&self) -> &[Vector3<f64>] {
+        &self.points
+    }
+
+    /// Whether the points are in a drawing plane (x, y) rather than the base frame.
+    pub fn is_planar(&self) -> bool {
+        self.planar
+    }
+
+    /// The number of points.
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+
+    /// Whether there are no points (never, for a checked outline).
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty()
+    }
+
+    /// The points in the base frame: a planar point (x, y) goes to origin + scale·(x·u + y·v)
+    /// with u, v the plane's drawing axes ([`Plane::axes`]); base-frame points are kept as
+    /// they are.
+    pub fn place(&self, plane: Plane, origin: &Vector3<f64>, scale: f64) -> Vec<Vector3<f64>> {
+        if !self.planar {
+            return self.points.clone();
+        }
+        let [u, v, _] = plane.axes();
+        self.points
+            .iter()
+            .map(|p| origin + (u * p.x + v * p.y) * scale)
+            .collect()
+    }
+}
+
+/// One CSV field as a finite number, or what is wrong with it.
+fn parse_coordinate(field: &str) -> std::result::Result<f64, String> {
+    match field.parse::<f64>() {
+        Ok(x) if x.is_finite() => Ok(x),
+        Ok(x) => Err(format!("`{field}` is {x}, coordinates must be finite")),
+        Err(_) => Err(format!("`{field}` is not a number")),
+    }
+}
+
+/// The built-in Christmas tree, a closed polygon of 25 corners in the drawing plane (metres,
+/// x to the right, y up, the trunk's foot centred on the origin): a trunk 4 cm wide and tall,
+/// three tiers of branches, and a five-pointed star on top, 0.305 m high in all.
+pub fn tree() -> Outline {
+    // The star: centre (0, 0.275), outer radius 0.03, inner 0.012, outer points at 90° + k·72°.
+    let star = |k: i32| {
+        let angle = (270.0 + 36.0 * f64::from(k)).to_radians();
+        let r = if k % 2 == 0 { 0.012 } else { 0.03 };
+        [r * angle.cos(), 0.275 + r * angle.sin()]
+    };
+    let right = [
+        [0.02, 0.0],
+        [0.02, 0.04],
+        [0.10, 0.04],
+        [0.05, 0.11],
+        [0.08, 0.11],
+        [0.035, 0.18],
+        [0.06, 0.18],
+    ];
+    let mut points = vec![[-0.02, 0.0]];
+    points.extend(right);
+    // From the apex (the star's lowest inner corner) once round the star and back to it.
+    points.extend((0..=10).map(star));
+    // Down the left side, mirrored; the polygon closes back to the first corner.
+    points.extend(right.iter().rev().take(6).map(|p| [-p[0], p[1]]));
+    Outline {
+        points: points
+            .iter()
+            .map(|p| Vector3::new(p[0], p[1], 0.0))
+            .collect(),
+        planar: true,
+    }
+}
