@@ -6,6 +6,9 @@
 //! `ValueError`) whose message starts with the argument's name; batched calls name the row
 //! (`q[3]: …`) and run without the GIL.
 
+mod control;
+mod task;
+
 use std::path::PathBuf;
 
 use numpy::{AllowTypeChange, PyArray1, PyArrayDyn, PyArrayLikeDyn, PyArrayMethods};
@@ -620,9 +623,10 @@ fn from_base_link<'py>(
     pose_array(py, &frames::from_base_link(&self::pose(pose, "pose")?))
 }
 
-/// UR5 kinematics (ur5-core): product-of-exponentials forward kinematics, body and space
-/// Jacobians with (v, ω) columns, manipulability, analytic inverse kinematics with all eight
-/// branches, URDF models and the fixed frame transforms.
+/// UR5 kinematics and control (ur5-core): product-of-exponentials forward kinematics, body and
+/// space Jacobians with (v, ω) columns, manipulability, analytic inverse kinematics with all
+/// eight branches, URDF models, the fixed frame transforms, the controllers as iterators of
+/// control ticks and the move-and-place task.
 #[pymodule]
 fn _ur5(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
@@ -637,6 +641,20 @@ fn _ur5(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(base_in_base_link, m)?)?;
     m.add_function(wrap_pyfunction!(to_base_link, m)?)?;
     m.add_function(wrap_pyfunction!(from_base_link, m)?)?;
+    m.add_class::<control::PyStep>()?;
+    m.add_class::<control::PyOutcome>()?;
+    m.add_class::<control::PyResolvedRate>()?;
+    m.add_class::<control::PyTransposeJacobian>()?;
+    m.add_class::<control::PyDampedLeastSquares>()?;
+    m.add_class::<control::PyJointMove>()?;
+    m.add_class::<control::PyCartesianLine>()?;
+    m.add_class::<task::PySegmentReport>()?;
+    m.add_class::<task::PyMovePlaceResult>()?;
+    m.add_function(wrap_pyfunction!(task::move_place, m)?)?;
+    m.add(
+        "MOVE_PLACE_SEGMENTS",
+        pyo3::types::PyTuple::new(py, ur5_core::task::SEGMENTS)?,
+    )?;
     m.add("UR5_URDF", ur5_core::urdf::UR5_URDF)?;
     m.add("GRIPPER_LENGTH", frames::GRIPPER_LENGTH)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

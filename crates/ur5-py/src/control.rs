@@ -1,0 +1,706 @@
+//! The controllers as Python iterators of `Step`s, each ending with an `Outcome`.
+//!
+//! Options are keyword-only; `None` keeps the value of the preset (`Settings::precise` or
+//! `Settings::reference` of the controller's method). A setting out of range raises `Ur5Error`
+//! whose message starts with the keyword (`gain: got -1, it must be finite and positive`).
+
+use numpy::{PyArray1, PyArrayDyn};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use ur5_core::control::{
+    AbortReason, CartesianLine, DampedLeastSquares, Damping, Finish, JointMove, Method, Outcome,
+    ResolvedRate, Settings, Step, StepSize, TransposeJacobian,
+};
+use ur5_core::{Error, Robot};
+
+use crate::{PyRobot, core_error, error, joints, pose, pose_array};
+
+// ---------------------------------------------------------------------------------------------
+// Settings
+
+/// A core error with the setting it names turned into the keyword argument that carries it:
+/// `max joint speed is 0, it must be …` becomes `max_joint_speed: got 0, it must be …`.
+pub(crate) fn setting_error(e: Error) -> PyErr {
+    match e {
+        Error::InvalidSetting {
+            name,
+            value,
+            requirement,
+        } => error(format!(
+            "{}: got {value}, it must be {requirement}",
+            name.replace(' ', "_")
+        )),
+        other => core_error(other),
+    }
+}
+
+/// The settings preset named `name` for `method`.
+pub(crate) fn preset(name: &str, method: Method) -> PyResult<Settings> {
+    match name {
+        "precise" => Ok(Settings::precise(method)),
+        "reference" => Ok(Settings::reference(method)),
+        _ => Err(error(format!(
+            "preset: expected 'precise' or 'reference', got '{name}'"
+        ))),
+    }
+}
+
+/// `max_steps` as given: a positive integer.
+pub(crate) fn max_steps(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<usize>> {
+    let Some(obj) = obj else {
+        return Ok(None);
+    };
+    match obj.extract::<i64>() {
+        Ok(n) if n > 0 => Ok(Some(usize::try_from(n).unwrap_or(usize::MAX))),
+        Ok(n) => Err(error(format!("max_steps: got {n}, it must be positive"))),
+        Err(_) => Err(error(format!(
+            "max_steps: expected a positive integer (at most 2**63 - 1), got {}",
+            obj.repr()?
+        ))),
+    }
+}
+
+/// The keyword options that override single values of a preset; `None` keeps the preset's.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Options {
+    pub(crate) gain: Option<f64>,
+    pub(crate) dt: Option<f64>,
+    pub(crate) position_tolerance: Option<f64>,
+    pub(crate) rotation_tolerance: Option<f64>,
+    pub(crate) max_steps: Option<usize>,
+    pub(crate) max_joint_speed: Option<f64>,
+    pub(crate) singularity_threshold: Option<f64>,
+    pub(crate) floor_margin: Option<f64>,
+}
+
+impl Options {
+    /// `base` with the options given, validated.
+    pub(crate) fn apply(&self, base: Settings) -> PyResult<Settings> {
+        let mut s = base;
+        let set = |field: &mut f64, value: Option<f64>| {
+            if let Some(v) = value {
+                *field = v;
+            }
+        };
+        set(&mut s.gain, self.gain);
+        set(&mut s.dt, self.dt);
+        set(&mut s.position_tolerance, self.position_tolerance);
+        set(&mut s.rotation_tolerance, self.rotation_tolerance);
+        set(&mut s.safety.max_joint_speed, self.max_joint_speed);
+        set(
+            &mut s.safety.singularity_threshold,
+            self.singularity_threshold,
+        );
+        set(&mut s.safety.floor_margin, self.floor_margin);
+        if let Some(n) = self.max_steps {
+            s.max_steps = n;
+        }
+        s.validate().map_err(setting_error)?;
+        Ok(s)
+    }
+}
+
+/// The settings as a dict of the keyword names (rotation tolerance in radians).
+pub(crate) fn settings_dict<'py>(py: Python<'py>, s: &Settings) -> PyResult<Bound<'py, PyDict>> {
+    let dict = PyDict::new(py);
+    dict.set_item("gain", s.gain)?;
+    dict.set_item("dt", s.dt)?;
+    dict.set_item("position_tolerance", s.position_tolerance)?;
+    dict.set_item("rotation_tolerance", s.rotation_tolerance)?;
+    dict.set_item("max_steps", s.max_steps)?;
+    dict.set_item("max_joint_speed", s.safety.max_joint_speed)?;
+    dict.set_item("singularity_threshold", s.safety.singularity_threshold)?;
+    dict.set_item("floor_margin", s.safety.floor_margin)?;
+    Ok(dict)
+}
+
+// ---------------------------------------------------------------------------------------------
+// Step
+
+/// One control tick: the configuration reached at time `t` and how far it is from the goal.
+///
+/// Attributes: `t` (s since the controller started), `q` (joint angles, rad, (6,)), `qd` (joint
+/// velocity over the tick, rad/s, (6,)), `pose` (tool0 in base, (4, 4)), `xi` (error twist
+/// ξ = (log(g_d⁻¹ g))^∨ to the goal at `t`, (v, ω), (6,)), `d_so3` and `d_r3` (m) to the goal,
+/// and the manipulability of the body Jacobian at `q`: `sigma_min`, `inverse_condition`, `det`.
+/// Arrays are fresh float64 copies.
+#[pyclass(frozen, name = "Step", module = "ur5")]
+pub(crate) struct PyStep {
+    pub(crate) inner: Step,
+}
+
+#[pymethods]
+impl PyStep {
+    /// Time since the controller started (s).
+    #[getter]
+    fn t(&self) -> f64 {
+        self.inner.t
+    }
+
+    /// Joint angles (rad), shape (6,).
+    #[getter]
+    fn q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.inner.q.as_slice())
+    }
+
+    /// Joint velocity over the tick (rad/s), shape (6,).
+    #[getter]
+    fn qd<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.inner.qd.as_slice())
+    }
+
+    /// tool0 in base, shape (4, 4).
+    #[getter]
+    fn pose<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        pose_array(py, &self.inner.pose)
+    }
+
+    /// Error twist ξ = (log(g_d⁻¹ g))^∨ from the goal at `t` to the tool, (v, ω), shape (6,).
+    #[getter]
+    fn xi<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.inner.xi.to_vector().as_slice())
+    }
+
+    /// d_SO3 to the goal at `t`.
+    #[getter]
+    fn d_so3(&self) -> f64 {
+        self.inner.d_so3
+    }
+
+    /// d_R3 to the goal at `t` (m).
+    #[getter]
+    fn d_r3(&self) -> f64 {
+        self.inner.d_r3
+    }
+
+    /// The smallest singular value of the body Jacobian at `q`.
+    #[getter]
+    fn sigma_min(&self) -> f64 {
+        self.inner.manipulability.sigma_min
+    }
+
+    /// The inverse condition number σ_min / σ_max of the body Jacobian at `q`.
+    #[getter]
+    fn inverse_condition(&self) -> f64 {
+        self.inner.manipulability.inverse_condition
+    }
+
+    /// |det J_b| at `q`.
+    #[getter]
+    fn det(&self) -> f64 {
+        self.inner.manipulability.det
+    }
+
+    fn __repr__(&self) -> String {
+        let s = &self.inner;
+        let q: Vec<String> = s.q.iter().map(|x| format!("{x:.6}")).collect();
+        format!(
+            "Step(t={:.3}, q=[{}], d_so3={:.4e}, d_r3={:.4e}, sigma_min={:.4e})",
+            s.t,
+            q.join(", "),
+            s.d_so3,
+            s.d_r3,
+            s.manipulability.sigma_min
+        )
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Outcome
+
+/// The short name of an abort reason and its numbers.
+fn reason_parts<'py>(
+    py: Python<'py>,
+    reason: &AbortReason,
+) -> PyResult<(&'static str, Bound<'py, PyDict>)> {
+    let details = PyDict::new(py);
+    let name = match *reason {
+        AbortReason::Singular { measure, value } => {
+            details.set_item("measure", measure.as_str())?;
+            details.set_item("value", value)?;
+            "singular"
+        }
+        AbortReason::Floor { point, z } => {
+            details.set_item("point", point.as_str())?;
+            details.set_item("z", z)?;
+            "floor"
+        }
+        AbortReason::JointLimit { joint, value } => {
+            details.set_item("joint", joint)?;
+            details.set_item("value", value)?;
+            "joint_limit"
+        }
+        AbortReason::BranchJump { joint, delta } => {
+            details.set_item("joint", joint)?;
+            details.set_item("delta", delta)?;
+            "branch_jump"
+        }
+        AbortReason::Unreachable { t } => {
+            details.set_item("t", t)?;
+            "unreachable"
+        }
+        AbortReason::NonFinite => "non_finite",
+        _ => "other",
+    };
+    Ok((name, details))
+}
+
+/// An outcome as text: "converged", "step budget" or "aborted: <reason>" (as the CLI prints it).
+pub(crate) fn outcome_text(outcome: &Outcome) -> String {
+    match outcome {
+        Outcome::Converged => "converged".to_owned(),
+        Outcome::StepBudget => "step budget".to_owned(),
+        Outcome::Aborted { reason } => format!("aborted: {reason}"),
+    }
+}
+
+/// How a controller (or a segment of the task) ended.
+///
+/// Attributes: `kind` ("converged", "aborted" or "step_budget"), `reason` (for "aborted" the
+/// short name of the cause: "singular", "floor", "joint_limit", "branch_jump", "unreachable" or
+/// "non_finite"; None otherwise), `details` (the numbers of the cause as a dict: singular
+/// {"measure", "value"}, floor {"point", "z"}, joint_limit {"joint" (1-based), "value"},
+/// branch_jump {"joint", "delta"}, unreachable {"t"}; {} otherwise), `message` (one readable
+/// line), `steps` (steps yielded), `d_so3` and `d_r3` (errors to the goal at the last
+/// configuration) and `converged` (kind == "converged").
+#[pyclass(frozen, name = "Outcome", module = "ur5")]
+pub(crate) struct PyOutcome {
+    pub(crate) inner: Finish,
+}
+
+#[pymethods]
+impl PyOutcome {
+    /// "converged", "aborted" or "step_budget".
+    #[getter]
+    fn kind(&self) -> &'static str {
+        match self.inner.outcome {
+            Outcome::Converged => "converged",
+            Outcome::Aborted { .. } => "aborted",
+            Outcome::StepBudget => "step_budget",
+        }
+    }
+
+    /// Why the run aborted ("singular", "floor", "joint_limit", "branch_jump", "unreachable",
+    /// "non_finite"), or None when it did not abort.
+    #[getter]
+    fn reason(&self, py: Python<'_>) -> PyResult<Option<&'static str>> {
+        match &self.inner.outcome {
+            Outcome::Aborted { reason } => Ok(Some(reason_parts(py, reason)?.0)),
+            _ => Ok(None),
+        }
+    }
+
+    /// The numbers of the abort reason (a fresh dict; {} when the run did not abort).
+    #[getter]
+    fn details<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        match &self.inner.outcome {
+            Outcome::Aborted { reason } => Ok(reason_parts(py, reason)?.1),
+            _ => Ok(PyDict::new(py)),
+        }
+    }
+
+    /// The outcome in words: "converged", "step budget" or "aborted: <reason with numbers>".
+    #[getter]
+    fn message(&self) -> String {
+        outcome_text(&self.inner.outcome)
+    }
+
+    /// Whether the run converged.
+    #[getter]
+    fn converged(&self) -> bool {
+        self.inner.outcome == Outcome::Converged
+    }
+
+    /// Steps yielded.
+    #[getter]
+    fn steps(&self) -> usize {
+        self.inner.steps
+    }
+
+    /// d_SO3 to the goal at the last configuration.
+    #[getter]
+    fn d_so3(&self) -> f64 {
+        self.inner.d_so3
+    }
+
+    /// d_R3 to the goal at the last configuration (m).
+    #[getter]
+    fn d_r3(&self) -> f64 {
+        self.inner.d_r3
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        let reason = match self.reason(py)? {
+            Some(r) => format!("'{r}'"),
+            None => "None".to_owned(),
+        };
+        Ok(format!(
+            "Outcome(kind='{}', reason={reason}, steps={}, d_so3={:.4e}, d_r3={:.4e})",
+            self.kind(),
+            self.inner.steps,
+            self.inner.d_so3,
+            self.inner.d_r3
+        ))
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Controllers
+
+/// The options of the Jacobian controllers over the preset of `method`.
+#[allow(clippy::too_many_arguments)]
+fn jacobian_settings(
+    method: Method,
+    preset_name: &str,
+    gain: Option<f64>,
+    dt: Option<f64>,
+    position_tolerance: Option<f64>,
+    rotation_tolerance: Option<f64>,
+    max_steps_obj: Option<&Bound<'_, PyAny>>,
+    max_joint_speed: Option<f64>,
+    singularity_threshold: Option<f64>,
+    floor_margin: Option<f64>,
+) -> PyResult<Settings> {
+    let base = preset(preset_name, method)?;
+    Options {
+        gain,
+        dt,
+        position_tolerance,
+        rotation_tolerance,
+        max_steps: max_steps(max_steps_obj)?,
+        max_joint_speed,
+        singularity_threshold,
+        floor_margin,
+    }
+    .apply(base)
+}
+
+/// The options of the path controllers (joint moves, Cartesian lines) over `Settings::default()`.
+fn path_settings(
+    dt: Option<f64>,
+    max_steps_obj: Option<&Bound<'_, PyAny>>,
+    max_joint_speed: Option<f64>,
+    floor_margin: Option<f64>,
+) -> PyResult<Settings> {
+    Options {
+        dt,
+        max_steps: max_steps(max_steps_obj)?,
+        max_joint_speed,
+        floor_margin,
+        ..Options::default()
+    }
+    .apply(Settings::default())
+}
+
+/// A class wrapping one controller type of the core, with the iterator protocol and the
+/// accessors all controllers share; `$new` is its constructor.
+macro_rules! controller {
+    ($(#[$meta:meta])* $py:ident, $name:literal, $inner:ty, { $($new:tt)* }) => {
+        $(#[$meta])*
+        #[pyclass(name = $name, module = "ur5")]
+        pub(crate) struct $py {
+            inner: $inner,
+        }
+
+        #[pymethods]
+        impl $py {
+            $($new)*
+
+            fn __iter__(slf: PyRef<'_, Self>) -> PyRef<'_, Self> {
+                slf
+            }
+
+            fn __next__(&mut self) -> Option<PyStep> {
+                self.inner.next().map(|inner| PyStep { inner })
+            }
+
+            /// How the run ended (an Outcome), or None while it has steps left.
+            #[getter]
+            fn outcome(&self) -> Option<PyOutcome> {
+                self.inner.finish().map(|inner| PyOutcome { inner })
+            }
+
+            /// The current joint angles (rad), shape (6,): q0 before the first step.
+            #[getter]
+            fn q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+                PyArray1::from_slice(py, self.inner.q().as_slice())
+            }
+
+            /// The settings in use (a fresh dict of the keyword names, rotation tolerance in
+            /// radians).
+            #[getter]
+            fn settings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+                settings_dict(py, self.inner.settings())
+            }
+
+            fn __repr__(&self) -> String {
+                let state = match self.inner.finish() {
+                    Some(f) => outcome_text(&f.outcome),
+                    None => "running".to_owned(),
+                };
+                format!("{}({state})", $name)
+            }
+        }
+    };
+}
+
+controller!(
+    /// Resolved-rate control towards a fixed goal, an iterator of Step: each tick
+    /// q ← q − K·dt·J_b⁻¹ ξ, the step scaled down to the joint-speed limit, and checked (joint
+    /// limits, floor, singularity) before it is yielded.
+    ///
+    /// `robot`: a Robot; `q0`: the start (6,); `goal`: the tool0 pose (4, 4) in base. Keyword
+    /// options (None keeps the preset's value): `preset` ("precise": K = 2 /s, 0.1 mm and
+    /// 0.01°; "reference": K = 0.2 /s, 2 cm and 1°), `gain` K (1/s), `dt` (s, 0.008),
+    /// `position_tolerance` (m), `rotation_tolerance` (rad, on the error angle ‖ω‖), `max_steps`
+    /// (20000 precise, 200000 reference), `max_joint_speed` (rad/s, 1), `singularity_threshold`
+    /// (on the smallest manipulability measure, 0.003), `floor_margin` (m, 0.01).
+    ///
+    /// The iteration ends when both tolerances are met (`outcome.kind == "converged"`), before a
+    /// step that would be unsafe ("aborted") or when the budget runs out ("step_budget").
+    /// Raises Ur5Error naming the argument for invalid input.
+    PyResolvedRate, "ResolvedRate", ResolvedRate, {
+        #[new]
+        #[pyo3(signature = (
+            robot, q0, goal, *, preset = "precise", gain = None, dt = None,
+            position_tolerance = None, rotation_tolerance = None, max_steps = None,
+            max_joint_speed = None, singularity_threshold = None, floor_margin = None
+        ))]
+        #[allow(clippy::too_many_arguments)]
+        fn new(
+            robot: &Bound<'_, PyRobot>,
+            q0: &Bound<'_, PyAny>,
+            goal: &Bound<'_, PyAny>,
+            preset: &str,
+            gain: Option<f64>,
+            dt: Option<f64>,
+            position_tolerance: Option<f64>,
+            rotation_tolerance: Option<f64>,
+            max_steps: Option<&Bound<'_, PyAny>>,
+            max_joint_speed: Option<f64>,
+            singularity_threshold: Option<f64>,
+            floor_margin: Option<f64>,
+        ) -> PyResult<Self> {
+            let q0 = joints(q0, "q0")?;
+            let goal = pose(goal, "goal")?;
+            let settings = jacobian_settings(
+                Method::ResolvedRate, preset, gain, dt, position_tolerance, rotation_tolerance,
+                max_steps, max_joint_speed, singularity_threshold, floor_margin,
+            )?;
+            let inner = ResolvedRate::new(robot.get().inner.clone(), &q0, goal, settings)
+                .map_err(setting_error)?;
+            Ok(Self { inner })
+        }
+    }
+);
+
+/// The transpose-Jacobian step size from its name.
+fn step_size(name: &str) -> PyResult<StepSize> {
+    match name {
+        "fixed" => Ok(StepSize::Fixed),
+        "adaptive" => Ok(StepSize::Adaptive),
+        _ => Err(error(format!(
+            "step: expected 'fixed' or 'adaptive', got '{name}'"
+        ))),
+    }
+}
+
+controller!(
+    /// Transpose-Jacobian control towards a fixed goal, an iterator of Step: each tick
+    /// q ← q − α·J_bᵀ ξ with α = K·dt (`step="fixed"`) or Buss's α = ⟨ξ, J Jᵀ ξ⟩ / ‖J Jᵀ ξ‖²
+    /// (`step="adaptive"`, the gain unused), scaled down to the joint-speed limit and checked
+    /// before it is yielded.
+    ///
+    /// Arguments and options as ResolvedRate, with this method's presets ("precise": K = 40 /s,
+    /// 1 mm and 0.1°; "reference": K = 0.4 /s, 5 cm and 5°).
+    PyTransposeJacobian, "TransposeJacobian", TransposeJacobian, {
+        #[new]
+        #[pyo3(signature = (
+            robot, q0, goal, *, step = "fixed", preset = "precise", gain = None, dt = None,
+            position_tolerance = None, rotation_tolerance = None, max_steps = None,
+            max_joint_speed = None, singularity_threshold = None, floor_margin = None
+        ))]
+        #[allow(clippy::too_many_arguments)]
+        fn new(
+            robot: &Bound<'_, PyRobot>,
+            q0: &Bound<'_, PyAny>,
+            goal: &Bound<'_, PyAny>,
+            step: &str,
+            preset: &str,
+            gain: Option<f64>,
+            dt: Option<f64>,
+            position_tolerance: Option<f64>,
+            rotation_tolerance: Option<f64>,
+            max_steps: Option<&Bound<'_, PyAny>>,
+            max_joint_speed: Option<f64>,
+            singularity_threshold: Option<f64>,
+            floor_margin: Option<f64>,
+        ) -> PyResult<Self> {
+            let q0 = joints(q0, "q0")?;
+            let goal = pose(goal, "goal")?;
+            let step = step_size(step)?;
+            let settings = jacobian_settings(
+                Method::TransposeJacobian, preset, gain, dt, position_tolerance,
+                rotation_tolerance, max_steps, max_joint_speed, singularity_threshold,
+                floor_margin,
+            )?;
+            let inner =
+                TransposeJacobian::new(robot.get().inner.clone(), &q0, goal, settings, step)
+                    .map_err(setting_error)?;
+            Ok(Self { inner })
+        }
+    }
+);
+
+controller!(
+    /// Damped-least-squares control towards a fixed goal, an iterator of Step: each tick
+    /// q ← q − K·dt·J_bᵀ(J_b J_bᵀ + λ²I)⁻¹ ξ with λ² = 0 while σ_min ≥ ε and
+    /// λ² = λ_max²(1 − (σ_min/ε)²) below, so that the arm slows down near a singularity
+    /// instead of aborting (there is no singularity threshold).
+    ///
+    /// Arguments and options as ResolvedRate (the same presets), without
+    /// `singularity_threshold`, with `damping_band` ε (0.05) and `damping_max` λ_max (0.05).
+    PyDampedLeastSquares, "DampedLeastSquares", DampedLeastSquares, {
+        #[new]
+        #[pyo3(signature = (
+            robot, q0, goal, *, preset = "precise", gain = None, dt = None,
+            position_tolerance = None, rotation_tolerance = None, max_steps = None,
+            max_joint_speed = None, floor_margin = None, damping_band = 0.05, damping_max = 0.05
+        ))]
+        #[allow(clippy::too_many_arguments)]
+        fn new(
+            robot: &Bound<'_, PyRobot>,
+            q0: &Bound<'_, PyAny>,
+            goal: &Bound<'_, PyAny>,
+            preset: &str,
+            gain: Option<f64>,
+            dt: Option<f64>,
+            position_tolerance: Option<f64>,
+            rotation_tolerance: Option<f64>,
+            max_steps: Option<&Bound<'_, PyAny>>,
+            max_joint_speed: Option<f64>,
+            floor_margin: Option<f64>,
+            damping_band: f64,
+            damping_max: f64,
+        ) -> PyResult<Self> {
+            let q0 = joints(q0, "q0")?;
+            let goal = pose(goal, "goal")?;
+            let settings = jacobian_settings(
+                Method::DampedLeastSquares, preset, gain, dt, position_tolerance,
+                rotation_tolerance, max_steps, max_joint_speed, None, floor_margin,
+            )?;
+            let damping = Damping {
+                band: damping_band,
+                max: damping_max,
+            };
+            let inner =
+                DampedLeastSquares::new(robot.get().inner.clone(), &q0, goal, settings, damping)
+                    .map_err(setting_error)?;
+            Ok(Self { inner })
+        }
+    }
+);
+
+controller!(
+    /// A point-to-point move in joint space from q0 to q1, an iterator of Step:
+    /// q(t) = q0 + s(t/T)·(q1 − q0) with the quintic s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ (at rest at both
+    /// ends), T the shortest whole number of ticks keeping every joint within the speed limit;
+    /// the last step is exactly q1. Each sample is checked (finite, joint limits, floor) but not
+    /// against singularities; the errors of a step are to fk(q1).
+    ///
+    /// `robot`; `q0` and `q1` (6,), q1 within the joint limits. Keyword options (None keeps the
+    /// default): `dt` (s, 0.008), `max_steps` (20000), `max_joint_speed` (rad/s, 1),
+    /// `floor_margin` (m, 0.01).
+    PyJointMove, "JointMove", JointMove, {
+        #[new]
+        #[pyo3(signature = (
+            robot, q0, q1, *, dt = None, max_steps = None, max_joint_speed = None,
+            floor_margin = None
+        ))]
+        #[allow(clippy::too_many_arguments)]
+        fn new(
+            robot: &Bound<'_, PyRobot>,
+            q0: &Bound<'_, PyAny>,
+            q1: &Bound<'_, PyAny>,
+            dt: Option<f64>,
+            max_steps: Option<&Bound<'_, PyAny>>,
+            max_joint_speed: Option<f64>,
+            floor_margin: Option<f64>,
+        ) -> PyResult<Self> {
+            let q0 = joints(q0, "q0")?;
+            let q1 = joints(q1, "q1")?;
+            let settings = path_settings(dt, max_steps, max_joint_speed, floor_margin)?;
+            let inner = JointMove::new(robot.get().inner.clone(), &q0, &q1, settings)
+                .map_err(setting_error)?;
+            Ok(Self { inner })
+        }
+
+        /// The duration T of the whole move (s), a whole number of ticks.
+        #[getter]
+        fn duration(&self) -> f64 {
+            self.inner.duration()
+        }
+    }
+);
+
+/// The robot of a Cartesian line, which needs analytic inverse kinematics.
+fn ik_robot(robot: &Bound<'_, PyRobot>) -> PyResult<Robot> {
+    let robot = &robot.get().inner;
+    if robot.ur_geometry().is_none() {
+        return Err(error(format!(
+            "robot: model '{}' has no analytic inverse kinematics, a CartesianLine needs \
+             Robot.ur5()",
+            robot.name()
+        )));
+    }
+    Ok(robot.clone())
+}
+
+controller!(
+    /// A straight tool path from fk(q0) to `goal`, an iterator of Step: the position along the
+    /// segment and the orientation along the SO(3) geodesic at constant rates, solved by
+    /// analytic IK at every tick (the solution nearest the previous joints), the last step
+    /// exactly at the goal. It aborts with "branch_jump" when keeping the line would need a
+    /// joint faster than the speed limit, "unreachable" when a sample has no IK solution within
+    /// the limits, and "floor" / "joint_limit" as the checks demand; the errors of a step are to
+    /// the line's pose at that tick.
+    ///
+    /// `robot`: a Robot with analytic IK (Robot.ur5()); `q0` (6,); `goal`: tool0 pose (4, 4).
+    /// Keyword options: `speed` (m/s, 0.05, the move-and-place task's), `angular_speed` (rad/s,
+    /// None: 10 × speed), and `dt`, `max_steps`, `max_joint_speed`, `floor_margin` as for
+    /// JointMove.
+    PyCartesianLine, "CartesianLine", CartesianLine, {
+        #[new]
+        #[pyo3(signature = (
+            robot, q0, goal, *, speed = 0.05, angular_speed = None, dt = None,
+            max_steps = None, max_joint_speed = None, floor_margin = None
+        ))]
+        #[allow(clippy::too_many_arguments)]
+        fn new(
+            robot: &Bound<'_, PyRobot>,
+            q0: &Bound<'_, PyAny>,
+            goal: &Bound<'_, PyAny>,
+            speed: f64,
+            angular_speed: Option<f64>,
+            dt: Option<f64>,
+            max_steps: Option<&Bound<'_, PyAny>>,
+            max_joint_speed: Option<f64>,
+            floor_margin: Option<f64>,
+        ) -> PyResult<Self> {
+            let robot = ik_robot(robot)?;
+            let q0 = joints(q0, "q0")?;
+            let goal = pose(goal, "goal")?;
+            let settings = path_settings(dt, max_steps, max_joint_speed, floor_margin)?;
+            let angular_speed = angular_speed.unwrap_or(10.0 * speed);
+            let inner = CartesianLine::new(robot, &q0, &goal, speed, angular_speed, settings)
+                .map_err(setting_error)?;
+            Ok(Self { inner })
+        }
+
+        /// The duration of the whole path (s), a whole number of ticks.
+        #[getter]
+        fn duration(&self) -> f64 {
+            self.inner.duration()
+        }
+    }
+);

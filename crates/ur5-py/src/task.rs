@@ -1,0 +1,538 @@
+//! The move-and-place task: `move_place(...)` plans and runs it (without the GIL) and returns a
+//! `MovePlaceResult` with the trajectory as arrays, the segment reports and the error table of
+//! `ur5 move-place`, built from the same defaults as the CLI.
+
+use std::fmt::Write as _;
+
+use numpy::{PyArray1, PyArrayDyn};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use ur5_core::control::Outcome;
+use ur5_core::task::{
+    GOAL_SEGMENTS, MovePlace, SEGMENTS, SegmentReport, TaskMethod, TaskStep, gripper_down,
+};
+use ur5_core::{Error, Pose, Robot};
+
+use crate::control::{
+    Options, PyOutcome, max_steps, outcome_text, preset, setting_error, settings_dict,
+};
+use crate::{array, error, pose, read, wrong_shape};
+
+/// The task method from its short name.
+fn task_method(name: &str) -> PyResult<TaskMethod> {
+    match name {
+        "ik" => Ok(TaskMethod::Ik),
+        "rr" => Ok(TaskMethod::ResolvedRate),
+        "tj" => Ok(TaskMethod::TransposeJacobian),
+        "dls" => Ok(TaskMethod::DampedLeastSquares),
+        _ => Err(error(format!(
+            "method: expected 'ik', 'rr', 'tj' or 'dls', got '{name}'"
+        ))),
+    }
+}
+
+/// A gripper goal: a pose (4, 4), or a position (3,) with the gripper pointing straight down.
+fn gripper_goal(obj: &Bound<'_, PyAny>, what: &'static str) -> PyResult<Pose> {
+    let (shape, data) = read(obj, what)?;
+    match shape[..] {
+        [4, 4] => pose(obj, what),
+        [3] => match data.iter().position(|x| !x.is_finite()) {
+            Some(i) => Err(error(format!(
+                "{what}: entry {i} is {}, entries must be finite",
+                data[i]
+            ))),
+            None => Ok(gripper_down(data[0], data[1], data[2], 0.0)),
+        },
+        _ => Err(wrong_shape(what, "(4, 4) or (3,)", &shape)),
+    }
+}
+
+/// A core error of planning or starting the task, prefixed with the argument at fault.
+fn task_error(e: Error) -> PyErr {
+    match &e {
+        Error::Unplannable { reason } => {
+            let argument = match (reason.contains("start"), reason.contains("target")) {
+                (true, false) => "start",
+                (false, true) => "target",
+                _ => "start, target",
+            };
+            error(format!("{argument}: {e}"))
+        }
+        _ => setting_error(e),
+    }
+}
+
+/// Plans and runs the move-and-place task: from home to above the start, straight down to the
+/// start, back up, over to above the target, straight down, up, and home again.
+///
+/// `start`, `target`: the gripper's poses in base, (4, 4), or positions (3,) with the gripper
+/// pointing straight down; None: (0.30, −0.45, 0.05) and (−0.30, −0.45, 0.05) m pointing down.
+/// `method`: "ik" (joint moves between IK solutions, Cartesian lines into the goals), "rr"
+/// (resolved rate), "tj" (transpose Jacobian) or "dls" (damped least squares).
+///
+/// Keyword options (the CLI's defaults; None keeps the preset's value): `preset` ("precise" or
+/// "reference", of the method's controller, resolved-rate's for "ik"), `gain`, `dt`,
+/// `position_tolerance` (m), `rotation_tolerance` (rad), `max_steps` (per segment),
+/// `max_joint_speed`, `singularity_threshold`, `floor_margin` as for the controllers,
+/// `approach_height` (m, 0.10) and `line_speed` (tool speed on the vertical lines, m/s; None:
+/// 0.02 for "tj", 0.05 otherwise).
+///
+/// Planning refuses unreachable or unsafe goals with Ur5Error before any motion; a run that
+/// stops on the way returns normally with `converged` False. The run takes place without the GIL.
+#[pyfunction]
+#[pyo3(signature = (
+    start = None, target = None, method = "tj", *, preset = "precise", gain = None, dt = None,
+    position_tolerance = None, rotation_tolerance = None, max_steps = None,
+    max_joint_speed = None, singularity_threshold = None, floor_margin = None,
+    approach_height = 0.10, line_speed = None
+))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn move_place(
+    py: Python<'_>,
+    start: Option<&Bound<'_, PyAny>>,
+    target: Option<&Bound<'_, PyAny>>,
+    method: &str,
+    preset: &str,
+    gain: Option<f64>,
+    dt: Option<f64>,
+    position_tolerance: Option<f64>,
+    rotation_tolerance: Option<f64>,
+    max_steps: Option<&Bound<'_, PyAny>>,
+    max_joint_speed: Option<f64>,
+    singularity_threshold: Option<f64>,
+    floor_margin: Option<f64>,
+    approach_height: f64,
+    line_speed: Option<f64>,
+) -> PyResult<PyMovePlaceResult> {
+    let task_method = task_method(method)?;
+    let defaults = MovePlace::new(task_method);
+    let start = start.map_or(Ok(defaults.start), |s| gripper_goal(s, "start"))?;
+    let target = target.map_or(Ok(defaults.target), |t| gripper_goal(t, "target"))?;
+    let base = self::preset(preset, task_method.control_method())?;
+    let preset_name = if preset == "precise" {
+        "precise"
+    } else {
+        "reference"
+    };
+    let settings = Options {
+        gain,
+        dt,
+        position_tolerance,
+        rotation_tolerance,
+        max_steps: self::max_steps(max_steps)?,
+        max_joint_speed,
+        singularity_threshold,
+        floor_margin,
+    }
+    .apply(base)?;
+    let task = MovePlace {
+        start,
+        target,
+        approach_height,
+        line_speed: line_speed.unwrap_or(defaults.line_speed),
+        method: task_method,
+        settings,
+    };
+    let robot = Robot::ur5();
+    let ran = py.detach(|| -> Result<PyMovePlaceResult, Error> {
+        let mut run = task.run(&robot)?;
+        let steps: Vec<TaskStep> = run.by_ref().collect();
+        Ok(PyMovePlaceResult {
+            preset: preset_name,
+            task,
+            home: run.plan().home,
+            steps,
+            reports: run.reports().to_vec(),
+            start_error: run.start_error().cloned(),
+            converged: run.converged(),
+        })
+    });
+    ran.map_err(task_error)
+}
+
+// ---------------------------------------------------------------------------------------------
+// Segment reports
+
+/// How one segment of the task ended.
+///
+/// Attributes: `index` (0…6), `name` (e.g. "above start -> start"), `outcome` (an Outcome; its
+/// errors are tool0's to the segment's tool0 goal), `steps`, `sim_time` (simulated seconds),
+/// `gripper_error` ({"d_so3", "d_r3"} of the gripper to its goal at the segment's end),
+/// `max_vertical_deviation` (for the four vertical segments the largest horizontal distance of
+/// the gripper from the vertical line through its goal, m; None for the others) and
+/// `min_manipulability` (the smallest of the three measures over the segment's steps).
+#[pyclass(frozen, name = "SegmentReport", module = "ur5")]
+pub(crate) struct PySegmentReport {
+    inner: SegmentReport,
+}
+
+fn error_dict<'py>(py: Python<'py>, (d_so3, d_r3): (f64, f64)) -> PyResult<Bound<'py, PyDict>> {
+    let dict = PyDict::new(py);
+    dict.set_item("d_so3", d_so3)?;
+    dict.set_item("d_r3", d_r3)?;
+    Ok(dict)
+}
+
+#[pymethods]
+impl PySegmentReport {
+    /// The segment's index, 0…6, as in MovePlaceResult.segment.
+    #[getter]
+    fn index(&self) -> usize {
+        self.inner.segment
+    }
+
+    /// The segment's name, e.g. "above start -> start".
+    #[getter]
+    fn name(&self) -> &'static str {
+        SEGMENTS[self.inner.segment]
+    }
+
+    /// How the segment's controller ended.
+    #[getter]
+    fn outcome(&self) -> PyOutcome {
+        PyOutcome {
+            inner: self.inner.finish,
+        }
+    }
+
+    /// Steps of the segment.
+    #[getter]
+    fn steps(&self) -> usize {
+        self.inner.finish.steps
+    }
+
+    /// Simulated time the segment took (s).
+    #[getter]
+    fn sim_time(&self) -> f64 {
+        self.inner.sim_time
+    }
+
+    /// {"d_so3", "d_r3"} of the gripper to the segment's gripper goal at its end.
+    #[getter]
+    fn gripper_error<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        error_dict(py, self.inner.gripper_error)
+    }
+
+    /// For a vertical segment, the largest horizontal distance of the gripper from the vertical
+    /// line through its goal (m); None for the others.
+    #[getter]
+    fn max_vertical_deviation(&self) -> Option<f64> {
+        self.inner.max_vertical_deviation
+    }
+
+    /// The smallest manipulability measure over the segment's steps (inf without steps).
+    #[getter]
+    fn min_manipulability(&self) -> f64 {
+        self.inner.min_manipulability
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "SegmentReport(index={}, name='{}', steps={}, sim_time={:.3}, outcome='{}')",
+            self.inner.segment,
+            SEGMENTS[self.inner.segment],
+            self.inner.finish.steps,
+            self.inner.sim_time,
+            outcome_text(&self.inner.finish.outcome)
+        )
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Result
+
+/// The result of move_place: the trajectory, the segment reports and the errors at the goals.
+///
+/// Arrays (fresh copies, one row per control tick, N in all): `t` (N,) seconds from the start
+/// of the task, `q` (N, 6) joint angles, `segment` (N,) int64 index into MOVE_PLACE_SEGMENTS,
+/// `d_so3` and `d_r3` (N,) tool0 errors to the current segment's goal. Also `errors`
+/// ({"start": {"d_so3", "d_r3"}, "target": {...}}, the gripper's errors at the end of the
+/// segments into the start and the target, the course project's gst_1 and gst_2; None for a
+/// goal not reached), `segments` (list of SegmentReport, those that ran), `converged`, `failure`
+/// (why the run stopped, None when it converged), `method`, `preset`, `settings`, `home` (6,),
+/// `steps` (N), `sim_time`, `max_vertical_deviation`, `min_manipulability`. `repr` shows the
+/// segments and the error table as `ur5 move-place` prints them.
+#[pyclass(frozen, name = "MovePlaceResult", module = "ur5")]
+pub(crate) struct PyMovePlaceResult {
+    preset: &'static str,
+    task: MovePlace,
+    home: ur5_core::Joints,
+    steps: Vec<TaskStep>,
+    reports: Vec<SegmentReport>,
+    start_error: Option<(usize, Error)>,
+    converged: bool,
+}
+
+impl PyMovePlaceResult {
+    /// The gripper errors at the end of goal segment `k` (0: start, 1: target), if it ran.
+    fn goal_error(&self, k: usize) -> Option<(f64, f64)> {
+        self.reports
+            .iter()
+            .find(|r| r.segment == GOAL_SEGMENTS[k])
+            .map(|r| r.gripper_error)
+    }
+
+    fn column<'py>(
+        &self,
+        py: Python<'py>,
+        f: impl Fn(&TaskStep) -> f64,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        array(
+            py,
+            vec![self.steps.len()],
+            self.steps.iter().map(f).collect(),
+        )
+    }
+
+    fn failure_text(&self) -> Option<String> {
+        if self.converged {
+            return None;
+        }
+        let name = |segment: usize| {
+            format!(
+                "segment {} of {} ({})",
+                segment + 1,
+                SEGMENTS.len(),
+                SEGMENTS[segment]
+            )
+        };
+        let stopped = self
+            .reports
+            .iter()
+            .find(|r| r.finish.outcome != Outcome::Converged);
+        Some(match stopped {
+            Some(r) => match r.finish.outcome {
+                Outcome::Aborted { reason } => format!("{} aborted: {reason}", name(r.segment)),
+                _ => format!(
+                    "{} ran out of steps after {} steps",
+                    name(r.segment),
+                    r.finish.steps
+                ),
+            },
+            None => match &self.start_error {
+                Some((segment, e)) => format!("{} could not be started: {e}", name(*segment)),
+                None => format!(
+                    "{} could not be started",
+                    name(self.reports.len().min(SEGMENTS.len() - 1))
+                ),
+            },
+        })
+    }
+
+    fn sim_time_total(&self) -> f64 {
+        self.reports.iter().map(|r| r.sim_time).sum()
+    }
+
+    fn max_deviation(&self) -> Option<f64> {
+        self.reports
+            .iter()
+            .filter_map(|r| r.max_vertical_deviation)
+            .reduce(f64::max)
+    }
+
+    fn min_measure(&self) -> Option<f64> {
+        self.reports
+            .iter()
+            .map(|r| r.min_manipulability)
+            .filter(|m| m.is_finite())
+            .reduce(f64::min)
+    }
+}
+
+/// The error table of `ur5 move-place`: the gripper errors at the start (gst_1) and at the target
+/// (gst_2).
+fn error_table(start: Option<(f64, f64)>, target: Option<(f64, f64)>) -> String {
+    let mut out = String::from("            d_SO(3)      d_R3 (m)\n");
+    for (label, error, goal) in [("gst_1", start, "(start)"), ("gst_2", target, "(target)")] {
+        let (rot, pos) = match error {
+            Some((d_so3, d_r3)) => (format!("{d_so3:.4e}"), format!("{d_r3:.4e}")),
+            None => ("-".to_owned(), "-".to_owned()),
+        };
+        let _ = writeln!(out, "  {label}     {rot:<13}{pos:<13}{goal}");
+    }
+    out
+}
+
+#[pymethods]
+impl PyMovePlaceResult {
+    /// Time of each tick from the start of the task (s), shape (N,).
+    #[getter]
+    fn t<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        self.column(py, |s| s.step.t)
+    }
+
+    /// Joint angles of each tick (rad), shape (N, 6).
+    #[getter]
+    fn q<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let data = self
+            .steps
+            .iter()
+            .flat_map(|s| s.step.q.iter().copied())
+            .collect();
+        array(py, vec![self.steps.len(), 6], data)
+    }
+
+    /// The segment of each tick, an index into MOVE_PLACE_SEGMENTS, int64 shape (N,).
+    #[getter]
+    fn segment<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
+        let data: Vec<i64> = self
+            .steps
+            .iter()
+            .map(|s| i64::try_from(s.segment).unwrap_or(i64::MAX))
+            .collect();
+        PyArray1::from_vec(py, data)
+    }
+
+    /// d_SO3 of tool0 to the current segment's goal at each tick, shape (N,).
+    #[getter]
+    fn d_so3<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        self.column(py, |s| s.step.d_so3)
+    }
+
+    /// d_R3 of tool0 to the current segment's goal at each tick (m), shape (N,).
+    #[getter]
+    fn d_r3<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        self.column(py, |s| s.step.d_r3)
+    }
+
+    /// The gripper's errors at the start and the target, {"start": {"d_so3", "d_r3"},
+    /// "target": {...}}, a goal not reached giving None (gst_1 and gst_2 of the table).
+    #[getter]
+    fn errors<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let dict = PyDict::new(py);
+        for (k, key) in ["start", "target"].into_iter().enumerate() {
+            match self.goal_error(k) {
+                Some(e) => dict.set_item(key, error_dict(py, e)?)?,
+                None => dict.set_item(key, py.None())?,
+            }
+        }
+        Ok(dict)
+    }
+
+    /// The reports of the segments that ran, in order.
+    #[getter]
+    fn segments(&self) -> Vec<PySegmentReport> {
+        self.reports
+            .iter()
+            .map(|&inner| PySegmentReport { inner })
+            .collect()
+    }
+
+    /// Whether all seven segments converged.
+    #[getter]
+    fn converged(&self) -> bool {
+        self.converged
+    }
+
+    /// Why the run stopped early, naming the segment ("segment 2 of 7 (above start -> start)
+    /// aborted: …"); None when it converged.
+    #[getter]
+    fn failure(&self) -> Option<String> {
+        self.failure_text()
+    }
+
+    /// The method: "ik", "rr", "tj" or "dls".
+    #[getter]
+    fn method(&self) -> &'static str {
+        self.task.method.as_str()
+    }
+
+    /// The preset the settings started from: "precise" or "reference".
+    #[getter]
+    fn preset(&self) -> &'static str {
+        self.preset
+    }
+
+    /// The controller settings in use (a fresh dict of the keyword names, rotation tolerance in
+    /// radians), with "approach_height" and "line_speed".
+    #[getter]
+    fn settings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let dict = settings_dict(py, &self.task.settings)?;
+        dict.set_item("approach_height", self.task.approach_height)?;
+        dict.set_item("line_speed", self.task.line_speed)?;
+        Ok(dict)
+    }
+
+    /// The planned home configuration (rad), shape (6,), where the run starts and ends.
+    #[getter]
+    fn home<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.home.as_slice())
+    }
+
+    /// Total number of ticks N.
+    #[getter]
+    fn steps(&self) -> usize {
+        self.steps.len()
+    }
+
+    /// Total simulated time (s).
+    #[getter]
+    fn sim_time(&self) -> f64 {
+        self.sim_time_total()
+    }
+
+    /// The largest horizontal distance of the gripper from the vertical lines over the vertical
+    /// segments that ran (m), or None.
+    #[getter]
+    fn max_vertical_deviation(&self) -> Option<f64> {
+        self.max_deviation()
+    }
+
+    /// The smallest manipulability measure over the run, or None without steps.
+    #[getter]
+    fn min_manipulability(&self) -> Option<f64> {
+        self.min_measure()
+    }
+
+    fn __len__(&self) -> usize {
+        self.steps.len()
+    }
+
+    fn __repr__(&self) -> String {
+        let converged = if self.converged { "True" } else { "False" };
+        let mut out = format!(
+            "MovePlaceResult(method='{}', preset='{}', converged={converged}, steps={}, \
+             sim_time={:.3})\n",
+            self.task.method.as_str(),
+            self.preset,
+            self.steps.len(),
+            self.sim_time_total()
+        );
+        out.push_str("segments:\n");
+        for (i, name) in SEGMENTS.iter().enumerate() {
+            let _ = match self.reports.iter().find(|r| r.segment == i) {
+                Some(r) => writeln!(
+                    out,
+                    "  {}  {name:<27}  {:>6} steps  {:>8.3} s  {}",
+                    i + 1,
+                    r.finish.steps,
+                    r.sim_time,
+                    outcome_text(&r.finish.outcome)
+                ),
+                None => writeln!(out, "  {}  {name:<27}  not run", i + 1),
+            };
+        }
+        out.push('\n');
+        out.push_str(&error_table(self.goal_error(0), self.goal_error(1)));
+        if let Some(failure) = self.failure_text() {
+            let _ = write!(out, "\nstopped: {failure}\n");
+        }
+        out.pop();
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn error_table_has_the_cli_layout() {
+        assert_eq!(
+            error_table(Some((1.2345e-4, 9.87e-5)), None),
+            "            d_SO(3)      d_R3 (m)\n  \
+             gst_1     1.2345e-4    9.8700e-5    (start)\n  \
+             gst_2     -            -            (target)\n"
+        );
+    }
+}
