@@ -1,4 +1,7 @@
-"""UR5 kinematics, a binding of the Rust crate ur5-core.
+"""UR5 kinematics and control, a binding of the Rust crate ur5-core.
+
+Controllers (ResolvedRate, TransposeJacobian, DampedLeastSquares, JointMove, CartesianLine) are
+iterators of Step with an Outcome at the end; move_place runs the move-and-place task.
 
 Conventions: metres and radians; poses are 4x4 homogeneous matrices (float64 NumPy arrays);
 twists and Jacobian columns are (v, w), linear part first (Murray, Li & Sastry). Every invalid
@@ -13,9 +16,19 @@ input raises :class:`Ur5Error`, a :class:`ValueError` whose message names the ar
 
 from ._ur5 import (
     GRIPPER_LENGTH,
+    MOVE_PLACE_SEGMENTS,
     UR5_URDF,
+    CartesianLine,
+    DampedLeastSquares,
     IkSolution,
+    JointMove,
+    MovePlaceResult,
+    Outcome,
+    ResolvedRate,
     Robot,
+    SegmentReport,
+    Step,
+    TransposeJacobian,
     Ur5Error,
     __version__,
     base_in_base_link,
@@ -24,15 +37,26 @@ from ._ur5 import (
     from_base_link,
     gripper_in_tool0,
     gripper_pose,
+    move_place,
     to_base_link,
     tool0_goal,
 )
 
 __all__ = [
     "GRIPPER_LENGTH",
+    "MOVE_PLACE_SEGMENTS",
     "UR5_URDF",
+    "CartesianLine",
+    "DampedLeastSquares",
     "IkSolution",
+    "JointMove",
+    "MovePlaceResult",
+    "Outcome",
+    "ResolvedRate",
     "Robot",
+    "SegmentReport",
+    "Step",
+    "TransposeJacobian",
     "Ur5Error",
     "__version__",
     "base_in_base_link",
@@ -41,6 +65,7 @@ __all__ = [
     "from_base_link",
     "gripper_in_tool0",
     "gripper_pose",
+    "move_place",
     "to_base_link",
     "tool0_goal",
 ]

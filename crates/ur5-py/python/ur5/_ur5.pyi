@@ -13,9 +13,19 @@ from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
     "GRIPPER_LENGTH",
+    "MOVE_PLACE_SEGMENTS",
     "UR5_URDF",
+    "CartesianLine",
+    "DampedLeastSquares",
     "IkSolution",
+    "JointMove",
+    "MovePlaceResult",
+    "Outcome",
+    "ResolvedRate",
     "Robot",
+    "SegmentReport",
+    "Step",
+    "TransposeJacobian",
     "Ur5Error",
     "__version__",
     "base_in_base_link",
@@ -24,6 +34,7 @@ __all__ = [
     "from_base_link",
     "gripper_in_tool0",
     "gripper_pose",
+    "move_place",
     "to_base_link",
     "tool0_goal",
 ]
@@ -33,6 +44,8 @@ UR5_URDF: Final[str]
 """The project's UR5 URDF (ROS base_link convention), written from the published DH values."""
 GRIPPER_LENGTH: Final[float]
 """Distance from the flange to the gripper's tool centre point along tool0's z axis, metres."""
+MOVE_PLACE_SEGMENTS: Final[tuple[str, ...]]
+"""The seven segment names of the move-and-place task, in order ("home -> above start", ...)."""
 
 class Ur5Error(ValueError):
     """Invalid input; the message starts with the name of the offending argument."""
@@ -139,3 +152,386 @@ def to_base_link(pose: ArrayLike) -> NDArray[np.float64]:
 
 def from_base_link(pose: ArrayLike) -> NDArray[np.float64]:
     """A pose in base_link expressed in base: inv(base_in_base_link()) @ pose."""
+
+# ----------------------------------------------------------------------------------------------
+# Control
+
+@final
+class Step:
+    """One control tick: the configuration reached at time t and how far it is from the goal.
+
+    Arrays are fresh float64 copies.
+    """
+
+    @property
+    def t(self) -> float:
+        """Time since the controller started (s)."""
+    @property
+    def q(self) -> NDArray[np.float64]:
+        """Joint angles (rad), shape (6,)."""
+    @property
+    def qd(self) -> NDArray[np.float64]:
+        """Joint velocity over the tick (rad/s), shape (6,)."""
+    @property
+    def pose(self) -> NDArray[np.float64]:
+        """tool0 in base, shape (4, 4)."""
+    @property
+    def xi(self) -> NDArray[np.float64]:
+        """Error twist (log(g_d^-1 g))^v from the goal at t to the tool, (v, w), shape (6,)."""
+    @property
+    def d_so3(self) -> float:
+        """d_SO3 to the goal at t."""
+    @property
+    def d_r3(self) -> float:
+        """d_R3 to the goal at t (m)."""
+    @property
+    def sigma_min(self) -> float:
+        """Smallest singular value of the body Jacobian at q."""
+    @property
+    def inverse_condition(self) -> float:
+        """Inverse condition number sigma_min / sigma_max of the body Jacobian at q."""
+    @property
+    def det(self) -> float:
+        """|det J_b| at q."""
+
+@final
+class Outcome:
+    """How a controller (or a segment of the task) ended.
+
+    kind is "converged", "aborted" or "step_budget"; for "aborted", reason names the cause and
+    details holds its numbers:
+
+    - "singular": {"measure": "sigma_min" | "inverse_condition" | "det", "value"}
+    - "floor": {"point": "elbow" | "wrist 1" | ... | "gripper", "z"}
+    - "joint_limit": {"joint" (1-based), "value"}
+    - "branch_jump": {"joint" (1-based), "delta"}
+    - "unreachable": {"t"}
+    - "non_finite": {}
+    """
+
+    @property
+    def kind(self) -> Literal["converged", "aborted", "step_budget"]:
+        """How the run ended."""
+    @property
+    def reason(
+        self,
+    ) -> Optional[
+        Literal["singular", "floor", "joint_limit", "branch_jump", "unreachable", "non_finite", "other"]
+    ]:
+        """Why the run aborted, or None when it did not abort."""
+    @property
+    def details(self) -> dict[str, Union[float, int, str]]:
+        """The numbers of the abort reason ({} when the run did not abort)."""
+    @property
+    def message(self) -> str:
+        """The outcome in words: "converged", "step budget" or "aborted: <reason>"."""
+    @property
+    def converged(self) -> bool:
+        """Whether the run converged."""
+    @property
+    def steps(self) -> int:
+        """Steps yielded."""
+    @property
+    def d_so3(self) -> float:
+        """d_SO3 to the goal at the last configuration."""
+    @property
+    def d_r3(self) -> float:
+        """d_R3 to the goal at the last configuration (m)."""
+
+@final
+class ResolvedRate:
+    """Resolved-rate control towards a fixed tool0 goal: q <- q - K dt J_b^-1 xi per tick.
+
+    Options left None take the preset's value: "precise" (K = 2 /s, 0.1 mm, 0.01 deg,
+    20000 steps) or "reference" (K = 0.2 /s, 2 cm, 1 deg, 200000 steps); dt 0.008 s,
+    max_joint_speed 1 rad/s, singularity_threshold 0.003, floor_margin 0.01 m.
+    rotation_tolerance is in radians.
+    """
+
+    def __new__(
+        cls,
+        robot: Robot,
+        q0: ArrayLike,
+        goal: ArrayLike,
+        *,
+        preset: Literal["precise", "reference"] = "precise",
+        gain: Optional[float] = None,
+        dt: Optional[float] = None,
+        position_tolerance: Optional[float] = None,
+        rotation_tolerance: Optional[float] = None,
+        max_steps: Optional[int] = None,
+        max_joint_speed: Optional[float] = None,
+        singularity_threshold: Optional[float] = None,
+        floor_margin: Optional[float] = None,
+    ) -> ResolvedRate: ...
+    def __iter__(self) -> ResolvedRate: ...
+    def __next__(self) -> Step: ...
+    @property
+    def outcome(self) -> Optional[Outcome]:
+        """How the run ended, or None while it has steps left."""
+    @property
+    def q(self) -> NDArray[np.float64]:
+        """The current joint angles (rad), shape (6,): q0 before the first step."""
+    @property
+    def settings(self) -> dict[str, float]:
+        """The settings in use, by keyword name (rotation_tolerance in radians)."""
+
+@final
+class TransposeJacobian:
+    """Transpose-Jacobian control towards a fixed tool0 goal: q <- q - alpha J_b^T xi per tick.
+
+    step="fixed": alpha = K dt; step="adaptive": Buss's alpha = <xi, J J^T xi> / |J J^T xi|^2.
+    Presets: "precise" (K = 40 /s, 1 mm, 0.1 deg) or "reference" (K = 0.4 /s, 5 cm, 5 deg);
+    the other options as ResolvedRate.
+    """
+
+    def __new__(
+        cls,
+        robot: Robot,
+        q0: ArrayLike,
+        goal: ArrayLike,
+        *,
+        step: Literal["fixed", "adaptive"] = "fixed",
+        preset: Literal["precise", "reference"] = "precise",
+        gain: Optional[float] = None,
+        dt: Optional[float] = None,
+        position_tolerance: Optional[float] = None,
+        rotation_tolerance: Optional[float] = None,
+        max_steps: Optional[int] = None,
+        max_joint_speed: Optional[float] = None,
+        singularity_threshold: Optional[float] = None,
+        floor_margin: Optional[float] = None,
+    ) -> TransposeJacobian: ...
+    def __iter__(self) -> TransposeJacobian: ...
+    def __next__(self) -> Step: ...
+    @property
+    def outcome(self) -> Optional[Outcome]:
+        """How the run ended, or None while it has steps left."""
+    @property
+    def q(self) -> NDArray[np.float64]:
+        """The current joint angles (rad), shape (6,): q0 before the first step."""
+    @property
+    def settings(self) -> dict[str, float]:
+        """The settings in use, by keyword name (rotation_tolerance in radians)."""
+
+@final
+class DampedLeastSquares:
+    """Damped least squares towards a fixed tool0 goal: q <- q - K dt J^T (J J^T + l^2 I)^-1 xi.
+
+    l^2 = damping_max^2 (1 - (sigma_min / damping_band)^2) inside the band, 0 outside: the arm
+    slows down near a singularity instead of aborting. Presets and options as ResolvedRate,
+    without singularity_threshold.
+    """
+
+    def __new__(
+        cls,
+        robot: Robot,
+        q0: ArrayLike,
+        goal: ArrayLike,
+        *,
+        preset: Literal["precise", "reference"] = "precise",
+        gain: Optional[float] = None,
+        dt: Optional[float] = None,
+        position_tolerance: Optional[float] = None,
+        rotation_tolerance: Optional[float] = None,
+        max_steps: Optional[int] = None,
+        max_joint_speed: Optional[float] = None,
+        floor_margin: Optional[float] = None,
+        damping_band: float = 0.05,
+        damping_max: float = 0.05,
+    ) -> DampedLeastSquares: ...
+    def __iter__(self) -> DampedLeastSquares: ...
+    def __next__(self) -> Step: ...
+    @property
+    def outcome(self) -> Optional[Outcome]:
+        """How the run ended, or None while it has steps left."""
+    @property
+    def q(self) -> NDArray[np.float64]:
+        """The current joint angles (rad), shape (6,): q0 before the first step."""
+    @property
+    def settings(self) -> dict[str, float]:
+        """The settings in use, by keyword name (rotation_tolerance in radians)."""
+
+@final
+class JointMove:
+    """A quintic point-to-point move in joint space from q0 to q1, the last step exactly q1.
+
+    Checked against the joint limits and the floor, not against singularities; errors are to
+    fk(q1). Defaults: dt 0.008 s, max_steps 20000, max_joint_speed 1 rad/s, floor_margin 0.01 m.
+    """
+
+    def __new__(
+        cls,
+        robot: Robot,
+        q0: ArrayLike,
+        q1: ArrayLike,
+        *,
+        dt: Optional[float] = None,
+        max_steps: Optional[int] = None,
+        max_joint_speed: Optional[float] = None,
+        floor_margin: Optional[float] = None,
+    ) -> JointMove: ...
+    def __iter__(self) -> JointMove: ...
+    def __next__(self) -> Step: ...
+    @property
+    def outcome(self) -> Optional[Outcome]:
+        """How the run ended, or None while it has steps left."""
+    @property
+    def q(self) -> NDArray[np.float64]:
+        """The current joint angles (rad), shape (6,): q0 before the first step."""
+    @property
+    def settings(self) -> dict[str, float]:
+        """The settings in use, by keyword name (rotation_tolerance in radians)."""
+    @property
+    def duration(self) -> float:
+        """The duration of the whole move (s), a whole number of ticks."""
+
+@final
+class CartesianLine:
+    """A straight tool path from fk(q0) to goal, solved by analytic IK at every tick.
+
+    Needs Robot.ur5(). angular_speed None means 10 * speed. Aborts with "branch_jump",
+    "unreachable", "floor" or "joint_limit"; errors are to the line's pose at each tick.
+    Other defaults as JointMove.
+    """
+
+    def __new__(
+        cls,
+        robot: Robot,
+        q0: ArrayLike,
+        goal: ArrayLike,
+        *,
+        speed: float = 0.05,
+        angular_speed: Optional[float] = None,
+        dt: Optional[float] = None,
+        max_steps: Optional[int] = None,
+        max_joint_speed: Optional[float] = None,
+        floor_margin: Optional[float] = None,
+    ) -> CartesianLine: ...
+    def __iter__(self) -> CartesianLine: ...
+    def __next__(self) -> Step: ...
+    @property
+    def outcome(self) -> Optional[Outcome]:
+        """How the run ended, or None while it has steps left."""
+    @property
+    def q(self) -> NDArray[np.float64]:
+        """The current joint angles (rad), shape (6,): q0 before the first step."""
+    @property
+    def settings(self) -> dict[str, float]:
+        """The settings in use, by keyword name (rotation_tolerance in radians)."""
+    @property
+    def duration(self) -> float:
+        """The duration of the whole path (s), a whole number of ticks."""
+
+# ----------------------------------------------------------------------------------------------
+# Move and place
+
+@final
+class SegmentReport:
+    """How one segment of the move-and-place task ended."""
+
+    @property
+    def index(self) -> int:
+        """The segment's index, 0...6, into MOVE_PLACE_SEGMENTS."""
+    @property
+    def name(self) -> str:
+        """The segment's name, e.g. "above start -> start"."""
+    @property
+    def outcome(self) -> Outcome:
+        """How its controller ended (errors of tool0 to the segment's tool0 goal)."""
+    @property
+    def steps(self) -> int:
+        """Steps of the segment."""
+    @property
+    def sim_time(self) -> float:
+        """Simulated time the segment took (s)."""
+    @property
+    def gripper_error(self) -> dict[str, float]:
+        """{"d_so3", "d_r3"} of the gripper to the segment's gripper goal at its end."""
+    @property
+    def max_vertical_deviation(self) -> Optional[float]:
+        """Vertical segments: largest horizontal distance from the line (m); else None."""
+    @property
+    def min_manipulability(self) -> float:
+        """The smallest manipulability measure over the segment's steps."""
+
+@final
+class MovePlaceResult:
+    """The result of move_place; repr shows the segments and the gst_1/gst_2 error table."""
+
+    @property
+    def t(self) -> NDArray[np.float64]:
+        """Time of each tick from the start of the task (s), shape (N,)."""
+    @property
+    def q(self) -> NDArray[np.float64]:
+        """Joint angles of each tick (rad), shape (N, 6)."""
+    @property
+    def segment(self) -> NDArray[np.int64]:
+        """Segment index of each tick into MOVE_PLACE_SEGMENTS, shape (N,)."""
+    @property
+    def d_so3(self) -> NDArray[np.float64]:
+        """d_SO3 of tool0 to the current segment's goal at each tick, shape (N,)."""
+    @property
+    def d_r3(self) -> NDArray[np.float64]:
+        """d_R3 of tool0 to the current segment's goal at each tick (m), shape (N,)."""
+    @property
+    def errors(self) -> dict[str, Optional[dict[str, float]]]:
+        """Gripper errors {"start": {"d_so3", "d_r3"}, "target": ...}; None if not reached."""
+    @property
+    def segments(self) -> list[SegmentReport]:
+        """The reports of the segments that ran, in order."""
+    @property
+    def converged(self) -> bool:
+        """Whether all seven segments converged."""
+    @property
+    def failure(self) -> Optional[str]:
+        """Why the run stopped early, naming the segment; None when it converged."""
+    @property
+    def method(self) -> Literal["ik", "rr", "tj", "dls"]:
+        """The method."""
+    @property
+    def preset(self) -> Literal["precise", "reference"]:
+        """The preset the settings started from."""
+    @property
+    def settings(self) -> dict[str, float]:
+        """The settings in use by keyword name, with approach_height and line_speed."""
+    @property
+    def home(self) -> NDArray[np.float64]:
+        """The planned home configuration (rad), shape (6,)."""
+    @property
+    def steps(self) -> int:
+        """Total number of ticks N."""
+    @property
+    def sim_time(self) -> float:
+        """Total simulated time (s)."""
+    @property
+    def max_vertical_deviation(self) -> Optional[float]:
+        """Largest horizontal distance from the vertical lines (m), or None."""
+    @property
+    def min_manipulability(self) -> Optional[float]:
+        """Smallest manipulability measure over the run, or None without steps."""
+    def __len__(self) -> int: ...
+
+def move_place(
+    start: Optional[ArrayLike] = None,
+    target: Optional[ArrayLike] = None,
+    method: Literal["ik", "rr", "tj", "dls"] = "tj",
+    *,
+    preset: Literal["precise", "reference"] = "precise",
+    gain: Optional[float] = None,
+    dt: Optional[float] = None,
+    position_tolerance: Optional[float] = None,
+    rotation_tolerance: Optional[float] = None,
+    max_steps: Optional[int] = None,
+    max_joint_speed: Optional[float] = None,
+    singularity_threshold: Optional[float] = None,
+    floor_margin: Optional[float] = None,
+    approach_height: float = 0.10,
+    line_speed: Optional[float] = None,
+) -> MovePlaceResult:
+    """Plans and runs the move-and-place task with the CLI's defaults (without the GIL).
+
+    start, target: gripper poses (4, 4) in base or positions (3,) pointing down; None gives
+    (0.30, -0.45, 0.05) and (-0.30, -0.45, 0.05) m. Planning errors raise Ur5Error; a run that
+    stops on the way returns with converged False.
+    """
