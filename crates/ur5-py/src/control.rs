@@ -27,10 +27,21 @@ pub(crate) fn setting_error(e: Error) -> PyErr {
             value,
             requirement,
         } => error(format!(
-            "{}: got {value}, it must be {requirement}",
-            name.replace(' ', "_")
+            "{}: got {}, it must be {requirement}",
+            name.replace(' ', "_"),
+            number(value)
         )),
         other => core_error(other),
+    }
+}
+
+/// A number for a message: plain, or in exponent notation when very large or small.
+pub(crate) fn number(x: f64) -> String {
+    let a = x.abs();
+    if a.is_finite() && a != 0.0 && !(1e-4..1e16).contains(&a) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
     }
 }
 
@@ -257,8 +268,8 @@ pub(crate) fn outcome_text(outcome: &Outcome) -> String {
 /// How a controller (or a segment of the task) ended.
 ///
 /// Attributes: `kind` ("converged", "aborted" or "step_budget"), `reason` (for "aborted" the
-/// short name of the cause: "singular", "floor", "joint_limit", "branch_jump", "unreachable" or
-/// "non_finite"; None otherwise), `details` (the numbers of the cause as a dict: singular
+/// short name of the cause: "singular", "floor", "joint_limit", "branch_jump", "unreachable",
+/// "non_finite", or "other" for a cause this binding does not name yet; None otherwise), `details` (the numbers of the cause as a dict: singular
 /// {"measure", "value"}, floor {"point", "z"}, joint_limit {"joint" (1-based), "value"},
 /// branch_jump {"joint", "delta"}, unreachable {"t"}; {} otherwise), `message` (one readable
 /// line), `steps` (steps yielded), `d_so3` and `d_r3` (errors to the goal at the last
@@ -629,6 +640,16 @@ controller!(
         ) -> PyResult<Self> {
             let q0 = joints(q0, "q0")?;
             let q1 = joints(q1, "q1")?;
+            let limits = robot.get().inner.limits();
+            if let Some(i) = (0..6).find(|&i| !limits[i].contains(q1[i])) {
+                return Err(error(format!(
+                    "q1: joint {} is {} rad, outside its limits [{:.4}, {:.4}]",
+                    i + 1,
+                    number(q1[i]),
+                    limits[i].lower,
+                    limits[i].upper
+                )));
+            }
             let settings = path_settings(dt, max_steps, max_joint_speed, floor_margin)?;
             let inner = JointMove::new(robot.get().inner.clone(), &q0, &q1, settings)
                 .map_err(setting_error)?;
