@@ -194,6 +194,10 @@ class Step:
     def det(self) -> float:
         """|det J_b| at q."""
 
+_AbortReason = Literal[
+    "singular", "floor", "joint_limit", "branch_jump", "unreachable", "non_finite", "other"
+]
+
 @final
 class Outcome:
     """How a controller (or a segment of the task) ended.
@@ -207,17 +211,14 @@ class Outcome:
     - "branch_jump": {"joint" (1-based), "delta"}
     - "unreachable": {"t"}
     - "non_finite": {}
+    - "other": a cause this binding does not name yet ({}; message describes it)
     """
 
     @property
     def kind(self) -> Literal["converged", "aborted", "step_budget"]:
         """How the run ended."""
     @property
-    def reason(
-        self,
-    ) -> Optional[
-        Literal["singular", "floor", "joint_limit", "branch_jump", "unreachable", "non_finite", "other"]
-    ]:
+    def reason(self) -> Optional[_AbortReason]:
         """Why the run aborted, or None when it did not abort."""
     @property
     def details(self) -> dict[str, Union[float, int, str]]:
