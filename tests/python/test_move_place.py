@@ -1,0 +1,215 @@
+"""Tests of ur5.move_place, the move-and-place task of `ur5 move-place` from Python."""
+
+import math
+import re
+import threading
+
+import numpy as np
+import pytest
+
+import ur5
+
+METHODS = ["ik", "rr", "tj", "dls"]
+ROBOT = ur5.Robot.ur5()
+
+
+@pytest.fixture(scope="module")
+def runs():
+    return {method: ur5.move_place(method=method) for method in METHODS}
+
+
+def gripper_down(x, y, z):
+    """The gripper pointing straight down at (x, y, z): Rx(pi)."""
+    g = np.diag([1.0, -1.0, -1.0, 1.0])
+    g[:3, 3] = [x, y, z]
+    return g
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_every_method_converges_within_its_tolerances(runs, method):
+    result = runs[method]
+    assert result.converged and result.failure is None
+    assert result.method == method and result.preset == "precise"
+    assert len(result.segments) == 7
+    assert [s.name for s in result.segments] == list(ur5.MOVE_PLACE_SEGMENTS)
+    assert all(s.outcome.kind == "converged" for s in result.segments)
+    settings = result.settings
+    position, rotation = settings["position_tolerance"], settings["rotation_tolerance"]
+    for key, segment in [("start", 1), ("target", 4)]:
+        error = result.errors[key]
+        assert error == result.segments[segment].gripper_error
+        # The gripper sits GRIPPER_LENGTH beyond the flange: a rotation error moves it.
+        assert error["d_so3"] <= 2 * math.sqrt(2) * math.sin(rotation / 2) * (1 + 1e-6)
+        assert error["d_r3"] <= position + ur5.GRIPPER_LENGTH * error["d_so3"]
+        assert error["d_r3"] <= (2e-3 if method == "tj" else 2e-4)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_arrays_have_matching_lengths(runs, method):
+    result = runs[method]
+    n = len(result)
+    assert n == result.steps == sum(s.steps for s in result.segments) > 0
+    t, q, segment = result.t, result.q, result.segment
+    assert t.shape == (n,) and q.shape == (n, 6) and segment.shape == (n,)
+    assert result.d_so3.shape == result.d_r3.shape == (n,)
+    assert t.dtype == q.dtype == np.float64 and segment.dtype == np.int64
+    assert np.all(np.diff(t) > 0)
+    assert np.all(np.isin(np.diff(segment), [0, 1]))
+    assert segment[0] == 0 and segment[-1] == 6
+    assert [np.count_nonzero(segment == i) for i in range(7)] == [
+        s.steps for s in result.segments
+    ]
+    assert result.sim_time == pytest.approx(t[-1])
+    # One joint-speed bound across the segment joins, starting and ending at home.
+    dt, speed = result.settings["dt"], result.settings["max_joint_speed"]
+    assert np.abs(np.diff(q, axis=0)).max() <= speed * dt * (1 + 1e-9)
+    home = ROBOT.fk(result.home)[:3, 3]
+    assert np.linalg.norm(ROBOT.fk(q[-1])[:3, 3] - home) <= result.settings["position_tolerance"]
+    # The last tick of a goal segment is the one its gripper error is measured at.
+    end_of_start = np.flatnonzero(segment == 1)[-1]
+    gripper = ur5.gripper_pose(ROBOT.fk(q[end_of_start]))
+    assert np.linalg.norm(gripper[:3, 3] - [0.30, -0.45, 0.05]) == pytest.approx(
+        result.errors["start"]["d_r3"], abs=1e-12
+    )
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_repr_has_the_error_table(runs, method):
+    result = runs[method]
+    text = repr(result)
+    assert text.startswith(f"MovePlaceResult(method='{method}', preset='precise', converged=True")
+    assert "            d_SO(3)      d_R3 (m)\n" in text
+    number = r"\d\.\d{4}e-?\d+"
+    for label, key, goal in [("gst_1", "start", "(start)"), ("gst_2", "target", "(target)")]:
+        match = re.search(rf"^  {label}     ({number}) +({number}) +\({goal[1:-1]}\)$", text, re.M)
+        assert match, text
+        error = result.errors[key]
+        assert float(match.group(1)) == pytest.approx(error["d_so3"], rel=1e-4)
+        assert float(match.group(2)) == pytest.approx(error["d_r3"], rel=1e-4)
+    for i, name in enumerate(ur5.MOVE_PLACE_SEGMENTS):
+        line = rf"^  {i + 1}  {re.escape(name)} +\d+ steps +\d+\.\d{{3}} s  converged$"
+        assert re.search(line, text, re.M), text
+    assert str(result) == text
+
+
+def test_defaults_are_the_clis():
+    default = ur5.move_place()
+    assert default.method == "tj" and default.preset == "precise"
+    settings = default.settings
+    assert settings["approach_height"] == 0.10 and settings["line_speed"] == 0.02
+    assert settings["gain"] == 40.0 and settings["position_tolerance"] == 1e-3
+    # The same task spelled out as positions with the gripper pointing down.
+    spelled = ur5.move_place([0.30, -0.45, 0.05], np.array([-0.30, -0.45, 0.05]), "tj")
+    np.testing.assert_array_equal(spelled.q, default.q)
+    # Poses: the goal reached is the one given.
+    posed = ur5.move_place(gripper_down(0.35, -0.40, 0.08), gripper_down(-0.25, -0.5, 0.06))
+    assert posed.converged
+    assert posed.errors["start"]["d_r3"] < 2e-3 and posed.errors["target"]["d_r3"] < 2e-3
+    assert ur5.move_place(method="rr").settings["line_speed"] == 0.05
+
+
+def test_segment_reports():
+    result = ur5.move_place(method="rr")
+    for segment in result.segments:
+        assert segment.index == ur5.MOVE_PLACE_SEGMENTS.index(segment.name)
+        assert segment.steps == segment.outcome.steps
+        assert segment.sim_time == pytest.approx(segment.steps * 0.008)
+        vertical = segment.index in (1, 2, 4, 5)
+        assert (segment.max_vertical_deviation is not None) == vertical
+        if vertical:
+            assert segment.max_vertical_deviation < 1e-4
+        assert segment.min_manipulability >= 0.003
+        assert segment.name in repr(segment)
+    assert result.max_vertical_deviation == max(
+        s.max_vertical_deviation for s in result.segments if s.max_vertical_deviation is not None
+    )
+    assert result.min_manipulability == min(s.min_manipulability for s in result.segments)
+
+
+def test_reference_preset_and_options():
+    result = ur5.move_place(method="rr", preset="reference")
+    assert result.converged and result.preset == "reference"
+    assert result.settings["gain"] == 0.2 and result.settings["position_tolerance"] == 0.02
+    for error in result.errors.values():
+        assert error["d_so3"] <= 0.0247
+        assert error["d_r3"] <= 0.02 + ur5.GRIPPER_LENGTH * error["d_so3"]
+    custom = ur5.move_place(
+        method="dls", approach_height=0.15, line_speed=0.1, max_joint_speed=0.8, gain=3.0
+    )
+    assert custom.converged
+    s = custom.settings
+    assert (s["approach_height"], s["line_speed"], s["max_joint_speed"], s["gain"]) == (
+        0.15,
+        0.1,
+        0.8,
+        3.0,
+    )
+
+
+def test_a_run_that_stops_reports_why():
+    result = ur5.move_place(method="rr", max_steps=10)
+    assert not result.converged
+    assert len(result.segments) == 1 and len(result) == 10
+    assert result.segments[0].outcome.kind == "step_budget"
+    assert result.failure == "segment 1 of 7 (home -> above start) ran out of steps after 10 steps"
+    assert result.errors == {"start": None, "target": None}
+    text = repr(result)
+    assert "converged=False" in text and "stopped: segment 1 of 7" in text
+    assert re.search(r"^  gst_1     -            -            \(start\)$", text, re.M)
+    assert re.search(r"^  2  above start -> start +not run$", text, re.M)
+
+
+MOVE_PLACE_ERRORS = {
+    "method": (lambda: ur5.move_place(method="pid"), "method: expected 'ik', 'rr', 'tj' or 'dls'"),
+    "preset": (lambda: ur5.move_place(preset="exact"), "preset:"),
+    "gain": (lambda: ur5.move_place(gain=-1.0), "gain: got -1"),
+    "dt": (lambda: ur5.move_place(method="ik", dt=0.0), "dt: got 0"),
+    "rotation tolerance": (
+        lambda: ur5.move_place(rotation_tolerance=np.nan),
+        "rotation_tolerance: got NaN",
+    ),
+    "max steps": (lambda: ur5.move_place(max_steps=0), "max_steps:"),
+    "approach height": (lambda: ur5.move_place(approach_height=-0.1), "approach_height: got -0.1"),
+    "line speed": (lambda: ur5.move_place(line_speed=0.0), "line_speed: got 0"),
+    "start nan": (lambda: ur5.move_place(start=[0.3, np.nan, 0.05]), "start: entry 1 is NaN"),
+    "start shape": (
+        lambda: ur5.move_place(start=[0.3, -0.45]),
+        "start: expected shape (4, 4) or (3,), got (2,)",
+    ),
+    "start out of reach": (lambda: ur5.move_place(start=[3.0, 0.0, 0.05]), "start: cannot plan"),
+    "start below floor": (lambda: ur5.move_place(start=[0.3, -0.45, -0.2]), "start: cannot plan"),
+    "target not rigid": (
+        lambda: ur5.move_place(target=gripper_down(-0.3, -0.45, 0.05) * 1.1),
+        "target:",
+    ),
+    "target reflected": (
+        lambda: ur5.move_place(target=np.diag([1.0, 1.0, -1.0, 1.0])),
+        "target: rotation",
+    ),
+    "target out of reach": (
+        lambda: ur5.move_place(target=[-3.0, 0.0, 0.05]),
+        "target: cannot plan",
+    ),
+}
+
+
+@pytest.mark.parametrize("call, prefix", MOVE_PLACE_ERRORS.values(), ids=MOVE_PLACE_ERRORS.keys())
+def test_bad_input_raises_ur5_error(call, prefix):
+    with pytest.raises(ur5.Ur5Error) as info:
+        call()
+    assert str(info.value).startswith(prefix), str(info.value)
+
+
+def test_runs_from_threads_agree():
+    results = [None] * 4
+
+    def work(i):
+        results[i] = ur5.move_place(method=METHODS[i])
+
+    threads = [threading.Thread(target=work, args=(i,)) for i in range(4)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    for method, result in zip(METHODS, results):
+        np.testing.assert_array_equal(result.q, ur5.move_place(method=method).q)
