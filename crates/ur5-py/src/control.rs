@@ -269,11 +269,12 @@ pub(crate) fn outcome_text(outcome: &Outcome) -> String {
 ///
 /// Attributes: `kind` ("converged", "aborted" or "step_budget"), `reason` (for "aborted" the
 /// short name of the cause: "singular", "floor", "joint_limit", "branch_jump", "unreachable",
-/// "non_finite", or "other" for a cause this binding does not name yet; None otherwise), `details` (the numbers of the cause as a dict: singular
-/// {"measure", "value"}, floor {"point", "z"}, joint_limit {"joint" (1-based), "value"},
-/// branch_jump {"joint", "delta"}, unreachable {"t"}; {} otherwise), `message` (one readable
-/// line), `steps` (steps yielded), `d_so3` and `d_r3` (errors to the goal at the last
-/// configuration) and `converged` (kind == "converged").
+/// "non_finite", or "other" for a cause this binding does not name yet; None otherwise),
+/// `details` (the numbers of the cause as a dict: singular {"measure", "value"}, floor
+/// {"point", "z"}, joint_limit {"joint" (1-based), "value"}, branch_jump {"joint", "delta"},
+/// unreachable {"t"}; {} otherwise), `message` (one readable line), `steps` (steps yielded),
+/// `d_so3` and `d_r3` (errors to the goal at the last configuration) and `converged`
+/// (kind == "converged").
 #[pyclass(frozen, name = "Outcome", module = "ur5")]
 pub(crate) struct PyOutcome {
     pub(crate) inner: Finish,
