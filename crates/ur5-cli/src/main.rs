@@ -6,11 +6,13 @@
 //! anything is written), **run** (compute, then write to standard output). [`main`] is the one
 //! place where outcomes become exit codes.
 
+mod control_args;
 mod fk;
 mod ik;
 mod log;
 mod move_place;
 mod parse;
+mod trace;
 
 use std::ffi::OsString;
 use std::io::{self, Write};
@@ -53,6 +55,8 @@ enum Command {
     Ik(ik::IkArgs),
     /// Move and place: run the task's seven segments with a controller, report the goal errors.
     MovePlace(move_place::MovePlaceArgs),
+    /// Trace: draw an outline (the Christmas tree or a CSV file) with the gripper tip.
+    Trace(trace::TraceArgs),
 }
 
 /// The frame a pose refers to (`--frame`).
@@ -120,6 +124,7 @@ fn run(cli: &Cli, out: &mut impl Write) -> Result<Outcome, Failure> {
         Command::Fk(args) => fk::run(args, out)?,
         Command::Ik(args) => ik::run(args, out)?,
         Command::MovePlace(args) => move_place::run(args, out)?,
+        Command::Trace(args) => trace::run(args, out)?,
     };
     out.flush()?;
     Ok(outcome)

@@ -5,9 +5,9 @@
 use std::io::{self, IsTerminal, Write};
 use std::time::Instant;
 
-use clap::{Args, ValueEnum};
+use clap::Args;
 use serde::Serialize;
-use ur5_core::control::{Outcome as ControlOutcome, Settings};
+use ur5_core::control::Outcome as ControlOutcome;
 use ur5_core::nalgebra::{Rotation3, Translation3};
 use ur5_core::task::{
     GOAL_SEGMENTS, MovePlace, MovePlaceRun, Plan, SEGMENTS, SegmentReport, TaskMethod, TaskStep,
@@ -15,6 +15,7 @@ use ur5_core::task::{
 };
 use ur5_core::{Pose, Robot};
 
+use crate::control_args::{MethodArg, PresetArg, SettingsArgs};
 use crate::log::{RunLog, write_mcap};
 use crate::{Failure, Outcome, parse};
 
@@ -59,26 +60,9 @@ pub struct MovePlaceArgs {
         allow_hyphen_values = true
     )]
     approach_height: String,
-    /// The controller settings: tight tolerances (rr, dls, ik: 0.1 mm and 0.01°; tj: 1 mm and
-    /// 0.1°) or the course project's (rr, dls, ik: K = 0.2, 2 cm and 1°; tj: K = 0.4, 5 cm and
-    /// 5°). The options below override single values.
-    #[arg(long, value_enum, default_value_t = PresetArg::Precise)]
-    preset: PresetArg,
-    /// Gain K (1/s).
-    #[arg(long, value_name = "K", allow_hyphen_values = true)]
-    gain: Option<String>,
-    /// Control period (s).
-    #[arg(long, value_name = "S", allow_hyphen_values = true)]
-    dt: Option<String>,
-    /// Position tolerance of convergence, d_R3 (m).
-    #[arg(long, value_name = "M", allow_hyphen_values = true)]
-    pos_tol: Option<String>,
-    /// Rotation tolerance of convergence, the error angle (degrees).
-    #[arg(long, value_name = "DEG", allow_hyphen_values = true)]
-    rot_tol: Option<String>,
-    /// Largest joint speed (rad/s); faster steps are scaled down.
-    #[arg(long, value_name = "RAD_PER_S", allow_hyphen_values = true)]
-    max_speed: Option<String>,
+    /// The controller settings.
+    #[command(flatten)]
+    settings: SettingsArgs,
     /// Print one JSON object {method, converged, segments: [{name, steps, sim_time, outcome}],
     /// errors: {start, target: {d_so3, d_r3} or null}, max_vertical_deviation,
     /// min_manipulability, steps, sim_time, compute_time}.
@@ -91,48 +75,6 @@ pub struct MovePlaceArgs {
     /// all). Default: move-place-<METHOD>.mcap in the current directory.
     #[arg(long, value_name = "FILE.mcap")]
     out: Option<std::path::PathBuf>,
-}
-
-/// The method of the task (`--method`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-enum MethodArg {
-    /// Analytic inverse kinematics.
-    Ik,
-    /// Resolved-rate control.
-    Rr,
-    /// Transpose-Jacobian control.
-    Tj,
-    /// Damped least squares.
-    Dls,
-}
-
-impl MethodArg {
-    fn task_method(self) -> TaskMethod {
-        match self {
-            Self::Ik => TaskMethod::Ik,
-            Self::Rr => TaskMethod::ResolvedRate,
-            Self::Tj => TaskMethod::TransposeJacobian,
-            Self::Dls => TaskMethod::DampedLeastSquares,
-        }
-    }
-}
-
-/// The settings preset (`--preset`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-enum PresetArg {
-    /// `Settings::precise`.
-    Precise,
-    /// `Settings::reference`, the course project's.
-    Reference,
-}
-
-impl PresetArg {
-    fn as_str(self) -> &'static str {
-        match self {
-            Self::Precise => "precise",
-            Self::Reference => "reference",
-        }
-    }
 }
 
 /// A validated `move-place` request.
@@ -160,28 +102,7 @@ impl MovePlaceArgs {
     /// Checks the arguments and builds the task (not yet planned).
     fn validate(&self) -> Result<Request, Failure> {
         let method = self.method.task_method();
-        let mut settings = match self.preset {
-            PresetArg::Precise => Settings::precise(method.control_method()),
-            PresetArg::Reference => Settings::reference(method.control_method()),
-        };
-        let positive =
-            |text: &Option<String>, what| text.as_deref().map(|t| parse::positive(t, what));
-        if let Some(gain) = positive(&self.gain, "--gain").transpose()? {
-            settings.gain = gain;
-        }
-        if let Some(dt) = positive(&self.dt, "--dt").transpose()? {
-            settings.dt = dt;
-        }
-        if let Some(tol) = positive(&self.pos_tol, "--pos-tol").transpose()? {
-            settings.position_tolerance = tol;
-        }
-        if let Some(deg) = positive(&self.rot_tol, "--rot-tol").transpose()? {
-            settings.rotation_tolerance = deg.to_radians();
-        }
-        if let Some(speed) = positive(&self.max_speed, "--max-speed").transpose()? {
-            settings.safety.max_joint_speed = speed;
-        }
-        settings.validate()?;
+        let settings = self.settings.settings(method)?;
         let task = MovePlace {
             start: gripper_goal(&self.start, "--start")?,
             target: gripper_goal(&self.target, "--target")?,
@@ -191,7 +112,7 @@ impl MovePlaceArgs {
         };
         Ok(Request {
             task,
-            preset: self.preset,
+            preset: self.settings.preset,
             json: self.json,
             quiet: self.quiet,
         })

@@ -1,0 +1,262 @@
+//! `ur5 trace`: the gripper tip draws an outline (the built-in Christmas tree or a CSV file)
+//! with a fixed orientation; prints how far it strayed from the outline.
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use clap::{Args, ValueEnum};
+use serde::Serialize;
+use ur5_core::Robot;
+use ur5_core::control::Outcome as ControlOutcome;
+use ur5_core::nalgebra::Vector3;
+use ur5_core::task::{Outline, Plane, TRACE_SEGMENTS, TREE_ORIGIN, Trace, TraceReport, tree};
+
+use crate::control_args::{MethodArg, SettingsArgs};
+use crate::{Failure, Outcome, parse};
+
+/// Arguments of `ur5 trace`.
+#[derive(Debug, Args)]
+#[command(after_help = "\
+A CSV outline has one point per line: x,y in the drawing plane (metres, placed by --plane,
+--origin and --scale) or x,y,z in the base frame; `#` starts a comment.
+
+Exit codes: 0 every segment converged, 1 a segment aborted or ran out of steps (stderr names it;
+the report is still printed), 2 bad input (a malformed CSV line, fewer than two points, an
+outline partly out of reach, below the floor or across a singularity: found before any motion,
+nothing is printed).
+
+Examples:
+  ur5 trace
+  ur5 trace --method ik --json
+  ur5 trace --path heart.csv --closed --origin 0.1,-0.4,0.2 --scale 0.5")]
+pub struct TraceArgs {
+    /// A built-in outline: the Christmas tree (25 corners, 0.305 m tall, closed).
+    #[arg(long, value_enum, conflicts_with = "path")]
+    shape: Option<ShapeArg>,
+    /// An outline from a CSV file instead of --shape.
+    #[arg(long, value_name = "FILE.csv")]
+    path: Option<PathBuf>,
+    /// Join the last point of a CSV outline back to the first (the tree is always closed).
+    #[arg(long)]
+    closed: bool,
+    /// The drawing plane of a 2D outline: xz and yz are vertical (drawing y is up), xy is the
+    /// table. The gripper points into the plane, away from the base.
+    #[arg(long, value_enum, default_value_t = PlaneArg::Xz)]
+    plane: PlaneArg,
+    /// Where the drawing's (0, 0) goes, in base (m).
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
+    origin: Option<String>,
+    /// Drawing units to metres.
+    #[arg(
+        long,
+        value_name = "S",
+        default_value = "1",
+        allow_hyphen_values = true
+    )]
+    scale: String,
+    /// How the arm is driven: analytic IK at every sample, resolved rate, damped least squares
+    /// or transpose Jacobian.
+    #[arg(long, value_enum, default_value_t = MethodArg::Rr)]
+    method: MethodArg,
+    /// Tool speed along the outline (m/s). Default 0.05, 0.01 for tj.
+    #[arg(long, value_name = "M_PER_S", allow_hyphen_values = true)]
+    speed: Option<String>,
+    /// The controller settings.
+    #[command(flatten)]
+    settings: SettingsArgs,
+    /// Print one JSON object {method, converged, points, steps, sim_time, max_deviation,
+    /// rms_deviation, max_rot_error} (metres, seconds, radians).
+    #[arg(long)]
+    json: bool,
+}
+
+/// The built-in outlines (`--shape`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum ShapeArg {
+    /// The Christmas tree.
+    Tree,
+}
+
+/// The drawing plane (`--plane`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum PlaneArg {
+    /// Vertical, facing along base y.
+    Xz,
+    /// Vertical, facing along base x.
+    Yz,
+    /// Horizontal.
+    Xy,
+}
+
+impl PlaneArg {
+    fn plane(self) -> Plane {
+        match self {
+            Self::Xz => Plane::Xz,
+            Self::Yz => Plane::Yz,
+            Self::Xy => Plane::Xy,
+        }
+    }
+}
+
+impl TraceArgs {
+    /// Reads the outline and builds the task (not yet planned).
+    fn validate(&self) -> Result<(Trace, String), Failure> {
+        let method = self.method.task_method();
+        let (outline, closed, name) = match &self.path {
+            Some(path) => {
+                let text = std::fs::read_to_string(path).map_err(|e| {
+                    Failure::Input(format!("--path {}: cannot read it: {e}", path.display()))
+                })?;
+                let outline = Outline::from_csv_str(&text)
+                    .map_err(|e| Failure::Input(format!("--path {}: {e}", path.display())))?;
+                (outline, self.closed, path.display().to_string())
+            }
+            None => (tree(), true, "tree".to_owned()),
+        };
+        let origin = match &self.origin {
+            Some(text) => Vector3::from(parse::finite_list::<3>(text, "--origin")?),
+            None => Vector3::from(TREE_ORIGIN),
+        };
+        let speed = match &self.speed {
+            Some(text) => parse::positive(text, "--speed")?,
+            None => Trace::default_speed(method),
+        };
+        let trace = Trace {
+            plane: self.plane.plane(),
+            origin,
+            scale: parse::positive(&self.scale, "--scale")?,
+            speed,
+            settings: self.settings.settings(method)?,
+            ..Trace::new(outline, closed, method)
+        };
+        Ok((trace, name))
+    }
+}
+
+/// The answer of `trace` in JSON.
+#[derive(Serialize)]
+struct Figures {
+    method: &'static str,
+    converged: bool,
+    points: usize,
+    steps: usize,
+    sim_time: f64,
+    max_deviation: f64,
+    rms_deviation: f64,
+    max_rot_error: f64,
+}
+
+/// Why the run did not finish, naming the segment; `None` if it converged.
+fn stop_message(
+    report: &TraceReport,
+    start_error: Option<&(usize, ur5_core::Error)>,
+) -> Option<String> {
+    if report.converged {
+        return None;
+    }
+    let name = |s: usize| {
+        format!(
+            "segment {} of {} ({})",
+            s + 1,
+            TRACE_SEGMENTS.len(),
+            TRACE_SEGMENTS[s]
+        )
+    };
+    let stopped = report
+        .segments
+        .iter()
+        .find(|s| s.finish.outcome != ControlOutcome::Converged);
+    Some(match (stopped, start_error) {
+        (Some(s), _) => match s.finish.outcome {
+            ControlOutcome::Aborted { reason } => format!("{} aborted: {reason}", name(s.segment)),
+            _ => format!(
+                "{} ran out of steps after {} steps",
+                name(s.segment),
+                s.finish.steps
+            ),
+        },
+        (None, Some((segment, e))) => format!("{} could not be started: {e}", name(*segment)),
+        (None, None) => "the run stopped early".to_owned(),
+    })
+}
+
+/// Validates, plans, runs and prints.
+pub fn run(args: &TraceArgs, out: &mut impl Write) -> Result<Outcome, Failure> {
+    let (trace, name) = args.validate()?;
+    let robot = Robot::ur5();
+    let clock = Instant::now();
+    // Planning checks the whole outline before any motion.
+    let mut run = trace.run(&robot)?;
+    run.by_ref().for_each(drop);
+    let compute_time = clock.elapsed().as_secs_f64();
+    let report = run.report();
+    let figures = Figures {
+        method: trace.method.as_str(),
+        converged: report.converged,
+        points: trace.outline.len(),
+        steps: report.steps,
+        sim_time: report.sim_time,
+        max_deviation: report.max_deviation,
+        rms_deviation: report.rms_deviation,
+        max_rot_error: report.max_rot_error,
+    };
+    if args.json {
+        serde_json::to_writer(&mut *out, &figures)?;
+        writeln!(out)?;
+    } else {
+        write_human(&trace, &name, &report, compute_time, out)?;
+    }
+    Ok(match stop_message(&report, run.start_error()) {
+        None => Outcome::Done,
+        Some(message) => Outcome::Stopped(message),
+    })
+}
+
+/// The report for people: what was traced, the segments, the figures of merit.
+fn write_human(
+    trace: &Trace,
+    name: &str,
+    report: &TraceReport,
+    compute_time: f64,
+    out: &mut impl Write,
+) -> std::io::Result<()> {
+    let o = &trace.origin;
+    writeln!(
+        out,
+        "trace {name}: {} points ({}), plane {} at ({:.3}, {:.3}, {:.3}) m, scale {}, method {}, {} m/s",
+        trace.outline.len(),
+        if trace.closed { "closed" } else { "open" },
+        trace.plane.as_str(),
+        o.x,
+        o.y,
+        o.z,
+        trace.scale,
+        trace.method.as_str(),
+        trace.speed
+    )?;
+    for s in &report.segments {
+        let outcome = match s.finish.outcome {
+            ControlOutcome::Converged => "converged".to_owned(),
+            ControlOutcome::StepBudget => "step budget".to_owned(),
+            ControlOutcome::Aborted { reason } => format!("aborted: {reason}"),
+        };
+        writeln!(
+            out,
+            "  {:<26} {:>6} steps {:>8.3} s  {outcome}",
+            TRACE_SEGMENTS[s.segment], s.finish.steps, s.sim_time
+        )?;
+    }
+    writeln!(
+        out,
+        "outline: max deviation {:.4} mm, rms {:.4} mm, max rotation error {:.4}°",
+        report.max_deviation * 1e3,
+        report.rms_deviation * 1e3,
+        report.max_rot_error.to_degrees()
+    )?;
+    writeln!(
+        out,
+        "run: {} steps, {:.3} s simulated, {:.3} s compute",
+        report.steps, report.sim_time, compute_time
+    )
+}
