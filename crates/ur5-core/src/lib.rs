@@ -38,6 +38,7 @@ pub mod metrics;
 pub mod robot;
 pub mod safety;
 pub mod se3;
+pub mod sweep;
 pub mod task;
 pub mod ur;
 pub mod urdf;

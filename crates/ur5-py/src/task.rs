@@ -132,6 +132,7 @@ pub(crate) fn move_place(
         line_speed: line_speed.unwrap_or(defaults.line_speed),
         method: task_method,
         settings,
+        home: defaults.home,
     };
     let robot = Robot::ur5();
     let ran = py.detach(|| -> Result<PyMovePlaceResult, Error> {

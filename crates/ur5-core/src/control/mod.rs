@@ -108,6 +108,21 @@ impl From<Violation> for AbortReason {
     }
 }
 
+impl AbortReason {
+    /// Its short name: `singular`, `floor`, `joint_limit`, `branch_jump`, `unreachable`,
+    /// `non_finite`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Singular { .. } => "singular",
+            Self::Floor { .. } => "floor",
+            Self::JointLimit { .. } => "joint_limit",
+            Self::BranchJump { .. } => "branch_jump",
+            Self::Unreachable { .. } => "unreachable",
+            Self::NonFinite => "non_finite",
+        }
+    }
+}
+
 impl std::fmt::Display for AbortReason {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {

@@ -10,8 +10,8 @@ mod outline;
 mod trace;
 
 pub use move_place::{
-    GOAL_SEGMENTS, HOME_CLEARANCE, MovePlace, MovePlaceRun, Plan, SEGMENTS, SegmentReport,
-    VERTICAL_SEGMENTS, gripper_down,
+    GOAL_SEGMENTS, HOME_CLEARANCE, HomeRule, MovePlace, MovePlaceRun, Plan, SEGMENTS,
+    SegmentReport, UPRIGHT_HOME, VERTICAL_SEGMENTS, gripper_down,
 };
 pub use outline::{Outline, Plane, tree};
 pub use trace::{

@@ -63,7 +63,47 @@ pub struct MovePlace {
     pub method: TaskMethod,
     /// Controller settings (gain, dt, tolerances, safety limits).
     pub settings: Settings,
+    /// How home is chosen.
+    pub home: HomeRule,
 }
+
+/// How a move-and-place task chooses its home configuration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum HomeRule {
+    /// The course project's rule: the wrapped mean of the above-pose configurations, lifted by
+    /// [`HOME_LIFT`](super::HOME_LIFT).
+    #[default]
+    Average,
+    /// The fixed [`UPRIGHT_HOME`].
+    Upright,
+    /// Of the average home, the upright one and the plain mean of the above-pose
+    /// configurations, the one that passes the checks farthest from a singularity (the largest
+    /// smallest manipulability measure).
+    Best,
+}
+
+impl HomeRule {
+    /// Its name on the command line: `average`, `upright`, `best`.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Self::Average => "average",
+            Self::Upright => "upright",
+            Self::Best => "best",
+        }
+    }
+}
+
+/// A fixed home high over the table (rad): upper arm vertical, forearm 45° above horizontal,
+/// tool pointing down (q₂ + q₃ + q₄ = −π/2, q₅ = −π/2); the gripper about 0.48 m above the
+/// floor, every singularity factor of [`crate::UrGeometry::jacobian_det`] well away from zero.
+pub const UPRIGHT_HOME: [f64; 6] = [
+    -std::f64::consts::FRAC_PI_2,
+    -std::f64::consts::FRAC_PI_2,
+    std::f64::consts::FRAC_PI_4,
+    -std::f64::consts::FRAC_PI_4,
+    -std::f64::consts::FRAC_PI_2,
+    0.0,
+];
 
 impl MovePlace {
     /// The default tool speed on the vertical lines (m/s): 0.05, and 0.02 for transpose-Jacobian
@@ -85,6 +125,7 @@ impl MovePlace {
             line_speed: Self::default_line_speed(method),
             method,
             settings: Settings::precise(method.control_method()),
+            home: HomeRule::Average,
         }
     }
 }
@@ -111,35 +152,8 @@ impl MovePlace {
     /// Refuses a goal that is unreachable or below the floor margin, and a home that is not at
     /// least [`HOME_CLEARANCE`] above the above-poses, above the floor, and clear of singularities.
     pub fn plan(&self, robot: &Robot) -> Result<Plan> {
-        self.settings.validate()?;
-        crate::error::check_positive(&[
-            ("approach height", self.approach_height),
-            ("line speed", self.line_speed),
-        ])?;
-        let start = validate_pose(&self.start, "start")?;
-        let target = validate_pose(&self.target, "target")?;
-        let lift = |g: &Pose| {
-            Pose::from_parts(
-                (g.translation.vector + Vector3::z() * self.approach_height).into(),
-                g.rotation,
-            )
-        };
-        let gripper = [lift(&start), start, lift(&target), target];
+        let gripper = self.gripper_goals()?;
         let tool = gripper.map(|g| tool0_goal(&g));
-        let margin = self.settings.safety.floor_margin;
-        for (g, name) in gripper
-            .iter()
-            .zip(["above start", "start", "above target", "target"])
-        {
-            let z = g.translation.vector.z;
-            if z < margin {
-                return Err(Error::Unplannable {
-                    reason: format!(
-                        "the {name} gripper pose is at z = {z:.4} m, below the floor margin {margin} m"
-                    ),
-                });
-            }
-        }
         let configurations = self.branch(robot, &tool)?;
         let home = self.home(robot, &configurations, &gripper)?;
         let home_gripper = gripper_pose(&robot.fk(&home));
@@ -158,6 +172,48 @@ impl MovePlace {
             home,
             configurations,
         })
+    }
+
+    /// The IK configurations of above start, start, above target and target on the branch the
+    /// plan uses; an error if the goals are unreachable, below the floor margin or have no
+    /// common safe branch (the part of [`plan`](Self::plan) that does not depend on the method
+    /// or the home rule).
+    pub fn goal_configurations(&self, robot: &Robot) -> Result<[Joints; 4]> {
+        let gripper = self.gripper_goals()?;
+        self.branch(robot, &gripper.map(|g| tool0_goal(&g)))
+    }
+
+    /// The validated gripper goals above start, start, above target, target.
+    fn gripper_goals(&self) -> Result<[Pose; 4]> {
+        self.settings.validate()?;
+        crate::error::check_positive(&[
+            ("approach height", self.approach_height),
+            ("line speed", self.line_speed),
+        ])?;
+        let start = validate_pose(&self.start, "start")?;
+        let target = validate_pose(&self.target, "target")?;
+        let lift = |g: &Pose| {
+            Pose::from_parts(
+                (g.translation.vector + Vector3::z() * self.approach_height).into(),
+                g.rotation,
+            )
+        };
+        let gripper = [lift(&start), start, lift(&target), target];
+        let margin = self.settings.safety.floor_margin;
+        for (g, name) in gripper
+            .iter()
+            .zip(["above start", "start", "above target", "target"])
+        {
+            let z = g.translation.vector.z;
+            if z < margin {
+                return Err(Error::Unplannable {
+                    reason: format!(
+                        "the {name} gripper pose is at z = {z:.4} m, below the floor margin {margin} m"
+                    ),
+                });
+            }
+        }
+        Ok(gripper)
     }
 
     /// One IK configuration per goal, all on the same branch.
@@ -200,27 +256,51 @@ impl MovePlace {
     }
 
     fn home(&self, robot: &Robot, q: &[Joints; 4], gripper: &[Pose; 4]) -> Result<Joints> {
-        let home = lifted_home(robot, &q[0], &q[2]);
-        let height = |h: &Joints| gripper_pose(&robot.fk(h)).translation.vector.z;
+        let average = lifted_home(robot, &q[0], &q[2]);
+        let check = |home: &Joints| self.check_home(robot, home, gripper);
+        match self.home {
+            HomeRule::Average => check(&average).map(|_| average),
+            HomeRule::Upright => {
+                let upright = Joints::from(UPRIGHT_HOME);
+                check(&upright).map(|_| upright)
+            }
+            HomeRule::Best => {
+                let mean = ((q[0] + q[2]) / 2.0).map(crate::wrap_angle);
+                let candidates = [average, Joints::from(UPRIGHT_HOME), mean];
+                let safest = candidates
+                    .iter()
+                    .filter_map(|h| check(h).ok().map(|m| (*h, m)))
+                    .max_by(|a, b| a.1.total_cmp(&b.1));
+                match safest {
+                    Some((home, _)) => Ok(home),
+                    None => check(&average).map(|_| average),
+                }
+            }
+        }
+    }
+
+    /// Checks a home: its gripper at least [`HOME_CLEARANCE`] above the above-poses, above
+    /// the floor, clear of singularities; returns its smallest manipulability measure.
+    fn check_home(&self, robot: &Robot, home: &Joints, gripper: &[Pose; 4]) -> Result<f64> {
+        let height = gripper_pose(&robot.fk(home)).translation.vector.z;
         let above = gripper[0]
             .translation
             .vector
             .z
             .max(gripper[2].translation.vector.z);
-        if height(&home) < above + HOME_CLEARANCE {
+        if height < above + HOME_CLEARANCE {
             return Err(Error::Unplannable {
                 reason: format!(
-                    "home's gripper would be at z = {:.3} m, not {HOME_CLEARANCE} m above the above-poses",
-                    height(&home)
+                    "home's gripper would be at z = {height:.3} m, not {HOME_CLEARANCE} m above the above-poses"
                 ),
             });
         }
-        if let Err(v) = self.settings.safety.check(robot, &home) {
-            return Err(Error::Unplannable {
+        match self.settings.safety.check(robot, home) {
+            Ok(m) => Ok(m.smallest()),
+            Err(v) => Err(Error::Unplannable {
                 reason: format!("home is unsafe: {v}"),
-            });
+            }),
         }
-        Ok(home)
     }
 
     /// Plans the task and returns the run, an iterator of [`TaskStep`]s.
