@@ -8,6 +8,7 @@
 
 mod control;
 mod task;
+mod trace;
 
 use std::path::PathBuf;
 
@@ -626,7 +627,7 @@ fn from_base_link<'py>(
 /// UR5 kinematics and control (ur5-core): product-of-exponentials forward kinematics, body and
 /// space Jacobians with (v, ω) columns, manipulability, analytic inverse kinematics with all
 /// eight branches, URDF models, the fixed frame transforms, the controllers as iterators of
-/// control ticks and the move-and-place task.
+/// control ticks, the move-and-place task and the trace task.
 #[pymodule]
 fn _ur5(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
@@ -654,6 +655,14 @@ fn _ur5(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add(
         "MOVE_PLACE_SEGMENTS",
         pyo3::types::PyTuple::new(py, ur5_core::task::SEGMENTS)?,
+    )?;
+    m.add_class::<trace::PyTraceSegment>()?;
+    m.add_class::<trace::PyTraceResult>()?;
+    m.add_function(wrap_pyfunction!(trace::trace, m)?)?;
+    m.add_function(wrap_pyfunction!(trace::tree_outline, m)?)?;
+    m.add(
+        "TRACE_SEGMENTS",
+        pyo3::types::PyTuple::new(py, ur5_core::task::TRACE_SEGMENTS)?,
     )?;
     m.add("UR5_URDF", ur5_core::urdf::UR5_URDF)?;
     m.add("GRIPPER_LENGTH", frames::GRIPPER_LENGTH)?;

@@ -7,7 +7,7 @@ use std::fmt::Write as _;
 use numpy::{PyArray1, PyArrayDyn};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use ur5_core::control::Outcome;
+use ur5_core::control::{Finish, Outcome};
 use ur5_core::task::{
     GOAL_SEGMENTS, MovePlace, SEGMENTS, SegmentReport, TaskMethod, TaskStep, gripper_down,
 };
@@ -19,7 +19,7 @@ use crate::control::{
 use crate::{array, error, pose, read, wrong_shape};
 
 /// The task method from its short name.
-fn task_method(name: &str) -> PyResult<TaskMethod> {
+pub(crate) fn task_method(name: &str) -> PyResult<TaskMethod> {
     match name {
         "ik" => Ok(TaskMethod::Ik),
         "rr" => Ok(TaskMethod::ResolvedRate),
@@ -288,35 +288,9 @@ impl PyMovePlaceResult {
         if self.converged {
             return None;
         }
-        let name = |segment: usize| {
-            format!(
-                "segment {} of {} ({})",
-                segment + 1,
-                SEGMENTS.len(),
-                SEGMENTS[segment]
-            )
-        };
-        let stopped = self
-            .reports
-            .iter()
-            .find(|r| r.finish.outcome != Outcome::Converged);
-        Some(match stopped {
-            Some(r) => match r.finish.outcome {
-                Outcome::Aborted { reason } => format!("{} aborted: {reason}", name(r.segment)),
-                _ => format!(
-                    "{} ran out of steps after {} steps",
-                    name(r.segment),
-                    r.finish.steps
-                ),
-            },
-            None => match &self.start_error {
-                Some((segment, e)) => format!("{} could not be started: {e}", name(*segment)),
-                None => format!(
-                    "{} could not be started",
-                    name(self.reports.len().min(SEGMENTS.len() - 1))
-                ),
-            },
-        })
+        let ended: Vec<(usize, Finish)> =
+            self.reports.iter().map(|r| (r.segment, r.finish)).collect();
+        Some(failure_text(&SEGMENTS, &ended, self.start_error.as_ref()))
     }
 
     fn sim_time_total(&self) -> f64 {
@@ -336,6 +310,42 @@ impl PyMovePlaceResult {
             .map(|r| r.min_manipulability)
             .filter(|m| m.is_finite())
             .reduce(f64::min)
+    }
+}
+
+/// Why a task run that did not converge stopped, naming the segment ("segment 2 of 7 (above
+/// start -> start) aborted: …"): the first segment that did not converge, else the segment that
+/// could not be started. `names` are the task's segment names, `ended` the segments that ran.
+pub(crate) fn failure_text(
+    names: &[&str],
+    ended: &[(usize, Finish)],
+    start_error: Option<&(usize, Error)>,
+) -> String {
+    let name = |segment: usize| {
+        format!(
+            "segment {} of {} ({})",
+            segment + 1,
+            names.len(),
+            names[segment]
+        )
+    };
+    let stopped = ended.iter().find(|(_, f)| f.outcome != Outcome::Converged);
+    match stopped {
+        Some((segment, f)) => match f.outcome {
+            Outcome::Aborted { reason } => format!("{} aborted: {reason}", name(*segment)),
+            _ => format!(
+                "{} ran out of steps after {} steps",
+                name(*segment),
+                f.steps
+            ),
+        },
+        None => match start_error {
+            Some((segment, e)) => format!("{} could not be started: {e}", name(*segment)),
+            None => format!(
+                "{} could not be started",
+                name(ended.len().min(names.len() - 1))
+            ),
+        },
     }
 }
 

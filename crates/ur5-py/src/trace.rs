@@ -1,0 +1,605 @@
+//! The trace task: `trace(...)` places an outline (the built-in tree, a CSV file or an array of
+//! points), plans and runs the trace (without the GIL) and returns a `TraceResult` with the
+//! trajectory as arrays, the segment reports and the figures of merit of `ur5 trace`.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use numpy::{PyArray1, PyArrayDyn};
+use pyo3::exceptions::PyOSError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use ur5_core::frames::gripper_pose;
+use ur5_core::nalgebra::Vector3;
+use ur5_core::task::{
+    Outline, Plane, TRACE_SEGMENTS, TaskStep, Trace, TraceReport, TraceSegment, tree,
+};
+use ur5_core::{Error, Joints, Robot};
+
+use crate::control::{Options, PyOutcome, max_steps, outcome_text, preset, setting_error};
+use crate::task::{failure_text, task_method};
+use crate::{array, error, read, vector3, wrong_shape};
+
+/// Where the outline came from: the argument named in errors.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Source {
+    Shape,
+    Path,
+    Points,
+}
+
+impl Source {
+    fn as_str(self) -> &'static str {
+        match self {
+            Self::Shape => "shape",
+            Self::Path => "path",
+            Self::Points => "points",
+        }
+    }
+}
+
+/// The problem of a core outline error, without its `outline: ` prefix.
+fn outline_problem(e: &Error) -> String {
+    let message = e.to_string();
+    match message.strip_prefix("outline: ") {
+        Some(rest) => rest.to_owned(),
+        None => message,
+    }
+}
+
+/// The outline in the CSV file at `path`. A file that cannot be read raises the OSError of its
+/// errno (FileNotFoundError for a missing file); one that is not UTF-8 text or not an outline
+/// raises Ur5Error naming the file and the line.
+fn outline_from_file(path: &Path) -> PyResult<Outline> {
+    let shown = path.display();
+    let text = match std::fs::read(path) {
+        Ok(bytes) => String::from_utf8(bytes)
+            .map_err(|e| error(format!("path: {shown}: not UTF-8 text ({e})")))?,
+        Err(e) => {
+            let strerror = e.to_string();
+            let strerror = match strerror.find(" (os error") {
+                Some(i) => strerror[..i].to_owned(),
+                None => strerror,
+            };
+            return Err(match e.raw_os_error() {
+                // OSError(errno, strerror, filename) picks the subclass of the errno.
+                Some(errno) => PyOSError::new_err((errno, strerror, path.to_string_lossy().into_owned())),
+                None => PyErr::from(e),
+            });
+        }
+    };
+    Outline::from_csv_str(&text)
+        .map_err(|e| error(format!("path: {shown}: {}", outline_problem(&e))))
+}
+
+/// The outline of an (N, 2) array of drawing-plane points or an (N, 3) array of base points.
+fn outline_from_points(obj: &Bound<'_, PyAny>) -> PyResult<Outline> {
+    let (shape, data) = read(obj, "points")?;
+    let outline = match shape[..] {
+        [_, 2] => Outline::planar(
+            &data
+                .chunks_exact(2)
+                .map(|p| [p[0], p[1]])
+                .collect::<Vec<_>>(),
+        ),
+        [_, 3] => Outline::spatial(
+            &data
+                .chunks_exact(3)
+                .map(|p| [p[0], p[1], p[2]])
+                .collect::<Vec<_>>(),
+        ),
+        _ => return Err(wrong_shape("points", "(N, 2) or (N, 3)", &shape)),
+    };
+    outline.map_err(|e| error(format!("points: {}", outline_problem(&e))))
+}
+
+/// The outline to trace from the one source given (the tree when none is).
+fn outline(
+    shape: Option<&str>,
+    path: Option<PathBuf>,
+    points: Option<&Bound<'_, PyAny>>,
+) -> PyResult<(Outline, Source)> {
+    match (shape, path, points) {
+        (None, Some(path), None) => Ok((outline_from_file(&path)?, Source::Path)),
+        (None, None, Some(points)) => Ok((outline_from_points(points)?, Source::Points)),
+        (None | Some("tree"), None, None) => Ok((tree(), Source::Shape)),
+        (Some(name), None, None) => Err(error(format!("shape: expected 'tree', got '{name}'"))),
+        (shape, path, points) => {
+            let given: Vec<&str> = [
+                ("shape", shape.is_some()),
+                ("path", path.is_some()),
+                ("points", points.is_some()),
+            ]
+            .into_iter()
+            .filter_map(|(name, given)| given.then_some(name))
+            .collect();
+            Err(error(format!(
+                "shape, path, points: give at most one of them, got {}",
+                given.join(" and ")
+            )))
+        }
+    }
+}
+
+/// The drawing plane from its name.
+fn plane(name: &str) -> PyResult<Plane> {
+    name.parse()
+        .map_err(|_| error(format!("plane: expected 'xz', 'yz' or 'xy', got '{name}'")))
+}
+
+/// A core error of planning or starting the trace, prefixed with the arguments at fault: the
+/// outline's source (with the placement for a planar outline) for points that cannot be traced
+/// or no safe home, `approach_distance` for an unsafe approach or retreat pose.
+fn trace_error(e: Error, source: Source, planar: bool) -> PyErr {
+    let outline = if planar {
+        format!("{}, plane, origin, scale", source.as_str())
+    } else {
+        source.as_str().to_owned()
+    };
+    match &e {
+        Error::OutlineUnreachable { .. } => error(format!("{outline}: {e}")),
+        Error::Outline { .. } => error(format!("{}: {}", source.as_str(), outline_problem(&e))),
+        Error::Unplannable { reason }
+            if reason.starts_with("the approach pose")
+                || reason.starts_with("the retreat pose") =>
+        {
+            error(format!("approach_distance: {e}"))
+        }
+        Error::Unplannable { .. } => error(format!("{outline}: {e}")),
+        _ => setting_error(e),
+    }
+}
+
+/// Traces an outline with the gripper tip, its orientation held fixed: from home to an approach
+/// pose backed off from the first point, straight in, along the outline at a constant speed
+/// with sharp corners, straight back out from the last point, and home again.
+///
+/// The outline (give at most one): `path`, a CSV file of `x,y` (drawing plane) or `x,y,z`
+/// (base) lines in metres (`#` comments, blank lines skipped); `points`, an (N, 2) or (N, 3)
+/// array; `shape`, "tree" (the built-in Christmas tree, also when none is given). `closed`:
+/// whether the last point joins the first (None: True for the tree, False otherwise). A planar
+/// outline is placed by `plane` ("xz", "yz" or "xy"), `origin` (3,) (None: (0, −0.45, 0.15) m)
+/// and `scale`; base-frame points are used as they are. The gripper's z axis (the pen) stays
+/// perpendicular to the plane, pointing away from the base (along −y for base points).
+///
+/// `method`: "ik", "rr" (resolved rate, the default), "tj" or "dls"; `speed` the tool speed
+/// along the outline and the approach lines (m/s; None: 0.05, 0.01 for "tj");
+/// `approach_distance` (m, 0.05). `preset`, `gain`, `dt`, `position_tolerance`,
+/// `rotation_tolerance`, `max_steps` (per segment), `max_joint_speed`, `singularity_threshold`,
+/// `floor_margin` as for move_place.
+///
+/// Invalid inputs raise Ur5Error (a malformed CSV file naming the line, an outline partly out
+/// of reach listing its 1-based points, before any motion); a file that cannot be opened raises
+/// its OSError (FileNotFoundError when missing). A run that stops on the way returns normally
+/// with `converged` False. The run takes place without the GIL.
+#[pyfunction]
+#[pyo3(signature = (
+    path = None, *, shape = None, points = None, closed = None, plane = "xz", origin = None,
+    scale = 1.0, method = "rr", speed = None, approach_distance = 0.05, preset = "precise",
+    gain = None, dt = None, position_tolerance = None, rotation_tolerance = None,
+    max_steps = None, max_joint_speed = None, singularity_threshold = None, floor_margin = None
+))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn trace(
+    py: Python<'_>,
+    path: Option<PathBuf>,
+    shape: Option<&str>,
+    points: Option<&Bound<'_, PyAny>>,
+    closed: Option<bool>,
+    plane: &str,
+    origin: Option<&Bound<'_, PyAny>>,
+    scale: f64,
+    method: &str,
+    speed: Option<f64>,
+    approach_distance: f64,
+    preset: &str,
+    gain: Option<f64>,
+    dt: Option<f64>,
+    position_tolerance: Option<f64>,
+    rotation_tolerance: Option<f64>,
+    max_steps: Option<&Bound<'_, PyAny>>,
+    max_joint_speed: Option<f64>,
+    singularity_threshold: Option<f64>,
+    floor_margin: Option<f64>,
+) -> PyResult<PyTraceResult> {
+    let task_method = task_method(method)?;
+    let plane = self::plane(plane)?;
+    let origin = origin.map(|o| vector3(o, "origin")).transpose()?;
+    let (outline, source) = self::outline(shape, path, points)?;
+    let base = self::preset(preset, task_method.control_method())?;
+    let preset_name = if preset == "precise" {
+        "precise"
+    } else {
+        "reference"
+    };
+    let settings = Options {
+        gain,
+        dt,
+        position_tolerance,
+        rotation_tolerance,
+        max_steps: self::max_steps(max_steps)?,
+        max_joint_speed,
+        singularity_threshold,
+        floor_margin,
+    }
+    .apply(base)?;
+    let planar = outline.is_planar();
+    let closed = closed.unwrap_or(source == Source::Shape);
+    let mut task = Trace::new(outline, closed, task_method);
+    task.plane = plane;
+    if let Some(origin) = origin {
+        task.origin = origin;
+    }
+    task.scale = scale;
+    if let Some(speed) = speed {
+        task.speed = speed;
+    }
+    task.approach_distance = approach_distance;
+    task.settings = settings;
+    let robot = Robot::ur5();
+    let ran = py.detach(|| -> Result<PyTraceResult, Error> {
+        let mut run = task.run(&robot)?;
+        let steps: Vec<TaskStep> = run.by_ref().collect();
+        let corners = task.outline.place(task.plane, &task.origin, task.scale);
+        Ok(PyTraceResult {
+            preset: preset_name,
+            home: run.plan().home,
+            corners,
+            steps,
+            report: run.report(),
+            start_error: run.start_error().cloned(),
+            task,
+        })
+    });
+    ran.map_err(|e| trace_error(e, source, planar))
+}
+
+/// The built-in Christmas tree: 25 corners of a closed polygon in the drawing plane (m), x to
+/// the right, y up, the trunk's foot centred on the origin, 0.305 m high; shape (25, 2).
+#[pyfunction]
+pub(crate) fn tree_outline(py: Python<'_>) -> PyResult<Bound<'_, PyArrayDyn<f64>>> {
+    let outline = tree();
+    let data = outline.points().iter().flat_map(|p| [p.x, p.y]).collect();
+    array(py, vec![outline.len(), 2], data)
+}
+
+// ---------------------------------------------------------------------------------------------
+// Segment reports
+
+/// How one segment of the trace ended.
+///
+/// Attributes: `index` (0…4), `name` (e.g. "outline"), `outcome` (an Outcome; its errors are
+/// tool0's to the segment's tool0 goal), `steps`, `sim_time` (simulated seconds).
+#[pyclass(frozen, name = "TraceSegment", module = "ur5")]
+pub(crate) struct PyTraceSegment {
+    inner: TraceSegment,
+}
+
+#[pymethods]
+impl PyTraceSegment {
+    /// The segment's index, 0…4, as in TraceResult.segment.
+    #[getter]
+    fn index(&self) -> usize {
+        self.inner.segment
+    }
+
+    /// The segment's name, e.g. "outline".
+    #[getter]
+    fn name(&self) -> &'static str {
+        TRACE_SEGMENTS[self.inner.segment]
+    }
+
+    /// How the segment's controller ended.
+    #[getter]
+    fn outcome(&self) -> PyOutcome {
+        PyOutcome {
+            inner: self.inner.finish,
+        }
+    }
+
+    /// Steps of the segment.
+    #[getter]
+    fn steps(&self) -> usize {
+        self.inner.finish.steps
+    }
+
+    /// Simulated time the segment took (s).
+    #[getter]
+    fn sim_time(&self) -> f64 {
+        self.inner.sim_time
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "TraceSegment(index={}, name='{}', steps={}, sim_time={:.3}, outcome='{}')",
+            self.inner.segment,
+            TRACE_SEGMENTS[self.inner.segment],
+            self.inner.finish.steps,
+            self.inner.sim_time,
+            outcome_text(&self.inner.finish.outcome)
+        )
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Result
+
+/// The result of trace: the trajectory, the segment reports and the figures of merit.
+///
+/// Arrays (fresh copies, one row per control tick, N in all): `t` (N,) seconds from the start
+/// of the task, `q` (N, 6) joint angles, `segment` (N,) int64 index into TRACE_SEGMENTS, `tip`
+/// (N, 3) the gripper tip in base; `outline` (M, 3) the outline's points placed in base. The
+/// figures of merit, over the outline segment: `max_deviation` and `rms_deviation` (m, the tip's
+/// distance from the outline), `max_rot_error` (rad, from the fixed orientation). Also
+/// `segments` (list of TraceSegment, those that ran), `converged`, `failure`, `method`,
+/// `preset`, `settings`, `plane`, `closed`, `home` (6,), `steps` (N), `sim_time`, `points` (M).
+/// `to_dict()` gives the figures of merit under the JSON keys of `ur5 trace`.
+#[pyclass(frozen, name = "TraceResult", module = "ur5")]
+pub(crate) struct PyTraceResult {
+    preset: &'static str,
+    task: Trace,
+    home: Joints,
+    corners: Vec<Vector3<f64>>,
+    steps: Vec<TaskStep>,
+    report: TraceReport,
+    start_error: Option<(usize, Error)>,
+}
+
+impl PyTraceResult {
+    fn failure_text(&self) -> Option<String> {
+        if self.report.converged {
+            return None;
+        }
+        let ended: Vec<_> = self
+            .report
+            .segments
+            .iter()
+            .map(|s| (s.segment, s.finish))
+            .collect();
+        Some(failure_text(
+            &TRACE_SEGMENTS,
+            &ended,
+            self.start_error.as_ref(),
+        ))
+    }
+}
+
+/// A length in millimetres for the repr.
+fn mm(x: f64) -> String {
+    format!("{:.4} mm", x * 1e3)
+}
+
+#[pymethods]
+impl PyTraceResult {
+    /// Time of each tick from the start of the task (s), shape (N,).
+    #[getter]
+    fn t<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        array(
+            py,
+            vec![self.steps.len()],
+            self.steps.iter().map(|s| s.step.t).collect(),
+        )
+    }
+
+    /// Joint angles of each tick (rad), shape (N, 6).
+    #[getter]
+    fn q<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let data = self
+            .steps
+            .iter()
+            .flat_map(|s| s.step.q.iter().copied())
+            .collect();
+        array(py, vec![self.steps.len(), 6], data)
+    }
+
+    /// The segment of each tick, an index into TRACE_SEGMENTS, int64 shape (N,).
+    #[getter]
+    fn segment<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
+        let data: Vec<i64> = self
+            .steps
+            .iter()
+            .map(|s| i64::try_from(s.segment).unwrap_or(i64::MAX))
+            .collect();
+        PyArray1::from_vec(py, data)
+    }
+
+    /// The gripper tip (the gripper frame's origin) in base at each tick (m), shape (N, 3).
+    #[getter]
+    fn tip<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let data = self
+            .steps
+            .iter()
+            .flat_map(|s| {
+                let p = gripper_pose(&s.step.pose).translation.vector;
+                [p.x, p.y, p.z]
+            })
+            .collect();
+        array(py, vec![self.steps.len(), 3], data)
+    }
+
+    /// The outline's points placed in base (m), shape (M, 3); a closed outline joins the last
+    /// back to the first.
+    #[getter]
+    fn outline<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let data = self.corners.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
+        array(py, vec![self.corners.len(), 3], data)
+    }
+
+    /// The reports of the segments that ran, in order.
+    #[getter]
+    fn segments(&self) -> Vec<PyTraceSegment> {
+        self.report
+            .segments
+            .iter()
+            .map(|&inner| PyTraceSegment { inner })
+            .collect()
+    }
+
+    /// Whether all five segments converged.
+    #[getter]
+    fn converged(&self) -> bool {
+        self.report.converged
+    }
+
+    /// Why the run stopped early, naming the segment ("segment 3 of 5 (outline) aborted: …");
+    /// None when it converged.
+    #[getter]
+    fn failure(&self) -> Option<String> {
+        self.failure_text()
+    }
+
+    /// The largest distance of the gripper tip from the outline over the outline segment (m).
+    #[getter]
+    fn max_deviation(&self) -> f64 {
+        self.report.max_deviation
+    }
+
+    /// The root-mean-square distance of the gripper tip from the outline over the outline
+    /// segment's ticks (m).
+    #[getter]
+    fn rms_deviation(&self) -> f64 {
+        self.report.rms_deviation
+    }
+
+    /// The largest angle between the gripper's orientation and the fixed one over the outline
+    /// segment (rad).
+    #[getter]
+    fn max_rot_error(&self) -> f64 {
+        self.report.max_rot_error
+    }
+
+    /// The method: "ik", "rr", "tj" or "dls".
+    #[getter]
+    fn method(&self) -> &'static str {
+        self.task.method.as_str()
+    }
+
+    /// The preset the settings started from: "precise" or "reference".
+    #[getter]
+    fn preset(&self) -> &'static str {
+        self.preset
+    }
+
+    /// The controller settings in use (a fresh dict of the keyword names, rotation tolerance in
+    /// radians), with "speed", "approach_distance" and "scale".
+    #[getter]
+    fn settings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let dict = crate::control::settings_dict(py, &self.task.settings)?;
+        dict.set_item("speed", self.task.speed)?;
+        dict.set_item("approach_distance", self.task.approach_distance)?;
+        dict.set_item("scale", self.task.scale)?;
+        Ok(dict)
+    }
+
+    /// The drawing plane: "xz", "yz" or "xy" (unused for base-frame points).
+    #[getter]
+    fn plane(&self) -> &'static str {
+        self.task.plane.as_str()
+    }
+
+    /// Whether the outline was closed (the last point joined back to the first).
+    #[getter]
+    fn closed(&self) -> bool {
+        self.task.closed
+    }
+
+    /// The planned home configuration (rad), shape (6,), where the run starts and ends.
+    #[getter]
+    fn home<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.home.as_slice())
+    }
+
+    /// Total number of ticks N.
+    #[getter]
+    fn steps(&self) -> usize {
+        self.report.steps
+    }
+
+    /// Total simulated time (s).
+    #[getter]
+    fn sim_time(&self) -> f64 {
+        self.report.sim_time
+    }
+
+    /// The number of points of the outline, M.
+    #[getter]
+    fn points(&self) -> usize {
+        self.task.outline.len()
+    }
+
+    /// The figures of merit under the JSON keys of `ur5 trace`: "method", "converged",
+    /// "points", "steps", "sim_time", "max_deviation", "rms_deviation", "max_rot_error"
+    /// (metres and radians).
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let dict = PyDict::new(py);
+        dict.set_item("method", self.task.method.as_str())?;
+        dict.set_item("converged", self.report.converged)?;
+        dict.set_item("points", self.task.outline.len())?;
+        dict.set_item("steps", self.report.steps)?;
+        dict.set_item("sim_time", self.report.sim_time)?;
+        dict.set_item("max_deviation", self.report.max_deviation)?;
+        dict.set_item("rms_deviation", self.report.rms_deviation)?;
+        dict.set_item("max_rot_error", self.report.max_rot_error)?;
+        Ok(dict)
+    }
+
+    fn __len__(&self) -> usize {
+        self.steps.len()
+    }
+
+    fn __repr__(&self) -> String {
+        let r = &self.report;
+        let converged = if r.converged { "True" } else { "False" };
+        let mut out = format!(
+            "TraceResult(method='{}', preset='{}', converged={converged}, points={}, steps={}, \
+             sim_time={:.3})\n",
+            self.task.method.as_str(),
+            self.preset,
+            self.task.outline.len(),
+            r.steps,
+            r.sim_time
+        );
+        out.push_str("segments:\n");
+        for (i, name) in TRACE_SEGMENTS.iter().enumerate() {
+            let _ = match r.segments.iter().find(|s| s.segment == i) {
+                Some(s) => writeln!(
+                    out,
+                    "  {}  {name:<23}  {:>6} steps  {:>8.3} s  {}",
+                    i + 1,
+                    s.finish.steps,
+                    s.sim_time,
+                    outcome_text(&s.finish.outcome)
+                ),
+                None => writeln!(out, "  {}  {name:<23}  not run", i + 1),
+            };
+        }
+        let _ = writeln!(
+            out,
+            "\nmax_deviation {}, rms_deviation {}, max_rot_error {:.4e} rad",
+            mm(r.max_deviation),
+            mm(r.rms_deviation),
+            r.max_rot_error
+        );
+        if let Some(failure) = self.failure_text() {
+            let _ = write!(out, "\nstopped: {failure}\n");
+        }
+        out.pop();
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn outline_problems_drop_the_prefix() {
+        let e = Outline::from_csv_str("0,0\n1,x\n").unwrap_err();
+        assert_eq!(outline_problem(&e), "line 2: `x` is not a number");
+    }
+
+    #[test]
+    fn lengths_show_in_millimetres() {
+        assert_eq!(mm(0.000_123_45), "0.1235 mm");
+    }
+}
