@@ -1,7 +1,8 @@
 """UR5 kinematics and control, a binding of the Rust crate ur5-core.
 
 Controllers (ResolvedRate, TransposeJacobian, DampedLeastSquares, JointMove, CartesianLine) are
-iterators of Step with an Outcome at the end; move_place runs the move-and-place task.
+iterators of Step with an Outcome at the end; move_place runs the move-and-place task and trace
+draws an outline with the gripper tip.
 
 Conventions: metres and radians; poses are 4x4 homogeneous matrices (float64 NumPy arrays);
 twists and Jacobian columns are (v, w), linear part first (Murray, Li & Sastry). Every invalid
@@ -17,6 +18,7 @@ input raises :class:`Ur5Error`, a :class:`ValueError` whose message names the ar
 from ._ur5 import (
     GRIPPER_LENGTH,
     MOVE_PLACE_SEGMENTS,
+    TRACE_SEGMENTS,
     UR5_URDF,
     CartesianLine,
     DampedLeastSquares,
@@ -28,6 +30,8 @@ from ._ur5 import (
     Robot,
     SegmentReport,
     Step,
+    TraceResult,
+    TraceSegment,
     TransposeJacobian,
     Ur5Error,
     __version__,
@@ -40,11 +44,14 @@ from ._ur5 import (
     move_place,
     to_base_link,
     tool0_goal,
+    trace,
+    tree_outline,
 )
 
 __all__ = [
     "GRIPPER_LENGTH",
     "MOVE_PLACE_SEGMENTS",
+    "TRACE_SEGMENTS",
     "UR5_URDF",
     "CartesianLine",
     "DampedLeastSquares",
@@ -56,6 +63,8 @@ __all__ = [
     "Robot",
     "SegmentReport",
     "Step",
+    "TraceResult",
+    "TraceSegment",
     "TransposeJacobian",
     "Ur5Error",
     "__version__",
@@ -68,4 +77,6 @@ __all__ = [
     "move_place",
     "to_base_link",
     "tool0_goal",
+    "trace",
+    "tree_outline",
 ]

@@ -14,6 +14,7 @@ from numpy.typing import ArrayLike, NDArray
 __all__ = [
     "GRIPPER_LENGTH",
     "MOVE_PLACE_SEGMENTS",
+    "TRACE_SEGMENTS",
     "UR5_URDF",
     "CartesianLine",
     "DampedLeastSquares",
@@ -25,6 +26,8 @@ __all__ = [
     "Robot",
     "SegmentReport",
     "Step",
+    "TraceResult",
+    "TraceSegment",
     "TransposeJacobian",
     "Ur5Error",
     "__version__",
@@ -37,6 +40,8 @@ __all__ = [
     "move_place",
     "to_base_link",
     "tool0_goal",
+    "trace",
+    "tree_outline",
 ]
 
 __version__: Final[str]
@@ -46,6 +51,8 @@ GRIPPER_LENGTH: Final[float]
 """Distance from the flange to the gripper's tool centre point along tool0's z axis, metres."""
 MOVE_PLACE_SEGMENTS: Final[tuple[str, ...]]
 """The seven segment names of the move-and-place task, in order ("home -> above start", ...)."""
+TRACE_SEGMENTS: Final[tuple[str, ...]]
+"""The five segment names of the trace task, in order ("home -> approach", ..., "outline", ...)."""
 
 class Ur5Error(ValueError):
     """Invalid input; the message starts with the name of the offending argument."""
@@ -536,3 +543,133 @@ def move_place(
     (0.30, -0.45, 0.05) and (-0.30, -0.45, 0.05) m. Planning errors raise Ur5Error; a run that
     stops on the way returns with converged False.
     """
+
+# ----------------------------------------------------------------------------------------------
+# Trace
+
+@final
+class TraceSegment:
+    """How one segment of the trace task ended."""
+
+    @property
+    def index(self) -> int:
+        """The segment's index, 0...4, into TRACE_SEGMENTS."""
+    @property
+    def name(self) -> str:
+        """The segment's name, e.g. "outline"."""
+    @property
+    def outcome(self) -> Outcome:
+        """How its controller ended (errors of tool0 to the segment's tool0 goal)."""
+    @property
+    def steps(self) -> int:
+        """Steps of the segment."""
+    @property
+    def sim_time(self) -> float:
+        """Simulated time the segment took (s)."""
+
+@final
+class TraceResult:
+    """The result of trace; repr shows the segments and the figures of merit."""
+
+    @property
+    def t(self) -> NDArray[np.float64]:
+        """Time of each tick from the start of the task (s), shape (N,)."""
+    @property
+    def q(self) -> NDArray[np.float64]:
+        """Joint angles of each tick (rad), shape (N, 6)."""
+    @property
+    def segment(self) -> NDArray[np.int64]:
+        """Segment index of each tick into TRACE_SEGMENTS, shape (N,)."""
+    @property
+    def tip(self) -> NDArray[np.float64]:
+        """The gripper tip in base at each tick (m), shape (N, 3)."""
+    @property
+    def outline(self) -> NDArray[np.float64]:
+        """The outline's points placed in base (m), shape (M, 3)."""
+    @property
+    def segments(self) -> list[TraceSegment]:
+        """The reports of the segments that ran, in order."""
+    @property
+    def converged(self) -> bool:
+        """Whether all five segments converged."""
+    @property
+    def failure(self) -> Optional[str]:
+        """Why the run stopped early, naming the segment; None when it converged."""
+    @property
+    def max_deviation(self) -> float:
+        """Largest distance of the tip from the outline over the outline segment (m)."""
+    @property
+    def rms_deviation(self) -> float:
+        """Root-mean-square distance of the tip from the outline over the outline segment (m)."""
+    @property
+    def max_rot_error(self) -> float:
+        """Largest angle of the gripper from its fixed orientation over the outline (rad)."""
+    @property
+    def method(self) -> Literal["ik", "rr", "tj", "dls"]:
+        """The method."""
+    @property
+    def preset(self) -> Literal["precise", "reference"]:
+        """The preset the settings started from."""
+    @property
+    def settings(self) -> dict[str, float]:
+        """The settings in use by keyword name, with speed, approach_distance and scale."""
+    @property
+    def plane(self) -> Literal["xz", "yz", "xy"]:
+        """The drawing plane (unused for base-frame points)."""
+    @property
+    def closed(self) -> bool:
+        """Whether the last point was joined back to the first."""
+    @property
+    def home(self) -> NDArray[np.float64]:
+        """The planned home configuration (rad), shape (6,)."""
+    @property
+    def steps(self) -> int:
+        """Total number of ticks N."""
+    @property
+    def sim_time(self) -> float:
+        """Total simulated time (s)."""
+    @property
+    def points(self) -> int:
+        """The number of points of the outline, M."""
+    def to_dict(self) -> dict[str, Union[str, bool, int, float]]:
+        """The figures of merit under the JSON keys of `ur5 trace`.
+
+        Keys: method, converged, points, steps, sim_time, max_deviation, rms_deviation,
+        max_rot_error (metres and radians).
+        """
+    def __len__(self) -> int: ...
+
+def trace(
+    path: Union[str, os.PathLike[str], None] = None,
+    *,
+    shape: Optional[Literal["tree"]] = None,
+    points: Optional[ArrayLike] = None,
+    closed: Optional[bool] = None,
+    plane: Literal["xz", "yz", "xy"] = "xz",
+    origin: Optional[ArrayLike] = None,
+    scale: float = 1.0,
+    method: Literal["ik", "rr", "tj", "dls"] = "rr",
+    speed: Optional[float] = None,
+    approach_distance: float = 0.05,
+    preset: Literal["precise", "reference"] = "precise",
+    gain: Optional[float] = None,
+    dt: Optional[float] = None,
+    position_tolerance: Optional[float] = None,
+    rotation_tolerance: Optional[float] = None,
+    max_steps: Optional[int] = None,
+    max_joint_speed: Optional[float] = None,
+    singularity_threshold: Optional[float] = None,
+    floor_margin: Optional[float] = None,
+) -> TraceResult:
+    """Traces an outline with the gripper tip, its orientation fixed (without the GIL).
+
+    The outline, at most one of: path (a CSV file of x,y or x,y,z lines, metres), points
+    ((N, 2) in the drawing plane or (N, 3) in base), shape "tree" (the default). closed: None
+    is True for the tree, False otherwise. A planar outline is placed by plane, origin (None:
+    (0, -0.45, 0.15) m) and scale. speed None: 0.05 m/s, 0.01 for "tj". Bad input raises
+    Ur5Error (naming the CSV line, or the points out of reach); a file that cannot be read
+    raises its OSError (FileNotFoundError). A run that stops returns with converged False.
+    """
+
+def tree_outline() -> NDArray[np.float64]:
+    """The built-in Christmas tree: 25 corners of a closed polygon (m), shape (25, 2)."""
