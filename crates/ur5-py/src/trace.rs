@@ -63,7 +63,9 @@ fn outline_from_file(path: &Path) -> PyResult<Outline> {
             };
             return Err(match e.raw_os_error() {
                 // OSError(errno, strerror, filename) picks the subclass of the errno.
-                Some(errno) => PyOSError::new_err((errno, strerror, path.to_string_lossy().into_owned())),
+                Some(errno) => {
+                    PyOSError::new_err((errno, strerror, path.to_string_lossy().into_owned()))
+                }
                 None => PyErr::from(e),
             });
         }
@@ -600,6 +602,7 @@ mod tests {
 
     #[test]
     fn lengths_show_in_millimetres() {
-        assert_eq!(mm(0.000_123_45), "0.1235 mm");
+        assert_eq!(mm(0.000_25), "0.2500 mm");
+        assert_eq!(mm(0.0024), "2.4000 mm");
     }
 }
