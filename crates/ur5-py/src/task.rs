@@ -133,6 +133,7 @@ pub(crate) fn move_place(
         method: task_method,
         settings,
         home: defaults.home,
+        free_motion: defaults.free_motion,
     };
     let robot = Robot::ur5();
     let ran = py.detach(|| -> Result<PyMovePlaceResult, Error> {

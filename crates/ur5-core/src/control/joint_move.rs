@@ -3,7 +3,7 @@
 
 use std::iter::FusedIterator;
 
-use super::{AbortReason, Finish, Outcome, Settings, Step};
+use super::{AbortReason, Finish, Outcome, Reference, Settings, Step};
 use crate::lu::Lu6;
 use crate::metrics::pose_distance;
 use crate::{Error, Joints, ManipulabilityTracker, Pose, Result, Robot, Twist, check_joints};
@@ -141,6 +141,17 @@ impl JointMove {
         self.ticks as f64 * self.settings.dt
     }
 
+    /// The tool path of the move as a [`Reference`]: fk of the move's configuration at time
+    /// t, for a Jacobian controller to follow instead of heading straight for the goal pose.
+    pub fn tool_path(&self) -> JointPath {
+        JointPath {
+            robot: self.robot.clone(),
+            q0: self.q0,
+            q1: self.q1,
+            duration: self.duration(),
+        }
+    }
+
     /// The configuration of tick `k` (0 ≤ k ≤ n): exactly q₁ at k = n.
     fn sample(&self, k: usize) -> Joints {
         if k >= self.ticks {
@@ -159,6 +170,34 @@ impl JointMove {
             steps: self.steps,
         });
         None
+    }
+}
+
+/// The tool path of a [`JointMove`]: g(t) = fk(q₀ + s(t/T)·(q₁ − q₀)) with the quintic s,
+/// g(t) = fk(q₁) from T on. A Jacobian controller following it moves the arm as the joint
+/// move would (the same branch, the same clearance of singularities and of the floor) while
+/// closing its own errors.
+#[derive(Debug, Clone)]
+pub struct JointPath {
+    robot: Robot,
+    q0: Joints,
+    q1: Joints,
+    duration: f64,
+}
+
+impl Reference for JointPath {
+    fn pose(&self, t: f64) -> Pose {
+        let tau = if self.duration > 0.0 {
+            (t / self.duration).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+        self.robot
+            .fk(&(self.q0 + (self.q1 - self.q0) * quintic(tau)))
+    }
+
+    fn end_time(&self) -> f64 {
+        self.duration
     }
 }
 

@@ -26,7 +26,7 @@ mod transpose_jacobian;
 pub use cartesian_line::{CartesianLine, IkFollower};
 pub use damped_least_squares::{DampedLeastSquares, DampedLeastSquaresRule, Damping};
 pub(crate) use joint_move::whole_ticks;
-pub use joint_move::{JointMove, QUINTIC_PEAK_VELOCITY, quintic};
+pub use joint_move::{JointMove, JointPath, QUINTIC_PEAK_VELOCITY, quintic};
 pub use reference::{Polyline, Reference, StraightLine};
 pub use resolved_rate::{ResolvedRate, ResolvedRateRule};
 pub use stepper::{JacobianController, Rule};

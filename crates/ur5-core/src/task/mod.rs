@@ -11,7 +11,7 @@ mod trace;
 
 pub use move_place::{
     GOAL_SEGMENTS, HOME_CLEARANCE, HomeRule, MovePlace, MovePlaceRun, Plan, SEGMENTS,
-    SegmentReport, UPRIGHT_HOME, VERTICAL_SEGMENTS, gripper_down,
+    SegmentReport, UPRIGHT_POSTURE, VERTICAL_SEGMENTS, gripper_down, upright_home,
 };
 pub use outline::{Outline, Plane, tree};
 pub use trace::{
@@ -25,6 +25,30 @@ use crate::control::{
     whole_ticks,
 };
 use crate::{Error, Joints, Pose, Result, Robot, wrap_angle};
+
+/// How the Jacobian methods move between the configurations of a task (the segments that are
+/// not straight lines).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum FreeMotion {
+    /// Follow the tool path of the joint move between the configurations
+    /// ([`crate::control::JointPath`]): the arm keeps the goals' branch and the joint move's
+    /// clearance of singularities and of the floor.
+    #[default]
+    JointPath,
+    /// Head straight for the next pose as a fixed goal, as the course project did: the path is
+    /// whatever the controller makes of the error, and may pass singularities.
+    Direct,
+}
+
+impl FreeMotion {
+    /// Its name on the command line: `joint-path`, `direct`.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Self::JointPath => "joint-path",
+            Self::Direct => "direct",
+        }
+    }
+}
 
 /// How the task drives the arm.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -73,9 +97,12 @@ pub struct TaskStep {
 /// What one segment of a task does.
 #[derive(Debug, Clone)]
 pub(crate) enum Motion {
-    /// To a configuration and its tool0 pose: a joint move for `ik`, the controller towards the
-    /// pose for the others.
-    Configuration(Joints, Pose),
+    /// To a configuration: a joint move for `ik`; the Jacobian methods follow the joint
+    /// move's tool path ([`crate::control::JointPath`]).
+    Configuration(Joints),
+    /// To a configuration and its tool0 pose: a joint move for `ik`; the Jacobian methods
+    /// head for the pose as a fixed goal ([`FreeMotion::Direct`]).
+    Direct(Joints, Pose),
     /// Along the straight line between two tool0 poses at `speed` (m/s).
     Line {
         /// Where the line starts.
@@ -136,7 +163,15 @@ pub(crate) fn start_segment(
 ) -> Result<Segment> {
     let (robot, s) = (robot.clone(), *settings);
     Ok(match motion {
-        Motion::Configuration(target, goal) => match method {
+        Motion::Configuration(target) => {
+            let q1 = nearest_turn(target, q, &robot);
+            let joint_move = JointMove::new(robot.clone(), q, &q1, s)?;
+            match method {
+                TaskMethod::Ik => Segment::Joint(joint_move),
+                _ => moving(robot, method, s, q, joint_move.tool_path())?,
+            }
+        }
+        Motion::Direct(target, goal) => match method {
             TaskMethod::Ik => {
                 let q1 = nearest_turn(target, q, &robot);
                 Segment::Joint(JointMove::new(robot, q, &q1, s)?)
@@ -235,11 +270,16 @@ pub const HOME_LIFT: f64 = 0.4;
 /// The wrapped mean of `a` and `b` with joint 2 turned by ±[`HOME_LIFT`] and joint 3 back by
 /// half of it, the sign that puts the gripper higher.
 pub(crate) fn lifted_home(robot: &Robot, a: &Joints, b: &Joints) -> Joints {
+    lifted_home_by(robot, a, b, HOME_LIFT)
+}
+
+/// [`lifted_home`] with joint 2 turned by ±`lift` (rad).
+pub(crate) fn lifted_home_by(robot: &Robot, a: &Joints, b: &Joints, lift: f64) -> Joints {
     let mean = ((a + b) / 2.0).map(wrap_angle);
     let raised = |sign: f64| {
         let mut h = mean;
-        h[1] += sign * HOME_LIFT;
-        h[2] -= sign * HOME_LIFT / 2.0;
+        h[1] += sign * lift;
+        h[2] -= sign * lift / 2.0;
         h
     };
     let height = |h: &Joints| {

@@ -9,7 +9,9 @@
 
 use nalgebra::{Rotation3, Vector3};
 
-use super::{Event, Motion, Runner, TaskMethod, TaskStep, lifted_home};
+use super::{
+    Event, FreeMotion, HOME_LIFT, Motion, Runner, TaskMethod, TaskStep, lifted_home, lifted_home_by,
+};
 use crate::control::{Finish, Outcome, Settings, Step};
 use crate::frames::{gripper_pose, tool0_goal};
 use crate::ik::Elbow;
@@ -65,6 +67,8 @@ pub struct MovePlace {
     pub settings: Settings,
     /// How home is chosen.
     pub home: HomeRule,
+    /// How the Jacobian methods move between configurations.
+    pub free_motion: FreeMotion,
 }
 
 /// How a move-and-place task chooses its home configuration.
@@ -74,11 +78,11 @@ pub enum HomeRule {
     /// [`HOME_LIFT`](super::HOME_LIFT).
     #[default]
     Average,
-    /// The fixed [`UPRIGHT_HOME`].
+    /// The upright posture facing the goals ([`upright_home`]).
     Upright,
-    /// Of the average home, the upright one and the plain mean of the above-pose
-    /// configurations, the one that passes the checks farthest from a singularity (the largest
-    /// smallest manipulability measure).
+    /// Of the average home, the upright one, the plain mean of the above-pose configurations
+    /// and the mean lifted two and three times as far, the one that passes the checks farthest
+    /// from a singularity (the largest smallest manipulability measure).
     Best,
 }
 
@@ -93,17 +97,28 @@ impl HomeRule {
     }
 }
 
-/// A fixed home high over the table (rad): upper arm vertical, forearm 45° above horizontal,
-/// tool pointing down (q₂ + q₃ + q₄ = −π/2, q₅ = −π/2); the gripper about 0.48 m above the
-/// floor, every singularity factor of [`crate::UrGeometry::jacobian_det`] well away from zero.
-pub const UPRIGHT_HOME: [f64; 6] = [
-    -std::f64::consts::FRAC_PI_2,
+/// The upright posture (rad): upper arm vertical, forearm 45° above horizontal, tool pointing
+/// down; q₂ = −π/2, q₃ = ±π/4 and q₅ = ±π/2 with the signs of the goals' branch (so that the way
+/// there crosses no elbow or wrist singularity), q₄ = q₅ − q₂ − q₃ (q₂ + q₃ + q₄ = q₅ puts the
+/// tool axis down). The gripper is then about 0.48 m above the floor.
+pub const UPRIGHT_POSTURE: [f64; 5] = [
     -std::f64::consts::FRAC_PI_2,
     std::f64::consts::FRAC_PI_4,
-    -std::f64::consts::FRAC_PI_4,
+    0.0,
     -std::f64::consts::FRAC_PI_2,
     0.0,
 ];
+
+/// The upright home facing the goals: joint 1 at the wrapped mean of `a`'s and `b`'s, joint 6
+/// likewise, the [`UPRIGHT_POSTURE`] with the signs of `a`'s elbow (q₃) and wrist (q₅).
+pub fn upright_home(a: &Joints, b: &Joints) -> Joints {
+    let mean = ((a + b) / 2.0).map(crate::wrap_angle);
+    let elbow = if a[2] < 0.0 { -1.0 } else { 1.0 };
+    let wrist = if a[4] < 0.0 { -1.0 } else { 1.0 };
+    let [q2, q3, _, q5, _] = UPRIGHT_POSTURE;
+    let (q3, q5) = (elbow * q3, -wrist * q5);
+    Joints::new(mean[0], q2, q3, q5 - q2 - q3, q5, mean[5])
+}
 
 impl MovePlace {
     /// The default tool speed on the vertical lines (m/s): 0.05, and 0.02 for transpose-Jacobian
@@ -126,6 +141,7 @@ impl MovePlace {
             method,
             settings: Settings::precise(method.control_method()),
             home: HomeRule::Average,
+            free_motion: FreeMotion::JointPath,
         }
     }
 }
@@ -257,16 +273,15 @@ impl MovePlace {
 
     fn home(&self, robot: &Robot, q: &[Joints; 4], gripper: &[Pose; 4]) -> Result<Joints> {
         let average = lifted_home(robot, &q[0], &q[2]);
+        let upright = upright_home(&q[0], &q[2]);
         let check = |home: &Joints| self.check_home(robot, home, gripper);
         match self.home {
             HomeRule::Average => check(&average).map(|_| average),
-            HomeRule::Upright => {
-                let upright = Joints::from(UPRIGHT_HOME);
-                check(&upright).map(|_| upright)
-            }
+            HomeRule::Upright => check(&upright).map(|_| upright),
             HomeRule::Best => {
                 let mean = ((q[0] + q[2]) / 2.0).map(crate::wrap_angle);
-                let candidates = [average, Joints::from(UPRIGHT_HOME), mean];
+                let higher = [2.0, 3.0].map(|k| lifted_home_by(robot, &q[0], &q[2], k * HOME_LIFT));
+                let candidates = [average, upright, mean, higher[0], higher[1]];
                 let safest = candidates
                     .iter()
                     .filter_map(|h| check(h).ok().map(|m| (*h, m)))
@@ -341,7 +356,10 @@ impl MovePlace {
                         3 => plan.configurations[2],
                         _ => plan.home,
                     };
-                    Motion::Configuration(target, goal)
+                    match self.free_motion {
+                        FreeMotion::JointPath => Motion::Configuration(target),
+                        FreeMotion::Direct => Motion::Direct(target, goal),
+                    }
                 }
             })
             .collect()

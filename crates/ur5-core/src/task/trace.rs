@@ -359,7 +359,7 @@ impl Trace {
     pub fn run(&self, robot: &Robot) -> Result<TraceRun> {
         let plan = self.plan(robot)?;
         let motions = vec![
-            Motion::Configuration(plan.configurations[0], plan.goals[0]),
+            Motion::Configuration(plan.configurations[0]),
             Motion::Line {
                 from: plan.goals[0],
                 to: plan.goals[1],
@@ -371,7 +371,7 @@ impl Trace {
                 to: plan.goals[3],
                 speed: self.speed,
             },
-            Motion::Configuration(plan.home, plan.goals[4]),
+            Motion::Configuration(plan.home),
         ];
         let runner = Runner::new(robot, self.method, &self.settings, &plan.home, motions)?;
         Ok(TraceRun {
