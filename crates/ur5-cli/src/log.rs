@@ -33,7 +33,6 @@
 //! than every tick, so the file grows linearly with the run.
 
 use std::collections::BTreeMap;
-use std::ffi::OsString;
 use std::fmt;
 use std::io::{self, BufWriter, Seek, Write};
 use std::path::Path;
@@ -47,20 +46,22 @@ use ur5_core::nalgebra::{UnitQuaternion, Vector3};
 use ur5_core::task::{MovePlace, Plan, SEGMENTS, SegmentReport, TaskStep};
 use ur5_core::{Pose, Robot};
 
+use crate::atomic;
+
 /// Largest rate of the arm drawing, Hz of simulation time.
-pub(crate) const ARM_RATE: u64 = 30;
+pub const ARM_RATE: u64 = 30;
 
 /// Period of the path updates, s of simulation time.
-pub(crate) const PATH_PERIOD: f64 = 0.25;
+pub const PATH_PERIOD: f64 = 0.25;
 
 /// Smallest distance between consecutive points of the path (m).
-pub(crate) const PATH_SPACING: f64 = 0.001;
+pub const PATH_SPACING: f64 = 0.001;
 
 /// Most points the path strip holds.
-pub(crate) const PATH_MAX_POINTS: usize = 2000;
+pub const PATH_MAX_POINTS: usize = 2000;
 
 /// The links published in `/tf`, in chain order: DH frame i + 1 is published as `LINKS[i]`.
-pub(crate) const LINKS: [&str; 6] = [
+pub const LINKS: [&str; 6] = [
     "shoulder_link",
     "upper_arm_link",
     "forearm_link",
@@ -70,7 +71,7 @@ pub(crate) const LINKS: [&str; 6] = [
 ];
 
 /// The goal frames (children of `base`) and the plan's gripper goal index of each.
-pub(crate) const GOAL_FRAMES: [(&str, usize); 5] = [
+pub const GOAL_FRAMES: [(&str, usize); 5] = [
     ("above_start", 0),
     ("start", 1),
     ("above_target", 3),
@@ -89,7 +90,7 @@ pub(crate) mod level {
 }
 
 /// What is logged besides the steps: the robot, the task and its plan, and the method's name.
-pub(crate) struct RunLog<'a> {
+pub struct RunLog<'a> {
     /// The robot that ran.
     pub robot: &'a Robot,
     /// The task's inputs.
@@ -102,7 +103,7 @@ pub(crate) struct RunLog<'a> {
 
 /// Why a log could not be written.
 #[derive(Debug)]
-pub(crate) enum LogError {
+pub enum LogError {
     /// The file system refused (creating, writing, syncing or renaming the file).
     Io(io::Error),
     /// The MCAP writer failed.
@@ -159,41 +160,24 @@ impl From<serde_json::Error> for LogError {
 /// Writes the whole log to `path` atomically: into a temporary file in the same directory,
 /// synced and renamed over `path` on success. On any error the temporary file is removed and
 /// `path` is left as it was (absent, or the previous file).
-pub(crate) fn write_mcap(
+pub fn write_mcap(
     path: &Path,
     log: &RunLog,
     steps: &[TaskStep],
     reports: &[SegmentReport],
 ) -> Result<(), LogError> {
-    let name = path
-        .file_name()
-        .ok_or_else(|| LogError::Path(path.display().to_string()))?;
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let mut prefix = OsString::from(".");
-    prefix.push(name);
-    prefix.push(".");
-    let mut builder = tempfile::Builder::new();
-    builder.prefix(&prefix).suffix(".partial");
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        // The creation mode is masked by the umask, like any new file's.
-        builder.permissions(std::fs::Permissions::from_mode(0o666));
-    }
-    let tmp = builder.tempfile_in(dir)?;
+    let (dir, name) =
+        atomic::split(path).ok_or_else(|| LogError::Path(path.display().to_string()))?;
+    let tmp = atomic::temp_in(dir, name)?;
     // Every early return below drops the temporary file, which deletes it.
     let out = write_mcap_to(BufWriter::new(tmp), log, steps, reports)?;
     let tmp = out.into_inner().map_err(io::IntoInnerError::into_error)?;
-    tmp.as_file().sync_all()?;
-    tmp.persist(path).map_err(|e| LogError::Io(e.error))?;
+    atomic::commit(tmp, path)?;
     Ok(())
 }
 
 /// Writes the whole log into `w` and returns it (a complete MCAP file from where `w` was).
-pub(crate) fn write_mcap_to<W: Write + Seek>(
+pub fn write_mcap_to<W: Write + Seek>(
     w: W,
     log: &RunLog,
     steps: &[TaskStep],
@@ -1444,6 +1428,7 @@ mod schema {
 #[cfg(test)]
 mod tests {
     use std::collections::HashMap;
+    use std::ffi::OsString;
     use std::io::Cursor;
     use std::sync::OnceLock;
 

@@ -8,7 +8,6 @@
 
 mod fk;
 mod ik;
-mod log;
 mod move_place;
 mod parse;
 

@@ -7,6 +7,7 @@ use std::time::Instant;
 
 use clap::{Args, ValueEnum};
 use serde::Serialize;
+use ur5_cli::{RunLog, write_mcap};
 use ur5_core::control::{Outcome as ControlOutcome, Settings};
 use ur5_core::nalgebra::{Rotation3, Translation3};
 use ur5_core::task::{
@@ -15,7 +16,6 @@ use ur5_core::task::{
 };
 use ur5_core::{Pose, Robot};
 
-use crate::log::{RunLog, write_mcap};
 use crate::{Failure, Outcome, parse};
 
 /// Arguments of `ur5 move-place`.
