@@ -3,11 +3,12 @@
 //! the two goals.
 
 use std::io::{self, IsTerminal, Write};
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use clap::{Args, ValueEnum};
 use serde::Serialize;
-use ur5_cli::{RunLog, write_mcap};
+use ur5_cli::{RunLog, write_mcap, write_plot};
 use ur5_core::control::{Outcome as ControlOutcome, Settings};
 use ur5_core::nalgebra::{Rotation3, Translation3};
 use ur5_core::task::{
@@ -90,7 +91,13 @@ pub struct MovePlaceArgs {
     /// Where to write the run's MCAP log for Foxglove or Lichtblick (written whole or not at
     /// all). Default: move-place-<METHOD>.mcap in the current directory.
     #[arg(long, value_name = "FILE.mcap")]
-    out: Option<std::path::PathBuf>,
+    out: Option<PathBuf>,
+    /// Also draw the run as a PNG image (1600 × 900, written whole or not at all): a 3D view of
+    /// the arm at home, above the start, at the start, above the target, at the target and home
+    /// again, with the gripper path and the goal frames; beside it the position and rotation
+    /// errors against simulated time, one colour per segment. No plot by default.
+    #[arg(long, value_name = "FILE.png")]
+    plot: Option<PathBuf>,
 }
 
 /// The method of the task (`--method`).
@@ -386,29 +393,57 @@ fn drive(run: &mut MovePlaceRun, progress: &Progress) -> Vec<TaskStep> {
     steps
 }
 
-/// The log file: `--out`, or move-place-<method>.mcap. Its directory must exist, so that a bad
-/// path is refused before any motion.
-fn log_path(args: &MovePlaceArgs) -> Result<std::path::PathBuf, Failure> {
+/// The log file: `--out`, or move-place-<method>.mcap.
+fn log_path(args: &MovePlaceArgs) -> Result<PathBuf, Failure> {
     let path = args.out.clone().unwrap_or_else(|| {
         format!("move-place-{}.mcap", args.method.task_method().as_str()).into()
     });
+    checked_path(path, "--out")
+}
+
+/// An output file of `flag`: its directory must exist, so that a bad path is refused before any
+/// motion.
+fn checked_path(path: PathBuf, flag: &str) -> Result<PathBuf, Failure> {
     let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => std::path::PathBuf::from("."),
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
     };
     if path.file_name().is_none() || !dir.is_dir() {
         return Err(Failure::Input(format!(
-            "--out: {} is not a file in an existing directory",
+            "{flag}: {} is not a file in an existing directory",
             path.display()
         )));
     }
     Ok(path)
 }
 
+/// Writes the log to `path`, then the plot if asked, before anything is printed: if either
+/// fails, stdout stays empty (a plot that fails leaves the log written).
+fn write_files(
+    log: &RunLog,
+    steps: &[TaskStep],
+    reports: &[SegmentReport],
+    path: &Path,
+    plot_path: Option<&Path>,
+) -> Result<(), Failure> {
+    write_mcap(path, log, steps, reports)
+        .map_err(|e| Failure::Input(format!("--out {}: {e}", path.display())))?;
+    if let Some(plot_path) = plot_path {
+        write_plot(plot_path, log, steps, reports)
+            .map_err(|e| Failure::Input(format!("--plot {}: {e}", plot_path.display())))?;
+    }
+    Ok(())
+}
+
 /// Validates, plans, runs and prints.
 pub fn run(args: &MovePlaceArgs, out: &mut impl Write) -> Result<Outcome, Failure> {
     let request = args.validate()?;
     let path = log_path(args)?;
+    let plot_path = args
+        .plot
+        .clone()
+        .map(|p| checked_path(p, "--plot"))
+        .transpose()?;
     let robot = Robot::ur5();
     let clock = Instant::now();
     // Planning refuses unreachable and unsafe goals before any motion.
@@ -416,16 +451,13 @@ pub fn run(args: &MovePlaceArgs, out: &mut impl Write) -> Result<Outcome, Failur
     let plan = *run.plan();
     let steps = drive(&mut run, &Progress::new(!request.quiet));
     let compute_time = clock.elapsed().as_secs_f64();
-    // The log is written before anything is printed: if it fails, stdout stays empty.
-    let method = request.task.method.as_str();
     let log = RunLog {
         robot: &robot,
         task: &request.task,
         plan: &plan,
-        method,
+        method: request.task.method.as_str(),
     };
-    write_mcap(&path, &log, &steps, run.reports())
-        .map_err(|e| Failure::Input(format!("--out {}: {e}", path.display())))?;
+    write_files(&log, &steps, run.reports(), &path, plot_path.as_deref())?;
     let converged = run.converged();
     let report = report(request.task.method, converged, run.reports(), compute_time);
     if request.json {
@@ -440,6 +472,9 @@ pub fn run(args: &MovePlaceArgs, out: &mut impl Write) -> Result<Outcome, Failur
             "log: {} (open it in Foxglove or Lichtblick)",
             path.display()
         )?;
+        if let Some(plot_path) = &plot_path {
+            writeln!(out, "plot: {}", plot_path.display())?;
+        }
     }
     Ok(
         match stop_message(run.reports(), converged, run.start_error()) {

@@ -356,3 +356,79 @@ fn the_log_is_written_whole_or_not_at_all() {
         .collect();
     assert_eq!(leftovers.len(), 2, "{leftovers:?}");
 }
+
+/// The names of the files in `dir`, sorted.
+fn listing(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .expect("listing")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
+/// `--plot` writes a PNG of the figure's size beside the log, and says so.
+#[test]
+fn the_plot_is_a_png_of_the_expected_size() {
+    let dir = tempfile::tempdir().expect("a directory");
+    let o = ur5_in(dir.path(), &["--method", "rr", "--plot", "out.png"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(stdout(&o).contains("plot: out.png"), "{}", stdout(&o));
+    assert_eq!(listing(dir.path()), ["move-place-rr.mcap", "out.png"]);
+    let bytes = std::fs::read(dir.path().join("out.png")).expect("the plot exists");
+    // The PNG signature, then the IHDR chunk: length 13, type, width and height (big-endian).
+    assert!(bytes.starts_with(b"\x89PNG\r\n\x1a\n"));
+    assert_eq!(&bytes[8..16], b"\x00\x00\x00\x0dIHDR");
+    let be = |i: usize| u32::from_be_bytes([bytes[i], bytes[i + 1], bytes[i + 2], bytes[i + 3]]);
+    assert_eq!((be(16), be(20)), ur5_cli::PLOT_SIZE);
+    let image = image::load_from_memory_with_format(&bytes, image::ImageFormat::Png)
+        .expect("the PNG decodes");
+    assert_eq!((image.width(), image.height()), ur5_cli::PLOT_SIZE);
+    let mcap = std::fs::read(dir.path().join("move-place-rr.mcap")).expect("the log exists");
+    assert!(mcap.starts_with(b"\x89MCAP0\r\n") && mcap.ends_with(b"\x89MCAP0\r\n"));
+}
+
+/// A plot path in a directory that does not exist is bad input, refused before the run: exit 2,
+/// one line naming it, and no file at all.
+#[test]
+fn a_plot_in_a_missing_directory_is_refused_before_the_run() {
+    let dir = tempfile::tempdir().expect("a directory");
+    let o = ur5_in(dir.path(), &["--plot", "missing/out.png"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(o.stdout.is_empty(), "{}", stdout(&o));
+    let err = stderr(&o);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains("--plot") && err.contains("missing/out.png"),
+        "{err}"
+    );
+    assert!(listing(dir.path()).is_empty());
+}
+
+/// A plot that cannot be written after the run (here its path is a directory): exit 2, one line
+/// naming it, nothing on stdout, the log written and no partial file left.
+#[test]
+fn a_plot_that_cannot_be_written_leaves_no_file_and_the_log() {
+    let dir = tempfile::tempdir().expect("a directory");
+    std::fs::create_dir(dir.path().join("out.png")).expect("a directory named out.png");
+    let o = ur5_in(dir.path(), &["--method", "ik", "--plot", "out.png"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(o.stdout.is_empty(), "{}", stdout(&o));
+    let err = stderr(&o);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.starts_with("error: --plot out.png: cannot write the plot: "),
+        "{err}"
+    );
+    assert_eq!(listing(dir.path()), ["move-place-ik.mcap", "out.png"]);
+    assert!(dir.path().join("out.png").is_dir());
+    assert!(listing(&dir.path().join("out.png")).is_empty());
+}
+
+#[test]
+fn help_explains_the_plot() {
+    let o = ur5(&["--help"]);
+    let text = stdout(&o);
+    assert!(text.contains("--plot <FILE.png>"), "{text}");
+    assert!(text.contains("errors against simulated time"), "{text}");
+}

@@ -1,0 +1,857 @@
+//! The figure of a move-and-place run, a PNG of [`PLOT_SIZE`] pixels drawn with plotters and the
+//! embedded DejaVu Sans font (no system fonts are looked up).
+//!
+//! Left, a 3D view in `base` (metres, z up) of the arm at the six key moments of the task: home,
+//! above the start, at the start, above the target, at the target and home again, each drawn
+//! through the base, the origins of the DH frames 1…6 of [`Robot::frames`] and the gripper's
+//! tool centre point (as the `/scene/arm` drawing of the MCAP log), with the gripper's path and
+//! the goal frames (x red, y green, z blue). Home is the plan's; the other moments are the last
+//! step of the segment that ends there, shown if that segment converged, so a run that stopped
+//! early shows the moments it reached.
+//! Right, against the simulated time, the position error d_R3 (mm) and the rotation error |ω|
+//! (degrees) of tool0 to its goal at each step, one colour per segment, on log scales, with the
+//! tolerances of convergence.
+//!
+//! [`Robot::frames`]: ur5_core::Robot::frames
+
+use std::fmt;
+use std::io::{self, BufWriter, Write};
+use std::ops::Range;
+use std::path::Path;
+use std::sync::OnceLock;
+
+use image::ImageEncoder;
+use image::codecs::png::PngEncoder;
+use plotters::coord::Shift;
+use plotters::coord::cartesian::Cartesian3d;
+use plotters::coord::types::RangedCoordf64;
+use plotters::prelude::*;
+use plotters::style::{FontStyle, register_font};
+use ur5_core::control::Outcome;
+use ur5_core::frames::gripper_pose;
+use ur5_core::nalgebra::Vector3;
+use ur5_core::task::{SEGMENTS, SegmentReport, TaskStep};
+use ur5_core::{Joints, Pose};
+
+use crate::atomic;
+use crate::log::{GOAL_FRAMES, RunLog, outcome_level};
+
+/// Width and height of the figure (pixels).
+pub const PLOT_SIZE: (u32, u32) = (1600, 900);
+
+/// Why a figure could not be made or written.
+#[derive(Debug)]
+pub enum PlotError {
+    /// The file system refused (creating, writing, syncing or renaming the file).
+    Io(io::Error),
+    /// The embedded font could not be loaded.
+    Font,
+    /// Drawing failed.
+    Draw(String),
+    /// The PNG encoder failed.
+    Encode(image::ImageError),
+    /// The path names no file.
+    Path(String),
+}
+
+impl fmt::Display for PlotError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Io(e) => write!(f, "cannot write the plot: {e}"),
+            Self::Font => write!(f, "cannot load the embedded font"),
+            Self::Draw(e) => write!(f, "cannot draw the plot: {e}"),
+            Self::Encode(e) => write!(f, "cannot encode the plot as PNG: {e}"),
+            Self::Path(p) => write!(f, "the plot path names no file: {p}"),
+        }
+    }
+}
+
+impl std::error::Error for PlotError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            Self::Io(e) => Some(e),
+            Self::Encode(e) => Some(e),
+            Self::Font | Self::Draw(_) | Self::Path(_) => None,
+        }
+    }
+}
+
+impl From<io::Error> for PlotError {
+    fn from(e: io::Error) -> Self {
+        Self::Io(e)
+    }
+}
+
+impl From<image::ImageError> for PlotError {
+    fn from(e: image::ImageError) -> Self {
+        Self::Encode(e)
+    }
+}
+
+impl<E: std::error::Error + Send + Sync> From<DrawingAreaErrorKind<E>> for PlotError {
+    fn from(e: DrawingAreaErrorKind<E>) -> Self {
+        Self::Draw(e.to_string())
+    }
+}
+
+/// Writes the figure of a run to `path` as a PNG, atomically: it is drawn in memory, written
+/// into a temporary file in the same directory, synced and renamed over `path`. On any error
+/// `path` is left as it was (absent, or the previous file) and no temporary file remains.
+pub fn write_plot(
+    path: &Path,
+    log: &RunLog,
+    steps: &[TaskStep],
+    reports: &[SegmentReport],
+) -> Result<(), PlotError> {
+    let (dir, name) =
+        atomic::split(path).ok_or_else(|| PlotError::Path(path.display().to_string()))?;
+    let rgb = render(log, steps, reports)?;
+    let tmp = atomic::temp_in(dir, name)?;
+    // Every early return below drops the temporary file, which deletes it.
+    let out = encode(&rgb, BufWriter::new(tmp))?;
+    let tmp = out.into_inner().map_err(io::IntoInnerError::into_error)?;
+    atomic::commit(tmp, path)?;
+    Ok(())
+}
+
+/// Writes the figure of a run into `w` as a PNG of [`PLOT_SIZE`] and returns it.
+pub fn write_plot_to<W: Write>(
+    w: W,
+    log: &RunLog,
+    steps: &[TaskStep],
+    reports: &[SegmentReport],
+) -> Result<W, PlotError> {
+    encode(&render(log, steps, reports)?, w)
+}
+
+/// The RGB image as a PNG into `w`.
+fn encode<W: Write>(rgb: &[u8], mut w: W) -> Result<W, PlotError> {
+    let (width, height) = PLOT_SIZE;
+    PngEncoder::new(&mut w).write_image(rgb, width, height, image::ColorType::Rgb8)?;
+    Ok(w)
+}
+
+/// The font family of every text, registered once from the embedded DejaVu Sans.
+const FONT: &str = "sans-serif";
+
+/// Registers the embedded font under [`FONT`] (once per process).
+fn register_fonts() -> Result<(), PlotError> {
+    static REGISTERED: OnceLock<bool> = OnceLock::new();
+    let ok = REGISTERED.get_or_init(|| {
+        register_font(FONT, FontStyle::Normal, dejavu::sans::regular()).is_ok()
+            && register_font(FONT, FontStyle::Bold, dejavu::sans::bold()).is_ok()
+    });
+    if *ok { Ok(()) } else { Err(PlotError::Font) }
+}
+
+/// The figure as RGB pixels, row by row.
+fn render(
+    log: &RunLog,
+    steps: &[TaskStep],
+    reports: &[SegmentReport],
+) -> Result<Vec<u8>, PlotError> {
+    register_fonts()?;
+    let (width, height) = PLOT_SIZE;
+    let mut rgb = vec![255; width as usize * height as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, PLOT_SIZE).into_drawing_area();
+        root.fill(&WHITE)?;
+        let body = root.titled(&title(log, steps, reports), (FONT, 26, FontStyle::Bold))?;
+        let (left, right) = body.split_horizontally(900);
+        draw_arm(&left, log, steps, reports)?;
+        draw_errors(&right, log, steps)?;
+        root.present()?;
+    }
+    Ok(rgb)
+}
+
+/// The figure's title: the method, the steps and simulated time, and how the run ended.
+fn title(log: &RunLog, steps: &[TaskStep], reports: &[SegmentReport]) -> String {
+    let end = match reports
+        .iter()
+        .find(|r| r.finish.outcome != Outcome::Converged)
+    {
+        Some(r) => format!(
+            "segment {} ({}) {}",
+            r.segment + 1,
+            SEGMENTS.get(r.segment).copied().unwrap_or("unknown"),
+            outcome_level(&r.finish.outcome).1
+        ),
+        None if reports.len() == SEGMENTS.len() => "every segment converged".to_owned(),
+        None => format!("{} of {} segments converged", reports.len(), SEGMENTS.len()),
+    };
+    format!(
+        "ur5 move-place, method {}: {} steps, {:.2} s simulated, {end}",
+        log.method,
+        steps.len(),
+        steps.last().map_or(0.0, |s| s.step.t)
+    )
+}
+
+/// A point of `base` in the 3D chart's coordinates, (y, z, x): the chart's vertical axis is its
+/// second, and a cyclic permutation keeps the frame right-handed.
+fn chart_point(p: &Vector3<f64>) -> (f64, f64, f64) {
+    (p.y, p.z, p.x)
+}
+
+/// One of the six key moments: its name, colour, line width and the arm's configuration.
+struct Moment {
+    name: &'static str,
+    color: RGBColor,
+    width: u32,
+    q: Joints,
+}
+
+/// The names, colours and line widths of the key moments, and the segment each ends (`None`:
+/// the start of the run). Home is drawn wide, so that home again, narrower on top of it, shows
+/// both.
+const MOMENTS: [(&str, RGBColor, u32, Option<usize>); 6] = [
+    ("home", RGBColor(0, 0, 0), 7, None),
+    ("above start", RGBColor(31, 119, 180), 3, Some(0)),
+    ("at start", RGBColor(23, 190, 207), 3, Some(1)),
+    ("above target", RGBColor(255, 127, 14), 3, Some(3)),
+    ("at target", RGBColor(214, 39, 40), 3, Some(4)),
+    ("home again", RGBColor(148, 103, 189), 3, Some(6)),
+];
+
+/// The key moments the run reached: home, then the last step of each segment that ends at one,
+/// if the segment converged; and, if a segment did not converge, the last step.
+fn moments(log: &RunLog, steps: &[TaskStep], reports: &[SegmentReport]) -> Vec<Moment> {
+    let converged = |s| {
+        reports
+            .iter()
+            .any(|r| r.segment == s && r.finish.outcome == Outcome::Converged)
+    };
+    let reached = MOMENTS.iter().filter_map(|&(name, color, width, segment)| {
+        let q = match segment {
+            None => Some(log.plan.home),
+            Some(s) if converged(s) => steps.iter().rfind(|t| t.segment == s).map(|t| t.step.q),
+            Some(_) => None,
+        };
+        q.map(|q| Moment {
+            name,
+            color,
+            width,
+            q,
+        })
+    });
+    let stopped = reports
+        .iter()
+        .find(|r| r.finish.outcome != Outcome::Converged)
+        .and(steps.last())
+        .map(|t| Moment {
+            name: "where it stopped",
+            color: STOPPED_COLOR,
+            width: 3,
+            q: t.step.q,
+        });
+    reached.chain(stopped).collect()
+}
+
+/// Colour of the arm where a run stopped.
+const STOPPED_COLOR: RGBColor = RGBColor(140, 86, 75);
+
+/// The arm's polyline at `q`: the base, the DH frame origins and the gripper.
+fn arm_points(log: &RunLog, q: &Joints) -> Vec<Vector3<f64>> {
+    let frames = log.robot.frames(q);
+    std::iter::once(Vector3::zeros())
+        .chain(frames.iter().map(|f| f.translation.vector))
+        .chain(std::iter::once(gripper_pose(&frames[5]).translation.vector))
+        .collect()
+}
+
+/// Most points of the gripper path drawn.
+const PATH_POINTS: usize = 2000;
+
+/// The gripper's positions over the run, at most [`PATH_POINTS`] of them, the last included.
+fn gripper_path(steps: &[TaskStep]) -> Vec<Vector3<f64>> {
+    let stride = steps.len().div_ceil(PATH_POINTS).max(1);
+    let every = steps.iter().step_by(stride);
+    every
+        .chain(
+            steps
+                .last()
+                .filter(|_| !(steps.len() - 1).is_multiple_of(stride)),
+        )
+        .map(|s| gripper_pose(&s.step.pose).translation.vector)
+        .collect()
+}
+
+/// Length of the goal frames' axes (m).
+const AXIS_LENGTH: f64 = 0.06;
+
+/// The three axes of a goal frame: the origin and the end of each, x, y, z.
+fn triad(g: &Pose) -> [(Vector3<f64>, Vector3<f64>); 3] {
+    let o = g.translation.vector;
+    let r = g.rotation.matrix();
+    [0, 1, 2].map(|i| (o, o + r.column(i) * AXIS_LENGTH))
+}
+
+/// A cube around every finite point, in chart coordinates, so that the view keeps the arm's
+/// proportions; the floor (z = 0) is always in it.
+fn cube(points: &[Vector3<f64>]) -> [Range<f64>; 3] {
+    let finite = points.iter().filter(|p| p.iter().all(|c| c.is_finite()));
+    let (lo, hi) = finite.fold(
+        (Vector3::zeros(), Vector3::zeros()),
+        |(lo, hi): (Vector3<f64>, Vector3<f64>), p| (lo.inf(p), hi.sup(p)),
+    );
+    let half = ((hi - lo).max() / 2.0 * 1.1).clamp(0.1, 10.0);
+    let c = (lo + hi) / 2.0;
+    let range = |m: f64| (m - half)..(m + half);
+    let z = lo.z.min(0.0)..(lo.z.min(0.0) + 2.0 * half);
+    [range(c.y), z, range(c.x)]
+}
+
+/// Colours of the goal frames' x, y and z axes.
+const AXIS_COLORS: [RGBColor; 3] = [
+    RGBColor(220, 0, 0),
+    RGBColor(0, 160, 0),
+    RGBColor(0, 0, 220),
+];
+
+/// Colour of the gripper path.
+const PATH_COLOR: RGBColor = RGBColor(120, 120, 120);
+
+/// The 3D view: the arm at the key moments, the gripper path and the goal frames.
+fn draw_arm(
+    area: &DrawingArea<BitMapBackend, Shift>,
+    log: &RunLog,
+    steps: &[TaskStep],
+    reports: &[SegmentReport],
+) -> Result<(), PlotError> {
+    let moments: Vec<(Moment, Vec<Vector3<f64>>)> = moments(log, steps, reports)
+        .into_iter()
+        .map(|m| {
+            let points = arm_points(log, &m.q);
+            (m, points)
+        })
+        .collect();
+    let path = gripper_path(steps);
+    let goals: Vec<(&str, Pose)> = GOAL_FRAMES
+        .iter()
+        .map(|&(name, i)| (name, log.plan.gripper_goals[i]))
+        .collect();
+    let all: Vec<Vector3<f64>> = moments
+        .iter()
+        .flat_map(|(_, p)| p.iter().copied())
+        .chain(path.iter().copied())
+        .chain(goals.iter().map(|(_, g)| g.translation.vector))
+        .collect();
+    let [y, z, x] = cube(&all);
+    let mut chart = ChartBuilder::on(area)
+        .caption(
+            "The arm at the six key moments, the gripper path and the goal frames",
+            (FONT, 18),
+        )
+        .margin(10)
+        .build_cartesian_3d(y.clone(), z.clone(), x.clone())?;
+    chart.with_projection(|mut p| {
+        // Seen from the front (−y of base, where the goals are), a little from the right and
+        // from above: x to the right, y into the picture, z up.
+        p.yaw = -2.1;
+        p.pitch = 0.4;
+        p.scale = 0.8;
+        p.into_matrix()
+    });
+    chart
+        .configure_axes()
+        .label_style((FONT, 13))
+        .x_labels(5)
+        .y_labels(5)
+        .z_labels(5)
+        .max_light_lines(1)
+        .x_formatter(&tick)
+        .y_formatter(&tick)
+        .z_formatter(&tick)
+        .draw()?;
+    axis_names(&mut chart, [&y, &z, &x])?;
+    draw_path(&mut chart, &path)?;
+    draw_goals(&mut chart, &goals)?;
+    for (moment, points) in &moments {
+        draw_moment(&mut chart, moment, points)?;
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .label_font((FONT, 15))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()?;
+    Ok(())
+}
+
+/// A tick label of the 3D view: metres with two decimals, without the sign of a value that
+/// rounds to zero.
+fn tick(v: &f64) -> String {
+    let text = format!("{v:.2}");
+    match text.strip_prefix('-') {
+        Some(rest) if rest.bytes().all(|b| b == b'0' || b == b'.') => rest.to_owned(),
+        _ => text,
+    }
+}
+
+/// The 3D chart of [`draw_arm`].
+type Chart3d<'a, 'b> = ChartContext<
+    'a,
+    BitMapBackend<'b>,
+    Cartesian3d<RangedCoordf64, RangedCoordf64, RangedCoordf64>,
+>;
+
+/// The names of the axes of `base` beside the edges that carry their ticks (which depend on
+/// the projection only), in chart coordinates (y, z, x): the front and the left edges of the
+/// floor, and the front right vertical edge.
+fn axis_names(chart: &mut Chart3d, [y, z, x]: [&Range<f64>; 3]) -> Result<(), PlotError> {
+    let style = (FONT, 16).into_font().color(&BLACK);
+    let middle = |r: &Range<f64>| (r.start + r.end) / 2.0;
+    let names = [
+        ("x (m)", (y.start, z.start, middle(x)), (10, 45)),
+        ("y (m)", (middle(y), z.start, x.start), (-80, 25)),
+        ("z (m)", (y.start, z.end, x.end), (-10, -30)),
+    ];
+    for (name, at, offset) in names {
+        chart
+            .plotting_area()
+            .draw(&(EmptyElement::at(at) + Text::new(name, offset, style.clone())))?;
+    }
+    Ok(())
+}
+
+/// The gripper's path, a thin grey line.
+fn draw_path(chart: &mut Chart3d, path: &[Vector3<f64>]) -> Result<(), PlotError> {
+    chart
+        .draw_series(LineSeries::new(
+            path.iter().map(chart_point),
+            PATH_COLOR.stroke_width(2),
+        ))?
+        .label("gripper path")
+        .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], PATH_COLOR.stroke_width(2)));
+    Ok(())
+}
+
+/// The goal frames: three axes each, and the goal's name.
+fn draw_goals(chart: &mut Chart3d, goals: &[(&str, Pose)]) -> Result<(), PlotError> {
+    for (name, g) in goals {
+        for ((a, b), color) in triad(g).iter().zip(AXIS_COLORS) {
+            chart.draw_series(std::iter::once(PathElement::new(
+                [chart_point(a), chart_point(b)],
+                color.stroke_width(2),
+            )))?;
+        }
+        let label = Text::new(
+            name.to_string(),
+            (8, -20),
+            (FONT, 13).into_font().color(&BLACK),
+        );
+        chart
+            .plotting_area()
+            .draw(&(EmptyElement::at(chart_point(&g.translation.vector)) + label))?;
+    }
+    Ok(())
+}
+
+/// The arm at one moment: its links as a line and its joints as dots.
+fn draw_moment(
+    chart: &mut Chart3d,
+    moment: &Moment,
+    points: &[Vector3<f64>],
+) -> Result<(), PlotError> {
+    let style = moment.color.stroke_width(moment.width);
+    chart
+        .draw_series(LineSeries::new(points.iter().map(chart_point), style))?
+        .label(moment.name)
+        .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], style));
+    let radius = moment.width + 1;
+    chart.draw_series(
+        points
+            .iter()
+            .map(|p| Circle::new(chart_point(p), radius, moment.color.filled())),
+    )?;
+    Ok(())
+}
+
+/// Colours of the segments in the error plots.
+const SEGMENT_COLORS: [RGBColor; 7] = [
+    RGBColor(31, 119, 180),
+    RGBColor(23, 190, 207),
+    RGBColor(44, 160, 44),
+    RGBColor(255, 127, 14),
+    RGBColor(214, 39, 40),
+    RGBColor(227, 119, 194),
+    RGBColor(148, 103, 189),
+];
+
+/// One error plotted against time.
+struct ErrorPlot {
+    caption: &'static str,
+    axis: &'static str,
+    /// The error of a step in the plot's unit.
+    value: fn(&TaskStep) -> f64,
+    /// The tolerance of convergence in the plot's unit.
+    tolerance: f64,
+}
+
+/// The two error plots, one above the other.
+fn draw_errors(
+    area: &DrawingArea<BitMapBackend, Shift>,
+    log: &RunLog,
+    steps: &[TaskStep],
+) -> Result<(), PlotError> {
+    let s = &log.task.settings;
+    let plots = [
+        ErrorPlot {
+            caption: "Position error of tool0 to its goal",
+            axis: "d_R3 (mm)",
+            value: |s| s.step.d_r3 * 1e3,
+            tolerance: s.position_tolerance * 1e3,
+        },
+        ErrorPlot {
+            caption: "Rotation error of tool0 to its goal",
+            axis: "|ω| (degrees)",
+            value: |s| s.step.xi.w.norm().to_degrees(),
+            tolerance: s.rotation_tolerance.to_degrees(),
+        },
+    ];
+    let end = steps
+        .last()
+        .map(|s| s.step.t)
+        .filter(|t| t.is_finite() && *t > 0.0)
+        .unwrap_or(1.0);
+    let (charts, legend) = area.split_vertically(area.dim_in_pixel().1.saturating_sub(100));
+    for (area, plot) in charts.split_evenly((2, 1)).iter().zip(&plots) {
+        draw_error(area, plot, steps, end)?;
+    }
+    draw_segment_legend(&legend)
+}
+
+/// Style of the tolerance lines.
+fn tolerance_style() -> ShapeStyle {
+    BLACK.mix(0.6).stroke_width(1)
+}
+
+/// The key of the error plots below them: the segments' colours and the tolerance line, in two
+/// columns.
+fn draw_segment_legend(area: &DrawingArea<BitMapBackend, Shift>) -> Result<(), PlotError> {
+    let font = (FONT, 14).into_font().color(&BLACK);
+    let entries = SEGMENTS
+        .iter()
+        .enumerate()
+        .map(|(i, name)| {
+            (
+                format!("{}  {name}", i + 1),
+                SEGMENT_COLORS[i].stroke_width(3),
+            )
+        })
+        .chain([("tolerance".to_owned(), tolerance_style())]);
+    for (k, (text, style)) in entries.enumerate() {
+        let (column, row) = (k as i32 / 4, k as i32 % 4);
+        let (x, y) = (90 + column * 300, 10 + row * 22);
+        area.draw(&PathElement::new([(x, y + 8), (x + 28, y + 8)], style))?;
+        area.draw(&Text::new(text, (x + 36, y), font.clone()))?;
+    }
+    Ok(())
+}
+
+/// Smallest span of a log axis, as the ratio of its ends.
+const MIN_DECADES: f64 = 10.0;
+
+/// Largest span of a log axis, as the ratio of its ends: smaller errors are drawn at its floor.
+const MAX_DECADES: f64 = 1e8;
+
+/// The ends of a log axis holding the finite positive `values`.
+fn log_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite() && *v > 0.0)
+        .fold((f64::INFINITY, 0.0_f64), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    if hi <= 0.0 {
+        return (1e-3, 1.0);
+    }
+    let hi = hi * 2.0;
+    let lo = (lo / 2.0).clamp(hi / MAX_DECADES, hi / MIN_DECADES);
+    (lo, hi)
+}
+
+/// A log axis label: a power of ten as 10 with a superscript exponent, another value in
+/// scientific notation.
+fn log_label(v: &f64) -> String {
+    let exponent = v.log10().round();
+    if v.is_finite() && *v > 0.0 && (v / 10f64.powf(exponent) - 1.0).abs() < 1e-6 {
+        format!("10{}", superscript(exponent as i32))
+    } else {
+        format!("{v:.0e}")
+    }
+}
+
+/// `n` in superscript digits.
+fn superscript(n: i32) -> String {
+    const DIGITS: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
+    let digits = n.unsigned_abs().to_string();
+    let sign = (n < 0).then_some('⁻');
+    sign.into_iter()
+        .chain(digits.bytes().map(|d| DIGITS[usize::from(d - b'0')]))
+        .collect()
+}
+
+/// One error against time, a line per segment, and the tolerance.
+fn draw_error(
+    area: &DrawingArea<BitMapBackend, Shift>,
+    plot: &ErrorPlot,
+    steps: &[TaskStep],
+    end: f64,
+) -> Result<(), PlotError> {
+    let values = steps.iter().map(plot.value).chain([plot.tolerance]);
+    let (lo, hi) = log_range(values);
+    let mut chart = ChartBuilder::on(area)
+        .caption(plot.caption, (FONT, 18))
+        .margin(12)
+        .margin_right(30)
+        .x_label_area_size(45)
+        .y_label_area_size(75)
+        .build_cartesian_2d(0.0..end, (lo..hi).log_scale())?;
+    chart
+        .configure_mesh()
+        .x_desc("simulated time (s)")
+        .y_desc(plot.axis)
+        .y_label_formatter(&log_label)
+        .label_style((FONT, 13))
+        .axis_desc_style((FONT, 15))
+        .light_line_style(BLACK.mix(0.05))
+        .draw()?;
+    for (segment, color) in SEGMENT_COLORS.iter().enumerate() {
+        let points = steps
+            .iter()
+            .filter(|s| s.segment == segment)
+            .map(|s| (s.step.t, (plot.value)(s)))
+            .filter(|(t, v)| t.is_finite() && v.is_finite())
+            .map(|(t, v)| (t, v.clamp(lo, hi)));
+        chart.draw_series(LineSeries::new(points, color.stroke_width(2)))?;
+    }
+    let tolerance = plot.tolerance.clamp(lo, hi);
+    chart.draw_series(LineSeries::new(
+        [(0.0, tolerance), (end, tolerance)],
+        tolerance_style(),
+    ))?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use std::io::Cursor;
+    use std::sync::OnceLock;
+
+    use ur5_core::Robot;
+    use ur5_core::task::{MovePlace, Plan, TaskMethod};
+
+    use super::*;
+
+    /// A run of the task, with what its figure needs.
+    struct Fixture {
+        robot: Robot,
+        task: MovePlace,
+        plan: Plan,
+        steps: Vec<TaskStep>,
+        reports: Vec<SegmentReport>,
+    }
+
+    impl Fixture {
+        fn run(task: MovePlace) -> Self {
+            let robot = Robot::ur5();
+            let mut run = task.run(&robot).expect("the task plans");
+            let steps: Vec<TaskStep> = run.by_ref().collect();
+            Self {
+                plan: *run.plan(),
+                reports: run.reports().to_vec(),
+                robot,
+                task,
+                steps,
+            }
+        }
+
+        fn log(&self) -> RunLog<'_> {
+            RunLog {
+                robot: &self.robot,
+                task: &self.task,
+                plan: &self.plan,
+                method: self.task.method.as_str(),
+            }
+        }
+    }
+
+    /// The default resolved-rate task, run once for all the tests.
+    fn default_run() -> &'static Fixture {
+        static RUN: OnceLock<Fixture> = OnceLock::new();
+        RUN.get_or_init(|| Fixture::run(MovePlace::new(TaskMethod::ResolvedRate)))
+    }
+
+    /// A run that spends the first segment's step budget.
+    fn stopped_run() -> Fixture {
+        let mut task = MovePlace::new(TaskMethod::ResolvedRate);
+        task.settings.max_steps = 50;
+        Fixture::run(task)
+    }
+
+    fn decode(png: &[u8]) -> image::RgbImage {
+        image::load_from_memory_with_format(png, image::ImageFormat::Png)
+            .expect("a PNG")
+            .to_rgb8()
+    }
+
+    #[test]
+    fn the_figure_is_a_png_of_its_size_with_something_drawn() {
+        let run = default_run();
+        let png = write_plot_to(Vec::new(), &run.log(), &run.steps, &run.reports).expect("drawn");
+        let image = decode(&png);
+        assert_eq!(image.dimensions(), PLOT_SIZE);
+        // The moments' colours are on it.
+        for (name, color, _, _) in MOMENTS {
+            assert!(
+                image.pixels().any(|p| p.0 == [color.0, color.1, color.2]),
+                "{name} is not drawn"
+            );
+        }
+        // Twice the same run, the same figure.
+        let again = write_plot_to(
+            Cursor::new(Vec::new()),
+            &run.log(),
+            &run.steps,
+            &run.reports,
+        )
+        .expect("drawn");
+        assert_eq!(again.into_inner(), png);
+    }
+
+    #[test]
+    fn the_six_moments_of_a_converged_run() {
+        let run = default_run();
+        let moments = moments(&run.log(), &run.steps, &run.reports);
+        let names: Vec<&str> = moments.iter().map(|m| m.name).collect();
+        assert_eq!(
+            names,
+            [
+                "home",
+                "above start",
+                "at start",
+                "above target",
+                "at target",
+                "home again"
+            ]
+        );
+        assert_eq!(moments[0].q, run.plan.home);
+        // At start the gripper is at the start goal, within the run's tolerances.
+        let at_start = arm_points(&run.log(), &moments[2].q);
+        let goal = run.plan.gripper_goals[1].translation.vector;
+        assert!((at_start[7] - goal).norm() < 1e-3);
+        assert_eq!(at_start.len(), 8);
+        assert_eq!(at_start[0], Vector3::zeros());
+        assert!(title(&run.log(), &run.steps, &run.reports).ends_with("every segment converged"));
+    }
+
+    #[test]
+    fn a_stopped_run_shows_home_and_where_it_stopped() {
+        let run = stopped_run();
+        let moments = moments(&run.log(), &run.steps, &run.reports);
+        let names: Vec<&str> = moments.iter().map(|m| m.name).collect();
+        assert_eq!(names, ["home", "where it stopped"]);
+        let last = run.steps.last().expect("steps");
+        assert_eq!(moments[1].q, last.step.q);
+        let title = title(&run.log(), &run.steps, &run.reports);
+        assert!(
+            title.ends_with("segment 1 (home -> above start) ran out of steps"),
+            "{title}"
+        );
+        let png = write_plot_to(Vec::new(), &run.log(), &run.steps, &run.reports).expect("drawn");
+        assert_eq!(decode(&png).dimensions(), PLOT_SIZE);
+    }
+
+    #[test]
+    fn steps_that_are_not_numbers_are_drawn_without_them() {
+        let run = default_run();
+        let mut steps = run.steps[..200].to_vec();
+        for s in &mut steps[50..60] {
+            s.step.t = f64::NAN;
+            s.step.d_r3 = f64::INFINITY;
+            s.step.q[1] = f64::NAN;
+        }
+        steps.last_mut().expect("steps").step.t = f64::NAN;
+        let png = write_plot_to(Vec::new(), &run.log(), &steps, &run.reports[..1]).expect("drawn");
+        assert_eq!(decode(&png).dimensions(), PLOT_SIZE);
+        // No steps at all: home and the goals only.
+        let png = write_plot_to(Vec::new(), &run.log(), &[], &[]).expect("drawn");
+        assert_eq!(decode(&png).dimensions(), PLOT_SIZE);
+    }
+
+    #[test]
+    fn the_path_is_thinned_and_ends_at_the_last_step() {
+        let run = default_run();
+        assert!(run.steps.len() > PATH_POINTS);
+        let path = gripper_path(&run.steps);
+        assert!(path.len() <= PATH_POINTS + 1 && path.len() > PATH_POINTS / 2);
+        let last = gripper_pose(&run.steps.last().expect("steps").step.pose);
+        assert_eq!(path.last(), Some(&last.translation.vector));
+        assert_eq!(gripper_path(&run.steps[..3]).len(), 3);
+        assert!(gripper_path(&[]).is_empty());
+    }
+
+    #[test]
+    fn log_axes_span_the_values_within_bounds() {
+        assert_eq!(log_range(std::iter::empty()), (1e-3, 1.0));
+        assert_eq!(log_range([0.0, -1.0, f64::NAN].into_iter()), (1e-3, 1.0));
+        let (lo, hi) = log_range([1e-20, 0.5, 2.0, f64::INFINITY].into_iter());
+        assert_eq!(hi, 4.0);
+        assert!((lo - 4.0 / MAX_DECADES).abs() < 1e-15);
+        let (lo, hi) = log_range([1.0, 1.0].into_iter());
+        assert!((hi / lo - MIN_DECADES).abs() < 1e-9);
+    }
+
+    #[test]
+    fn log_labels_are_powers_of_ten() {
+        assert_eq!(log_label(&1e-3), "10⁻³");
+        assert_eq!(log_label(&1.0), "10⁰");
+        assert_eq!(log_label(&100.0), "10²");
+        assert_eq!(log_label(&1e12), "10¹²");
+        assert_eq!(log_label(&2e-3), "2e-3");
+        assert_eq!(log_label(&0.0), "0e0");
+        assert_eq!(tick(&-1e-9), "0.00");
+        assert_eq!(tick(&-0.25), "-0.25");
+    }
+
+    #[test]
+    fn the_view_is_a_cube_with_the_floor() {
+        let [y, z, x] = cube(&[Vector3::new(0.3, -0.45, 0.05), Vector3::new(-0.3, 0.0, 0.6)]);
+        for r in [&x, &y, &z] {
+            assert!((r.end - r.start - 0.66).abs() < 1e-12, "{r:?}");
+        }
+        assert_eq!(z.start, 0.0);
+        assert!((x.start + x.end).abs() < 1e-12);
+        let [y, ..] = cube(&[Vector3::new(f64::NAN, 0.0, 0.0)]);
+        assert!((y.end - y.start - 0.2).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_written_file_is_the_figure_and_a_failed_write_leaves_nothing() {
+        let run = default_run();
+        let (log, steps, reports) = (run.log(), &run.steps[..300], &run.reports[..1]);
+        let dir = tempfile::tempdir().expect("a directory");
+        let path = dir.path().join("run.png");
+        write_plot(&path, &log, steps, reports).expect("written");
+        let expected = write_plot_to(Vec::new(), &log, steps, reports).expect("drawn");
+        assert_eq!(std::fs::read(&path).expect("read"), expected);
+        let names = |d: &Path| std::fs::read_dir(d).expect("listed").count();
+        assert_eq!(names(dir.path()), 1);
+        // A directory that does not exist.
+        let missing = dir.path().join("missing").join("run.png");
+        let e = write_plot(&missing, &log, steps, reports);
+        assert!(matches!(e, Err(PlotError::Io(_))), "{e:?}");
+        // Over a directory: the rename fails, the directory stays as it was.
+        let taken = dir.path().join("taken.png");
+        std::fs::create_dir(&taken).expect("a directory");
+        let e = write_plot(&taken, &log, steps, reports);
+        assert!(matches!(e, Err(PlotError::Io(_))), "{e:?}");
+        assert!(taken.is_dir() && names(&taken) == 0);
+        assert_eq!(names(dir.path()), 2);
+        // A path that names no file.
+        let e = write_plot(Path::new("/"), &log, steps, reports);
+        assert!(matches!(e, Err(PlotError::Path(_))), "{e:?}");
+    }
+}
