@@ -393,7 +393,7 @@ fn drive(run: &mut MovePlaceRun, progress: &Progress) -> Vec<TaskStep> {
     steps
 }
 
-/// The log file: `--out`, or move-place-<method>.mcap.
+/// The log file: `--out`, or `move-place-<method>.mcap`.
 fn log_path(args: &MovePlaceArgs) -> Result<PathBuf, Failure> {
     let path = args.out.clone().unwrap_or_else(|| {
         format!("move-place-{}.mcap", args.method.task_method().as_str()).into()

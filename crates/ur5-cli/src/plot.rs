@@ -552,10 +552,10 @@ fn draw_segment_legend(area: &DrawingArea<BitMapBackend, Shift>) -> Result<(), P
 }
 
 /// Smallest span of a log axis, as the ratio of its ends.
-const MIN_DECADES: f64 = 10.0;
+const MIN_RATIO: f64 = 10.0;
 
 /// Largest span of a log axis, as the ratio of its ends: smaller errors are drawn at its floor.
-const MAX_DECADES: f64 = 1e8;
+const MAX_RATIO: f64 = 1e8;
 
 /// The ends of a log axis holding the finite positive `values`.
 fn log_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
@@ -568,7 +568,7 @@ fn log_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
         return (1e-3, 1.0);
     }
     let hi = hi * 2.0;
-    let lo = (lo / 2.0).clamp(hi / MAX_DECADES, hi / MIN_DECADES);
+    let lo = (lo / 2.0).clamp(hi / MAX_RATIO, hi / MIN_RATIO);
     (lo, hi)
 }
 
@@ -799,9 +799,9 @@ mod tests {
         assert_eq!(log_range([0.0, -1.0, f64::NAN].into_iter()), (1e-3, 1.0));
         let (lo, hi) = log_range([1e-20, 0.5, 2.0, f64::INFINITY].into_iter());
         assert_eq!(hi, 4.0);
-        assert!((lo - 4.0 / MAX_DECADES).abs() < 1e-15);
+        assert!((lo - 4.0 / MAX_RATIO).abs() < 1e-15);
         let (lo, hi) = log_range([1.0, 1.0].into_iter());
-        assert!((hi / lo - MIN_DECADES).abs() < 1e-9);
+        assert!((hi / lo - MIN_RATIO).abs() < 1e-9);
     }
 
     #[test]
