@@ -3,7 +3,7 @@
 
 use clap::{Args, ValueEnum};
 use ur5_core::control::Settings;
-use ur5_core::task::TaskMethod;
+use ur5_core::task::{HomeRule, TaskMethod};
 
 use crate::{Failure, parse};
 
@@ -47,6 +47,28 @@ impl PresetArg {
         match self {
             Self::Precise => "precise",
             Self::Reference => "reference",
+        }
+    }
+}
+
+/// How a task chooses home (`--home`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum HomeArg {
+    /// The course project's rule: the above-pose configurations averaged, then lifted.
+    Average,
+    /// An upright posture facing the goals.
+    Upright,
+    /// The safest of five candidates.
+    Best,
+}
+
+impl HomeArg {
+    /// The task's rule.
+    pub fn rule(self) -> HomeRule {
+        match self {
+            Self::Average => HomeRule::Average,
+            Self::Upright => HomeRule::Upright,
+            Self::Best => HomeRule::Best,
         }
     }
 }

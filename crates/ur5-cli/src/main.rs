@@ -9,7 +9,6 @@
 mod control_args;
 mod fk;
 mod ik;
-mod log;
 mod move_place;
 mod parse;
 mod trace;
