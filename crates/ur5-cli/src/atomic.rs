@@ -3,7 +3,7 @@
 //! an error at any point leaves the destination as it was (absent, or the previous file).
 
 use std::ffi::{OsStr, OsString};
-use std::io;
+use std::io::{self, Write};
 use std::path::Path;
 
 use tempfile::NamedTempFile;
@@ -41,4 +41,13 @@ pub(crate) fn commit(tmp: NamedTempFile, path: &Path) -> io::Result<()> {
     tmp.as_file().sync_all()?;
     tmp.persist(path).map_err(|e| e.error)?;
     Ok(())
+}
+
+/// Writes `contents` to `path` whole or not at all.
+pub fn write_whole(path: &Path, contents: &[u8]) -> io::Result<()> {
+    let (dir, name) = split(path)
+        .ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "the path names no file"))?;
+    let mut tmp = temp_in(dir, name)?;
+    tmp.write_all(contents)?;
+    commit(tmp, path)
 }

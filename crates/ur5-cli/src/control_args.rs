@@ -3,7 +3,7 @@
 
 use clap::{Args, ValueEnum};
 use ur5_core::control::Settings;
-use ur5_core::task::{HomeRule, TaskMethod};
+use ur5_core::task::{FreeMotion, HomeRule, TaskMethod};
 
 use crate::{Failure, parse};
 
@@ -69,6 +69,25 @@ impl HomeArg {
             Self::Average => HomeRule::Average,
             Self::Upright => HomeRule::Upright,
             Self::Best => HomeRule::Best,
+        }
+    }
+}
+
+/// How rr, tj and dls move between configurations (`--free-motion`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum FreeMotionArg {
+    /// Follow the joint move's tool path.
+    JointPath,
+    /// Head straight for the next pose.
+    Direct,
+}
+
+impl FreeMotionArg {
+    /// The task's free motion.
+    pub fn motion(self) -> FreeMotion {
+        match self {
+            Self::JointPath => FreeMotion::JointPath,
+            Self::Direct => FreeMotion::Direct,
         }
     }
 }

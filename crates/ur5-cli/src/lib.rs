@@ -6,5 +6,6 @@ mod atomic;
 pub mod log;
 pub mod plot;
 
+pub use atomic::write_whole;
 pub use log::{LogError, RunLog, write_mcap, write_mcap_to};
 pub use plot::{PLOT_SIZE, PlotError, write_plot, write_plot_to};

@@ -11,6 +11,7 @@ mod fk;
 mod ik;
 mod move_place;
 mod parse;
+mod sweep;
 mod trace;
 
 use std::ffi::OsString;
@@ -56,6 +57,8 @@ enum Command {
     MovePlace(move_place::MovePlaceArgs),
     /// Trace: draw an outline (the Christmas tree or a CSV file) with the gripper tip.
     Trace(trace::TraceArgs),
+    /// Sweep: the move-and-place task over many random pairs, success rates per method.
+    Sweep(sweep::SweepArgs),
 }
 
 /// The frame a pose refers to (`--frame`).
@@ -124,6 +127,7 @@ fn run(cli: &Cli, out: &mut impl Write) -> Result<Outcome, Failure> {
         Command::Ik(args) => ik::run(args, out)?,
         Command::MovePlace(args) => move_place::run(args, out)?,
         Command::Trace(args) => trace::run(args, out)?,
+        Command::Sweep(args) => sweep::run(args, out)?,
     };
     out.flush()?;
     Ok(outcome)

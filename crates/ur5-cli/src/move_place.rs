@@ -6,18 +6,18 @@ use std::io::{self, IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use clap::{Args, ValueEnum};
+use clap::Args;
 use serde::Serialize;
 use ur5_cli::{RunLog, write_mcap, write_plot};
 use ur5_core::control::Outcome as ControlOutcome;
 use ur5_core::nalgebra::{Rotation3, Translation3};
 use ur5_core::task::{
-    FreeMotion, GOAL_SEGMENTS, MovePlace, MovePlaceRun, Plan, SEGMENTS, SegmentReport, TaskMethod,
-    TaskStep, gripper_down,
+    GOAL_SEGMENTS, MovePlace, MovePlaceRun, Plan, SEGMENTS, SegmentReport, TaskMethod, TaskStep,
+    gripper_down,
 };
 use ur5_core::{Pose, Robot};
 
-use crate::control_args::{HomeArg, MethodArg, PresetArg, SettingsArgs};
+use crate::control_args::{FreeMotionArg, HomeArg, MethodArg, PresetArg, SettingsArgs};
 use crate::{Failure, Outcome, parse};
 
 /// Arguments of `ur5 move-place`.
@@ -94,15 +94,6 @@ pub struct MovePlaceArgs {
     plot: Option<PathBuf>,
 }
 
-/// The free motion (`--free-motion`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-enum FreeMotionArg {
-    /// Follow the joint move's tool path.
-    JointPath,
-    /// Head straight for the next pose.
-    Direct,
-}
-
 /// A validated `move-place` request.
 struct Request {
     task: MovePlace,
@@ -134,10 +125,7 @@ impl MovePlaceArgs {
             target: gripper_goal(&self.target, "--target")?,
             approach_height: parse::positive(&self.approach_height, "--approach-height")?,
             home: self.home.rule(),
-            free_motion: match self.free_motion {
-                FreeMotionArg::JointPath => FreeMotion::JointPath,
-                FreeMotionArg::Direct => FreeMotion::Direct,
-            },
+            free_motion: self.free_motion.motion(),
             settings,
             ..MovePlace::new(method)
         };
@@ -348,7 +336,7 @@ fn log_path(args: &MovePlaceArgs) -> Result<PathBuf, Failure> {
 
 /// An output file of `flag`: its directory must exist, so that a bad path is refused before any
 /// motion.
-fn checked_path(path: PathBuf, flag: &str) -> Result<PathBuf, Failure> {
+pub(crate) fn checked_path(path: PathBuf, flag: &str) -> Result<PathBuf, Failure> {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),

@@ -15,7 +15,7 @@ use rand_xorshift::XorShiftRng;
 use rayon::prelude::*;
 
 use crate::control::{Outcome, Settings};
-use crate::task::{GOAL_SEGMENTS, HomeRule, MovePlace, TaskMethod, gripper_down};
+use crate::task::{FreeMotion, GOAL_SEGMENTS, HomeRule, MovePlace, TaskMethod, gripper_down};
 use crate::{Error, Pose, Result, Robot};
 
 /// Smallest and largest distance of a goal from the base axis (m).
@@ -68,10 +68,13 @@ pub struct Sweep {
     pub preset: Preset,
     /// How each task chooses home.
     pub home: HomeRule,
+    /// How the Jacobian methods move between configurations.
+    pub free_motion: FreeMotion,
 }
 
 impl Default for Sweep {
-    /// 1000 pairs, seed 1, every method, the precise preset, the average home.
+    /// 1000 pairs, seed 1, every method, the precise preset, the best home, free motion along
+    /// the joint path.
     fn default() -> Self {
         Self {
             n: 1000,
@@ -83,7 +86,8 @@ impl Default for Sweep {
                 TaskMethod::DampedLeastSquares,
             ],
             preset: Preset::Precise,
-            home: HomeRule::Average,
+            home: HomeRule::Best,
+            free_motion: FreeMotion::JointPath,
         }
     }
 }
@@ -196,12 +200,19 @@ impl Sweep {
 
     /// Pair `index` by every method, or `None` if it is infeasible.
     pub fn run_pair(&self, robot: &Robot, index: usize) -> Option<Vec<TaskResult>> {
-        let Pair { start, target } = pair(self.seed, index);
+        self.run_tasks(robot, index, &pair(self.seed, index))
+    }
+
+    /// `pair` (numbered `index`) by every method, or `None` if it is infeasible: its four goal
+    /// poses have no common IK branch above the floor and clear of singularities.
+    pub fn run_tasks(&self, robot: &Robot, index: usize, pair: &Pair) -> Option<Vec<TaskResult>> {
+        let Pair { start, target } = *pair;
         let task = |method| MovePlace {
             start,
             target,
             settings: self.preset.settings(method),
             home: self.home,
+            free_motion: self.free_motion,
             ..MovePlace::new(method)
         };
         // The goals' IK does not depend on the method or the home rule.

@@ -1,0 +1,133 @@
+//! The robustness sweep: the pairs it draws, the infeasible-pair rule, determinism across
+//! thread counts, and the summary figures.
+
+use ur5::Robot;
+use ur5::sweep::{HEIGHT, MIN_SEPARATION, Pair, Quantiles, RADIUS, Sweep, TaskEnd, pair};
+use ur5::task::{HomeRule, TaskMethod, gripper_down};
+
+#[test]
+fn pairs_lie_in_the_sampled_region_pointing_down() {
+    for i in 0..2000 {
+        let p = pair(7, i);
+        for g in [p.start, p.target] {
+            let r = g.translation.vector.xy().norm();
+            let z = g.translation.vector.z;
+            assert!((RADIUS.0..=RADIUS.1).contains(&r), "pair {i}: r = {r}");
+            assert!((HEIGHT.0..=HEIGHT.1).contains(&z), "pair {i}: z = {z}");
+            // The gripper's z axis points down.
+            let axis = g.rotation * ur5::nalgebra::Vector3::z();
+            assert!((axis.z + 1.0).abs() < 1e-12, "pair {i}: {axis:?}");
+        }
+        let apart = (p.start.translation.vector - p.target.translation.vector).norm();
+        assert!(apart >= MIN_SEPARATION, "pair {i}: {apart}");
+    }
+    // The same seed and index give the same pair; another seed another one.
+    assert_eq!(pair(7, 3), pair(7, 3));
+    assert_ne!(pair(7, 3), pair(8, 3));
+    assert_ne!(pair(7, 3), pair(7, 4));
+}
+
+#[test]
+fn an_unreachable_pair_is_infeasible_for_every_method() {
+    let robot = Robot::ur5();
+    let sweep = Sweep::default();
+    let far = Pair {
+        start: gripper_down(1.5, 0.0, 0.1, 0.0),
+        target: gripper_down(0.3, -0.45, 0.05, 0.0),
+    };
+    assert!(sweep.run_tasks(&robot, 0, &far).is_none());
+    let below = Pair {
+        start: gripper_down(0.3, 0.45, -0.05, 0.0),
+        target: gripper_down(0.3, -0.45, 0.05, 0.0),
+    };
+    assert!(sweep.run_tasks(&robot, 0, &below).is_none());
+    let fine = Pair {
+        start: gripper_down(0.3, 0.45, 0.05, 0.0),
+        target: gripper_down(0.3, -0.45, 0.05, 0.0),
+    };
+    let tasks = sweep.run_tasks(&robot, 0, &fine).expect("feasible");
+    assert_eq!(tasks.len(), sweep.methods.len());
+    assert!(
+        tasks.iter().all(|t| t.end == TaskEnd::Converged),
+        "{tasks:?}"
+    );
+}
+
+/// The results with one thread and with several are the same, all but the compute times.
+#[test]
+fn results_do_not_depend_on_the_thread_count() {
+    let robot = Robot::ur5();
+    let sweep = Sweep {
+        n: 16,
+        seed: 3,
+        home: HomeRule::Average,
+        ..Sweep::default()
+    };
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("a thread pool");
+        let mut result = pool.install(|| sweep.run(&robot, &|_| {})).expect("runs");
+        for t in result.pairs.iter_mut().flatten().flatten() {
+            t.compute_time = 0.0;
+        }
+        result
+    };
+    assert_eq!(run(1), run(3));
+}
+
+#[test]
+fn the_summary_counts_every_task() {
+    let robot = Robot::ur5();
+    let sweep = Sweep {
+        n: 24,
+        methods: vec![TaskMethod::Ik, TaskMethod::ResolvedRate],
+        ..Sweep::default()
+    };
+    let calls = std::sync::atomic::AtomicUsize::new(0);
+    let result = sweep
+        .run(&robot, &|_| {
+            calls.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        })
+        .expect("runs");
+    assert_eq!(calls.into_inner(), 24);
+    assert_eq!(result.pairs.len(), 24);
+    let summaries = result.summaries();
+    assert_eq!(summaries.len(), 2);
+    for m in &summaries {
+        assert_eq!(m.tasks, result.feasible());
+        let failures: usize = m.aborts.values().sum();
+        assert_eq!(m.successes + failures, m.tasks, "{m:?}");
+        assert!((m.success_rate - m.successes as f64 / m.tasks as f64).abs() < 1e-15);
+        let d = m.d_r3.expect("some successes");
+        assert!(d.median <= d.p95 && d.p95 <= d.max && d.max.is_finite());
+        // Every failure is explained by a named reason.
+        assert!(m.aborts.keys().all(|k| !k.is_empty()));
+    }
+    assert!(
+        Sweep {
+            n: 0,
+            ..Sweep::default()
+        }
+        .run(&robot, &|_| {})
+        .is_err()
+    );
+    assert!(
+        Sweep {
+            methods: vec![],
+            ..Sweep::default()
+        }
+        .run(&robot, &|_| {})
+        .is_err()
+    );
+}
+
+#[test]
+fn quantiles_by_nearest_rank() {
+    assert_eq!(Quantiles::of(vec![]), None);
+    let q = Quantiles::of((1..=100).rev().map(f64::from).collect()).expect("values");
+    assert_eq!((q.median, q.p95, q.max), (50.0, 95.0, 100.0));
+    let one = Quantiles::of(vec![2.5]).expect("a value");
+    assert_eq!((one.median, one.p95, one.max), (2.5, 2.5, 2.5));
+}
