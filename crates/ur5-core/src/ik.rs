@@ -21,10 +21,9 @@
 
 use nalgebra::Vector3;
 
-use crate::metrics::pose_distance;
 use crate::robot::JointLimit;
 use crate::se3::validate_pose;
-use crate::{Error, Joints, Pose, Result, Robot, UrGeometry, check_joints, wrap_angle};
+use crate::{Error, Joints, Pose, Result, Robot, UrGeometry, check_joints, trig, wrap_angle};
 
 /// Largest d_SO3 and d_R3 (m) between a solution's forward kinematics and the goal.
 pub const IK_VERIFY_TOL: f64 = 1e-9;
@@ -226,8 +225,7 @@ impl IkSolutions {
     }
 
     fn push(&mut self, s: IkSolution) {
-        let same =
-            |o: &IkSolution| (0..6).all(|i| wrap_angle(o.q[i] - s.q[i]).abs() < DUPLICATE_TOL);
+        let same = |o: &IkSolution| (0..6).all(|i| same_angle(o.q[i], s.q[i]));
         if !self.as_slice().iter().any(same) {
             self.solutions[self.len] = s;
             self.len += 1;
@@ -332,8 +330,10 @@ impl Robot {
             });
         }
         let mut out = IkSolutions::empty(pose.translation.vector.xy().norm());
-        for candidate in ur.ik_candidates(pose, q6_preferred, &mut out) {
-            let (d_so3, d_r3) = pose_distance(&self.fk(&candidate.q), pose);
+        let candidates = ur.ik_candidates(pose, q6_preferred, &mut out);
+        let errors = ur.verify(&candidates, pose);
+        for (k, candidate) in candidates.iter() {
+            let (d_so3, d_r3) = errors[k];
             if d_so3 <= IK_VERIFY_TOL && d_r3 <= IK_VERIFY_TOL {
                 out.push(candidate);
             } else {
@@ -351,32 +351,197 @@ impl Robot {
     }
 }
 
+/// The unverified candidates: eight slots in the solver's order, slot k = 4i + 2w + e for
+/// shoulder i (q₁ = ψ + α first), wrist w (as solved, then flipped) and elbow e (+q₃ first).
+///
+/// Each distinct wrapped angle is stored once; slot k's joints are
+/// (q₁[i], q₂[k], ±q₃[2i + w], q₄[k], ±q₅[i], q₆[2i + w]), the minus signs on the flipped wrist
+/// (q₅) and on the second elbow (q₃). q₅ and q₃ lie in [0, π], so their negations need no
+/// wrapping. Absent slots hold finite placeholders.
+struct Candidates {
+    q1: [f64; 2],
+    q5: [f64; 2],
+    q6: [f64; 4],
+    q3: [f64; 4],
+    q2: [f64; 8],
+    q4: [f64; 8],
+    branch: [Branch; 8],
+    present: [bool; 8],
+}
+
+impl Candidates {
+    fn none() -> Self {
+        Self {
+            q1: [0.0; 2],
+            q5: [0.0; 2],
+            q6: [0.0; 4],
+            q3: [0.0; 4],
+            q2: [0.0; 8],
+            q4: [0.0; 8],
+            branch: [Branch {
+                shoulder: Shoulder::Left,
+                elbow: Elbow::Up,
+                wrist: Wrist::Up,
+            }; 8],
+            present: [false; 8],
+        }
+    }
+
+    /// The signs (+1 or −1) that slot k applies to q₅ and to q₃.
+    fn signs(k: usize) -> (f64, f64) {
+        let sign = |negated: bool| if negated { -1.0 } else { 1.0 };
+        (sign(k & 2 != 0), sign(k & 1 != 0))
+    }
+
+    /// The joints of slot k.
+    fn joints(&self, k: usize) -> Joints {
+        let (i, j) = (k / 4, k / 2);
+        let (sign5, sign3) = Self::signs(k);
+        Joints::new(
+            self.q1[i],
+            self.q2[k],
+            sign3 * self.q3[j],
+            self.q4[k],
+            sign5 * self.q5[i],
+            self.q6[j],
+        )
+    }
+
+    /// The present candidates with their slots.
+    fn iter(&self) -> impl Iterator<Item = (usize, IkSolution)> + '_ {
+        (0..8).filter(|&k| self.present[k]).map(|k| {
+            (
+                k,
+                IkSolution {
+                    q: self.joints(k),
+                    branch: self.branch[k],
+                },
+            )
+        })
+    }
+}
+
+/// What one shoulder fixes: joint 1, the wrist as solved (the other wrist branch is its flip
+/// (q₅, q₆, q₂₃₄) → (−q₅, q₆ + π, q₂₃₄ + π)), and the shoulder label.
+#[derive(Clone, Copy)]
+struct ShoulderWrist {
+    c1: f64,
+    s1: f64,
+    shoulder: Shoulder,
+    c5: f64,
+    s5: f64,
+    c6: f64,
+    s6: f64,
+    /// sin q₅ ≈ 0: q₆ is the preferred value.
+    singular: bool,
+    c234: f64,
+    s234: f64,
+}
+
+/// The planar 2R arm of one shoulder and wrist branch, reaching wrist 1 at (x, y).
+#[derive(Clone, Copy)]
+struct Arm {
+    x: f64,
+    y: f64,
+    c3: f64,
+    s3: f64,
+    reachable: bool,
+    wrist: Wrist,
+}
+
+/// Slots of the batched `atan2` arguments: per shoulder q₁, q₅, q₆, q₂₃₄; then per arm φ, β, q₃.
+const SHOULDER_ANGLES: usize = 4;
+const ARM_ANGLES: usize = 3;
+const ANGLES: usize = 2 * SHOULDER_ANGLES + 4 * ARM_ANGLES;
+
 impl UrGeometry {
     /// The unverified candidates (see the module docs); obstacles are recorded in `out`.
     ///
-    /// Sines and cosines are carried algebraically from the pose; each angle costs one `atan2`.
-    /// The wrist flip (q₅, q₆, q₂₃₄) → (−q₅, q₆ + π, q₂₃₄ + π) gives the second wrist branch.
-    fn ik_candidates(
-        &self,
-        pose: &Pose,
-        q6_preferred: f64,
-        out: &mut IkSolutions,
-    ) -> impl Iterator<Item = IkSolution> + use<> {
+    /// Sines and cosines are carried algebraically from the pose; the 20 distinct angles (q₁,
+    /// q₅, q₆ and q₂₃₄ of each shoulder, φ, β and q₃ of each arm) come from one batched
+    /// [`trig::atan2`].
+    fn ik_candidates(&self, pose: &Pose, q6_preferred: f64, out: &mut IkSolutions) -> Candidates {
+        use std::f64::consts::PI;
+        let mut found = Candidates::none();
         let r = pose.rotation.matrix();
-        let (x6, y6, z6): (Vector3<f64>, Vector3<f64>, Vector3<f64>) =
-            (r.column(0).into(), r.column(1).into(), r.column(2).into());
+        let z6: Vector3<f64> = r.column(2).into();
         let p5 = pose.translation.vector - z6 * self.d6;
         let rho = (p5.x * p5.x + p5.y * p5.y).sqrt();
-        let mut found = [None; 8];
         // Rounding can put ρ a hair below |d₄| on the shoulder singularity itself.
         if rho < self.d4.abs() - REACH_TOL || rho == 0.0 {
             out.miss(Unreachable::WristNearBaseAxis {
                 distance: rho,
                 min: self.d4.abs(),
             });
-            return found.into_iter().flatten();
+            return found;
         }
-        // q₁ = ψ + α or ψ + π − α, with (cos ψ, sin ψ) = p₅xy/ρ and sin α = d₄/ρ.
+        let wrists = self.shoulder_wrists(pose, &p5, rho, q6_preferred);
+        let arms: [Arm; 4] = std::array::from_fn(|j| {
+            let (w, flip) = (&wrists[j / 2], if j % 2 == 0 { 1.0 } else { -1.0 });
+            self.arm(&p5, w, flip * w.c234, flip * w.s234, out)
+        });
+        let (mut ys, mut xs) = ([0.0; ANGLES], [0.0; ANGLES]);
+        for (i, w) in wrists.iter().enumerate() {
+            let at = SHOULDER_ANGLES * i;
+            ys[at..at + SHOULDER_ANGLES].copy_from_slice(&[w.s1, w.s5, w.s6, w.s234]);
+            xs[at..at + SHOULDER_ANGLES].copy_from_slice(&[w.c1, w.c5, w.c6, w.c234]);
+        }
+        for (j, a) in arms.iter().enumerate() {
+            let at = 2 * SHOULDER_ANGLES + ARM_ANGLES * j;
+            ys[at..at + ARM_ANGLES].copy_from_slice(&[a.y, self.a3 * a.s3, a.s3]);
+            xs[at..at + ARM_ANGLES].copy_from_slice(&[a.x, self.a2 + self.a3 * a.c3, a.c3]);
+        }
+        let angles = trig::atan2(&ys, &xs);
+        for (i, w) in wrists.iter().enumerate() {
+            let [q1, q5, q6, _] = std::array::from_fn(|n| angles[SHOULDER_ANGLES * i + n]);
+            let q6 = if w.singular { q6_preferred } else { q6 };
+            found.q1[i] = wrap(q1);
+            found.q5[i] = q5;
+            found.q6[2 * i] = wrap(q6);
+            found.q6[2 * i + 1] = wrap(q6 + PI);
+        }
+        for (j, arm) in arms.iter().enumerate() {
+            let (i, flipped) = (j / 2, j % 2 == 1);
+            let q234 = angles[SHOULDER_ANGLES * i + 3] + if flipped { PI } else { 0.0 };
+            let [phi, beta, q3] =
+                std::array::from_fn(|n| angles[2 * SHOULDER_ANGLES + ARM_ANGLES * j + n]);
+            found.q3[j] = q3;
+            let outward = if arm.x >= 0.0 { 1.0 } else { -1.0 };
+            for e in 0..2 {
+                let k = 2 * j + e;
+                // q₂ = φ − β; the other elbow negates q₃ and β.
+                let (_, sign) = Candidates::signs(k);
+                let (q2, q3) = (phi - sign * beta, sign * q3);
+                found.q2[k] = wrap(q2);
+                found.q4[k] = wrap(q234 - q2 - q3);
+                let elbow = if -outward * self.a2 * self.a3 * sign * arm.s3 > 0.0 {
+                    Elbow::Up
+                } else {
+                    Elbow::Down
+                };
+                found.branch[k] = Branch {
+                    shoulder: wrists[i].shoulder,
+                    elbow,
+                    wrist: arm.wrist,
+                };
+                found.present[k] = arm.reachable;
+            }
+        }
+        found
+    }
+
+    /// Both shoulders (q₁ = ψ + α and ψ + π − α, with (cos ψ, sin ψ) = p₅xy/ρ and
+    /// sin α = d₄/ρ) and the wrist each fixes (steps 1 to 4 of the module docs).
+    fn shoulder_wrists(
+        &self,
+        pose: &Pose,
+        p5: &Vector3<f64>,
+        rho: f64,
+        q6_preferred: f64,
+    ) -> [ShoulderWrist; 2] {
+        let r = pose.rotation.matrix();
+        let (x6, y6, z6): (Vector3<f64>, Vector3<f64>, Vector3<f64>) =
+            (r.column(0).into(), r.column(1).into(), r.column(2).into());
         let (c_psi, s_psi) = (p5.x / rho, p5.y / rho);
         let s_alpha = (self.d4 / rho).clamp(-1.0, 1.0);
         let c_alpha = (1.0 - s_alpha * s_alpha).sqrt();
@@ -390,13 +555,7 @@ impl UrGeometry {
                 -(s_psi * c_alpha - c_psi * s_alpha),
             ),
         ];
-        let reach = (
-            (self.a2.abs() - self.a3.abs()).abs(),
-            self.a2.abs() + self.a3.abs(),
-        );
-        let mut k = 0;
-        for (c1, s1) in shoulders {
-            let q1 = libm::atan2(s1, c1);
+        shoulders.map(|(c1, s1)| {
             let x1 = Vector3::new(c1, s1, 0.0);
             let z1 = Vector3::new(s1, -c1, 0.0);
             let shoulder = if self.d4 * p5.dot(&x1) < 0.0 {
@@ -408,114 +567,171 @@ impl UrGeometry {
             let (a, b) = (z6.dot(&x1), z6.z);
             let s5 = (a * a + b * b).sqrt();
             let singular = s5 < WRIST_SINGULAR_TOL;
-            let (s6, c6, q6) = if singular {
-                let (s, c) = libm::sincos(q6_preferred);
-                (s, c, q6_preferred)
+            let (s6, c6) = if singular {
+                libm::sincos(q6_preferred)
             } else {
                 let (s, c) = (-z1.dot(&y6), z1.dot(&x6));
                 let h = (s * s + c * c).sqrt();
-                (s / h, c / h, libm::atan2(s, c))
+                (s / h, c / h)
             };
             let x4 = (x6 * c6 - y6 * s6) * c5 - z6 * s5;
-            let (c234, s234) = (x4.dot(&x1), x4.z);
-            let wrist = WristAngles {
-                q5: libm::atan2(s5, c5),
-                q6,
-                q234: libm::atan2(s234, c234),
-                c234,
-                s234,
-            };
-            for w in [wrist, wrist.flipped()] {
-                for s in self.arm_candidates(&p5, &x1, &w, q1, shoulder, reach, out) {
-                    found[k] = Some(s);
-                    k += 1;
-                }
+            ShoulderWrist {
+                c1,
+                s1,
+                shoulder,
+                c5,
+                s5,
+                c6,
+                s6,
+                singular,
+                c234: x4.dot(&x1),
+                s234: x4.z,
             }
-        }
-        found.into_iter().flatten()
+        })
     }
 
-    /// Both elbows of one shoulder and wrist: the planar 2R arm reaching wrist 1,
-    /// p₄ = p₅ − d₅z₄ with z₄ = (s₂₃₄, −c₂₃₄, 0) in frame 1.
-    #[allow(clippy::too_many_arguments)]
-    fn arm_candidates(
+    /// The planar 2R arm of one shoulder and wrist branch (cos and sin of its q₂₃₄ given):
+    /// wrist 1 at p₄ = p₅ − d₅z₄ with z₄ = (s₂₃₄, −c₂₃₄, 0) in frame 1, q₃ by the law of
+    /// cosines (both elbows; none beyond reach), and the wrist label.
+    fn arm(
         &self,
         p5: &Vector3<f64>,
-        x1: &Vector3<f64>,
-        w: &WristAngles,
-        q1: f64,
-        shoulder: Shoulder,
-        (reach_min, reach_max): (f64, f64),
+        w: &ShoulderWrist,
+        c234: f64,
+        s234: f64,
         out: &mut IkSolutions,
-    ) -> impl Iterator<Item = IkSolution> + use<> {
-        let x = p5.dot(x1) - self.d5 * w.s234;
-        let y = p5.z - self.d1 + self.d5 * w.c234;
+    ) -> Arm {
+        let x = p5.x * w.c1 + p5.y * w.s1 - self.d5 * s234;
+        let y = p5.z - self.d1 + self.d5 * c234;
         let distance = (x * x + y * y).sqrt();
         let c3 = (distance * distance - self.a2 * self.a2 - self.a3 * self.a3)
             / (2.0 * self.a2 * self.a3);
-        let mut found = [None; 2];
-        if c3.abs() > 1.0 + REACH_TOL {
+        let reachable = c3.abs() <= 1.0 + REACH_TOL;
+        if !reachable {
+            let reach = (self.a2.abs() - self.a3.abs()).abs();
             out.miss(Unreachable::ElbowOutOfReach {
                 distance,
-                min: reach_min,
-                max: reach_max,
+                min: reach,
+                max: self.a2.abs() + self.a3.abs(),
             });
-            return found.into_iter().flatten();
         }
         let c3 = c3.clamp(-1.0, 1.0);
-        let s3 = (1.0 - c3 * c3).sqrt();
         let outward = if x >= 0.0 { 1.0 } else { -1.0 };
-        let level = w.c234.abs() <= LABEL_TOL;
-        let wrist = if -w.c234 > LABEL_TOL || (level && outward * w.s234 > 0.0) {
+        let level = c234.abs() <= LABEL_TOL;
+        let wrist = if -c234 > LABEL_TOL || (level && outward * s234 > 0.0) {
             Wrist::Up
         } else {
             Wrist::Down
         };
-        // q₂ = atan2(y, x) − atan2(a₃ sin q₃, a₂ + a₃ cos q₃); the other elbow negates q₃ and β.
-        let phi = libm::atan2(y, x);
-        let beta = libm::atan2(self.a3 * s3, self.a2 + self.a3 * c3);
-        let q3 = libm::atan2(s3, c3);
-        for (slot, sign) in found.iter_mut().zip([1.0, -1.0]) {
-            let (q2, q3) = (phi - sign * beta, sign * q3);
-            let elbow = if -outward * self.a2 * self.a3 * sign * s3 > 0.0 {
-                Elbow::Up
-            } else {
-                Elbow::Down
-            };
-            let q = Joints::new(q1, q2, q3, w.q234 - q2 - q3, w.q5, w.q6).map(wrap_angle);
-            *slot = Some(IkSolution {
-                q,
-                branch: Branch {
-                    shoulder,
-                    elbow,
-                    wrist,
-                },
-            });
+        Arm {
+            x,
+            y,
+            c3,
+            s3: (1.0 - c3 * c3).sqrt(),
+            reachable,
+            wrist,
         }
-        found.into_iter().flatten()
+    }
+
+    /// The forward-kinematics check of every present candidate: d_SO3 and d_R3 between the goal
+    /// and [`UrGeometry::fk`]'s closed form at the candidate's returned angles.
+    ///
+    /// The sines and cosines of the distinct returned angles come from one batched
+    /// [`trig::sin_cos`]; a negated angle (−q₅, −q₃) takes the negated sine and the same
+    /// cosine, which is exactly what `sin_cos` returns for it. The chain is compared in frame 1
+    /// (the goal rotated by the candidate's own joint 1 once per shoulder; the distances do not
+    /// depend on the frame). Nothing from the solver's algebra enters but the returned angles.
+    /// Absent slots get (∞, ∞).
+    fn verify(&self, candidates: &Candidates, goal: &Pose) -> [(f64, f64); 8] {
+        let c = candidates;
+        let angles: [f64; 28] = std::array::from_fn(|n| match n {
+            0..2 => c.q1[n],
+            2..4 => c.q5[n - 2],
+            4..8 => c.q6[n - 4],
+            8..12 => c.q3[n - 8],
+            12..20 => c.q2[n - 12],
+            _ => c.q4[n - 20],
+        });
+        let (sin, cos) = trig::sin_cos(&angles);
+        let goals: [FrameOneGoal; 2] =
+            std::array::from_fn(|i| FrameOneGoal::new(goal, self.d1, cos[i], sin[i]));
+        let mut squared = [(f64::INFINITY, f64::INFINITY); 8];
+        for (k, sq) in squared.iter_mut().enumerate() {
+            if !c.present[k] {
+                continue;
+            }
+            let (i, j) = (k / 4, k / 2);
+            let (sign5, sign3) = Candidates::signs(k);
+            let s = [
+                sin[i],
+                sin[12 + k],
+                sign3 * sin[8 + j],
+                sin[20 + k],
+                sign5 * sin[2 + i],
+                sin[4 + j],
+            ];
+            let c = [
+                cos[i],
+                cos[12 + k],
+                cos[8 + j],
+                cos[20 + k],
+                cos[2 + i],
+                cos[4 + j],
+            ];
+            *sq = goals[i].squared_distances(&self.chain_in_frame_one(&s, &c));
+        }
+        squared.map(|(r, p)| (r.sqrt(), p.sqrt()))
     }
 }
 
-/// The wrist angles of one candidate, with cos and sin of q₂₃₄.
-#[derive(Clone, Copy)]
-struct WristAngles {
-    q5: f64,
-    q6: f64,
-    q234: f64,
-    c234: f64,
-    s234: f64,
+/// The goal in frame 1 of one shoulder: x₆, y₆, z₆ and p − p₁ in the axes x₁ = (c₁, s₁, 0),
+/// y₁ = (0, 0, 1), z₁ = (s₁, −c₁, 0).
+struct FrameOneGoal {
+    axes: [Vector3<f64>; 3],
+    origin: Vector3<f64>,
 }
 
-impl WristAngles {
-    /// The other wrist branch: (q₅, q₆, q₂₃₄) → (−q₅, q₆ + π, q₂₃₄ + π).
-    fn flipped(self) -> Self {
-        use std::f64::consts::PI;
+impl FrameOneGoal {
+    fn new(goal: &Pose, d1: f64, c1: f64, s1: f64) -> Self {
+        let to_frame_one =
+            |u: Vector3<f64>| Vector3::new(u.x * c1 + u.y * s1, u.z, u.x * s1 - u.y * c1);
+        let r = goal.rotation.matrix();
         Self {
-            q5: -self.q5,
-            q6: self.q6 + PI,
-            q234: self.q234 + PI,
-            c234: -self.c234,
-            s234: -self.s234,
+            axes: std::array::from_fn(|n| to_frame_one(r.column(n).into())),
+            origin: to_frame_one(goal.translation.vector - Vector3::new(0.0, 0.0, d1)),
         }
+    }
+
+    /// (d_SO3², d_R3²) of tool0 given as axes and origin in frame 1.
+    fn squared_distances(&self, (axes, origin): &([Vector3<f64>; 3], Vector3<f64>)) -> (f64, f64) {
+        let rotation = (0..3)
+            .map(|n| (axes[n] - self.axes[n]).norm_squared())
+            .sum();
+        (rotation, (origin - self.origin).norm_squared())
+    }
+}
+
+/// Whether two angles in [−π, π] are within [`DUPLICATE_TOL`] modulo 2π: |wrap(a − b)| is |d| or
+/// 2π − |d| for d = a − b.
+fn same_angle(a: f64, b: f64) -> bool {
+    let d = (a - b).abs();
+    d < DUPLICATE_TOL || (std::f64::consts::TAU - d).abs() < DUPLICATE_TOL
+}
+
+/// [`wrap_angle`], with one subtraction of 2π where that suffices (the solver's sums lie within
+/// a few π of zero).
+fn wrap(x: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    let y = if x > PI {
+        x - TAU
+    } else if x < -PI {
+        x + TAU
+    } else {
+        x
+    };
+    if (-PI..=PI).contains(&y) {
+        y
+    } else {
+        wrap_angle(x)
     }
 }

@@ -38,6 +38,7 @@ pub mod robot;
 pub mod safety;
 pub mod se3;
 pub mod task;
+mod trig;
 pub mod ur;
 pub mod urdf;
 

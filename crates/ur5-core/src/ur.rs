@@ -124,6 +124,18 @@ impl UrGeometry {
         c.pose(c.p6, c.x6, c.y6, c.z5)
     }
 
+    /// `tool0`'s axes (x₆, y₆, z₆) and origin p₆ − p₁ in frame 1's axes (see the module docs)
+    /// from sin qᵢ and cos qᵢ: [`UrGeometry::fk`] before its final rotation by joint 1, with the
+    /// trigonometry left to the caller (inverse kinematics batches it).
+    pub(crate) fn chain_in_frame_one(
+        &self,
+        sin: &[f64; 6],
+        cos: &[f64; 6],
+    ) -> ([Vector3<f64>; 3], Vector3<f64>) {
+        let c = Chain::from_sin_cos(self, sin, cos);
+        ([c.x6, c.y6, c.z5], c.p6)
+    }
+
     /// `tool0` in `base` and the body Jacobian at `q`, sharing one pass over the chain.
     pub fn fk_and_body_jacobian(&self, q: &Joints) -> (Pose, Jacobian) {
         let c = Chain::new(self, q);
@@ -184,6 +196,14 @@ impl Chain {
         let (s4, c4) = libm::sincos(q[3]);
         let (s5, c5) = libm::sincos(q[4]);
         let (s6, c6) = libm::sincos(q[5]);
+        Self::from_sin_cos(g, &[s1, s2, s3, s4, s5, s6], &[c1, c2, c3, c4, c5, c6])
+    }
+
+    /// The chain from sin qᵢ and cos qᵢ.
+    #[inline(always)]
+    fn from_sin_cos(g: &UrGeometry, sin: &[f64; 6], cos: &[f64; 6]) -> Self {
+        let [s1, s2, s3, s4, s5, s6] = *sin;
+        let [c1, c2, c3, c4, c5, c6] = *cos;
         let (c23, s23) = (c2 * c3 - s2 * s3, s2 * c3 + c2 * s3);
         let (c234, s234) = (c23 * c4 - s23 * s4, s23 * c4 + c23 * s4);
         let p2 = Vector3::new(g.a2 * c2, g.a2 * s2, 0.0);
