@@ -358,6 +358,7 @@ impl Robot {
 /// (q₁[i], q₂[k], ±q₃[2i + w], q₄[k], ±q₅[i], q₆[2i + w]), the minus signs on the flipped wrist
 /// (q₅) and on the second elbow (q₃). q₅ and q₃ lie in [0, π], so their negations need no
 /// wrapping. Absent slots hold finite placeholders.
+#[derive(Clone, Copy)]
 struct Candidates {
     q1: [f64; 2],
     q5: [f64; 2],
@@ -644,70 +645,72 @@ impl UrGeometry {
     /// Absent slots get (∞, ∞).
     fn verify(&self, candidates: &Candidates, goal: &Pose) -> [(f64, f64); 8] {
         let c = candidates;
-        let angles: [f64; 28] = std::array::from_fn(|n| match n {
-            0..2 => c.q1[n],
-            2..4 => c.q5[n - 2],
-            4..8 => c.q6[n - 4],
-            8..12 => c.q3[n - 8],
-            12..20 => c.q2[n - 12],
-            _ => c.q4[n - 20],
-        });
+        let mut angles = [0.0; 28];
+        for (range, values) in [
+            (0..2, &c.q1[..]),
+            (2..4, &c.q5[..]),
+            (4..8, &c.q6[..]),
+            (8..12, &c.q3[..]),
+            (12..20, &c.q2[..]),
+            (20..28, &c.q4[..]),
+        ] {
+            angles[range].copy_from_slice(values);
+        }
         let (sin, cos) = trig::sin_cos(&angles);
-        let goals: [FrameOneGoal; 2] =
-            std::array::from_fn(|i| FrameOneGoal::new(goal, self.d1, cos[i], sin[i]));
-        let mut squared = [(f64::INFINITY, f64::INFINITY); 8];
-        for (k, sq) in squared.iter_mut().enumerate() {
-            if !c.present[k] {
-                continue;
-            }
+        // Joints 2 to 6 of every slot.
+        let (mut s, mut co) = ([[0.0; 8]; 5], [[0.0; 8]; 5]);
+        for k in 0..8 {
             let (i, j) = (k / 4, k / 2);
             let (sign5, sign3) = Candidates::signs(k);
-            let s = [
-                sin[i],
-                sin[12 + k],
-                sign3 * sin[8 + j],
-                sin[20 + k],
-                sign5 * sin[2 + i],
-                sin[4 + j],
-            ];
-            let c = [
-                cos[i],
-                cos[12 + k],
-                cos[8 + j],
-                cos[20 + k],
-                cos[2 + i],
-                cos[4 + j],
-            ];
-            *sq = goals[i].squared_distances(&self.chain_in_frame_one(&s, &c));
+            for (n, (at, sign)) in [
+                (12 + k, 1.0),
+                (8 + j, sign3),
+                (20 + k, 1.0),
+                (2 + i, sign5),
+                (4 + j, 1.0),
+            ]
+            .into_iter()
+            .enumerate()
+            {
+                s[n][k] = sign * sin[at];
+                co[n][k] = cos[at];
+            }
         }
-        squared.map(|(r, p)| (r.sqrt(), p.sqrt()))
+        let tool = self.tool_in_frame_one(&s, &co);
+        let mut squared = [(0.0, 0.0); 8];
+        for i in 0..2 {
+            let g = FrameOneGoal::new(goal, self.d1, cos[i], sin[i]);
+            for (k, sq) in squared.iter_mut().enumerate().skip(4 * i).take(4) {
+                let d = |v: usize, n: usize| tool[v][n][k] - g.0[v][n];
+                let rotation = (0..3).map(|v| (0..3).map(|n| d(v, n) * d(v, n)).sum::<f64>());
+                *sq = (rotation.sum(), (0..3).map(|n| d(3, n) * d(3, n)).sum());
+            }
+        }
+        std::array::from_fn(|k| {
+            if c.present[k] {
+                (squared[k].0.sqrt(), squared[k].1.sqrt())
+            } else {
+                (f64::INFINITY, f64::INFINITY)
+            }
+        })
     }
 }
 
-/// The goal in frame 1 of one shoulder: x₆, y₆, z₆ and p − p₁ in the axes x₁ = (c₁, s₁, 0),
-/// y₁ = (0, 0, 1), z₁ = (s₁, −c₁, 0).
-struct FrameOneGoal {
-    axes: [Vector3<f64>; 3],
-    origin: Vector3<f64>,
-}
+/// The goal in frame 1 of one shoulder: x₆, y₆, z₆ and p − p₁, components along
+/// x₁ = (c₁, s₁, 0), y₁ = (0, 0, 1), z₁ = (s₁, −c₁, 0).
+struct FrameOneGoal([[f64; 3]; 4]);
 
 impl FrameOneGoal {
     fn new(goal: &Pose, d1: f64, c1: f64, s1: f64) -> Self {
-        let to_frame_one =
-            |u: Vector3<f64>| Vector3::new(u.x * c1 + u.y * s1, u.z, u.x * s1 - u.y * c1);
+        let to_frame_one = |u: Vector3<f64>| [u.x * c1 + u.y * s1, u.z, u.x * s1 - u.y * c1];
         let r = goal.rotation.matrix();
-        Self {
-            axes: std::array::from_fn(|n| to_frame_one(r.column(n).into())),
-            origin: to_frame_one(goal.translation.vector - Vector3::new(0.0, 0.0, d1)),
-        }
-    }
-
-    /// (d_SO3², d_R3²) of tool0 given as axes and origin in frame 1.
-    fn squared_distances(&self, (axes, origin): &([Vector3<f64>; 3], Vector3<f64>)) -> (f64, f64) {
-        let rotation = (0..3)
-            .map(|n| (axes[n] - self.axes[n]).norm_squared())
-            .sum();
-        (rotation, (origin - self.origin).norm_squared())
+        let origin = goal.translation.vector - Vector3::new(0.0, 0.0, d1);
+        Self([
+            to_frame_one(r.column(0).into()),
+            to_frame_one(r.column(1).into()),
+            to_frame_one(r.column(2).into()),
+            to_frame_one(origin),
+        ])
     }
 }
 
@@ -733,5 +736,98 @@ fn wrap(x: f64) -> f64 {
         y
     } else {
         wrap_angle(x)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::metrics::pose_distance;
+
+    /// Configurations spread over the joint space, with 8 solutions for most.
+    fn configurations() -> impl Iterator<Item = Joints> {
+        (0..500).map(|n| {
+            let x = n as f64;
+            Joints::from_fn(|i, _| wrap_angle(x * (0.7 + 0.37 * i as f64) + 0.3 * i as f64) * 0.999)
+        })
+    }
+
+    /// The distances [`UrGeometry::verify`] reports for each present slot against a full
+    /// [`UrGeometry::fk`] of the slot's joints and [`pose_distance`].
+    fn assert_verify_is_fk(ur: &UrGeometry, c: &Candidates, goal: &Pose) {
+        let errors = ur.verify(c, goal);
+        for (k, s) in c.iter() {
+            let (d_so3, d_r3) = pose_distance(&ur.fk(&s.q), goal);
+            assert!(
+                (errors[k].0 - d_so3).abs() < 1e-14,
+                "{k}: {errors:?} {d_so3:e}"
+            );
+            assert!(
+                (errors[k].1 - d_r3).abs() < 1e-14,
+                "{k}: {errors:?} {d_r3:e}"
+            );
+        }
+    }
+
+    #[test]
+    fn verify_is_the_forward_kinematics_of_the_returned_angles() {
+        let ur = UrGeometry::UR5;
+        for q in configurations() {
+            let goal = ur.fk(&q);
+            let mut out = IkSolutions::empty(0.0);
+            let c = ur.ik_candidates(&goal, q[5], &mut out);
+            assert_verify_is_fk(&ur, &c, &goal);
+        }
+    }
+
+    #[test]
+    fn verify_rejects_a_wrong_angle_in_any_joint() {
+        let ur = UrGeometry::UR5;
+        let q = Joints::new(0.1, -1.2, 1.4, -1.8, -1.4, 0.3);
+        let goal = ur.fk(&q);
+        let mut out = IkSolutions::empty(0.0);
+        let exact = ur.ik_candidates(&goal, q[5], &mut out);
+        assert!(
+            ur.verify(&exact, &goal)
+                .iter()
+                .all(|e| e.0 <= IK_VERIFY_TOL)
+        );
+        type Corrupt = fn(&mut Candidates);
+        let corruptions: [(Corrupt, [bool; 8]); 6] = [
+            (
+                |c| c.q1[1] += 1e-7,
+                [false, false, false, false, true, true, true, true],
+            ),
+            (
+                |c| c.q2[3] += 1e-7,
+                [false, false, false, true, false, false, false, false],
+            ),
+            (
+                |c| c.q3[0] += 1e-7,
+                [true, true, false, false, false, false, false, false],
+            ),
+            (
+                |c| c.q4[6] -= 1e-7,
+                [false, false, false, false, false, false, true, false],
+            ),
+            (
+                |c| c.q5[0] += 1e-7,
+                [true, true, true, true, false, false, false, false],
+            ),
+            (
+                |c| c.q6[2] += 1e-7,
+                [false, false, false, false, true, true, false, false],
+            ),
+        ];
+        for (corrupt, wrong) in corruptions {
+            let mut c = exact;
+            corrupt(&mut c);
+            let errors = ur.verify(&c, &goal);
+            for k in 0..8 {
+                let rejected = errors[k].0 > IK_VERIFY_TOL || errors[k].1 > IK_VERIFY_TOL;
+                assert_eq!(rejected, wrong[k], "slot {k}: {errors:?}");
+            }
+            assert_verify_is_fk(&ur, &c, &goal);
+        }
     }
 }

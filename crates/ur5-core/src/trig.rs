@@ -16,7 +16,7 @@
 //! The unit tests hold `atan2` to two units in the last place of `libm`'s and `sin_cos` to
 //! 4e-16 absolute error from it.
 
-use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+use std::f64::consts::FRAC_PI_4;
 
 /// Largest |x| for which [`sin_cos`] reduces exactly enough (n·P₁ exact for |n| < 2²⁰).
 pub const SIN_COS_MAX: f64 = 1e5;
@@ -65,16 +65,11 @@ const AT: [f64; 11] = [
     0.016285820115365782,
 ];
 
-/// kπ/4 for k = 0…4, as high and low parts (hi + lo to about 2⁻¹⁰⁷).
-const QUARTER_PI_MULTIPLES: [(f64, f64); 5] = [
-    (0.0, 0.0),
-    (FRAC_PI_4, 3.061616997868383e-17),
-    (FRAC_PI_2, 6.123233995736766e-17),
-    (2.356194490192345, 9.184850993605148e-17),
-    (PI, 1.2246467991473532e-16),
-];
+/// π/4 − [`FRAC_PI_4`].
+const PIO4_LO: f64 = 3.061616997868383e-17;
 
 /// (sin xᵢ, cos xᵢ) of every element, for |xᵢ| ≤ [`SIN_COS_MAX`].
+#[inline(always)]
 pub fn sin_cos<const N: usize>(x: &[f64; N]) -> ([f64; N], [f64; N]) {
     debug_assert!(x.iter().all(|v| v.abs() <= SIN_COS_MAX), "{x:?}");
     let mut s = [0.0; N];
@@ -86,6 +81,7 @@ pub fn sin_cos<const N: usize>(x: &[f64; N]) -> ([f64; N], [f64; N]) {
 }
 
 /// atan2(yᵢ, xᵢ) of every pair, in [−π, π], for finite arguments.
+#[inline(always)]
 pub fn atan2<const N: usize>(y: &[f64; N], x: &[f64; N]) -> [f64; N] {
     let mut a = [0.0; N];
     for i in 0..N {
@@ -107,14 +103,16 @@ fn sin_cos_one(x: f64) -> (f64, f64) {
     let n = t - TO_INT;
     let quadrant = t.to_bits();
     let r = (x - n * PIO2_1) - n * PIO2_1T;
+    // The kernels' polynomials in z = r², evaluated in pairs (Estrin) for a short dependency chain.
     let z = r * r;
     let w = z * z;
-    let sr = S[1] + z * (S[2] + z * S[3]) + z * w * (S[4] + z * S[5]);
-    let sin_r = r + z * r * (S[0] + z * sr);
-    let cr = z * (C[0] + z * (C[1] + z * C[2])) + w * w * (C[3] + z * (C[4] + z * C[5]));
+    let w2 = w * w;
+    let ps = (S[0] + z * S[1]) + w * (S[2] + z * S[3]) + w2 * (S[4] + z * S[5]);
+    let sin_r = r + (z * r) * ps;
+    let pc = (C[0] + z * C[1]) + w * (C[2] + z * C[3]) + w2 * (C[4] + z * C[5]);
     let hz = 0.5 * z;
     let one_minus_hz = 1.0 - hz;
-    let cos_r = one_minus_hz + (((1.0 - one_minus_hz) - hz) + z * cr);
+    let cos_r = one_minus_hz + (((1.0 - one_minus_hz) - hz) + w * pc);
     // Quadrant 0: (sin r, cos r); 1: (cos r, −sin r); 2: (−sin r, −cos r); 3: (−cos r, sin r).
     let (s, c) = if quadrant & 1 == 0 {
         (sin_r, cos_r)
@@ -138,22 +136,31 @@ fn atan2_one(y: f64, x: f64) -> f64 {
     } else {
         (lo, hi)
     };
+    // atan2(|y|, |x|) = kπ/4 ± atan u over the four cases of swap and sign of x:
+    // k = j, 2 − j, 4 − j, 2 + j with j = 1 when shifted.
+    let (swapped, negative) = (ay > ax, x.is_sign_negative());
+    let negate = swapped != negative;
+    let j = if shifted { 1.0 } else { 0.0 };
+    let k = match (swapped, negative) {
+        (false, false) => 0.0,
+        (_, true) if !swapped => 4.0,
+        _ => 2.0,
+    } + if negate { -j } else { j };
+    // k·(π/4) is the double nearest kπ/4 for k = 0…4, and k times π/4's low part its remainder.
+    let (base_hi, base_lo) = (k * FRAC_PI_4, k * PIO4_LO);
     // atan2(0, 0): 0/1, not 0/0.
     let u = num / if den > 0.0 { den } else { 1.0 };
+    let su = if negate { -u } else { u };
+    // atan u = u − u·z·P(z) with fdlibm's coefficients, z = u², P evaluated in pairs (Estrin).
     let z = u * u;
     let w = z * z;
-    let s1 = z * (AT[0] + w * (AT[2] + w * (AT[4] + w * (AT[6] + w * (AT[8] + w * AT[10])))));
-    let s2 = w * (AT[1] + w * (AT[3] + w * (AT[5] + w * (AT[7] + w * AT[9]))));
-    // atan2(|y|, |x|) = kπ/4 ± atan u over the four cases of swap and sign of x.
-    let k = usize::from(shifted);
-    let (k, sign) = match (x.is_sign_negative(), ay > ax) {
-        (false, false) => (k, 1.0),
-        (false, true) => (2 - k, -1.0),
-        (true, false) => (4 - k, -1.0),
-        (true, true) => (2 + k, 1.0),
-    };
-    let (base_hi, base_lo) = QUARTER_PI_MULTIPLES[k];
-    let a = base_hi - ((sign * (u * (s1 + s2)) - base_lo) - sign * u);
+    let w2 = w * w;
+    let w4 = w2 * w2;
+    let p = (AT[0] + z * AT[1])
+        + w * (AT[2] + z * AT[3])
+        + w2 * ((AT[4] + z * AT[5]) + w * (AT[6] + z * AT[7]))
+        + w4 * ((AT[8] + z * AT[9]) + w * AT[10]);
+    let a = base_hi - (((su * z) * p - base_lo) - su);
     a.copysign(y)
 }
 

@@ -124,16 +124,40 @@ impl UrGeometry {
         c.pose(c.p6, c.x6, c.y6, c.z5)
     }
 
-    /// `tool0`'s axes (x₆, y₆, z₆) and origin p₆ − p₁ in frame 1's axes (see the module docs)
-    /// from sin qᵢ and cos qᵢ: [`UrGeometry::fk`] before its final rotation by joint 1, with the
-    /// trigonometry left to the caller (inverse kinematics batches it).
-    pub(crate) fn chain_in_frame_one(
+    /// `tool0` of N configurations in frame 1's axes about p₁: the closed form of the module
+    /// docs ([`UrGeometry::fk`] before its final rotation by joint 1), evaluated lane by lane so
+    /// that it vectorises, from the sines and cosines of joints 2 to 6 (`sin[i][k]` is
+    /// sin qᵢ₊₂ of configuration k). The result is x₆, y₆, z₆ and p₆ − p₁ as
+    /// `[vector][component][k]`, components along (x₁, y₁, z₁).
+    pub(crate) fn tool_in_frame_one<const N: usize>(
         &self,
-        sin: &[f64; 6],
-        cos: &[f64; 6],
-    ) -> ([Vector3<f64>; 3], Vector3<f64>) {
-        let c = Chain::from_sin_cos(self, sin, cos);
-        ([c.x6, c.y6, c.z5], c.p6)
+        sin: &[[f64; N]; 5],
+        cos: &[[f64; N]; 5],
+    ) -> [[[f64; N]; 3]; 4] {
+        let mut out = [[[0.0; N]; 3]; 4];
+        for k in 0..N {
+            let (s2, s3, s4, s5, s6) = (sin[0][k], sin[1][k], sin[2][k], sin[3][k], sin[4][k]);
+            let (c2, c3, c4, c5, c6) = (cos[0][k], cos[1][k], cos[2][k], cos[3][k], cos[4][k]);
+            let (c23, s23) = (c2 * c3 - s2 * s3, s2 * c3 + c2 * s3);
+            let (c234, s234) = (c23 * c4 - s23 * s4, s23 * c4 + c23 * s4);
+            let z4 = [s234, -c234, 0.0];
+            let x5 = [c5 * c234, c5 * s234, s5];
+            let z5 = [-s5 * c234, -s5 * s234, c5];
+            // p₅ = a₂(c₂, s₂, 0) + a₃(c₂₃, s₂₃, 0) + d₄(0, 0, 1) + d₅z₄
+            let p5 = [
+                self.a2 * c2 + self.a3 * c23 + self.d5 * z4[0],
+                self.a2 * s2 + self.a3 * s23 + self.d5 * z4[1],
+                self.d4,
+            ];
+            for n in 0..3 {
+                // x₆ = c₆x₅ + s₆y₅, y₆ = −s₆x₅ + c₆y₅ with y₅ = −z₄; p₆ = p₅ + d₆z₅.
+                out[0][n][k] = x5[n] * c6 - z4[n] * s6;
+                out[1][n][k] = -x5[n] * s6 - z4[n] * c6;
+                out[2][n][k] = z5[n];
+                out[3][n][k] = p5[n] + self.d6 * z5[n];
+            }
+        }
+        out
     }
 
     /// `tool0` in `base` and the body Jacobian at `q`, sharing one pass over the chain.
