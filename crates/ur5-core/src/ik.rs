@@ -331,13 +331,16 @@ impl Robot {
         }
         let mut out = IkSolutions::empty(pose.translation.vector.xy().norm());
         let candidates = ur.ik_candidates(pose, q6_preferred, &mut out);
-        let errors = ur.verify(&candidates, pose);
+        let squared = ur.verify(&candidates, pose);
         for (k, candidate) in candidates.iter() {
-            let (d_so3, d_r3) = errors[k];
-            if d_so3 <= IK_VERIFY_TOL && d_r3 <= IK_VERIFY_TOL {
+            let (so3, r3) = squared[k];
+            if within_verify_tol(so3) && within_verify_tol(r3) {
                 out.push(candidate);
             } else {
-                out.miss(Unreachable::Inaccurate { d_so3, d_r3 });
+                out.miss(Unreachable::Inaccurate {
+                    d_so3: so3.sqrt(),
+                    d_r3: r3.sqrt(),
+                });
             }
         }
         Ok(out)
@@ -543,8 +546,9 @@ impl UrGeometry {
         let r = pose.rotation.matrix();
         let (x6, y6, z6): (Vector3<f64>, Vector3<f64>, Vector3<f64>) =
             (r.column(0).into(), r.column(1).into(), r.column(2).into());
-        let (c_psi, s_psi) = (p5.x / rho, p5.y / rho);
-        let s_alpha = (self.d4 / rho).clamp(-1.0, 1.0);
+        let inv_rho = 1.0 / rho;
+        let (c_psi, s_psi) = (p5.x * inv_rho, p5.y * inv_rho);
+        let s_alpha = (self.d4 * inv_rho).clamp(-1.0, 1.0);
         let c_alpha = (1.0 - s_alpha * s_alpha).sqrt();
         let shoulders = [
             (
@@ -604,14 +608,13 @@ impl UrGeometry {
     ) -> Arm {
         let x = p5.x * w.c1 + p5.y * w.s1 - self.d5 * s234;
         let y = p5.z - self.d1 + self.d5 * c234;
-        let distance = (x * x + y * y).sqrt();
-        let c3 = (distance * distance - self.a2 * self.a2 - self.a3 * self.a3)
-            / (2.0 * self.a2 * self.a3);
+        let c3 =
+            (x * x + y * y - self.a2 * self.a2 - self.a3 * self.a3) / (2.0 * self.a2 * self.a3);
         let reachable = c3.abs() <= 1.0 + REACH_TOL;
         if !reachable {
             let reach = (self.a2.abs() - self.a3.abs()).abs();
             out.miss(Unreachable::ElbowOutOfReach {
-                distance,
+                distance: (x * x + y * y).sqrt(),
                 min: reach,
                 max: self.a2.abs() + self.a3.abs(),
             });
@@ -642,7 +645,7 @@ impl UrGeometry {
     /// cosine, which is exactly what `sin_cos` returns for it. The chain is compared in frame 1
     /// (the goal rotated by the candidate's own joint 1 once per shoulder; the distances do not
     /// depend on the frame). Nothing from the solver's algebra enters but the returned angles.
-    /// Absent slots get (∞, ∞).
+    /// Returns (d_SO3², d_R3²); absent slots get (∞, ∞).
     fn verify(&self, candidates: &Candidates, goal: &Pose) -> [(f64, f64); 8] {
         let c = candidates;
         let mut angles = [0.0; 28];
@@ -688,7 +691,7 @@ impl UrGeometry {
         }
         std::array::from_fn(|k| {
             if c.present[k] {
-                (squared[k].0.sqrt(), squared[k].1.sqrt())
+                squared[k]
             } else {
                 (f64::INFINITY, f64::INFINITY)
             }
@@ -714,8 +717,14 @@ impl FrameOneGoal {
     }
 }
 
-/// Whether two angles in [−π, π] are within [`DUPLICATE_TOL`] modulo 2π: |wrap(a − b)| is |d| or
-/// 2π − |d| for d = a − b.
+/// Whether a squared distance d² has d ≤ [`IK_VERIFY_TOL`]. Below 0.99·tol² that holds without
+/// the square root (√ is monotone and correctly rounded); otherwise d is taken.
+fn within_verify_tol(squared: f64) -> bool {
+    squared <= 0.99 * IK_VERIFY_TOL * IK_VERIFY_TOL || squared.sqrt() <= IK_VERIFY_TOL
+}
+
+/// Whether two angles in [−π, π] are within [`DUPLICATE_TOL`] modulo 2π: |wrap(a − b)| is the
+/// smaller of d = |a − b| and |2π − d|.
 fn same_angle(a: f64, b: f64) -> bool {
     let d = (a - b).abs();
     d < DUPLICATE_TOL || (std::f64::consts::TAU - d).abs() < DUPLICATE_TOL
@@ -755,7 +764,7 @@ mod tests {
     /// The distances [`UrGeometry::verify`] reports for each present slot against a full
     /// [`UrGeometry::fk`] of the slot's joints and [`pose_distance`].
     fn assert_verify_is_fk(ur: &UrGeometry, c: &Candidates, goal: &Pose) {
-        let errors = ur.verify(c, goal);
+        let errors = ur.verify(c, goal).map(|(r, p)| (r.sqrt(), p.sqrt()));
         for (k, s) in c.iter() {
             let (d_so3, d_r3) = pose_distance(&ur.fk(&s.q), goal);
             assert!(
@@ -787,11 +796,8 @@ mod tests {
         let goal = ur.fk(&q);
         let mut out = IkSolutions::empty(0.0);
         let exact = ur.ik_candidates(&goal, q[5], &mut out);
-        assert!(
-            ur.verify(&exact, &goal)
-                .iter()
-                .all(|e| e.0 <= IK_VERIFY_TOL)
-        );
+        let within = |(r, p): (f64, f64)| within_verify_tol(r) && within_verify_tol(p);
+        assert!(ur.verify(&exact, &goal).into_iter().all(within));
         type Corrupt = fn(&mut Candidates);
         let corruptions: [(Corrupt, [bool; 8]); 6] = [
             (
@@ -824,7 +830,7 @@ mod tests {
             corrupt(&mut c);
             let errors = ur.verify(&c, &goal);
             for k in 0..8 {
-                let rejected = errors[k].0 > IK_VERIFY_TOL || errors[k].1 > IK_VERIFY_TOL;
+                let rejected = !within(errors[k]);
                 assert_eq!(rejected, wrong[k], "slot {k}: {errors:?}");
             }
             assert_verify_is_fk(&ur, &c, &goal);
