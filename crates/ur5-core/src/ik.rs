@@ -224,9 +224,10 @@ impl IkSolutions {
         }
     }
 
-    fn push(&mut self, s: IkSolution) {
+    /// Adds `s` unless it is the same as one already in, which `known_new` rules out.
+    fn push(&mut self, s: IkSolution, known_new: bool) {
         let same = |o: &IkSolution| (0..6).all(|i| same_angle(o.q[i], s.q[i]));
-        if !self.as_slice().iter().any(same) {
+        if known_new || !self.as_slice().iter().any(same) {
             self.solutions[self.len] = s;
             self.len += 1;
         }
@@ -332,10 +333,11 @@ impl Robot {
         let mut out = IkSolutions::empty(pose.translation.vector.xy().norm());
         let candidates = ur.ik_candidates(pose, q6_preferred, &mut out);
         let squared = ur.verify(&candidates, pose);
+        let distinct = candidates.distinct();
         for (k, candidate) in candidates.iter() {
             let (so3, r3) = squared[k];
             if within_verify_tol(so3) && within_verify_tol(r3) {
-                out.push(candidate);
+                out.push(candidate, distinct);
             } else {
                 out.miss(Unreachable::Inaccurate {
                     d_so3: so3.sqrt(),
@@ -409,6 +411,17 @@ impl Candidates {
             sign5 * self.q5[i],
             self.q6[j],
         )
+    }
+
+    /// Whether no two slots can be the same solution. Two slots of different shoulders differ
+    /// in joint 1 unless q₁[0] and q₁[1] are the same angle; of one shoulder and different
+    /// wrists, in joint 6 unless q₆ and its flip are; of one arm and different elbows, in
+    /// joint 3 unless q₃ and −q₃ are (the arm stretched or folded). When none of these holds
+    /// every pair differs in some joint and no comparison of whole solutions is needed.
+    fn distinct(&self) -> bool {
+        !same_angle(self.q1[0], self.q1[1])
+            && (0..2).all(|i| !same_angle(self.q6[2 * i], self.q6[2 * i + 1]))
+            && self.q3.iter().all(|&q3| !same_angle(q3, -q3))
     }
 
     /// The present candidates with their slots.
@@ -680,22 +693,25 @@ impl UrGeometry {
             }
         }
         let tool = self.tool_in_frame_one(&s, &co);
-        let mut squared = [(0.0, 0.0); 8];
+        let mut squared = [(f64::INFINITY, f64::INFINITY); 8];
         for i in 0..2 {
-            let g = FrameOneGoal::new(goal, self.d1, cos[i], sin[i]);
-            for (k, sq) in squared.iter_mut().enumerate().skip(4 * i).take(4) {
-                let d = |v: usize, n: usize| tool[v][n][k] - g.0[v][n];
-                let rotation = (0..3).map(|v| (0..3).map(|n| d(v, n) * d(v, n)).sum::<f64>());
-                *sq = (rotation.sum(), (0..3).map(|n| d(3, n) * d(3, n)).sum());
+            let g = FrameOneGoal::new(goal, self.d1, cos[i], sin[i]).0;
+            for k in 4 * i..4 * i + 4 {
+                let (mut rotation, mut position) = (0.0, 0.0);
+                for n in 0..3 {
+                    for v in 0..3 {
+                        let d = tool[v][n][k] - g[v][n];
+                        rotation += d * d;
+                    }
+                    let d = tool[3][n][k] - g[3][n];
+                    position += d * d;
+                }
+                if c.present[k] {
+                    squared[k] = (rotation, position);
+                }
             }
         }
-        std::array::from_fn(|k| {
-            if c.present[k] {
-                squared[k]
-            } else {
-                (f64::INFINITY, f64::INFINITY)
-            }
-        })
+        squared
     }
 }
 
