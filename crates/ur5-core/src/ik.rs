@@ -18,6 +18,16 @@
 //! That is up to 2 × 2 × 2 = 8 solutions. Each is wrapped into [−π, π], checked by forward
 //! kinematics (both metrics within [`IK_VERIFY_TOL`]) and labelled by where the arm's joints
 //! physically are (see [`Shoulder`], [`Elbow`], [`Wrist`]).
+//!
+//! The angles of all candidates come from one batched `atan2` (20 angles). The check is
+//! [`UrGeometry::fk`]'s closed form evaluated at the returned, wrapped angles: their sines and
+//! cosines come from one batched `sin_cos` of the distinct returned values (28: each shoulder's
+//! q₁ and q₅, each wrist's q₆, each arm's q₃, each slot's q₂ and q₄; −q₅ and −q₃ take the
+//! negated sine, exactly what `sin_cos` gives for them), the chain is evaluated for all eight
+//! slots side by side, and x₆, y₆, z₆ and the flange origin are compared with the goal rotated
+//! into frame 1 by the candidate's own q₁ (the Frobenius and Euclidean distances do not depend
+//! on the frame). Nothing of the solver's algebra but the returned angles enters the check, and
+//! every entry of the rotation and of the position is compared.
 
 use nalgebra::Vector3;
 
