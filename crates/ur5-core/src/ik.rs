@@ -18,13 +18,22 @@
 //! That is up to 2 × 2 × 2 = 8 solutions. Each is wrapped into [−π, π], checked by forward
 //! kinematics (both metrics within [`IK_VERIFY_TOL`]) and labelled by where the arm's joints
 //! physically are (see [`Shoulder`], [`Elbow`], [`Wrist`]).
+//!
+//! The angles of all candidates come from one batched `atan2` (20 angles). The check is
+//! [`UrGeometry::fk`]'s closed form evaluated at the returned, wrapped angles: their sines and
+//! cosines come from one batched `sin_cos` of the distinct returned values (28: each shoulder's
+//! q₁ and q₅, each wrist's q₆, each arm's q₃, each slot's q₂ and q₄; −q₅ and −q₃ take the
+//! negated sine, exactly what `sin_cos` gives for them), the chain is evaluated for all eight
+//! slots side by side, and x₆, y₆, z₆ and the flange origin are compared with the goal rotated
+//! into frame 1 by the candidate's own q₁ (the Frobenius and Euclidean distances do not depend
+//! on the frame). Nothing of the solver's algebra but the returned angles enters the check, and
+//! every entry of the rotation and of the position is compared.
 
 use nalgebra::Vector3;
 
-use crate::metrics::pose_distance;
 use crate::robot::JointLimit;
 use crate::se3::validate_pose;
-use crate::{Error, Joints, Pose, Result, Robot, UrGeometry, check_joints, wrap_angle};
+use crate::{Error, Joints, Pose, Result, Robot, UrGeometry, check_joints, trig, wrap_angle};
 
 /// Largest d_SO3 and d_R3 (m) between a solution's forward kinematics and the goal.
 pub const IK_VERIFY_TOL: f64 = 1e-9;
@@ -225,10 +234,10 @@ impl IkSolutions {
         }
     }
 
-    fn push(&mut self, s: IkSolution) {
-        let same =
-            |o: &IkSolution| (0..6).all(|i| wrap_angle(o.q[i] - s.q[i]).abs() < DUPLICATE_TOL);
-        if !self.as_slice().iter().any(same) {
+    /// Adds `s` unless it is the same as one already in, which `known_new` rules out.
+    fn push(&mut self, s: IkSolution, known_new: bool) {
+        let same = |o: &IkSolution| (0..6).all(|i| same_angle(o.q[i], s.q[i]));
+        if known_new || !self.as_slice().iter().any(same) {
             self.solutions[self.len] = s;
             self.len += 1;
         }
@@ -332,12 +341,18 @@ impl Robot {
             });
         }
         let mut out = IkSolutions::empty(pose.translation.vector.xy().norm());
-        for candidate in ur.ik_candidates(pose, q6_preferred, &mut out) {
-            let (d_so3, d_r3) = pose_distance(&self.fk(&candidate.q), pose);
-            if d_so3 <= IK_VERIFY_TOL && d_r3 <= IK_VERIFY_TOL {
-                out.push(candidate);
+        let candidates = ur.ik_candidates(pose, q6_preferred, &mut out);
+        let squared = ur.verify(&candidates, pose);
+        let distinct = candidates.distinct();
+        for (k, candidate) in candidates.iter() {
+            let (so3, r3) = squared[k];
+            if within_verify_tol(so3) && within_verify_tol(r3) {
+                out.push(candidate, distinct);
             } else {
-                out.miss(Unreachable::Inaccurate { d_so3, d_r3 });
+                out.miss(Unreachable::Inaccurate {
+                    d_so3: so3.sqrt(),
+                    d_r3: r3.sqrt(),
+                });
             }
         }
         Ok(out)
@@ -351,34 +366,212 @@ impl Robot {
     }
 }
 
+/// The unverified candidates: eight slots in the solver's order, slot k = 4i + 2w + e for
+/// shoulder i (q₁ = ψ + α first), wrist w (as solved, then flipped) and elbow e (+q₃ first).
+///
+/// Each distinct wrapped angle is stored once; slot k's joints are
+/// (q₁[i], q₂[k], ±q₃[2i + w], q₄[k], ±q₅[i], q₆[2i + w]), the minus signs on the flipped wrist
+/// (q₅) and on the second elbow (q₃). q₅ and q₃ lie in [0, π], so their negations need no
+/// wrapping. Absent slots hold finite placeholders.
+#[derive(Clone, Copy)]
+struct Candidates {
+    q1: [f64; 2],
+    q5: [f64; 2],
+    q6: [f64; 4],
+    q3: [f64; 4],
+    q2: [f64; 8],
+    q4: [f64; 8],
+    branch: [Branch; 8],
+    present: [bool; 8],
+}
+
+impl Candidates {
+    fn none() -> Self {
+        Self {
+            q1: [0.0; 2],
+            q5: [0.0; 2],
+            q6: [0.0; 4],
+            q3: [0.0; 4],
+            q2: [0.0; 8],
+            q4: [0.0; 8],
+            branch: [Branch {
+                shoulder: Shoulder::Left,
+                elbow: Elbow::Up,
+                wrist: Wrist::Up,
+            }; 8],
+            present: [false; 8],
+        }
+    }
+
+    /// The signs (+1 or −1) that slot k applies to q₅ and to q₃.
+    fn signs(k: usize) -> (f64, f64) {
+        let sign = |negated: bool| if negated { -1.0 } else { 1.0 };
+        (sign(k & 2 != 0), sign(k & 1 != 0))
+    }
+
+    /// The joints of slot k.
+    fn joints(&self, k: usize) -> Joints {
+        let (i, j) = (k / 4, k / 2);
+        let (sign5, sign3) = Self::signs(k);
+        Joints::new(
+            self.q1[i],
+            self.q2[k],
+            sign3 * self.q3[j],
+            self.q4[k],
+            sign5 * self.q5[i],
+            self.q6[j],
+        )
+    }
+
+    /// Whether no two slots can be the same solution. Two slots of different shoulders differ
+    /// in joint 1 unless q₁[0] and q₁[1] are the same angle; of one shoulder and different
+    /// wrists, in joint 6 unless q₆ and its flip are; of one arm and different elbows, in
+    /// joint 3 unless q₃ and −q₃ are (the arm stretched or folded). When none of these holds
+    /// every pair differs in some joint and no comparison of whole solutions is needed.
+    fn distinct(&self) -> bool {
+        !same_angle(self.q1[0], self.q1[1])
+            && (0..2).all(|i| !same_angle(self.q6[2 * i], self.q6[2 * i + 1]))
+            && self.q3.iter().all(|&q3| !same_angle(q3, -q3))
+    }
+
+    /// The present candidates with their slots.
+    fn iter(&self) -> impl Iterator<Item = (usize, IkSolution)> + '_ {
+        (0..8).filter(|&k| self.present[k]).map(|k| {
+            (
+                k,
+                IkSolution {
+                    q: self.joints(k),
+                    branch: self.branch[k],
+                },
+            )
+        })
+    }
+}
+
+/// What one shoulder fixes: joint 1, the wrist as solved (the other wrist branch is its flip
+/// (q₅, q₆, q₂₃₄) → (−q₅, q₆ + π, q₂₃₄ + π)), and the shoulder label.
+#[derive(Clone, Copy)]
+struct ShoulderWrist {
+    c1: f64,
+    s1: f64,
+    shoulder: Shoulder,
+    c5: f64,
+    s5: f64,
+    c6: f64,
+    s6: f64,
+    /// sin q₅ ≈ 0: q₆ is the preferred value.
+    singular: bool,
+    c234: f64,
+    s234: f64,
+}
+
+/// The planar 2R arm of one shoulder and wrist branch, reaching wrist 1 at (x, y).
+#[derive(Clone, Copy)]
+struct Arm {
+    x: f64,
+    y: f64,
+    c3: f64,
+    s3: f64,
+    reachable: bool,
+    wrist: Wrist,
+}
+
+/// Slots of the batched `atan2` arguments: per shoulder q₁, q₅, q₆, q₂₃₄; then per arm φ, β, q₃.
+const SHOULDER_ANGLES: usize = 4;
+const ARM_ANGLES: usize = 3;
+const ANGLES: usize = 2 * SHOULDER_ANGLES + 4 * ARM_ANGLES;
+
 impl UrGeometry {
     /// The unverified candidates (see the module docs); obstacles are recorded in `out`.
     ///
-    /// Sines and cosines are carried algebraically from the pose; each angle costs one `atan2`.
-    /// The wrist flip (q₅, q₆, q₂₃₄) → (−q₅, q₆ + π, q₂₃₄ + π) gives the second wrist branch.
-    fn ik_candidates(
-        &self,
-        pose: &Pose,
-        q6_preferred: f64,
-        out: &mut IkSolutions,
-    ) -> impl Iterator<Item = IkSolution> + use<> {
+    /// Sines and cosines are carried algebraically from the pose; the 20 distinct angles (q₁,
+    /// q₅, q₆ and q₂₃₄ of each shoulder, φ, β and q₃ of each arm) come from one batched
+    /// [`trig::atan2`].
+    fn ik_candidates(&self, pose: &Pose, q6_preferred: f64, out: &mut IkSolutions) -> Candidates {
+        use std::f64::consts::PI;
+        let mut found = Candidates::none();
         let r = pose.rotation.matrix();
-        let (x6, y6, z6): (Vector3<f64>, Vector3<f64>, Vector3<f64>) =
-            (r.column(0).into(), r.column(1).into(), r.column(2).into());
+        let z6: Vector3<f64> = r.column(2).into();
         let p5 = pose.translation.vector - z6 * self.d6;
         let rho = (p5.x * p5.x + p5.y * p5.y).sqrt();
-        let mut found = [None; 8];
         // Rounding can put ρ a hair below |d₄| on the shoulder singularity itself.
         if rho < self.d4.abs() - REACH_TOL || rho == 0.0 {
             out.miss(Unreachable::WristNearBaseAxis {
                 distance: rho,
                 min: self.d4.abs(),
             });
-            return found.into_iter().flatten();
+            return found;
         }
-        // q₁ = ψ + α or ψ + π − α, with (cos ψ, sin ψ) = p₅xy/ρ and sin α = d₄/ρ.
-        let (c_psi, s_psi) = (p5.x / rho, p5.y / rho);
-        let s_alpha = (self.d4 / rho).clamp(-1.0, 1.0);
+        let wrists = self.shoulder_wrists(pose, &p5, rho, q6_preferred);
+        let arms: [Arm; 4] = std::array::from_fn(|j| {
+            let (w, flip) = (&wrists[j / 2], if j % 2 == 0 { 1.0 } else { -1.0 });
+            self.arm(&p5, w, flip * w.c234, flip * w.s234, out)
+        });
+        let (mut ys, mut xs) = ([0.0; ANGLES], [0.0; ANGLES]);
+        for (i, w) in wrists.iter().enumerate() {
+            let at = SHOULDER_ANGLES * i;
+            ys[at..at + SHOULDER_ANGLES].copy_from_slice(&[w.s1, w.s5, w.s6, w.s234]);
+            xs[at..at + SHOULDER_ANGLES].copy_from_slice(&[w.c1, w.c5, w.c6, w.c234]);
+        }
+        for (j, a) in arms.iter().enumerate() {
+            let at = 2 * SHOULDER_ANGLES + ARM_ANGLES * j;
+            ys[at..at + ARM_ANGLES].copy_from_slice(&[a.y, self.a3 * a.s3, a.s3]);
+            xs[at..at + ARM_ANGLES].copy_from_slice(&[a.x, self.a2 + self.a3 * a.c3, a.c3]);
+        }
+        let angles = trig::atan2(&ys, &xs);
+        for (i, w) in wrists.iter().enumerate() {
+            let [q1, q5, q6, _] = std::array::from_fn(|n| angles[SHOULDER_ANGLES * i + n]);
+            let q6 = if w.singular { q6_preferred } else { q6 };
+            found.q1[i] = wrap(q1);
+            found.q5[i] = q5;
+            found.q6[2 * i] = wrap(q6);
+            found.q6[2 * i + 1] = wrap(q6 + PI);
+        }
+        for (j, arm) in arms.iter().enumerate() {
+            let (i, flipped) = (j / 2, j % 2 == 1);
+            let q234 = angles[SHOULDER_ANGLES * i + 3] + if flipped { PI } else { 0.0 };
+            let [phi, beta, q3] =
+                std::array::from_fn(|n| angles[2 * SHOULDER_ANGLES + ARM_ANGLES * j + n]);
+            found.q3[j] = q3;
+            let outward = if arm.x >= 0.0 { 1.0 } else { -1.0 };
+            for e in 0..2 {
+                let k = 2 * j + e;
+                // q₂ = φ − β; the other elbow negates q₃ and β.
+                let (_, sign) = Candidates::signs(k);
+                let (q2, q3) = (phi - sign * beta, sign * q3);
+                found.q2[k] = wrap(q2);
+                found.q4[k] = wrap(q234 - q2 - q3);
+                let elbow = if -outward * self.a2 * self.a3 * sign * arm.s3 > 0.0 {
+                    Elbow::Up
+                } else {
+                    Elbow::Down
+                };
+                found.branch[k] = Branch {
+                    shoulder: wrists[i].shoulder,
+                    elbow,
+                    wrist: arm.wrist,
+                };
+                found.present[k] = arm.reachable;
+            }
+        }
+        found
+    }
+
+    /// Both shoulders (q₁ = ψ + α and ψ + π − α, with (cos ψ, sin ψ) = p₅xy/ρ and
+    /// sin α = d₄/ρ) and the wrist each fixes (steps 1 to 4 of the module docs).
+    fn shoulder_wrists(
+        &self,
+        pose: &Pose,
+        p5: &Vector3<f64>,
+        rho: f64,
+        q6_preferred: f64,
+    ) -> [ShoulderWrist; 2] {
+        let r = pose.rotation.matrix();
+        let (x6, y6, z6): (Vector3<f64>, Vector3<f64>, Vector3<f64>) =
+            (r.column(0).into(), r.column(1).into(), r.column(2).into());
+        let inv_rho = 1.0 / rho;
+        let (c_psi, s_psi) = (p5.x * inv_rho, p5.y * inv_rho);
+        let s_alpha = (self.d4 * inv_rho).clamp(-1.0, 1.0);
         let c_alpha = (1.0 - s_alpha * s_alpha).sqrt();
         let shoulders = [
             (
@@ -390,13 +583,7 @@ impl UrGeometry {
                 -(s_psi * c_alpha - c_psi * s_alpha),
             ),
         ];
-        let reach = (
-            (self.a2.abs() - self.a3.abs()).abs(),
-            self.a2.abs() + self.a3.abs(),
-        );
-        let mut k = 0;
-        for (c1, s1) in shoulders {
-            let q1 = libm::atan2(s1, c1);
+        shoulders.map(|(c1, s1)| {
             let x1 = Vector3::new(c1, s1, 0.0);
             let z1 = Vector3::new(s1, -c1, 0.0);
             let shoulder = if self.d4 * p5.dot(&x1) < 0.0 {
@@ -408,114 +595,271 @@ impl UrGeometry {
             let (a, b) = (z6.dot(&x1), z6.z);
             let s5 = (a * a + b * b).sqrt();
             let singular = s5 < WRIST_SINGULAR_TOL;
-            let (s6, c6, q6) = if singular {
-                let (s, c) = libm::sincos(q6_preferred);
-                (s, c, q6_preferred)
+            let (s6, c6) = if singular {
+                libm::sincos(q6_preferred)
             } else {
                 let (s, c) = (-z1.dot(&y6), z1.dot(&x6));
                 let h = (s * s + c * c).sqrt();
-                (s / h, c / h, libm::atan2(s, c))
+                (s / h, c / h)
             };
             let x4 = (x6 * c6 - y6 * s6) * c5 - z6 * s5;
-            let (c234, s234) = (x4.dot(&x1), x4.z);
-            let wrist = WristAngles {
-                q5: libm::atan2(s5, c5),
-                q6,
-                q234: libm::atan2(s234, c234),
-                c234,
-                s234,
-            };
-            for w in [wrist, wrist.flipped()] {
-                for s in self.arm_candidates(&p5, &x1, &w, q1, shoulder, reach, out) {
-                    found[k] = Some(s);
-                    k += 1;
-                }
+            ShoulderWrist {
+                c1,
+                s1,
+                shoulder,
+                c5,
+                s5,
+                c6,
+                s6,
+                singular,
+                c234: x4.dot(&x1),
+                s234: x4.z,
             }
-        }
-        found.into_iter().flatten()
+        })
     }
 
-    /// Both elbows of one shoulder and wrist: the planar 2R arm reaching wrist 1,
-    /// p₄ = p₅ − d₅z₄ with z₄ = (s₂₃₄, −c₂₃₄, 0) in frame 1.
-    #[allow(clippy::too_many_arguments)]
-    fn arm_candidates(
+    /// The planar 2R arm of one shoulder and wrist branch (cos and sin of its q₂₃₄ given):
+    /// wrist 1 at p₄ = p₅ − d₅z₄ with z₄ = (s₂₃₄, −c₂₃₄, 0) in frame 1, q₃ by the law of
+    /// cosines (both elbows; none beyond reach), and the wrist label.
+    fn arm(
         &self,
         p5: &Vector3<f64>,
-        x1: &Vector3<f64>,
-        w: &WristAngles,
-        q1: f64,
-        shoulder: Shoulder,
-        (reach_min, reach_max): (f64, f64),
+        w: &ShoulderWrist,
+        c234: f64,
+        s234: f64,
         out: &mut IkSolutions,
-    ) -> impl Iterator<Item = IkSolution> + use<> {
-        let x = p5.dot(x1) - self.d5 * w.s234;
-        let y = p5.z - self.d1 + self.d5 * w.c234;
-        let distance = (x * x + y * y).sqrt();
-        let c3 = (distance * distance - self.a2 * self.a2 - self.a3 * self.a3)
-            / (2.0 * self.a2 * self.a3);
-        let mut found = [None; 2];
-        if c3.abs() > 1.0 + REACH_TOL {
+    ) -> Arm {
+        let x = p5.x * w.c1 + p5.y * w.s1 - self.d5 * s234;
+        let y = p5.z - self.d1 + self.d5 * c234;
+        let c3 =
+            (x * x + y * y - self.a2 * self.a2 - self.a3 * self.a3) / (2.0 * self.a2 * self.a3);
+        let reachable = c3.abs() <= 1.0 + REACH_TOL;
+        if !reachable {
+            let reach = (self.a2.abs() - self.a3.abs()).abs();
             out.miss(Unreachable::ElbowOutOfReach {
-                distance,
-                min: reach_min,
-                max: reach_max,
+                distance: (x * x + y * y).sqrt(),
+                min: reach,
+                max: self.a2.abs() + self.a3.abs(),
             });
-            return found.into_iter().flatten();
         }
         let c3 = c3.clamp(-1.0, 1.0);
-        let s3 = (1.0 - c3 * c3).sqrt();
         let outward = if x >= 0.0 { 1.0 } else { -1.0 };
-        let level = w.c234.abs() <= LABEL_TOL;
-        let wrist = if -w.c234 > LABEL_TOL || (level && outward * w.s234 > 0.0) {
+        let level = c234.abs() <= LABEL_TOL;
+        let wrist = if -c234 > LABEL_TOL || (level && outward * s234 > 0.0) {
             Wrist::Up
         } else {
             Wrist::Down
         };
-        // q₂ = atan2(y, x) − atan2(a₃ sin q₃, a₂ + a₃ cos q₃); the other elbow negates q₃ and β.
-        let phi = libm::atan2(y, x);
-        let beta = libm::atan2(self.a3 * s3, self.a2 + self.a3 * c3);
-        let q3 = libm::atan2(s3, c3);
-        for (slot, sign) in found.iter_mut().zip([1.0, -1.0]) {
-            let (q2, q3) = (phi - sign * beta, sign * q3);
-            let elbow = if -outward * self.a2 * self.a3 * sign * s3 > 0.0 {
-                Elbow::Up
-            } else {
-                Elbow::Down
-            };
-            let q = Joints::new(q1, q2, q3, w.q234 - q2 - q3, w.q5, w.q6).map(wrap_angle);
-            *slot = Some(IkSolution {
-                q,
-                branch: Branch {
-                    shoulder,
-                    elbow,
-                    wrist,
-                },
-            });
+        Arm {
+            x,
+            y,
+            c3,
+            s3: (1.0 - c3 * c3).sqrt(),
+            reachable,
+            wrist,
         }
-        found.into_iter().flatten()
+    }
+
+    /// The forward-kinematics check of every present candidate: d_SO3 and d_R3 between the goal
+    /// and [`UrGeometry::fk`]'s closed form at the candidate's returned angles.
+    ///
+    /// The sines and cosines of the distinct returned angles come from one batched
+    /// [`trig::sin_cos`]; a negated angle (−q₅, −q₃) takes the negated sine and the same
+    /// cosine, which is exactly what `sin_cos` returns for it. The chain is compared in frame 1
+    /// (the goal rotated by the candidate's own joint 1 once per shoulder; the distances do not
+    /// depend on the frame). Nothing from the solver's algebra enters but the returned angles.
+    /// Returns (d_SO3², d_R3²); absent slots get (∞, ∞).
+    fn verify(&self, candidates: &Candidates, goal: &Pose) -> [(f64, f64); 8] {
+        let c = candidates;
+        let mut angles = [0.0; 28];
+        for (range, values) in [
+            (0..2, &c.q1[..]),
+            (2..4, &c.q5[..]),
+            (4..8, &c.q6[..]),
+            (8..12, &c.q3[..]),
+            (12..20, &c.q2[..]),
+            (20..28, &c.q4[..]),
+        ] {
+            angles[range].copy_from_slice(values);
+        }
+        let (sin, cos) = trig::sin_cos(&angles);
+        // Joints 2 to 6 of every slot.
+        let (mut s, mut co) = ([[0.0; 8]; 5], [[0.0; 8]; 5]);
+        for k in 0..8 {
+            let (i, j) = (k / 4, k / 2);
+            let (sign5, sign3) = Candidates::signs(k);
+            for (n, (at, sign)) in [
+                (12 + k, 1.0),
+                (8 + j, sign3),
+                (20 + k, 1.0),
+                (2 + i, sign5),
+                (4 + j, 1.0),
+            ]
+            .into_iter()
+            .enumerate()
+            {
+                s[n][k] = sign * sin[at];
+                co[n][k] = cos[at];
+            }
+        }
+        let tool = self.tool_in_frame_one(&s, &co);
+        let mut squared = [(f64::INFINITY, f64::INFINITY); 8];
+        for i in 0..2 {
+            let g = FrameOneGoal::new(goal, self.d1, cos[i], sin[i]).0;
+            for k in 4 * i..4 * i + 4 {
+                let (mut rotation, mut position) = (0.0, 0.0);
+                for n in 0..3 {
+                    for v in 0..3 {
+                        let d = tool[v][n][k] - g[v][n];
+                        rotation += d * d;
+                    }
+                    let d = tool[3][n][k] - g[3][n];
+                    position += d * d;
+                }
+                if c.present[k] {
+                    squared[k] = (rotation, position);
+                }
+            }
+        }
+        squared
     }
 }
 
-/// The wrist angles of one candidate, with cos and sin of q₂₃₄.
-#[derive(Clone, Copy)]
-struct WristAngles {
-    q5: f64,
-    q6: f64,
-    q234: f64,
-    c234: f64,
-    s234: f64,
+/// The goal in frame 1 of one shoulder: x₆, y₆, z₆ and p − p₁, components along
+/// x₁ = (c₁, s₁, 0), y₁ = (0, 0, 1), z₁ = (s₁, −c₁, 0).
+struct FrameOneGoal([[f64; 3]; 4]);
+
+impl FrameOneGoal {
+    fn new(goal: &Pose, d1: f64, c1: f64, s1: f64) -> Self {
+        let to_frame_one = |u: Vector3<f64>| [u.x * c1 + u.y * s1, u.z, u.x * s1 - u.y * c1];
+        let r = goal.rotation.matrix();
+        let origin = goal.translation.vector - Vector3::new(0.0, 0.0, d1);
+        Self([
+            to_frame_one(r.column(0).into()),
+            to_frame_one(r.column(1).into()),
+            to_frame_one(r.column(2).into()),
+            to_frame_one(origin),
+        ])
+    }
 }
 
-impl WristAngles {
-    /// The other wrist branch: (q₅, q₆, q₂₃₄) → (−q₅, q₆ + π, q₂₃₄ + π).
-    fn flipped(self) -> Self {
-        use std::f64::consts::PI;
-        Self {
-            q5: -self.q5,
-            q6: self.q6 + PI,
-            q234: self.q234 + PI,
-            c234: -self.c234,
-            s234: -self.s234,
+/// Whether a squared distance d² has d ≤ [`IK_VERIFY_TOL`]. Below 0.99·tol² that holds without
+/// the square root (√ is monotone and correctly rounded); otherwise d is taken.
+fn within_verify_tol(squared: f64) -> bool {
+    squared <= 0.99 * IK_VERIFY_TOL * IK_VERIFY_TOL || squared.sqrt() <= IK_VERIFY_TOL
+}
+
+/// Whether two angles in [−π, π] are within [`DUPLICATE_TOL`] modulo 2π: |wrap(a − b)| is the
+/// smaller of d = |a − b| and |2π − d|.
+fn same_angle(a: f64, b: f64) -> bool {
+    let d = (a - b).abs();
+    d < DUPLICATE_TOL || (std::f64::consts::TAU - d).abs() < DUPLICATE_TOL
+}
+
+/// [`wrap_angle`], with one subtraction of 2π where that suffices (the solver's sums lie within
+/// a few π of zero).
+fn wrap(x: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    let y = if x > PI {
+        x - TAU
+    } else if x < -PI {
+        x + TAU
+    } else {
+        x
+    };
+    if (-PI..=PI).contains(&y) {
+        y
+    } else {
+        wrap_angle(x)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::metrics::pose_distance;
+
+    /// Configurations spread over the joint space, with 8 solutions for most.
+    fn configurations() -> impl Iterator<Item = Joints> {
+        (0..500).map(|n| {
+            let x = n as f64;
+            Joints::from_fn(|i, _| wrap_angle(x * (0.7 + 0.37 * i as f64) + 0.3 * i as f64) * 0.999)
+        })
+    }
+
+    /// The distances [`UrGeometry::verify`] reports for each present slot against a full
+    /// [`UrGeometry::fk`] of the slot's joints and [`pose_distance`].
+    fn assert_verify_is_fk(ur: &UrGeometry, c: &Candidates, goal: &Pose) {
+        let errors = ur.verify(c, goal).map(|(r, p)| (r.sqrt(), p.sqrt()));
+        for (k, s) in c.iter() {
+            let (d_so3, d_r3) = pose_distance(&ur.fk(&s.q), goal);
+            assert!(
+                (errors[k].0 - d_so3).abs() < 1e-14,
+                "{k}: {errors:?} {d_so3:e}"
+            );
+            assert!(
+                (errors[k].1 - d_r3).abs() < 1e-14,
+                "{k}: {errors:?} {d_r3:e}"
+            );
+        }
+    }
+
+    #[test]
+    fn verify_is_the_forward_kinematics_of_the_returned_angles() {
+        let ur = UrGeometry::UR5;
+        for q in configurations() {
+            let goal = ur.fk(&q);
+            let mut out = IkSolutions::empty(0.0);
+            let c = ur.ik_candidates(&goal, q[5], &mut out);
+            assert_verify_is_fk(&ur, &c, &goal);
+        }
+    }
+
+    #[test]
+    fn verify_rejects_a_wrong_angle_in_any_joint() {
+        let ur = UrGeometry::UR5;
+        let q = Joints::new(0.1, -1.2, 1.4, -1.8, -1.4, 0.3);
+        let goal = ur.fk(&q);
+        let mut out = IkSolutions::empty(0.0);
+        let exact = ur.ik_candidates(&goal, q[5], &mut out);
+        let within = |(r, p): (f64, f64)| within_verify_tol(r) && within_verify_tol(p);
+        assert!(ur.verify(&exact, &goal).into_iter().all(within));
+        type Corrupt = fn(&mut Candidates);
+        let corruptions: [(Corrupt, [bool; 8]); 6] = [
+            (
+                |c| c.q1[1] += 1e-7,
+                [false, false, false, false, true, true, true, true],
+            ),
+            (
+                |c| c.q2[3] += 1e-7,
+                [false, false, false, true, false, false, false, false],
+            ),
+            (
+                |c| c.q3[0] += 1e-7,
+                [true, true, false, false, false, false, false, false],
+            ),
+            (
+                |c| c.q4[6] -= 1e-7,
+                [false, false, false, false, false, false, true, false],
+            ),
+            (
+                |c| c.q5[0] += 1e-7,
+                [true, true, true, true, false, false, false, false],
+            ),
+            (
+                |c| c.q6[2] += 1e-7,
+                [false, false, false, false, true, true, false, false],
+            ),
+        ];
+        for (corrupt, wrong) in corruptions {
+            let mut c = exact;
+            corrupt(&mut c);
+            let errors = ur.verify(&c, &goal);
+            for k in 0..8 {
+                let rejected = !within(errors[k]);
+                assert_eq!(rejected, wrong[k], "slot {k}: {errors:?}");
+            }
+            assert_verify_is_fk(&ur, &c, &goal);
         }
     }
 }

@@ -40,6 +40,7 @@ pub mod safety;
 pub mod se3;
 pub mod sweep;
 pub mod task;
+mod trig;
 pub mod ur;
 pub mod urdf;
 
