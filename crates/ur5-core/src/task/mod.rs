@@ -190,7 +190,8 @@ pub(crate) fn start_segment(
         },
         Motion::Line { from, to, speed } => match method {
             TaskMethod::Ik => {
-                Segment::Line(CartesianLine::new(robot, q, to, *speed, 10.0 * speed, s)?)
+                let speed = followable_speed(&robot, q, to, *speed, &s);
+                Segment::Line(CartesianLine::new(robot, q, to, speed, 10.0 * speed, s)?)
             }
             _ => {
                 let line = StraightLine::new(from, to, *speed, 10.0 * speed)?;
@@ -205,6 +206,49 @@ pub(crate) fn start_segment(
             _ => moving(robot, method, s, q, path.clone())?,
         },
     })
+}
+
+/// Probes of [`followable_speed`] before it settles for the speed it has.
+const LINE_PROBES: usize = 6;
+
+/// The tool speed, at most `speed`, at which IK can follow the straight line from fk(`q`) to
+/// `to` with no joint faster than `max_joint_speed`. The line is probed at the spacing of its
+/// ticks (speed·dt) by the IK solution nearest the last; where a joint turns by r rad per
+/// metre at most, the speed becomes 0.9·max_joint_speed / r and the line is probed again at the
+/// new spacing (near a singularity the rate grows as the spacing shrinks), up to
+/// [`LINE_PROBES`] times. Near a singularity (the elbow nearly stretched) the line is then
+/// followed more slowly instead of aborting with a branch jump; a true jump (a branch change)
+/// needs more than any speed can give, and a sample out of reach leaves the speed as it is,
+/// for the line to report.
+fn followable_speed(robot: &Robot, q: &Joints, to: &Pose, speed: f64, settings: &Settings) -> f64 {
+    let from = robot.fk(q);
+    let length = (to.translation.vector - from.translation.vector).norm();
+    let Ok(line) = StraightLine::new(&from, to, 1.0, 10.0) else {
+        return speed;
+    };
+    let limit = settings.safety.max_joint_speed;
+    let mut speed = speed;
+    for _ in 0..LINE_PROBES {
+        let samples = (length / (speed * settings.dt)).ceil().max(1.0) as usize;
+        let (mut last, mut largest) = (*q, 0.0_f64);
+        for k in 1..=samples {
+            let t = line.duration() * k as f64 / samples as f64;
+            match robot.ik_nearest(&line.pose(t), &last) {
+                Ok(Some(next)) => {
+                    largest = largest.max((next.q - last).amax());
+                    last = next.q;
+                }
+                _ => return speed,
+            }
+        }
+        // The joint speed at this tool speed: the largest turn per tick over a tick's time.
+        let joint_speed = largest * samples as f64 / (length / speed).max(f64::MIN_POSITIVE);
+        if joint_speed <= limit {
+            return speed;
+        }
+        speed *= 0.9 * limit / joint_speed;
+    }
+    speed
 }
 
 /// A Jacobian controller following a moving reference.
