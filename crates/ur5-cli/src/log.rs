@@ -1,4 +1,5 @@
-//! The MCAP log of a move-and-place run, for Foxglove (and Lichtblick, its open-source fork).
+//! The MCAP log of a run (move-and-place or trace), for Foxglove (and Lichtblick, its
+//! open-source fork), written from the run's [`RunView`].
 //!
 //! Every message is JSON (message encoding `json`) described by a JSON Schema embedded in the
 //! file (schema encoding `jsonschema`). The Foxglove types keep Foxglove's names, which the 3D
@@ -22,15 +23,17 @@
 //! the link that joint i turns, and is published under that link's URDF name; they are **not**
 //! the URDF's link origins (there are no meshes to place). DH frame 6 is the flange, so `tool0`
 //! coincides with `wrist_3_link` (identity), and `gripper` is `tool0` · [`gripper_in_tool0`]. The
-//! goal frames `above_start`, `start`, `above_target`, `target` and `home` (the gripper goals of
-//! the plan) are children of `base`, sent once at t = 0 (Foxglove keeps a transform until it is
-//! replaced).
+//! goal frames (the gripper goals of the plan: for move-and-place `above_start`, `start`,
+//! `above_target`, `target` and `home`, [`GOAL_FRAMES`]; for a trace [`TRACE_GOAL_FRAMES`]) are
+//! children of `base`, sent once at t = 0 (Foxglove keeps a transform until it is replaced).
 //!
 //! The arm is drawn in `base` with primitives, cylinders between consecutive joint origins and
 //! spheres at them, as one entity replaced at each update. The gripper's path is one LINE_STRIP
 //! entity whose points are at least [`PATH_SPACING`] apart, at most [`PATH_MAX_POINTS`] (the
 //! strip is thinned by half when it would grow past that), resent every [`PATH_PERIOD`] s rather
-//! than every tick, so the file grows linearly with the run.
+//! than every tick, so the file grows linearly with the run. The desired paths of the run (a
+//! trace's outline) are further LINE_STRIPs of that entity, after the gripper's, in every path
+//! update, the first at t = 0.
 
 use std::collections::BTreeMap;
 use std::fmt;
@@ -40,13 +43,14 @@ use std::path::Path;
 use mcap::records::{MessageHeader, Metadata};
 use serde::Serialize;
 use serde_json::Value;
+use ur5_core::Pose;
 use ur5_core::control::Outcome;
 use ur5_core::frames::{base_in_base_link, gripper_in_tool0, gripper_pose};
 use ur5_core::nalgebra::{UnitQuaternion, Vector3};
-use ur5_core::task::{MovePlace, Plan, SEGMENTS, SegmentReport, TaskStep};
-use ur5_core::{Pose, Robot};
+use ur5_core::task::{SegmentReport, TaskStep, TraceReport};
 
 use crate::atomic;
+pub use crate::run::{GOAL_FRAMES, RunLog, RunView, SegmentOutcome, TRACE_GOAL_FRAMES, TraceLog};
 
 /// Largest rate of the arm drawing, Hz of simulation time.
 pub const ARM_RATE: u64 = 30;
@@ -70,15 +74,6 @@ pub const LINKS: [&str; 6] = [
     "wrist_3_link",
 ];
 
-/// The goal frames (children of `base`) and the plan's gripper goal index of each.
-pub const GOAL_FRAMES: [(&str, usize); 5] = [
-    ("above_start", 0),
-    ("start", 1),
-    ("above_target", 3),
-    ("target", 4),
-    ("home", 6),
-];
-
 /// Foxglove's log levels (`foxglove.LogLevel`).
 pub(crate) mod level {
     /// INFO.
@@ -87,18 +82,6 @@ pub(crate) mod level {
     pub const WARNING: u8 = 3;
     /// ERROR.
     pub const ERROR: u8 = 4;
-}
-
-/// What is logged besides the steps: the robot, the task and its plan, and the method's name.
-pub struct RunLog<'a> {
-    /// The robot that ran.
-    pub robot: &'a Robot,
-    /// The task's inputs.
-    pub task: &'a MovePlace,
-    /// The task's plan (goal frames and targets).
-    pub plan: &'a Plan,
-    /// The method's name, written in every `/ur5/state` message.
-    pub method: &'a str,
 }
 
 /// Why a log could not be written.
@@ -157,52 +140,88 @@ impl From<serde_json::Error> for LogError {
     }
 }
 
-/// Writes the whole log to `path` atomically: into a temporary file in the same directory,
-/// synced and renamed over `path` on success. On any error the temporary file is removed and
-/// `path` is left as it was (absent, or the previous file).
+/// Writes the whole log of a move-and-place run to `path` atomically: into a temporary file in
+/// the same directory, synced and renamed over `path` on success. On any error the temporary
+/// file is removed and `path` is left as it was (absent, or the previous file).
 pub fn write_mcap(
     path: &Path,
     log: &RunLog,
     steps: &[TaskStep],
     reports: &[SegmentReport],
 ) -> Result<(), LogError> {
-    let (dir, name) =
-        atomic::split(path).ok_or_else(|| LogError::Path(path.display().to_string()))?;
-    let tmp = atomic::temp_in(dir, name)?;
-    // Every early return below drops the temporary file, which deletes it.
-    let out = write_mcap_to(BufWriter::new(tmp), log, steps, reports)?;
-    let tmp = out.into_inner().map_err(io::IntoInnerError::into_error)?;
-    atomic::commit(tmp, path)?;
-    Ok(())
+    write_view_mcap(path, &log.view(reports), steps)
 }
 
-/// Writes the whole log into `w` and returns it (a complete MCAP file from where `w` was).
+/// Writes the whole log of a move-and-place run into `w` and returns it (a complete MCAP file
+/// from where `w` was).
 pub fn write_mcap_to<W: Write + Seek>(
     w: W,
     log: &RunLog,
     steps: &[TaskStep],
     reports: &[SegmentReport],
 ) -> Result<W, LogError> {
+    write_view_mcap_to(w, &log.view(reports), steps)
+}
+
+/// Writes the whole log of a trace to `path` atomically, as [`write_mcap`].
+pub fn write_trace_mcap(
+    path: &Path,
+    log: &TraceLog,
+    steps: &[TaskStep],
+    report: &TraceReport,
+) -> Result<(), LogError> {
+    write_view_mcap(path, &log.view(report), steps)
+}
+
+/// Writes the whole log of a trace into `w` and returns it.
+pub fn write_trace_mcap_to<W: Write + Seek>(
+    w: W,
+    log: &TraceLog,
+    steps: &[TaskStep],
+    report: &TraceReport,
+) -> Result<W, LogError> {
+    write_view_mcap_to(w, &log.view(report), steps)
+}
+
+/// Writes the whole log of any run to `path` atomically, as [`write_mcap`].
+pub fn write_view_mcap(path: &Path, view: &RunView, steps: &[TaskStep]) -> Result<(), LogError> {
+    let (dir, name) =
+        atomic::split(path).ok_or_else(|| LogError::Path(path.display().to_string()))?;
+    let tmp = atomic::temp_in(dir, name)?;
+    // Every early return below drops the temporary file, which deletes it.
+    let out = write_view_mcap_to(BufWriter::new(tmp), view, steps)?;
+    let tmp = out.into_inner().map_err(io::IntoInnerError::into_error)?;
+    atomic::commit(tmp, path)?;
+    Ok(())
+}
+
+/// Writes the whole log of any run into `w` and returns it (a complete MCAP file from where `w`
+/// was).
+pub fn write_view_mcap_to<W: Write + Seek>(
+    w: W,
+    view: &RunView,
+    steps: &[TaskStep],
+) -> Result<W, LogError> {
     let mut out = Out::new(w)?;
-    out.metadata(log, steps, reports)?;
+    out.metadata(view, steps)?;
 
     // t = 0: home, the goal frames and the targets.
-    let frames = log.robot.frames(&log.plan.home);
+    let frames = view.robot.frames(&view.home);
     let mut tf = chain(&frames, 0);
-    for (name, i) in GOAL_FRAMES {
-        tf.push(FrameTransform::new(
-            0,
-            "base",
-            name,
-            &log.plan.gripper_goals[i],
-        ));
+    for &(name, ref goal) in &view.goals {
+        tf.push(FrameTransform::new(0, "base", name, goal));
     }
     out.write(Topic::Tf, 0, &FrameTransforms { transforms: &tf })?;
-    out.write(Topic::Targets, 0, &targets(log.plan))?;
+    out.write(Topic::Targets, 0, &targets(&view.goals))?;
     out.write(Topic::Arm, 0, &arm(&frames, 0))?;
 
     let mut path = GripperPath::default();
-    let mut events = Events::new(reports);
+    if !view.paths.is_empty() {
+        // The desired paths from the start, beside the gripper at home.
+        path.add(gripper_pose(&frames[5]).translation.vector);
+        out.write(Topic::Path, 0, &path.message(0, &view.paths))?;
+    }
+    let mut events = Events::new(view);
     let mut last_ns = 0;
     let mut arm_slot = 0;
     let mut path_slot = 0;
@@ -212,10 +231,14 @@ pub fn write_mcap_to<W: Write + Seek>(
         // Log times never go backwards, whatever the steps say (`t` in the state keeps theirs).
         let ns = secs_to_ns(s.step.t)?.max(last_ns);
         events.enter(&mut out, s.segment, last_ns)?;
-        let frames = log.robot.frames(&s.step.q);
+        let frames = view.robot.frames(&s.step.q);
         let tf = chain(&frames, ns);
         out.write(Topic::Tf, ns, &FrameTransforms { transforms: &tf })?;
-        out.write(Topic::State, ns, &state(s, ns, log.method))?;
+        out.write(
+            Topic::State,
+            ns,
+            &state(s, ns, view.segment_name(s.segment), view.method),
+        )?;
         let last = k + 1 == steps.len();
         if ns / arm_period > arm_slot || last {
             arm_slot = ns / arm_period;
@@ -224,7 +247,7 @@ pub fn write_mcap_to<W: Write + Seek>(
         path.add(gripper_pose(&s.step.pose).translation.vector);
         if ns / path_period > path_slot || last {
             path_slot = ns / path_period;
-            out.write(Topic::Path, ns, &path.message(ns))?;
+            out.write(Topic::Path, ns, &path.message(ns, &view.paths))?;
         }
         last_ns = ns;
     }
@@ -327,32 +350,22 @@ impl<W: Write + Seek> Out<W> {
         Ok(())
     }
 
-    fn metadata(
-        &mut self,
-        log: &RunLog,
-        steps: &[TaskStep],
-        reports: &[SegmentReport],
-    ) -> Result<(), LogError> {
-        let converged = reports.len() == SEGMENTS.len()
-            && reports
-                .iter()
-                .all(|r| r.finish.outcome == Outcome::Converged);
+    fn metadata(&mut self, view: &RunView, steps: &[TaskStep]) -> Result<(), LogError> {
         let metadata = [
-            ("robot", log.robot.name().to_owned()),
-            ("method", log.method.to_owned()),
-            ("dt", log.task.settings.dt.to_string()),
-            ("approach_height", log.task.approach_height.to_string()),
-            ("line_speed", log.task.line_speed.to_string()),
+            ("task", view.task.to_owned()),
+            ("robot", view.robot.name().to_owned()),
+            ("method", view.method.to_owned()),
+        ]
+        .into_iter()
+        .chain(view.metadata.iter().cloned())
+        .chain([
             ("steps", steps.len().to_string()),
-            ("segments", reports.len().to_string()),
-            ("converged", converged.to_string()),
-        ];
+            ("segments", view.outcomes.len().to_string()),
+            ("converged", view.converged().to_string()),
+        ]);
         self.writer.write_metadata(&Metadata {
             name: "ur5.run".into(),
-            metadata: metadata
-                .into_iter()
-                .map(|(k, v)| (k.to_owned(), v))
-                .collect(),
+            metadata: metadata.map(|(k, v)| (k.to_owned(), v)).collect(),
         })?;
         Ok(())
     }
@@ -365,7 +378,8 @@ impl<W: Write + Seek> Out<W> {
 
 /// The start and end events of the segments, emitted as the steps enter each segment.
 struct Events<'a> {
-    reports: &'a [SegmentReport],
+    segments: &'static [&'static str],
+    reports: &'a [SegmentOutcome],
     /// Segments below this one have had their events.
     next: usize,
     /// The segment started and not yet ended.
@@ -373,15 +387,16 @@ struct Events<'a> {
 }
 
 impl<'a> Events<'a> {
-    fn new(reports: &'a [SegmentReport]) -> Self {
+    fn new(view: &'a RunView) -> Self {
         Self {
-            reports,
+            segments: view.segments,
+            reports: &view.outcomes,
             next: 0,
             open: None,
         }
     }
 
-    fn report(&self, segment: usize) -> Option<&'a SegmentReport> {
+    fn report(&self, segment: usize) -> Option<&'a SegmentOutcome> {
         self.reports.iter().find(|r| r.segment == segment)
     }
 
@@ -438,8 +453,8 @@ impl<'a> Events<'a> {
         self.open = Some(segment);
         let text = format!(
             "{} started: {}",
-            segment_label(segment),
-            segment_name(segment)
+            segment_label(segment, self.segments),
+            segment_name(segment, self.segments)
         );
         out.write(Topic::Events, ns, &LogMessage::new(ns, level::INFO, &text))
     }
@@ -453,22 +468,16 @@ impl<'a> Events<'a> {
             return Ok(());
         };
         let (lvl, outcome) = outcome_level(&r.finish.outcome);
-        let mut text = format!(
-            "{} {outcome}: {} in {} steps ({:.3} s); tool0 error d_SO3 = {:.3e}, d_R3 = {:.3e} m; \
-             gripper error d_SO3 = {:.3e}, d_R3 = {:.3e} m; min manipulability {:.3e}",
-            segment_label(segment),
-            segment_name(segment),
+        let text = format!(
+            "{} {outcome}: {} in {} steps ({:.3} s); tool0 error d_SO3 = {:.3e}, d_R3 = {:.3e} m{}",
+            segment_label(segment, self.segments),
+            segment_name(segment, self.segments),
             r.finish.steps,
             r.sim_time,
             r.finish.d_so3,
             r.finish.d_r3,
-            r.gripper_error.0,
-            r.gripper_error.1,
-            r.min_manipulability,
+            r.detail,
         );
-        if let Some(d) = r.max_vertical_deviation {
-            text.push_str(&format!("; max deviation from the vertical {d:.3e} m"));
-        }
         out.write(Topic::Events, ns, &LogMessage::new(ns, lvl, &text))
     }
 }
@@ -483,12 +492,12 @@ pub(crate) fn outcome_level(outcome: &Outcome) -> (u8, String) {
     }
 }
 
-fn segment_name(segment: usize) -> &'static str {
-    SEGMENTS.get(segment).copied().unwrap_or("unknown segment")
+fn segment_name(segment: usize, segments: &[&'static str]) -> &'static str {
+    segments.get(segment).copied().unwrap_or("unknown segment")
 }
 
-fn segment_label(segment: usize) -> String {
-    format!("segment {}/{}", segment + 1, SEGMENTS.len())
+fn segment_label(segment: usize, segments: &[&str]) -> String {
+    format!("segment {}/{}", segment + 1, segments.len())
 }
 
 /// The gripper's path so far, thinned to at most [`PATH_MAX_POINTS`].
@@ -518,8 +527,9 @@ impl GripperPath {
         }
     }
 
-    fn message(&self, ns: u64) -> SceneUpdate {
-        let line = Line {
+    /// The path so far, then each of the `desired` paths, as line strips of one entity.
+    fn message(&self, ns: u64, desired: &[Vec<Vector3<f64>>]) -> SceneUpdate {
+        let traced = Line {
             kind: LINE_STRIP,
             pose: PoseMsg::from(&Pose::identity()),
             thickness: 0.004,
@@ -534,14 +544,26 @@ impl GripperPath {
             colors: [],
             indices: [],
         };
-        SceneUpdate::one(SceneEntity::new(ns, "gripper_path", false).lines(vec![line]))
+        let lines = std::iter::once(traced)
+            .chain(desired.iter().map(|points| Line {
+                kind: LINE_STRIP,
+                pose: PoseMsg::from(&Pose::identity()),
+                thickness: 0.002,
+                scale_invariant: false,
+                points: points.iter().map(Vec3::from).collect(),
+                color: DESIRED_COLOR,
+                colors: [],
+                indices: [],
+            }))
+            .collect();
+        SceneUpdate::one(SceneEntity::new(ns, "gripper_path", false).lines(lines))
     }
 }
 
 /// The transforms of the arm's chain at one tick: `base_link` → `base`, `base` → the links
 /// (DH frames, each in its parent), `tool0` and `gripper`.
 fn chain(frames: &[Pose; 6], ns: u64) -> Vec<FrameTransform> {
-    let mut tf = Vec::with_capacity(9 + GOAL_FRAMES.len());
+    let mut tf = Vec::with_capacity(9 + 5);
     tf.push(FrameTransform::new(
         ns,
         "base_link",
@@ -574,6 +596,7 @@ const LINK_COLOR: Rgba = Rgba::new(0.55, 0.65, 0.75, 1.0);
 const JOINT_COLOR: Rgba = Rgba::new(0.2, 0.25, 0.3, 1.0);
 const TIP_COLOR: Rgba = Rgba::new(1.0, 0.55, 0.0, 1.0);
 const PATH_COLOR: Rgba = Rgba::new(1.0, 0.55, 0.0, 1.0);
+const DESIRED_COLOR: Rgba = Rgba::new(0.1, 0.45, 0.85, 0.8);
 
 /// The arm at one tick: a sphere at the base, at each DH frame's origin and at the gripper, and
 /// a cylinder between each consecutive pair, in `base`.
@@ -644,20 +667,17 @@ fn arm(frames: &[Pose; 6], ns: u64) -> SceneUpdate {
     )
 }
 
-/// The goal gripper poses in `base`, in the order of [`GOAL_FRAMES`].
-fn targets(plan: &Plan) -> PosesInFrame {
+/// The goal gripper poses in `base`, in the order of the goal frames.
+fn targets(goals: &[(&'static str, Pose)]) -> PosesInFrame {
     PosesInFrame {
         timestamp: Time::of(0),
         frame_id: "base",
-        poses: GOAL_FRAMES
-            .iter()
-            .map(|&(_, i)| PoseMsg::from(&plan.gripper_goals[i]))
-            .collect(),
+        poses: goals.iter().map(|(_, g)| PoseMsg::from(g)).collect(),
     }
 }
 
 /// The flat state of one tick.
-fn state<'a>(s: &TaskStep, ns: u64, method: &'a str) -> State<'a> {
+fn state<'a>(s: &TaskStep, ns: u64, segment_name: &'static str, method: &'a str) -> State<'a> {
     let st = &s.step;
     let joints = |q: &ur5_core::Joints| std::array::from_fn(|i| q[i]);
     State {
@@ -673,7 +693,7 @@ fn state<'a>(s: &TaskStep, ns: u64, method: &'a str) -> State<'a> {
         inverse_condition: st.manipulability.inverse_condition,
         det: st.manipulability.det,
         segment: s.segment,
-        segment_name: segment_name(s.segment),
+        segment_name,
         method,
     }
 }
@@ -1386,7 +1406,7 @@ mod schema {
         };
         object(
             "ur5.State",
-            "One control tick of a move-and-place run",
+            "One control tick of a run",
             vec![
                 ("timestamp", time("Simulation time of the tick")),
                 (
@@ -1433,9 +1453,12 @@ mod tests {
     use std::sync::OnceLock;
 
     use serde_json::json;
+    use ur5_core::Robot;
     use ur5_core::control::{AbortReason, Finish};
     use ur5_core::nalgebra::{Quaternion, Translation3};
-    use ur5_core::task::TaskMethod;
+    use ur5_core::task::{
+        MovePlace, OUTLINE_SEGMENT, Plan, SEGMENTS, TRACE_SEGMENTS, TaskMethod, Trace, TracePlan,
+    };
 
     use super::*;
 
@@ -1736,7 +1759,12 @@ mod tests {
 
     #[test]
     fn schemas_are_named_and_encoded_for_foxglove() {
-        let (_, channels) = read(&default_run().bytes());
+        assert_schemas(&default_run().bytes());
+    }
+
+    /// The six channels with their Foxglove schema names and JSON encodings.
+    fn assert_schemas(bytes: &[u8]) {
+        let (_, channels) = read(bytes);
         let expected = [
             ("/tf", "foxglove.FrameTransforms"),
             ("/scene/arm", "foxglove.SceneUpdate"),
@@ -1760,7 +1788,15 @@ mod tests {
 
     #[test]
     fn every_message_matches_its_schema_and_times_agree() {
-        let (messages, channels) = read(&default_run().bytes());
+        let last = assert_messages(&default_run().bytes());
+        assert_eq!(last, default_run().end_ns());
+    }
+
+    /// Every message matches its schema, its timestamps are its log time, the log times never
+    /// go backwards, the quaternions are unit ones and the sequence numbers count up; returns the
+    /// last log time.
+    fn assert_messages(bytes: &[u8]) -> u64 {
+        let (messages, channels) = read(bytes);
         let mut last = 0;
         let mut quaternions = 0;
         let mut sequences: HashMap<&str, u32> = HashMap::new();
@@ -1789,7 +1825,7 @@ mod tests {
             *seq += 1;
         }
         assert!(quaternions > messages.len());
-        assert_eq!(last, default_run().end_ns());
+        last
     }
 
     #[test]
@@ -1972,7 +2008,7 @@ mod tests {
         path.add(Vector3::new(PATH_SPACING / 2.0, 0.0, 0.0));
         assert_eq!(path.points.len(), 1);
         assert_eq!(
-            serde_json::to_value(path.message(0)).expect("JSON")["entities"][0]["lines"][0]["points"]
+            serde_json::to_value(path.message(0, &[])).expect("JSON")["entities"][0]["lines"][0]["points"]
                 .as_array()
                 .map(Vec::len),
             Some(2)
@@ -2137,5 +2173,182 @@ mod tests {
         // A path that names no file.
         let e = write_mcap(Path::new("/"), &run.log(), &run.steps, &run.reports);
         assert!(matches!(e, Err(LogError::Path(_))), "{e:?}");
+    }
+
+    /// The built-in tree traced by analytic IK, run once for the trace tests.
+    struct TraceFixture {
+        robot: Robot,
+        trace: Trace,
+        plan: TracePlan,
+        steps: Vec<TaskStep>,
+        report: TraceReport,
+    }
+
+    impl TraceFixture {
+        fn log(&self) -> TraceLog<'_> {
+            TraceLog {
+                robot: &self.robot,
+                trace: &self.trace,
+                plan: &self.plan,
+                method: self.trace.method.as_str(),
+            }
+        }
+
+        fn bytes(&self) -> Vec<u8> {
+            write_trace_mcap_to(
+                Cursor::new(Vec::new()),
+                &self.log(),
+                &self.steps,
+                &self.report,
+            )
+            .expect("the log is written")
+            .into_inner()
+        }
+    }
+
+    fn trace_run() -> &'static TraceFixture {
+        static RUN: OnceLock<TraceFixture> = OnceLock::new();
+        RUN.get_or_init(|| {
+            let robot = Robot::ur5();
+            let trace = Trace::tree(TaskMethod::Ik);
+            let mut run = trace.run(&robot).expect("the tree plans");
+            let steps: Vec<TaskStep> = run.by_ref().collect();
+            TraceFixture {
+                plan: run.plan().clone(),
+                report: run.report(),
+                robot,
+                trace,
+                steps,
+            }
+        })
+    }
+
+    /// The points of a line strip.
+    fn points_of(line: &Value) -> Vec<Vector3<f64>> {
+        let c = |p: &Value, k: &str| p[k].as_f64().unwrap_or(f64::NAN);
+        line["points"]
+            .as_array()
+            .expect("points")
+            .iter()
+            .map(|p| Vector3::new(c(p, "x"), c(p, "y"), c(p, "z")))
+            .collect()
+    }
+
+    #[test]
+    fn a_trace_log_is_valid_with_the_outline_and_the_traced_path() {
+        let run = trace_run();
+        assert!(run.report.converged);
+        let bytes = run.bytes();
+        assert!(bytes.starts_with(mcap::MAGIC) && bytes.ends_with(mcap::MAGIC));
+        assert_schemas(&bytes);
+        let end = secs_to_ns(run.steps.last().expect("steps").step.t).expect("a time");
+        assert_eq!(assert_messages(&bytes), end);
+        let (messages, _) = read(&bytes);
+        // The path: from t = 0, the traced strip then the desired outline, in every update.
+        let path = of(&messages, "/scene/path");
+        assert_eq!(path[0].log_time, 0);
+        let corners = run.plan.gripper_path.corners();
+        for m in &path {
+            let lines = m.value["entities"][0]["lines"].as_array().expect("lines");
+            assert_eq!(lines.len(), 2);
+            assert!(lines.iter().all(|l| l["type"] == LINE_STRIP));
+            let desired = points_of(&lines[1]);
+            assert_eq!(desired.len(), corners.len());
+            assert!(
+                desired
+                    .iter()
+                    .zip(corners)
+                    .all(|(a, b)| (a - b).norm() < 1e-12)
+            );
+        }
+        let traced = points_of(&path.last().expect("updates").value["entities"][0]["lines"][0]);
+        let tip = gripper_pose(&run.steps.last().expect("steps").step.pose)
+            .translation
+            .vector;
+        assert!((traced.last().expect("a point") - tip).norm() < 1e-12);
+        // Along the outline the traced strip stays on it.
+        let on_outline = traced
+            .iter()
+            .filter(|p| run.plan.gripper_path.distance(p) < 1e-3)
+            .count();
+        assert!(
+            on_outline > traced.len() / 2,
+            "{on_outline} of {}",
+            traced.len()
+        );
+        // The goal frames and the targets.
+        let tf = &of(&messages, "/tf")[0].value;
+        let targets = of(&messages, "/targets");
+        let poses = targets[0].value["poses"].as_array().expect("poses");
+        assert_eq!(poses.len(), TRACE_GOAL_FRAMES.len());
+        let first = gripper_pose(&run.plan.goals[1]);
+        assert_pose_eq(&lookup(tf, "base", "first_point"), &first, "first point");
+        assert_pose_eq(
+            &lookup(tf, "base", "approach"),
+            &run.plan.approach,
+            "approach",
+        );
+        assert_pose_eq(
+            &pose_of(&poses[0]["position"], &poses[0]["orientation"]),
+            &run.plan.approach,
+            "approach target",
+        );
+        // The segments' names in the states and the events.
+        let states = of(&messages, "/ur5/state");
+        assert_eq!(states.len(), run.steps.len());
+        for (m, s) in states.iter().zip(&run.steps) {
+            assert_eq!(m.value["segment_name"], TRACE_SEGMENTS[s.segment]);
+            assert_eq!(m.value["method"], "ik");
+        }
+        let events = of(&messages, "/events");
+        assert_eq!(events.len(), 2 * TRACE_SEGMENTS.len());
+        let text = |i: usize| events[i].value["message"].as_str().unwrap_or_default();
+        assert_eq!(text(0), "segment 1/5 started: home -> approach");
+        let outline_end = text(2 * OUTLINE_SEGMENT + 1);
+        assert!(
+            outline_end.starts_with("segment 3/5 converged: outline in ")
+                && outline_end.contains("off the outline"),
+            "{outline_end}"
+        );
+    }
+
+    #[test]
+    fn the_run_metadata_names_the_task() {
+        let metadata = |bytes: &[u8]| -> Vec<(String, String)> {
+            let summary = mcap::Summary::read(bytes)
+                .expect("a summary")
+                .expect("the file has one");
+            let index = summary.metadata_indexes.first().expect("a metadata record");
+            let record = mcap::read::metadata(bytes, index).expect("readable");
+            assert_eq!(record.name, "ur5.run");
+            record.metadata.into_iter().collect()
+        };
+        let trace = metadata(&trace_run().bytes());
+        let get = |m: &[(String, String)], k: &str| {
+            m.iter().find(|(key, _)| key == k).map(|(_, v)| v.clone())
+        };
+        assert_eq!(get(&trace, "task").as_deref(), Some("trace"));
+        assert_eq!(get(&trace, "points").as_deref(), Some("25"));
+        assert_eq!(get(&trace, "converged").as_deref(), Some("true"));
+        let move_place = metadata(&default_run().bytes());
+        assert_eq!(get(&move_place, "task").as_deref(), Some("move-place"));
+        assert_eq!(
+            get(&move_place, "segments"),
+            Some(SEGMENTS.len().to_string())
+        );
+        assert!(get(&move_place, "approach_height").is_some());
+    }
+
+    #[test]
+    fn a_trace_log_is_written_whole() {
+        let run = trace_run();
+        let dir = tempfile::tempdir().expect("a directory");
+        let path = dir.path().join("trace.mcap");
+        write_trace_mcap(&path, &run.log(), &run.steps, &run.report).expect("written");
+        assert_eq!(std::fs::read(&path).expect("read"), run.bytes());
+        let missing = dir.path().join("missing").join("trace.mcap");
+        let e = write_trace_mcap(&missing, &run.log(), &run.steps, &run.report);
+        assert!(matches!(e, Err(LogError::Io(_))), "{e:?}");
+        assert_eq!(std::fs::read_dir(dir.path()).expect("listed").count(), 1);
     }
 }

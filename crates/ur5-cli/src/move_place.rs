@@ -348,7 +348,7 @@ fn log_path(args: &MovePlaceArgs) -> Result<PathBuf, Failure> {
 
 /// An output file of `flag`: its directory must exist, so that a bad path is refused before any
 /// motion.
-fn checked_path(path: PathBuf, flag: &str) -> Result<PathBuf, Failure> {
+pub(crate) fn checked_path(path: PathBuf, flag: &str) -> Result<PathBuf, Failure> {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),

@@ -1,6 +1,7 @@
-//! The figure of a move-and-place run, a PNG of [`PLOT_SIZE`] pixels drawn with plotters and the
-//! embedded DejaVu Sans font (no system fonts are looked up).
+//! The figure of a run, a PNG of [`PLOT_SIZE`] pixels drawn with plotters and the embedded
+//! DejaVu Sans font (no system fonts are looked up), from the run's [`RunView`].
 //!
+//! A move-and-place run ([`write_plot`]):
 //! Left, a 3D view in `base` (metres, z up) of the arm at the six key moments of the task: home,
 //! above the start, at the start, above the target, at the target and home again, each drawn
 //! through the base, the origins of the DH frames 1…6 of [`Robot::frames`] and the gripper's
@@ -12,6 +13,13 @@
 //! (degrees) of tool0 to its goal at each step, one colour per segment, on log scales, with the
 //! tolerances of convergence.
 //!
+//! A trace ([`write_trace_plot`]): left, the drawing plane along its first two axes
+//! ([`Plane::axes`]) from the drawing's origin (mm, equal scales), with the desired outline
+//! (point 1 marked) and the gripper tip's path over the outline segment; right, the 3D view as above,
+//! with the arm at home, at the first point, half way along the outline and at the last point,
+//! and the desired outline.
+//!
+//! [`Plane::axes`]: ur5_core::task::Plane::axes
 //! [`Robot::frames`]: ur5_core::Robot::frames
 
 use std::fmt;
@@ -27,14 +35,15 @@ use plotters::coord::cartesian::Cartesian3d;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::{FontStyle, register_font};
-use ur5_core::control::Outcome;
+use ur5_core::control::{Outcome, Settings};
 use ur5_core::frames::gripper_pose;
 use ur5_core::nalgebra::Vector3;
-use ur5_core::task::{SEGMENTS, SegmentReport, TaskStep};
+use ur5_core::task::{OUTLINE_SEGMENT, SegmentReport, TaskStep, TraceReport};
 use ur5_core::{Joints, Pose};
 
 use crate::atomic;
-use crate::log::{GOAL_FRAMES, RunLog, outcome_level};
+use crate::log::outcome_level;
+use crate::run::{RunLog, RunView, TraceLog};
 
 /// Width and height of the figure (pixels).
 pub const PLOT_SIZE: (u32, u32) = (1600, 900);
@@ -94,9 +103,10 @@ impl<E: std::error::Error + Send + Sync> From<DrawingAreaErrorKind<E>> for PlotE
     }
 }
 
-/// Writes the figure of a run to `path` as a PNG, atomically: it is drawn in memory, written
-/// into a temporary file in the same directory, synced and renamed over `path`. On any error
-/// `path` is left as it was (absent, or the previous file) and no temporary file remains.
+/// Writes the figure of a move-and-place run to `path` as a PNG, atomically: it is drawn in
+/// memory, written into a temporary file in the same directory, synced and renamed over `path`.
+/// On any error `path` is left as it was (absent, or the previous file) and no temporary file
+/// remains.
 pub fn write_plot(
     path: &Path,
     log: &RunLog,
@@ -105,16 +115,10 @@ pub fn write_plot(
 ) -> Result<(), PlotError> {
     let (dir, name) =
         atomic::split(path).ok_or_else(|| PlotError::Path(path.display().to_string()))?;
-    let rgb = render(log, steps, reports)?;
-    let tmp = atomic::temp_in(dir, name)?;
-    // Every early return below drops the temporary file, which deletes it.
-    let out = encode(&rgb, BufWriter::new(tmp))?;
-    let tmp = out.into_inner().map_err(io::IntoInnerError::into_error)?;
-    atomic::commit(tmp, path)?;
-    Ok(())
+    write_png(dir, name, path, &render(log, steps, reports)?)
 }
 
-/// Writes the figure of a run into `w` as a PNG of [`PLOT_SIZE`] and returns it.
+/// Writes the figure of a move-and-place run into `w` as a PNG of [`PLOT_SIZE`] and returns it.
 pub fn write_plot_to<W: Write>(
     w: W,
     log: &RunLog,
@@ -122,6 +126,38 @@ pub fn write_plot_to<W: Write>(
     reports: &[SegmentReport],
 ) -> Result<W, PlotError> {
     encode(&render(log, steps, reports)?, w)
+}
+
+/// Writes the figure of a trace to `path` as a PNG, atomically, as [`write_plot`].
+pub fn write_trace_plot(
+    path: &Path,
+    log: &TraceLog,
+    steps: &[TaskStep],
+    report: &TraceReport,
+) -> Result<(), PlotError> {
+    let (dir, name) =
+        atomic::split(path).ok_or_else(|| PlotError::Path(path.display().to_string()))?;
+    write_png(dir, name, path, &render_trace(log, steps, report)?)
+}
+
+/// Writes the figure of a trace into `w` as a PNG of [`PLOT_SIZE`] and returns it.
+pub fn write_trace_plot_to<W: Write>(
+    w: W,
+    log: &TraceLog,
+    steps: &[TaskStep],
+    report: &TraceReport,
+) -> Result<W, PlotError> {
+    encode(&render_trace(log, steps, report)?, w)
+}
+
+/// The RGB image as a PNG into a temporary file in `dir`, renamed over `path`.
+fn write_png(dir: &Path, name: &std::ffi::OsStr, path: &Path, rgb: &[u8]) -> Result<(), PlotError> {
+    let tmp = atomic::temp_in(dir, name)?;
+    // Every early return below drops the temporary file, which deletes it.
+    let out = encode(rgb, BufWriter::new(tmp))?;
+    let tmp = out.into_inner().map_err(io::IntoInnerError::into_error)?;
+    atomic::commit(tmp, path)?;
+    Ok(())
 }
 
 /// The RGB image as a PNG into `w`.
@@ -144,11 +180,11 @@ fn register_fonts() -> Result<(), PlotError> {
     if *ok { Ok(()) } else { Err(PlotError::Font) }
 }
 
-/// The figure as RGB pixels, row by row.
-fn render(
-    log: &RunLog,
-    steps: &[TaskStep],
-    reports: &[SegmentReport],
+/// A white canvas of [`PLOT_SIZE`] with `title` on top, the rest drawn by `draw`; its RGB
+/// pixels, row by row.
+fn canvas(
+    title: &str,
+    draw: impl FnOnce(&DrawingArea<BitMapBackend, Shift>) -> Result<(), PlotError>,
 ) -> Result<Vec<u8>, PlotError> {
     register_fonts()?;
     let (width, height) = PLOT_SIZE;
@@ -156,36 +192,216 @@ fn render(
     {
         let root = BitMapBackend::with_buffer(&mut rgb, PLOT_SIZE).into_drawing_area();
         root.fill(&WHITE)?;
-        let body = root.titled(&title(log, steps, reports), (FONT, 26, FontStyle::Bold))?;
-        let (left, right) = body.split_horizontally(900);
-        draw_arm(&left, log, steps, reports)?;
-        draw_errors(&right, log, steps)?;
+        let body = root.titled(title, (FONT, 26, FontStyle::Bold))?;
+        draw(&body)?;
         root.present()?;
     }
     Ok(rgb)
 }
 
-/// The figure's title: the method, the steps and simulated time, and how the run ended.
-fn title(log: &RunLog, steps: &[TaskStep], reports: &[SegmentReport]) -> String {
-    let end = match reports
+/// The figure of a move-and-place run.
+fn render(
+    log: &RunLog,
+    steps: &[TaskStep],
+    reports: &[SegmentReport],
+) -> Result<Vec<u8>, PlotError> {
+    let view = log.view(reports);
+    canvas(&title(&view, steps, ""), |body| {
+        let (left, right) = body.split_horizontally(900);
+        let moments = moments(&view, &MOMENTS, steps);
+        draw_arm(
+            &left,
+            &view,
+            &moments,
+            steps,
+            "The arm at the six key moments, the gripper path and the goal frames",
+        )?;
+        draw_errors(&right, &log.task.settings, view.segments, steps)
+    })
+}
+
+/// The figure of a trace.
+fn render_trace(
+    log: &TraceLog,
+    steps: &[TaskStep],
+    report: &TraceReport,
+) -> Result<Vec<u8>, PlotError> {
+    let view = log.view(report);
+    canvas(&title(&view, steps, ""), |body| {
+        let (left, right) = body.split_horizontally(760);
+        draw_plane(&left, log, &view, steps, report)?;
+        let moments = moments(&view, &TRACE_MOMENTS, steps);
+        draw_arm(
+            &right,
+            &view,
+            &moments,
+            steps,
+            "The arm, the gripper path, the outline and the goal frames",
+        )
+    })
+}
+
+/// The figure's title: the task and method, the steps and simulated time, how the run ended,
+/// and `more`.
+fn title(view: &RunView, steps: &[TaskStep], more: &str) -> String {
+    let n = view.segments.len();
+    let end = match view
+        .outcomes
         .iter()
         .find(|r| r.finish.outcome != Outcome::Converged)
     {
         Some(r) => format!(
             "segment {} ({}) {}",
             r.segment + 1,
-            SEGMENTS.get(r.segment).copied().unwrap_or("unknown"),
+            view.segments.get(r.segment).copied().unwrap_or("unknown"),
             outcome_level(&r.finish.outcome).1
         ),
-        None if reports.len() == SEGMENTS.len() => "every segment converged".to_owned(),
-        None => format!("{} of {} segments converged", reports.len(), SEGMENTS.len()),
+        None if view.outcomes.len() == n => "every segment converged".to_owned(),
+        None => format!("{} of {n} segments converged", view.outcomes.len()),
     };
     format!(
-        "ur5 move-place, method {}: {} steps, {:.2} s simulated, {end}",
-        log.method,
+        "ur5 {}, method {}: {} steps, {:.2} s simulated, {end}{more}",
+        view.task,
+        view.method,
         steps.len(),
         steps.last().map_or(0.0, |s| s.step.t)
     )
+}
+
+/// The name of a base axis: `x`, `y` or `z`, whichever `axis` is along.
+fn axis_name(axis: &Vector3<f64>) -> &'static str {
+    let i = axis.iamax();
+    ["x", "y", "z"][i]
+}
+
+/// Colour of the gripper tip's path in the drawing plane.
+const TIP_COLOR: RGBColor = RGBColor(31, 119, 180);
+
+/// Margin, x label area and y label area of the drawing plane's chart (pixels).
+const PLANE_LAYOUT: (u32, u32, u32) = (20, 50, 80);
+
+/// Ranges of a chart of `size` pixels that hold every finite point of `points` with equal
+/// scales on both axes (a margin of 8 % around them); at least 10 units across.
+fn equal_aspect(points: &[(f64, f64)], size: (u32, u32)) -> (Range<f64>, Range<f64>) {
+    let finite = points
+        .iter()
+        .filter(|(u, v)| u.is_finite() && v.is_finite());
+    let (lo, hi) = finite.fold(
+        (
+            (f64::INFINITY, f64::INFINITY),
+            (f64::NEG_INFINITY, f64::NEG_INFINITY),
+        ),
+        |(lo, hi), &(u, v)| ((lo.0.min(u), lo.1.min(v)), (hi.0.max(u), hi.1.max(v))),
+    );
+    let ((lo, hi), (w, h)) = if lo.0 <= hi.0 {
+        ((lo, hi), size)
+    } else {
+        (((0.0, 0.0), (0.0, 0.0)), size)
+    };
+    let (w, h) = (f64::from(w.max(1)), f64::from(h.max(1)));
+    let span = ((hi.0 - lo.0) / w)
+        .max((hi.1 - lo.1) / h)
+        .max(10.0 / w.min(h))
+        * 1.16;
+    let centre = ((lo.0 + hi.0) / 2.0, (lo.1 + hi.1) / 2.0);
+    let half = (span * w / 2.0, span * h / 2.0);
+    (
+        (centre.0 - half.0)..(centre.0 + half.0),
+        (centre.1 - half.1)..(centre.1 + half.1),
+    )
+}
+
+/// The drawing plane of a trace: the desired outline and the gripper tip's path over the
+/// outline segment, in mm along the plane's axes from the drawing's origin, with equal scales.
+fn draw_plane(
+    area: &DrawingArea<BitMapBackend, Shift>,
+    log: &TraceLog,
+    view: &RunView,
+    steps: &[TaskStep],
+    report: &TraceReport,
+) -> Result<(), PlotError> {
+    let trace = log.trace;
+    let [u, v, _] = trace.plane.axes();
+    let origin = trace.origin;
+    let project = |p: &Vector3<f64>| ((p - origin).dot(&u) * 1e3, (p - origin).dot(&v) * 1e3);
+    let desired: Vec<(f64, f64)> = view.paths.iter().flatten().map(project).collect();
+    let outline_steps: Vec<TaskStep> = steps
+        .iter()
+        .filter(|s| s.segment == OUTLINE_SEGMENT)
+        .copied()
+        .collect();
+    let tip: Vec<(f64, f64)> = gripper_path(&outline_steps)
+        .iter()
+        .map(project)
+        .filter(|(a, b)| a.is_finite() && b.is_finite())
+        .collect();
+    let mut caption = format!(
+        "Plane {} from ({:.3}, {:.3}, {:.3}) m",
+        trace.plane.as_str(),
+        origin.x,
+        origin.y,
+        origin.z
+    );
+    if !outline_steps.is_empty() {
+        caption.push_str(&format!(
+            "; tip off the outline: max {:.1} µm, rms {:.1} µm",
+            report.max_deviation * 1e6,
+            report.rms_deviation * 1e6
+        ));
+    }
+    let area = area.titled(&caption, (FONT, 17))?;
+    let (margin, x_labels, y_labels) = PLANE_LAYOUT;
+    let (w, h) = area.dim_in_pixel();
+    let size = (
+        w.saturating_sub(2 * margin + y_labels),
+        h.saturating_sub(2 * margin + x_labels),
+    );
+    let all: Vec<(f64, f64)> = desired.iter().chain(&tip).copied().collect();
+    let (ur, vr) = equal_aspect(&all, size);
+    let mut chart = ChartBuilder::on(&area)
+        .margin(margin)
+        .x_label_area_size(x_labels)
+        .y_label_area_size(y_labels)
+        .build_cartesian_2d(ur, vr)?;
+    chart
+        .configure_mesh()
+        .x_desc(format!("{} (mm)", axis_name(&u)))
+        .y_desc(format!("{} (mm)", axis_name(&v)))
+        .x_label_formatter(&|x| format!("{x:.0}"))
+        .y_label_formatter(&|y| format!("{y:.0}"))
+        .label_style((FONT, 13))
+        .axis_desc_style((FONT, 15))
+        .light_line_style(BLACK.mix(0.05))
+        .draw()?;
+    let desired_style = DESIRED_COLOR.stroke_width(5);
+    chart
+        .draw_series(LineSeries::new(desired.iter().copied(), desired_style))?
+        .label(DESIRED_LABEL)
+        .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], desired_style));
+    chart.draw_series(
+        desired
+            .iter()
+            .map(|&p| Circle::new(p, 4, DESIRED_COLOR.filled())),
+    )?;
+    let tip_style = TIP_COLOR.stroke_width(2);
+    chart
+        .draw_series(LineSeries::new(tip.iter().copied(), tip_style))?
+        .label("gripper tip along the outline")
+        .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], tip_style));
+    if let Some(&first) = desired.first() {
+        let label = Text::new("1", (8, -18), (FONT, 15).into_font().color(&BLACK));
+        chart
+            .plotting_area()
+            .draw(&(EmptyElement::at(first) + Circle::new((0, 0), 6, BLACK.filled()) + label))?;
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .label_font((FONT, 15))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()?;
+    Ok(())
 }
 
 /// A point of `base` in the 3D chart's coordinates, (y, z, x): the chart's vertical axis is its
@@ -194,7 +410,7 @@ fn chart_point(p: &Vector3<f64>) -> (f64, f64, f64) {
     (p.y, p.z, p.x)
 }
 
-/// One of the six key moments: its name, colour, line width and the arm's configuration.
+/// One of the key moments: its name, colour, line width and the arm's configuration.
 struct Moment {
     name: &'static str,
     color: RGBColor,
@@ -202,31 +418,68 @@ struct Moment {
     q: Joints,
 }
 
-/// The names, colours and line widths of the key moments, and the segment each ends (`None`:
-/// the start of the run). Home is drawn wide, so that home again, narrower on top of it, shows
-/// both.
-const MOMENTS: [(&str, RGBColor, u32, Option<usize>); 6] = [
-    ("home", RGBColor(0, 0, 0), 7, None),
-    ("above start", RGBColor(31, 119, 180), 3, Some(0)),
-    ("at start", RGBColor(23, 190, 207), 3, Some(1)),
-    ("above target", RGBColor(255, 127, 14), 3, Some(3)),
-    ("at target", RGBColor(214, 39, 40), 3, Some(4)),
-    ("home again", RGBColor(148, 103, 189), 3, Some(6)),
+/// When a key moment is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum At {
+    /// The start of the run, at home.
+    Home,
+    /// The last step of a segment.
+    End(usize),
+    /// The middle step of a segment.
+    Middle(usize),
+}
+
+/// A key moment of a task: its name, colour, line width and when it is.
+type MomentSpec = (&'static str, RGBColor, u32, At);
+
+/// The key moments of move-and-place. Home is drawn wide, so that home again, narrower on top
+/// of it, shows both.
+const MOMENTS: [MomentSpec; 6] = [
+    ("home", RGBColor(0, 0, 0), 7, At::Home),
+    ("above start", RGBColor(31, 119, 180), 3, At::End(0)),
+    ("at start", RGBColor(23, 190, 207), 3, At::End(1)),
+    ("above target", RGBColor(255, 127, 14), 3, At::End(3)),
+    ("at target", RGBColor(214, 39, 40), 3, At::End(4)),
+    ("home again", RGBColor(148, 103, 189), 3, At::End(6)),
 ];
 
-/// The key moments the run reached: home, then the last step of each segment that ends at one,
-/// if the segment converged; and, if a segment did not converge, the last step.
-fn moments(log: &RunLog, steps: &[TaskStep], reports: &[SegmentReport]) -> Vec<Moment> {
+/// The key moments of a trace.
+/// They are drawn narrower one after the other, so that the last point of a closed outline shows
+/// on top of the first.
+const TRACE_MOMENTS: [MomentSpec; 4] = [
+    ("home", RGBColor(0, 0, 0), 7, At::Home),
+    ("first point", RGBColor(31, 119, 180), 5, At::End(1)),
+    (
+        "mid-outline",
+        RGBColor(44, 160, 44),
+        3,
+        At::Middle(OUTLINE_SEGMENT),
+    ),
+    (
+        "last point",
+        RGBColor(214, 39, 40),
+        2,
+        At::End(OUTLINE_SEGMENT),
+    ),
+];
+
+/// The key moments the run reached: home, then each moment in a segment that converged; and, if
+/// a segment did not converge, the last step.
+fn moments(view: &RunView, specs: &[MomentSpec], steps: &[TaskStep]) -> Vec<Moment> {
     let converged = |s| {
-        reports
+        view.outcomes
             .iter()
             .any(|r| r.segment == s && r.finish.outcome == Outcome::Converged)
     };
-    let reached = MOMENTS.iter().filter_map(|&(name, color, width, segment)| {
-        let q = match segment {
-            None => Some(log.plan.home),
-            Some(s) if converged(s) => steps.iter().rfind(|t| t.segment == s).map(|t| t.step.q),
-            Some(_) => None,
+    let reached = specs.iter().filter_map(|&(name, color, width, at)| {
+        let q = match at {
+            At::Home => Some(view.home),
+            At::End(s) if converged(s) => steps.iter().rfind(|t| t.segment == s).map(|t| t.step.q),
+            At::Middle(s) if converged(s) => {
+                let of: Vec<&TaskStep> = steps.iter().filter(|t| t.segment == s).collect();
+                of.get(of.len() / 2).map(|t| t.step.q)
+            }
+            At::End(_) | At::Middle(_) => None,
         };
         q.map(|q| Moment {
             name,
@@ -235,7 +488,8 @@ fn moments(log: &RunLog, steps: &[TaskStep], reports: &[SegmentReport]) -> Vec<M
             q,
         })
     });
-    let stopped = reports
+    let stopped = view
+        .outcomes
         .iter()
         .find(|r| r.finish.outcome != Outcome::Converged)
         .and(steps.last())
@@ -252,8 +506,8 @@ fn moments(log: &RunLog, steps: &[TaskStep], reports: &[SegmentReport]) -> Vec<M
 const STOPPED_COLOR: RGBColor = RGBColor(140, 86, 75);
 
 /// The arm's polyline at `q`: the base, the DH frame origins and the gripper.
-fn arm_points(log: &RunLog, q: &Joints) -> Vec<Vector3<f64>> {
-    let frames = log.robot.frames(q);
+fn arm_points(view: &RunView, q: &Joints) -> Vec<Vector3<f64>> {
+    let frames = view.robot.frames(q);
     std::iter::once(Vector3::zeros())
         .chain(frames.iter().map(|f| f.translation.vector))
         .chain(std::iter::once(gripper_pose(&frames[5]).translation.vector))
@@ -312,37 +566,37 @@ const AXIS_COLORS: [RGBColor; 3] = [
 /// Colour of the gripper path.
 const PATH_COLOR: RGBColor = RGBColor(120, 120, 120);
 
-/// The 3D view: the arm at the key moments, the gripper path and the goal frames.
+/// Colour of the desired paths.
+const DESIRED_COLOR: RGBColor = RGBColor(255, 127, 14);
+
+/// Legend of the desired paths.
+const DESIRED_LABEL: &str = "desired outline";
+
+/// The 3D view: the arm at the key moments, the gripper path, the desired paths and the goal
+/// frames.
 fn draw_arm(
     area: &DrawingArea<BitMapBackend, Shift>,
-    log: &RunLog,
+    view: &RunView,
+    moments: &[Moment],
     steps: &[TaskStep],
-    reports: &[SegmentReport],
+    caption: &str,
 ) -> Result<(), PlotError> {
-    let moments: Vec<(Moment, Vec<Vector3<f64>>)> = moments(log, steps, reports)
-        .into_iter()
-        .map(|m| {
-            let points = arm_points(log, &m.q);
-            (m, points)
-        })
+    let moments: Vec<(&Moment, Vec<Vector3<f64>>)> = moments
+        .iter()
+        .map(|m| (m, arm_points(view, &m.q)))
         .collect();
     let path = gripper_path(steps);
-    let goals: Vec<(&str, Pose)> = GOAL_FRAMES
-        .iter()
-        .map(|&(name, i)| (name, log.plan.gripper_goals[i]))
-        .collect();
+    let goals = &view.goals;
     let all: Vec<Vector3<f64>> = moments
         .iter()
         .flat_map(|(_, p)| p.iter().copied())
         .chain(path.iter().copied())
+        .chain(view.paths.iter().flatten().copied())
         .chain(goals.iter().map(|(_, g)| g.translation.vector))
         .collect();
     let [y, z, x] = cube(&all);
     let mut chart = ChartBuilder::on(area)
-        .caption(
-            "The arm at the six key moments, the gripper path and the goal frames",
-            (FONT, 18),
-        )
+        .caption(caption, (FONT, 18))
         .margin(10)
         .build_cartesian_3d(y.clone(), z.clone(), x.clone())?;
     chart.with_projection(|mut p| {
@@ -366,7 +620,18 @@ fn draw_arm(
         .draw()?;
     axis_names(&mut chart, [&y, &z, &x])?;
     draw_path(&mut chart, &path)?;
-    draw_goals(&mut chart, &goals)?;
+    for (k, desired) in view.paths.iter().enumerate() {
+        let series = chart.draw_series(LineSeries::new(
+            desired.iter().map(chart_point),
+            DESIRED_COLOR.stroke_width(2),
+        ))?;
+        if k == 0 {
+            series.label(DESIRED_LABEL).legend(|(x, y)| {
+                PathElement::new([(x, y), (x + 20, y)], DESIRED_COLOR.stroke_width(2))
+            });
+        }
+    }
+    draw_goals(&mut chart, goals)?;
     for (moment, points) in &moments {
         draw_moment(&mut chart, moment, points)?;
     }
@@ -430,23 +695,38 @@ fn draw_path(chart: &mut Chart3d, path: &[Vector3<f64>]) -> Result<(), PlotError
 
 /// The goal frames: three axes each, and the goal's name.
 fn draw_goals(chart: &mut Chart3d, goals: &[(&str, Pose)]) -> Result<(), PlotError> {
-    for (name, g) in goals {
+    for (_, g) in goals {
         for ((a, b), color) in triad(g).iter().zip(AXIS_COLORS) {
             chart.draw_series(std::iter::once(PathElement::new(
                 [chart_point(a), chart_point(b)],
                 color.stroke_width(2),
             )))?;
         }
-        let label = Text::new(
-            name.to_string(),
-            (8, -20),
-            (FONT, 13).into_font().color(&BLACK),
-        );
+    }
+    for (name, at) in goal_labels(goals) {
+        let label = Text::new(name, (8, -20), (FONT, 13).into_font().color(&BLACK));
         chart
             .plotting_area()
-            .draw(&(EmptyElement::at(chart_point(&g.translation.vector)) + label))?;
+            .draw(&(EmptyElement::at(chart_point(&at)) + label))?;
     }
     Ok(())
+}
+
+/// The goal frames' labels: one per place, the names of the goals there (within 1 mm) joined
+/// by `=`.
+fn goal_labels(goals: &[(&str, Pose)]) -> Vec<(String, Vector3<f64>)> {
+    let mut labels: Vec<(String, Vector3<f64>)> = Vec::new();
+    for (name, g) in goals {
+        let p = g.translation.vector;
+        match labels.iter_mut().find(|(_, q)| (p - *q).norm() < 1e-3) {
+            Some((text, _)) => {
+                text.push_str(" = ");
+                text.push_str(name);
+            }
+            None => labels.push(((*name).to_owned(), p)),
+        }
+    }
+    labels
 }
 
 /// The arm at one moment: its links as a line and its joints as dots.
@@ -493,10 +773,10 @@ struct ErrorPlot {
 /// The two error plots, one above the other.
 fn draw_errors(
     area: &DrawingArea<BitMapBackend, Shift>,
-    log: &RunLog,
+    s: &Settings,
+    segments: &[&str],
     steps: &[TaskStep],
 ) -> Result<(), PlotError> {
-    let s = &log.task.settings;
     let plots = [
         ErrorPlot {
             caption: "Position error of tool0 to its goal",
@@ -520,7 +800,7 @@ fn draw_errors(
     for (area, plot) in charts.split_evenly((2, 1)).iter().zip(&plots) {
         draw_error(area, plot, steps, end)?;
     }
-    draw_segment_legend(&legend)
+    draw_segment_legend(&legend, segments)
 }
 
 /// Style of the tolerance lines.
@@ -530,9 +810,12 @@ fn tolerance_style() -> ShapeStyle {
 
 /// The key of the error plots below them: the segments' colours and the tolerance line, in two
 /// columns.
-fn draw_segment_legend(area: &DrawingArea<BitMapBackend, Shift>) -> Result<(), PlotError> {
+fn draw_segment_legend(
+    area: &DrawingArea<BitMapBackend, Shift>,
+    segments: &[&str],
+) -> Result<(), PlotError> {
     let font = (FONT, 14).into_font().color(&BLACK);
-    let entries = SEGMENTS
+    let entries = segments
         .iter()
         .enumerate()
         .map(|(i, name)| {
@@ -641,7 +924,7 @@ mod tests {
     use std::sync::OnceLock;
 
     use ur5_core::Robot;
-    use ur5_core::task::{MovePlace, Plan, TaskMethod};
+    use ur5_core::task::{MovePlace, Plan, TaskMethod, Trace, TracePlan};
 
     use super::*;
 
@@ -724,7 +1007,8 @@ mod tests {
     #[test]
     fn the_six_moments_of_a_converged_run() {
         let run = default_run();
-        let moments = moments(&run.log(), &run.steps, &run.reports);
+        let view = run.log().view(&run.reports);
+        let moments = moments(&view, &MOMENTS, &run.steps);
         let names: Vec<&str> = moments.iter().map(|m| m.name).collect();
         assert_eq!(
             names,
@@ -739,23 +1023,26 @@ mod tests {
         );
         assert_eq!(moments[0].q, run.plan.home);
         // At start the gripper is at the start goal, within the run's tolerances.
-        let at_start = arm_points(&run.log(), &moments[2].q);
+        let at_start = arm_points(&view, &moments[2].q);
         let goal = run.plan.gripper_goals[1].translation.vector;
         assert!((at_start[7] - goal).norm() < 1e-3);
         assert_eq!(at_start.len(), 8);
         assert_eq!(at_start[0], Vector3::zeros());
-        assert!(title(&run.log(), &run.steps, &run.reports).ends_with("every segment converged"));
+        let title = title(&view, &run.steps, "");
+        assert!(title.starts_with("ur5 move-place, method rr: "), "{title}");
+        assert!(title.ends_with("every segment converged"));
     }
 
     #[test]
     fn a_stopped_run_shows_home_and_where_it_stopped() {
         let run = stopped_run();
-        let moments = moments(&run.log(), &run.steps, &run.reports);
+        let view = run.log().view(&run.reports);
+        let moments = moments(&view, &MOMENTS, &run.steps);
         let names: Vec<&str> = moments.iter().map(|m| m.name).collect();
         assert_eq!(names, ["home", "where it stopped"]);
         let last = run.steps.last().expect("steps");
         assert_eq!(moments[1].q, last.step.q);
-        let title = title(&run.log(), &run.steps, &run.reports);
+        let title = title(&view, &run.steps, "");
         assert!(
             title.ends_with("segment 1 (home -> above start) ran out of steps"),
             "{title}"
@@ -854,5 +1141,145 @@ mod tests {
         // A path that names no file.
         let e = write_plot(Path::new("/"), &log, steps, reports);
         assert!(matches!(e, Err(PlotError::Path(_))), "{e:?}");
+    }
+
+    /// A trace of the built-in tree, with what its figure needs.
+    struct TraceFixture {
+        robot: Robot,
+        trace: Trace,
+        plan: TracePlan,
+        steps: Vec<TaskStep>,
+        report: TraceReport,
+    }
+
+    impl TraceFixture {
+        fn run(trace: Trace) -> Self {
+            let robot = Robot::ur5();
+            let mut run = trace.run(&robot).expect("the outline plans");
+            let steps: Vec<TaskStep> = run.by_ref().collect();
+            Self {
+                plan: run.plan().clone(),
+                report: run.report(),
+                robot,
+                trace,
+                steps,
+            }
+        }
+
+        fn log(&self) -> TraceLog<'_> {
+            TraceLog {
+                robot: &self.robot,
+                trace: &self.trace,
+                plan: &self.plan,
+                method: self.trace.method.as_str(),
+            }
+        }
+    }
+
+    fn trace_run() -> &'static TraceFixture {
+        static RUN: OnceLock<TraceFixture> = OnceLock::new();
+        RUN.get_or_init(|| TraceFixture::run(Trace::tree(TaskMethod::Ik)))
+    }
+
+    #[test]
+    fn the_trace_figure_shows_the_plane_and_the_arm() {
+        let run = trace_run();
+        let (log, steps, report) = (run.log(), &run.steps, &run.report);
+        let png = write_trace_plot_to(Vec::new(), &log, steps, report).expect("drawn");
+        let image = decode(&png);
+        assert_eq!(image.dimensions(), PLOT_SIZE);
+        for (name, color, _, _) in TRACE_MOMENTS {
+            assert!(
+                image.pixels().any(|p| p.0 == [color.0, color.1, color.2]),
+                "{name} is not drawn"
+            );
+        }
+        for (name, color) in [("outline", DESIRED_COLOR), ("tip", TIP_COLOR)] {
+            // Both in the plane, left of the 3D view.
+            assert!(
+                image
+                    .enumerate_pixels()
+                    .any(|(x, _, p)| x < 700 && p.0 == [color.0, color.1, color.2]),
+                "the {name} is not in the plane"
+            );
+        }
+        let again = write_trace_plot_to(Vec::new(), &log, steps, report).expect("drawn");
+        assert_eq!(again, png);
+        let view = log.view(report);
+        let names: Vec<&str> = moments(&view, &TRACE_MOMENTS, steps)
+            .iter()
+            .map(|m| m.name)
+            .collect();
+        assert_eq!(names, ["home", "first point", "mid-outline", "last point"]);
+        let title = title(&view, steps, "");
+        assert!(title.starts_with("ur5 trace, method ik: "), "{title}");
+        assert!(title.ends_with("every segment converged"), "{title}");
+    }
+
+    #[test]
+    fn a_stopped_trace_is_drawn_up_to_where_it_stopped() {
+        let run = trace_run();
+        let stop = run
+            .steps
+            .iter()
+            .position(|s| s.segment == OUTLINE_SEGMENT)
+            .expect("outline steps")
+            + 10;
+        let report = TraceReport {
+            segments: run.report.segments[..2].to_vec(),
+            converged: false,
+            ..run.report.clone()
+        };
+        let log = run.log();
+        let steps = &run.steps[..stop];
+        let view = log.view(&report);
+        let names: Vec<&str> = moments(&view, &TRACE_MOMENTS, steps)
+            .iter()
+            .map(|m| m.name)
+            .collect();
+        assert_eq!(names, ["home", "first point"]);
+        let png = write_trace_plot_to(Vec::new(), &log, steps, &report).expect("drawn");
+        assert_eq!(decode(&png).dimensions(), PLOT_SIZE);
+        let png = write_trace_plot_to(Vec::new(), &log, &[], &report).expect("drawn");
+        assert_eq!(decode(&png).dimensions(), PLOT_SIZE);
+    }
+
+    #[test]
+    fn the_plane_has_equal_scales() {
+        let (u, v) = equal_aspect(&[(-100.0, 0.0), (100.0, 300.0)], (600, 800));
+        let (du, dv) = (u.end - u.start, v.end - v.start);
+        assert!((du / 600.0 - dv / 800.0).abs() < 1e-12);
+        assert!(dv >= 300.0 && u.start <= -100.0 && u.end >= 100.0);
+        assert!(((u.start + u.end) / 2.0).abs() < 1e-12);
+        // Nothing finite: a small square about the origin.
+        let (u, v) = equal_aspect(&[(f64::NAN, 1.0)], (100, 100));
+        assert!(u.end > u.start && (u.end - u.start - (v.end - v.start)).abs() < 1e-12);
+        assert_eq!(axis_name(&Vector3::z()), "z");
+        assert_eq!(axis_name(&-Vector3::y()), "y");
+    }
+
+    #[test]
+    fn coincident_goals_share_a_label() {
+        let at = |x: f64| Pose::from_parts(Vector3::new(x, 0.0, 0.0).into(), Default::default());
+        let labels = goal_labels(&[("a", at(0.0)), ("b", at(0.1)), ("c", at(0.0002))]);
+        let names: Vec<&str> = labels.iter().map(|(n, _)| n.as_str()).collect();
+        assert_eq!(names, ["a = c", "b"]);
+    }
+
+    #[test]
+    fn a_trace_figure_is_written_whole_or_not_at_all() {
+        let run = trace_run();
+        let (log, steps, report) = (run.log(), &run.steps[..500], &run.report);
+        let dir = tempfile::tempdir().expect("a directory");
+        let path = dir.path().join("trace.png");
+        write_trace_plot(&path, &log, steps, report).expect("written");
+        let expected = write_trace_plot_to(Vec::new(), &log, steps, report).expect("drawn");
+        assert_eq!(std::fs::read(&path).expect("read"), expected);
+        let missing = dir.path().join("missing").join("trace.png");
+        let e = write_trace_plot(&missing, &log, steps, report);
+        assert!(matches!(e, Err(PlotError::Io(_))), "{e:?}");
+        let e = write_trace_plot(Path::new("/"), &log, steps, report);
+        assert!(matches!(e, Err(PlotError::Path(_))), "{e:?}");
+        assert_eq!(std::fs::read_dir(dir.path()).expect("listed").count(), 1);
     }
 }

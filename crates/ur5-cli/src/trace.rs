@@ -1,18 +1,23 @@
 //! `ur5 trace`: the gripper tip draws an outline (the built-in Christmas tree or a CSV file)
-//! with a fixed orientation; prints how far it strayed from the outline.
+//! with a fixed orientation; prints how far it strayed from the outline, after writing the run's
+//! MCAP log (and its figure, if asked).
 
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use clap::{Args, ValueEnum};
 use serde::Serialize;
+use ur5_cli::{TraceLog, write_trace_mcap, write_trace_plot};
 use ur5_core::Robot;
 use ur5_core::control::Outcome as ControlOutcome;
 use ur5_core::nalgebra::Vector3;
-use ur5_core::task::{Outline, Plane, TRACE_SEGMENTS, TREE_ORIGIN, Trace, TraceReport, tree};
+use ur5_core::task::{
+    Outline, Plane, TRACE_SEGMENTS, TREE_ORIGIN, TaskStep, Trace, TraceReport, tree,
+};
 
 use crate::control_args::{MethodArg, SettingsArgs};
+use crate::move_place::checked_path;
 use crate::{Failure, Outcome, parse};
 
 /// Arguments of `ur5 trace`.
@@ -24,11 +29,11 @@ A CSV outline has one point per line: x,y in the drawing plane (metres, placed b
 Exit codes: 0 every segment converged, 1 a segment aborted or ran out of steps (stderr names it;
 the report is still printed), 2 bad input (a malformed CSV line, fewer than two points, an
 outline partly out of reach, below the floor or across a singularity: found before any motion,
-nothing is printed).
+nothing is printed and no file is written).
 
 Examples:
   ur5 trace
-  ur5 trace --method ik --json
+  ur5 trace --method ik --json --out tree.mcap --plot tree.png
   ur5 trace --path heart.csv --closed --origin 0.1,-0.4,0.2 --scale 0.5")]
 pub struct TraceArgs {
     /// A built-in outline: the Christmas tree (25 corners, 0.305 m tall, closed).
@@ -69,6 +74,16 @@ pub struct TraceArgs {
     /// rms_deviation, max_rot_error} (metres, seconds, radians).
     #[arg(long)]
     json: bool,
+    /// Where to write the run's MCAP log for Foxglove or Lichtblick, with the desired outline
+    /// and the traced path in /scene/path (written whole or not at all). Default:
+    /// trace-<METHOD>.mcap in the current directory.
+    #[arg(long, value_name = "FILE.mcap")]
+    out: Option<PathBuf>,
+    /// Also draw the run as a PNG image (1600 × 900, written whole or not at all): the desired
+    /// outline and the gripper tip's path in the drawing plane (mm), beside a 3D view of the arm
+    /// at home, at the first point, mid-outline and at the last point. No plot by default.
+    #[arg(long, value_name = "FILE.png")]
+    plot: Option<PathBuf>,
 }
 
 /// The built-in outlines (`--shape`).
@@ -181,16 +196,52 @@ fn stop_message(
     })
 }
 
-/// Validates, plans, runs and prints.
+/// Writes the log to `path`, then the plot if asked, before anything is printed: if either
+/// fails, stdout stays empty (a plot that fails leaves the log written).
+fn write_files(
+    log: &TraceLog,
+    steps: &[TaskStep],
+    report: &TraceReport,
+    path: &Path,
+    plot_path: Option<&Path>,
+) -> Result<(), Failure> {
+    write_trace_mcap(path, log, steps, report)
+        .map_err(|e| Failure::Input(format!("--out {}: {e}", path.display())))?;
+    if let Some(plot_path) = plot_path {
+        write_trace_plot(plot_path, log, steps, report)
+            .map_err(|e| Failure::Input(format!("--plot {}: {e}", plot_path.display())))?;
+    }
+    Ok(())
+}
+
+/// Validates, plans, runs, writes the files and prints.
 pub fn run(args: &TraceArgs, out: &mut impl Write) -> Result<Outcome, Failure> {
     let (trace, name) = args.validate()?;
+    let path = checked_path(
+        args.out
+            .clone()
+            .unwrap_or_else(|| format!("trace-{}.mcap", trace.method.as_str()).into()),
+        "--out",
+    )?;
+    let plot_path = args
+        .plot
+        .clone()
+        .map(|p| checked_path(p, "--plot"))
+        .transpose()?;
     let robot = Robot::ur5();
     let clock = Instant::now();
     // Planning checks the whole outline before any motion.
     let mut run = trace.run(&robot)?;
-    run.by_ref().for_each(drop);
+    let steps: Vec<TaskStep> = run.by_ref().collect();
     let compute_time = clock.elapsed().as_secs_f64();
     let report = run.report();
+    let log = TraceLog {
+        robot: &robot,
+        trace: &trace,
+        plan: run.plan(),
+        method: trace.method.as_str(),
+    };
+    write_files(&log, &steps, &report, &path, plot_path.as_deref())?;
     let figures = Figures {
         method: trace.method.as_str(),
         converged: report.converged,
@@ -206,6 +257,14 @@ pub fn run(args: &TraceArgs, out: &mut impl Write) -> Result<Outcome, Failure> {
         writeln!(out)?;
     } else {
         write_human(&trace, &name, &report, compute_time, out)?;
+        writeln!(
+            out,
+            "log: {} (open it in Foxglove or Lichtblick)",
+            path.display()
+        )?;
+        if let Some(plot_path) = &plot_path {
+            writeln!(out, "plot: {}", plot_path.display())?;
+        }
     }
     Ok(match stop_message(&report, run.start_error()) {
         None => Outcome::Done,

@@ -1,7 +1,8 @@
 //! End-to-end tests of `ur5 trace`: run the binary on the built-in tree and on CSV files,
-//! parse what it prints, and check the bad inputs.
+//! parse what it prints, check the files it writes and the bad inputs.
 
-use std::path::PathBuf;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 
 use serde_json::Value;
@@ -13,14 +14,18 @@ fn scratch() -> PathBuf {
     dir
 }
 
-fn ur5(args: &[&str]) -> Output {
+fn ur5_in(dir: &Path, args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_ur5"))
         .arg("trace")
         .args(args)
-        .current_dir(scratch())
+        .current_dir(dir)
         .stdin(Stdio::null())
         .output()
         .expect("the ur5 binary runs")
+}
+
+fn ur5(args: &[&str]) -> Output {
+    ur5_in(&scratch(), args)
 }
 
 fn text(bytes: &[u8]) -> String {
@@ -148,4 +153,131 @@ fn bad_input_exits_2_with_one_line_and_no_output() {
         assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
         assert!(err.contains(needle), "{args:?}: {err}");
     }
+}
+
+/// The names of the files in `dir`, sorted.
+fn listing(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .expect("listing")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
+/// Bad input in `dir`: exit 2, nothing on stdout, one line on stderr naming `names`.
+fn refused(dir: &Path, args: &[&str], names: &str) {
+    let o = ur5_in(dir, args);
+    let err = text(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+    assert!(o.stdout.is_empty(), "{args:?}: {}", text(&o.stdout));
+    assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+    assert!(err.contains(names), "{args:?}: {err}");
+}
+
+/// The default log is trace-<method>.mcap, a valid MCAP file with the log's six channels, whose
+/// `/scene/path` updates hold the traced path and the desired outline as line strips.
+#[test]
+fn the_log_is_a_valid_mcap_with_the_outline() {
+    let dir = tempfile::tempdir().expect("a directory");
+    let o = ur5_in(dir.path(), &["--method", "ik"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stdout).contains("log: trace-ik.mcap"),
+        "{}",
+        text(&o.stdout)
+    );
+    assert_eq!(listing(dir.path()), ["trace-ik.mcap"]);
+    let bytes = std::fs::read(dir.path().join("trace-ik.mcap")).expect("the log exists");
+    assert!(bytes.starts_with(mcap::MAGIC) && bytes.ends_with(mcap::MAGIC));
+    let mut schemas = BTreeMap::new();
+    let mut paths = 0;
+    for m in mcap::MessageStream::new(&bytes).expect("an MCAP file") {
+        let m = m.expect("a message");
+        let schema = m.channel.schema.as_ref().expect("a schema");
+        assert_eq!(schema.encoding, "jsonschema");
+        assert_eq!(m.channel.message_encoding, "json");
+        schemas.insert(m.channel.topic.clone(), schema.name.clone());
+        let v: Value = serde_json::from_slice(&m.data).expect("JSON");
+        if m.channel.topic == "/scene/path" {
+            paths += 1;
+            let lines = v["entities"][0]["lines"].as_array().expect("lines");
+            assert_eq!(lines.len(), 2, "the traced path and the outline");
+            assert!(lines.iter().all(|l| l["type"] == 0), "line strips");
+            // The tree's 25 corners and the first again.
+            assert_eq!(lines[1]["points"].as_array().map(Vec::len), Some(26));
+        }
+    }
+    let expected: BTreeMap<String, String> = [
+        ("/tf", "foxglove.FrameTransforms"),
+        ("/scene/arm", "foxglove.SceneUpdate"),
+        ("/scene/path", "foxglove.SceneUpdate"),
+        ("/targets", "foxglove.PosesInFrame"),
+        ("/ur5/state", "ur5.State"),
+        ("/events", "foxglove.Log"),
+    ]
+    .into_iter()
+    .map(|(t, s)| (t.to_owned(), s.to_owned()))
+    .collect();
+    assert_eq!(schemas, expected);
+    assert!(paths > 10, "{paths} path updates");
+    // --out names it; --json prints only the JSON object.
+    let o = ur5_in(
+        dir.path(),
+        &["--method", "ik", "--json", "--out", "tree.mcap"],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let v: Value = serde_json::from_str(&text(&o.stdout)).expect("one JSON value");
+    assert_eq!(v["converged"], true);
+    assert_eq!(listing(dir.path()), ["trace-ik.mcap", "tree.mcap"]);
+}
+
+/// A log in a missing directory, or an outline partly out of reach: exit 2 before any motion,
+/// one line, and no file at all.
+#[test]
+fn bad_input_writes_no_file() {
+    let dir = tempfile::tempdir().expect("a directory");
+    refused(dir.path(), &["--out", "missing/run.mcap"], "--out");
+    refused(
+        dir.path(),
+        &["--out", "/no/such/dir/run.mcap"],
+        "/no/such/dir",
+    );
+    refused(dir.path(), &["--scale", "4"], "points");
+    refused(
+        dir.path(),
+        &["--scale", "4", "--out", "far.mcap", "--plot", "far.png"],
+        "points",
+    );
+    refused(dir.path(), &["--plot", "missing/out.png"], "--plot");
+    assert!(listing(dir.path()).is_empty(), "{:?}", listing(dir.path()));
+}
+
+/// `--plot` writes a PNG of the figure's size beside the log.
+#[test]
+fn the_plot_is_a_png_of_the_expected_size() {
+    let dir = tempfile::tempdir().expect("a directory");
+    let o = ur5_in(dir.path(), &["--method", "ik", "--plot", "tree.png"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    assert!(text(&o.stdout).contains("plot: tree.png"));
+    assert_eq!(listing(dir.path()), ["trace-ik.mcap", "tree.png"]);
+    let bytes = std::fs::read(dir.path().join("tree.png")).expect("the plot exists");
+    let image = image::load_from_memory_with_format(&bytes, image::ImageFormat::Png)
+        .expect("the PNG decodes");
+    assert_eq!((image.width(), image.height()), ur5_cli::PLOT_SIZE);
+}
+
+/// A plot that cannot be written after the run (its path is a directory): exit 2, one line
+/// naming it, nothing on stdout, the log written.
+#[test]
+fn a_plot_that_cannot_be_written_exits_2() {
+    let dir = tempfile::tempdir().expect("a directory");
+    std::fs::create_dir(dir.path().join("out.png")).expect("a directory named out.png");
+    refused(
+        dir.path(),
+        &["--method", "ik", "--plot", "out.png"],
+        "--plot out.png: cannot write the plot",
+    );
+    assert_eq!(listing(dir.path()), ["out.png", "trace-ik.mcap"]);
+    assert!(listing(&dir.path().join("out.png")).is_empty());
 }
