@@ -11,7 +11,7 @@
 //! |---|---|---|
 //! | `/tf` | `foxglove.FrameTransforms` | at t = 0 (home, with the goal frames) and every tick |
 //! | `/scene/arm` | `foxglove.SceneUpdate` | at t = 0 and at most [`ARM_RATE`] Hz of sim time, and the last tick |
-//! | `/scene/path` | `foxglove.SceneUpdate` | every [`PATH_PERIOD`] s of sim time, and the last tick |
+//! | `/scene/path` | `foxglove.SceneUpdate` | every [`PATH_PERIOD`] s of sim time, and the last tick (and t = 0 with a desired path) |
 //! | `/targets` | `foxglove.PosesInFrame` | once, at t = 0 |
 //! | `/ur5/state` | `ur5.State` (this module's, flat for plotting) | every tick |
 //! | `/events` | `foxglove.Log` | each segment's start and end |
@@ -34,6 +34,8 @@
 //! than every tick, so the file grows linearly with the run. The desired paths of the run (a
 //! trace's outline) are further LINE_STRIPs of that entity, after the gripper's, in every path
 //! update, the first at t = 0.
+//!
+//! [`Robot::frames`]: ur5_core::Robot::frames
 
 use std::collections::BTreeMap;
 use std::fmt;

@@ -14,7 +14,8 @@
 //! tolerances of convergence.
 //!
 //! A trace ([`write_trace_plot`]): left, the drawing plane along its first two axes
-//! ([`Plane::axes`]) from the drawing's origin (mm, equal scales), with the desired outline
+//! ([`Plane::axes`]) from the drawing's origin (mm, equal scales; an outline given in base is
+//! seen along base y from base's origin), with the desired outline
 //! (point 1 marked) and the gripper tip's path over the outline segment; right, the 3D view as above,
 //! with the arm at home, at the first point, half way along the outline and at the last point,
 //! and the desired outline.
@@ -38,7 +39,7 @@ use plotters::style::{FontStyle, register_font};
 use ur5_core::control::{Outcome, Settings};
 use ur5_core::frames::gripper_pose;
 use ur5_core::nalgebra::Vector3;
-use ur5_core::task::{OUTLINE_SEGMENT, SegmentReport, TaskStep, TraceReport};
+use ur5_core::task::{OUTLINE_SEGMENT, Plane, SegmentReport, TaskStep, TraceReport};
 use ur5_core::{Joints, Pose};
 
 use crate::atomic;
@@ -321,8 +322,14 @@ fn draw_plane(
     report: &TraceReport,
 ) -> Result<(), PlotError> {
     let trace = log.trace;
-    let [u, v, _] = trace.plane.axes();
-    let origin = trace.origin;
+    // An outline given in base is drawn facing the gripper's default pen (along −y), from base's
+    // origin.
+    let (plane, origin) = if trace.outline.is_planar() {
+        (trace.plane, trace.origin)
+    } else {
+        (Plane::Xz, Vector3::zeros())
+    };
+    let [u, v, _] = plane.axes();
     let project = |p: &Vector3<f64>| ((p - origin).dot(&u) * 1e3, (p - origin).dot(&v) * 1e3);
     let desired: Vec<(f64, f64)> = view.paths.iter().flatten().map(project).collect();
     let outline_steps: Vec<TaskStep> = steps
@@ -335,13 +342,17 @@ fn draw_plane(
         .map(project)
         .filter(|(a, b)| a.is_finite() && b.is_finite())
         .collect();
-    let mut caption = format!(
-        "Plane {} from ({:.3}, {:.3}, {:.3}) m",
-        trace.plane.as_str(),
-        origin.x,
-        origin.y,
-        origin.z
-    );
+    let mut caption = if trace.outline.is_planar() {
+        format!(
+            "Plane {} from ({:.3}, {:.3}, {:.3}) m",
+            plane.as_str(),
+            origin.x,
+            origin.y,
+            origin.z
+        )
+    } else {
+        "The outline in base, seen along y".to_owned()
+    };
     if !outline_steps.is_empty() {
         caption.push_str(&format!(
             "; tip off the outline: max {:.1} µm, rms {:.1} µm",
