@@ -1,5 +1,7 @@
-//! Move-and-place benchmarks: the whole default task for each method, planning included, no
-//! logging (`move_place/*`); and with the MCAP log written to memory (`log/*`).
+//! Task benchmarks: the whole default move-and-place task for each method, planning included,
+//! no logging (`move_place/*`); with the MCAP log written to memory (`log/*`); the built-in tree
+//! traced by resolved rate (`trace/rr`); and a small robustness sweep on all cores, from which
+//! tasks per second follow (`sweep/100`, 100 pairs × 4 methods).
 //!
 //! Run with `cargo bench --bench task`.
 
@@ -7,7 +9,8 @@ use std::io::Cursor;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use ur5::Robot;
-use ur5::task::{MovePlace, TaskMethod, TaskStep};
+use ur5::sweep::Sweep;
+use ur5::task::{MovePlace, TaskMethod, TaskStep, Trace};
 use ur5_cli::{RunLog, write_mcap_to};
 
 fn move_place(c: &mut Criterion) {
@@ -56,5 +59,30 @@ fn log(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, move_place, log);
+fn trace(c: &mut Criterion) {
+    let robot = Robot::ur5();
+    let mut group = c.benchmark_group("trace");
+    group.sample_size(20);
+    let task = Trace::tree(TaskMethod::ResolvedRate);
+    group.bench_function("rr", |b| {
+        b.iter(|| task.run(&robot).expect("the tree plans").count())
+    });
+    group.finish();
+}
+
+fn sweep(c: &mut Criterion) {
+    let robot = Robot::ur5();
+    let mut group = c.benchmark_group("sweep");
+    group.sample_size(10);
+    let sweep = Sweep {
+        n: 100,
+        ..Sweep::default()
+    };
+    group.bench_function("100", |b| {
+        b.iter(|| sweep.run(&robot, &|_| {}).expect("runs").feasible())
+    });
+    group.finish();
+}
+
+criterion_group!(benches, move_place, log, trace, sweep);
 criterion_main!(benches);

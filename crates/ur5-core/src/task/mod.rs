@@ -211,8 +211,12 @@ pub(crate) fn start_segment(
 /// Probes of [`followable_speed`] before it settles for the speed it has.
 const LINE_PROBES: usize = 6;
 
+/// Spacing (m) of [`followable_speed`]'s first, coarse look along a line.
+const LINE_COARSE_SPACING: f64 = 0.005;
+
 /// The tool speed, at most `speed`, at which IK can follow the straight line from fk(`q`) to
-/// `to` with no joint faster than `max_joint_speed`. The line is probed at the spacing of its
+/// `to` with no joint faster than `max_joint_speed`. Unless a coarse look (every
+/// [`LINE_COARSE_SPACING`]) finds the joints at less than half the limit, the line is probed at the spacing of its
 /// ticks (speed·dt) by the IK solution nearest the last; where a joint turns by r rad per
 /// metre at most, the speed becomes 0.9·max_joint_speed / r and the line is probed again at the
 /// new spacing (near a singularity the rate grows as the spacing shrinks), up to
@@ -228,27 +232,44 @@ fn followable_speed(robot: &Robot, q: &Joints, to: &Pose, speed: f64, settings: 
     };
     let limit = settings.safety.max_joint_speed;
     let mut speed = speed;
+    // A coarse look first: far from any singularity the joints turn slowly enough at any
+    // spacing, and the fine probes are not needed.
+    let coarse = (length / LINE_COARSE_SPACING).ceil().max(1.0) as usize;
+    if joint_speed(robot, q, &line, length, coarse, speed).is_some_and(|v| v <= 0.5 * limit) {
+        return speed;
+    }
     for _ in 0..LINE_PROBES {
         let samples = (length / (speed * settings.dt)).ceil().max(1.0) as usize;
-        let (mut last, mut largest) = (*q, 0.0_f64);
-        for k in 1..=samples {
-            let t = line.duration() * k as f64 / samples as f64;
-            match robot.ik_nearest(&line.pose(t), &last) {
-                Ok(Some(next)) => {
-                    largest = largest.max((next.q - last).amax());
-                    last = next.q;
-                }
-                _ => return speed,
-            }
-        }
-        // The joint speed at this tool speed: the largest turn per tick over a tick's time.
-        let joint_speed = largest * samples as f64 / (length / speed).max(f64::MIN_POSITIVE);
+        let Some(joint_speed) = joint_speed(robot, q, &line, length, samples, speed) else {
+            return speed;
+        };
         if joint_speed <= limit {
             return speed;
         }
         speed *= 0.9 * limit / joint_speed;
     }
     speed
+}
+
+/// The largest joint speed (rad/s) of following `line` (of `length`, at unit speed) from `q`
+/// at `speed` by IK at `samples` evenly spaced points; `None` if a point is out of reach.
+fn joint_speed(
+    robot: &Robot,
+    q: &Joints,
+    line: &StraightLine,
+    length: f64,
+    samples: usize,
+    speed: f64,
+) -> Option<f64> {
+    let (mut last, mut largest) = (*q, 0.0_f64);
+    for k in 1..=samples {
+        let t = line.duration() * k as f64 / samples as f64;
+        let next = robot.ik_nearest(&line.pose(t), &last).ok()??;
+        largest = largest.max((next.q - last).amax());
+        last = next.q;
+    }
+    // The largest turn per sample over a sample's time.
+    Some(largest * samples as f64 / (length / speed).max(f64::MIN_POSITIVE))
 }
 
 /// A Jacobian controller following a moving reference.
