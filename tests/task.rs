@@ -196,12 +196,13 @@ fn impossible_tasks_are_refused_before_any_motion() {
 #[test]
 fn an_abort_ends_the_run_with_its_reason() {
     let robot = Robot::ur5();
-    // A step budget too small for the first segment.
+    // A step budget too small for the first segment, heading straight for a fixed goal.
     let task = MovePlace {
         settings: Settings {
             max_steps: 50,
             ..Settings::precise(Method::ResolvedRate)
         },
+        free_motion: ur5::task::FreeMotion::Direct,
         ..MovePlace::new(TaskMethod::ResolvedRate)
     };
     let mut run = task.run(&robot).unwrap();
@@ -210,4 +211,12 @@ fn an_abort_ends_the_run_with_its_reason() {
     assert_eq!(run.reports().len(), 1);
     assert_eq!(run.reports()[0].finish.outcome, Outcome::StepBudget);
     assert!(run.next().is_none());
+    // Following the joint move's tool path, the budget comes on top of the path's ticks.
+    let along = MovePlace {
+        free_motion: ur5::task::FreeMotion::JointPath,
+        ..task
+    };
+    let mut run = along.run(&robot).unwrap();
+    let first = run.by_ref().take_while(|s| s.segment == 0).count();
+    assert!(first > 50, "{first}");
 }

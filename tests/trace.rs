@@ -22,9 +22,8 @@ fn every_method_traces_the_tree_within_its_goal() {
         (TaskMethod::Ik, 0.5e-3),
         (TaskMethod::ResolvedRate, 0.5e-3),
         (TaskMethod::DampedLeastSquares, 0.5e-3),
-        // The goal for transpose-Jacobian control is 2 mm; at 0.01 m/s it stays within
-        // 2.5 mm (see Trace::default_speed).
-        (TaskMethod::TransposeJacobian, 2.5e-3),
+        // Transpose-Jacobian control at its slower default speed (Trace::default_speed).
+        (TaskMethod::TransposeJacobian, 2e-3),
     ] {
         let (report, steps) = trace_tree(method);
         assert!(report.converged, "{method:?}: {:?}", report.segments);

@@ -64,7 +64,8 @@ pub struct TraceArgs {
     /// or transpose Jacobian.
     #[arg(long, value_enum, default_value_t = MethodArg::Rr)]
     method: MethodArg,
-    /// Tool speed along the outline (m/s). Default 0.05, 0.01 for tj.
+    /// Tool speed along the outline (m/s). Default 0.05, 0.005 for tj (which lags a moving
+    /// reference).
     #[arg(long, value_name = "M_PER_S", allow_hyphen_values = true)]
     speed: Option<String>,
     /// The controller settings.

@@ -192,7 +192,9 @@ pub struct Settings {
     pub position_tolerance: f64,
     /// Converged when the rotation error angle ‖ω‖ is at most this (rad).
     pub rotation_tolerance: f64,
-    /// Largest number of steps before the run ends with [`Outcome::StepBudget`].
+    /// Largest number of steps before the run ends with [`Outcome::StepBudget`]; a Jacobian
+    /// controller following a moving reference gets these on top of the ticks the reference
+    /// takes (its end time over dt).
     pub max_steps: usize,
     /// Singularity threshold, floor margin and joint-speed limit.
     pub safety: SafetyLimits,

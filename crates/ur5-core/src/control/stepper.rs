@@ -89,6 +89,8 @@ pub struct JacobianController<R: Rule> {
     tracker: ManipulabilityTracker,
     t: f64,
     steps: usize,
+    /// `max_steps` beyond the ticks the reference takes.
+    budget: usize,
     finish: Option<Finish>,
 }
 
@@ -125,6 +127,9 @@ impl<R: Rule> JacobianController<R> {
             tracker,
             t: 0.0,
             steps: 0,
+            budget: settings
+                .max_steps
+                .saturating_add((end / settings.dt).ceil() as usize),
             finish: None,
         })
     }
@@ -184,7 +189,7 @@ impl<R: Rule> Iterator for JacobianController<R> {
         if self.converged() {
             return self.stop(Outcome::Converged);
         }
-        if self.steps >= self.settings.max_steps {
+        if self.steps >= self.budget {
             return self.stop(Outcome::StepBudget);
         }
         let s = &self.settings;

@@ -94,12 +94,13 @@ impl Trace {
         }
     }
 
-    /// The default tool speed: [`TRACE_SPEED`], and 0.01 m/s for transpose-Jacobian control,
+    /// The default tool speed: [`TRACE_SPEED`], and 5 mm/s for transpose-Jacobian control,
     /// whose lag behind a moving reference turns sideways where J Jᵀ is uneven (about 12 mm
-    /// off the tree's outline at 0.05 m/s, 3.7 mm at 0.02 m/s, 2.4 mm at 0.01 m/s).
+    /// off the tree's outline at 0.05 m/s, 3.7 mm at 0.02 m/s, 2.1 mm at 0.01 m/s, 1.3 mm at
+    /// 5 mm/s).
     pub fn default_speed(method: TaskMethod) -> f64 {
         match method {
-            TaskMethod::TransposeJacobian => 0.01,
+            TaskMethod::TransposeJacobian => 0.005,
             _ => TRACE_SPEED,
         }
     }
