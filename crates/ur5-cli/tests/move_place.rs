@@ -303,8 +303,19 @@ fn an_abort_exits_1_naming_the_segment_and_still_reports() {
 
 #[test]
 fn running_out_of_steps_exits_1() {
-    // At 0.001 rad/s the first move needs far more than the preset's 20 000 steps.
-    let (v, err) = json(&["--method", "rr", "--max-speed", "0.001"], 1);
+    // At 0.001 rad/s the first move straight for the goal needs far more than the preset's
+    // 20 000 steps (a moving reference would get its own ticks on top).
+    let (v, err) = json(
+        &[
+            "--method",
+            "rr",
+            "--max-speed",
+            "0.001",
+            "--free-motion",
+            "direct",
+        ],
+        1,
+    );
     assert_eq!(err.lines().count(), 1, "{err}");
     assert!(
         err.contains(SEGMENTS[0]) && err.contains("ran out of steps"),
