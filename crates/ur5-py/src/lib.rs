@@ -7,6 +7,7 @@
 //! (`q[3]: …`) and run without the GIL.
 
 mod control;
+mod sweep;
 mod task;
 mod trace;
 
@@ -627,7 +628,7 @@ fn from_base_link<'py>(
 /// UR5 kinematics and control (ur5-core): product-of-exponentials forward kinematics, body and
 /// space Jacobians with (v, ω) columns, manipulability, analytic inverse kinematics with all
 /// eight branches, URDF models, the fixed frame transforms, the controllers as iterators of
-/// control ticks, the move-and-place task and the trace task.
+/// control ticks, the move-and-place task, the trace task and the robustness sweep.
 #[pymodule]
 fn _ur5(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
@@ -664,6 +665,9 @@ fn _ur5(m: &Bound<'_, PyModule>) -> PyResult<()> {
         "TRACE_SEGMENTS",
         pyo3::types::PyTuple::new(py, ur5_core::task::TRACE_SEGMENTS)?,
     )?;
+    m.add_class::<sweep::PySweepResult>()?;
+    m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep_pair, m)?)?;
     m.add("UR5_URDF", ur5_core::urdf::UR5_URDF)?;
     m.add("GRIPPER_LENGTH", frames::GRIPPER_LENGTH)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

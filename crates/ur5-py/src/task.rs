@@ -9,7 +9,8 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use ur5_core::control::{Finish, Outcome};
 use ur5_core::task::{
-    GOAL_SEGMENTS, MovePlace, SEGMENTS, SegmentReport, TaskMethod, TaskStep, gripper_down,
+    FreeMotion, GOAL_SEGMENTS, HomeRule, MovePlace, SEGMENTS, SegmentReport, TaskMethod, TaskStep,
+    gripper_down,
 };
 use ur5_core::{Error, Pose, Robot};
 
@@ -27,6 +28,29 @@ pub(crate) fn task_method(name: &str) -> PyResult<TaskMethod> {
         "dls" => Ok(TaskMethod::DampedLeastSquares),
         _ => Err(error(format!(
             "method: expected 'ik', 'rr', 'tj' or 'dls', got '{name}'"
+        ))),
+    }
+}
+
+/// The home rule from its name, the argument `home`.
+pub(crate) fn home_rule(name: &str) -> PyResult<HomeRule> {
+    match name {
+        "average" => Ok(HomeRule::Average),
+        "upright" => Ok(HomeRule::Upright),
+        "best" => Ok(HomeRule::Best),
+        _ => Err(error(format!(
+            "home: expected 'average', 'upright' or 'best', got '{name}'"
+        ))),
+    }
+}
+
+/// The free motion from its name, the argument `free_motion`.
+pub(crate) fn free_motion(name: &str) -> PyResult<FreeMotion> {
+    match name {
+        "joint-path" => Ok(FreeMotion::JointPath),
+        "direct" => Ok(FreeMotion::Direct),
+        _ => Err(error(format!(
+            "free_motion: expected 'joint-path' or 'direct', got '{name}'"
         ))),
     }
 }
@@ -75,7 +99,11 @@ fn task_error(e: Error) -> PyErr {
 /// `position_tolerance` (m), `rotation_tolerance` (rad), `max_steps` (per segment),
 /// `max_joint_speed`, `singularity_threshold`, `floor_margin` as for the controllers,
 /// `approach_height` (m, 0.10) and `line_speed` (tool speed on the vertical lines, m/s; None:
-/// 0.02 for "tj", 0.05 otherwise).
+/// 0.02 for "tj", 0.05 otherwise), `home` (how home is chosen: "average", the course
+/// project's wrapped mean of the above-pose configurations lifted; "upright", the upright
+/// posture facing the goals; "best", the safest of five candidates) and `free_motion` (how "rr",
+/// "tj" and "dls" move between configurations: "joint-path" along the joint move's tool path,
+/// "direct" straight for the next pose as the course project did).
 ///
 /// Planning refuses unreachable or unsafe goals with Ur5Error before any motion; a run that
 /// stops on the way returns normally with `converged` False. The run takes place without the GIL.
@@ -84,7 +112,7 @@ fn task_error(e: Error) -> PyErr {
     start = None, target = None, method = "tj", *, preset = "precise", gain = None, dt = None,
     position_tolerance = None, rotation_tolerance = None, max_steps = None,
     max_joint_speed = None, singularity_threshold = None, floor_margin = None,
-    approach_height = 0.10, line_speed = None
+    approach_height = 0.10, line_speed = None, home = "average", free_motion = "joint-path"
 ))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn move_place(
@@ -103,8 +131,12 @@ pub(crate) fn move_place(
     floor_margin: Option<f64>,
     approach_height: f64,
     line_speed: Option<f64>,
+    home: &str,
+    free_motion: &str,
 ) -> PyResult<PyMovePlaceResult> {
     let task_method = task_method(method)?;
+    let home_rule = home_rule(home)?;
+    let free_motion = self::free_motion(free_motion)?;
     let defaults = MovePlace::new(task_method);
     let start = start.map_or(Ok(defaults.start), |s| gripper_goal(s, "start"))?;
     let target = target.map_or(Ok(defaults.target), |t| gripper_goal(t, "target"))?;
@@ -132,8 +164,8 @@ pub(crate) fn move_place(
         line_speed: line_speed.unwrap_or(defaults.line_speed),
         method: task_method,
         settings,
-        home: defaults.home,
-        free_motion: defaults.free_motion,
+        home: home_rule,
+        free_motion,
     };
     let robot = Robot::ur5();
     let ran = py.detach(|| -> Result<PyMovePlaceResult, Error> {
@@ -251,7 +283,8 @@ impl PySegmentReport {
 /// ({"start": {"d_so3", "d_r3"}, "target": {...}}, the gripper's errors at the end of the
 /// segments into the start and the target, the course project's gst_1 and gst_2; None for a
 /// goal not reached), `segments` (list of SegmentReport, those that ran), `converged`, `failure`
-/// (why the run stopped, None when it converged), `method`, `preset`, `settings`, `home` (6,),
+/// (why the run stopped, None when it converged), `method`, `preset`, `settings`, `home_rule`
+/// and `free_motion` (the options' names), `home` (6,),
 /// `steps` (N), `sim_time`, `max_vertical_deviation`, `min_manipulability`. `repr` shows the
 /// segments and the error table as `ur5 move-place` prints them.
 #[pyclass(frozen, name = "MovePlaceResult", module = "ur5")]
@@ -455,6 +488,18 @@ impl PyMovePlaceResult {
         self.preset
     }
 
+    /// How home was chosen: "average", "upright" or "best" (the option `home`).
+    #[getter]
+    fn home_rule(&self) -> &'static str {
+        self.task.home.as_str()
+    }
+
+    /// How the Jacobian methods moved between configurations: "joint-path" or "direct".
+    #[getter]
+    fn free_motion(&self) -> &'static str {
+        self.task.free_motion.as_str()
+    }
+
     /// The controller settings in use (a fresh dict of the keyword names, rotation tolerance in
     /// radians), with "approach_height" and "line_speed".
     #[getter]
@@ -504,11 +549,13 @@ impl PyMovePlaceResult {
         let converged = if self.converged { "True" } else { "False" };
         let mut out = format!(
             "MovePlaceResult(method='{}', preset='{}', converged={converged}, steps={}, \
-             sim_time={:.3})\n",
+             sim_time={:.3}, home='{}', free_motion='{}')\n",
             self.task.method.as_str(),
             self.preset,
             self.steps.len(),
-            self.sim_time_total()
+            self.sim_time_total(),
+            self.task.home.as_str(),
+            self.task.free_motion.as_str()
         );
         out.push_str("segments:\n");
         for (i, name) in SEGMENTS.iter().enumerate() {

@@ -1,8 +1,9 @@
 """UR5 kinematics and control, a binding of the Rust crate ur5-core.
 
 Controllers (ResolvedRate, TransposeJacobian, DampedLeastSquares, JointMove, CartesianLine) are
-iterators of Step with an Outcome at the end; move_place runs the move-and-place task and trace
-draws an outline with the gripper tip.
+iterators of Step with an Outcome at the end; move_place runs the move-and-place task, trace
+draws an outline with the gripper tip, and sweep runs the task over many random start/target
+pairs by each method with the summary of `ur5 sweep --json`.
 
 Conventions: metres and radians; poses are 4x4 homogeneous matrices (float64 NumPy arrays);
 twists and Jacobian columns are (v, w), linear part first (Murray, Li & Sastry). Every invalid
@@ -30,6 +31,7 @@ from ._ur5 import (
     Robot,
     SegmentReport,
     Step,
+    SweepResult,
     TraceResult,
     TraceSegment,
     TransposeJacobian,
@@ -42,6 +44,8 @@ from ._ur5 import (
     gripper_in_tool0,
     gripper_pose,
     move_place,
+    sweep,
+    sweep_pair,
     to_base_link,
     tool0_goal,
     trace,
@@ -63,6 +67,7 @@ __all__ = [
     "Robot",
     "SegmentReport",
     "Step",
+    "SweepResult",
     "TraceResult",
     "TraceSegment",
     "TransposeJacobian",
@@ -75,6 +80,8 @@ __all__ = [
     "gripper_in_tool0",
     "gripper_pose",
     "move_place",
+    "sweep",
+    "sweep_pair",
     "to_base_link",
     "tool0_goal",
     "trace",

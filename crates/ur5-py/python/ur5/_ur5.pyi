@@ -6,7 +6,8 @@ float64 (lists, other dtypes, strided views); array results are fresh float64 ar
 """
 
 import os
-from typing import ClassVar, Final, Literal, Optional, Union, final
+from collections.abc import Sequence
+from typing import Any, ClassVar, Final, Literal, Optional, Union, final
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -26,6 +27,7 @@ __all__ = [
     "Robot",
     "SegmentReport",
     "Step",
+    "SweepResult",
     "TraceResult",
     "TraceSegment",
     "TransposeJacobian",
@@ -38,6 +40,8 @@ __all__ = [
     "gripper_in_tool0",
     "gripper_pose",
     "move_place",
+    "sweep",
+    "sweep_pair",
     "to_base_link",
     "tool0_goal",
     "trace",
@@ -501,6 +505,12 @@ class MovePlaceResult:
     def preset(self) -> Literal["precise", "reference"]:
         """The preset the settings started from."""
     @property
+    def home_rule(self) -> Literal["average", "upright", "best"]:
+        """How home was chosen (the option home)."""
+    @property
+    def free_motion(self) -> Literal["joint-path", "direct"]:
+        """How the Jacobian methods moved between configurations (the option free_motion)."""
+    @property
     def settings(self) -> dict[str, float]:
         """The settings in use by keyword name, with approach_height and line_speed."""
     @property
@@ -536,13 +546,80 @@ def move_place(
     floor_margin: Optional[float] = None,
     approach_height: float = 0.10,
     line_speed: Optional[float] = None,
+    home: Literal["average", "upright", "best"] = "average",
+    free_motion: Literal["joint-path", "direct"] = "joint-path",
 ) -> MovePlaceResult:
     """Plans and runs the move-and-place task with the CLI's defaults (without the GIL).
 
     start, target: gripper poses (4, 4) in base or positions (3,) pointing down; None gives
-    (0.30, -0.45, 0.05) and (-0.30, -0.45, 0.05) m. Planning errors raise Ur5Error; a run that
-    stops on the way returns with converged False.
+    (0.30, -0.45, 0.05) and (-0.30, -0.45, 0.05) m. home: "average" (the course project's
+    lifted mean of the above-pose configurations), "upright" (facing the goals) or "best" (the
+    safest of five candidates). free_motion: "joint-path" (rr, tj and dls follow the joint
+    move's tool path between configurations) or "direct" (straight for the next pose). Planning
+    errors raise Ur5Error; a run that stops on the way returns with converged False.
     """
+
+# ----------------------------------------------------------------------------------------------
+# Sweep
+
+_Method = Literal["ik", "rr", "tj", "dls"]
+
+@final
+class SweepResult:
+    """The result of sweep; repr shows each method's success rate and failures."""
+
+    @property
+    def summary(self) -> dict[str, Any]:
+        """The JSON object of `ur5 sweep --json` as a fresh dict.
+
+        Keys: n, feasible, seed, preset, home, free_motion, methods ({METHOD: {success_rate,
+        tasks, aborts, d_r3, d_so3, steps, compute_time, max_vertical_deviation}}), each
+        quantile entry {median, p95, max} or None. Only compute_time varies between runs.
+        """
+    def to_dict(self) -> dict[str, Any]:
+        """The summary, as `summary`."""
+    @property
+    def n(self) -> int:
+        """The number of pairs drawn."""
+    @property
+    def seed(self) -> int:
+        """The seed of the pairs."""
+    @property
+    def feasible(self) -> int:
+        """The number of feasible pairs, those the methods ran on."""
+    @property
+    def infeasible(self) -> list[int]:
+        """The indices of the infeasible pairs, in order."""
+    @property
+    def methods(self) -> list[_Method]:
+        """The methods run, in order."""
+    @property
+    def tasks(self) -> list[dict[str, Any]]:
+        """Every task of the feasible pairs, in pair order, as fresh dicts.
+
+        Keys: index, method, outcome ("converged", an abort reason, "step_budget",
+        "start_error" or "unplannable"), start_d_so3, start_d_r3, target_d_so3, target_d_r3
+        (None where not reached), steps, max_vertical_deviation, compute_time, message (the
+        planner's refusal for "unplannable", else None).
+        """
+
+def sweep(
+    *,
+    n: int = 1000,
+    seed: int = 1,
+    methods: Sequence[_Method] = ("ik", "rr", "tj", "dls"),
+    preset: Literal["precise", "reference"] = "precise",
+    home: Literal["average", "upright", "best"] = "best",
+    free_motion: Literal["joint-path", "direct"] = "joint-path",
+) -> SweepResult:
+    """Runs move_place over n random start/target pairs by each method, on all cores.
+
+    The summary equals `ur5 sweep --json` with the same options. Pair i depends only on
+    (seed, i). Runs without the GIL. Bad input raises Ur5Error naming the argument.
+    """
+
+def sweep_pair(seed: int, index: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The gripper's start and target poses (4, 4) in base of pair index of the sweep with seed."""
 
 # ----------------------------------------------------------------------------------------------
 # Trace

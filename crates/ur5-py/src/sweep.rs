@@ -1,0 +1,379 @@
+//! The robustness sweep: `sweep(...)` runs the move-and-place task over many random
+//! start/target pairs for each method (on all cores, without the GIL) and returns a
+//! `SweepResult` whose summary is the JSON object of `ur5 sweep --json`; `sweep_pair(seed,
+//! index)` gives the gripper poses of one pair to reproduce a task.
+
+use std::fmt::Write as _;
+
+use numpy::PyArrayDyn;
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyList, PyString};
+use ur5_core::Robot;
+use ur5_core::sweep::{MethodSummary, Preset, Quantiles, Sweep, SweepResult, TaskEnd, TaskResult};
+use ur5_core::task::TaskMethod;
+
+use crate::control::setting_error;
+use crate::task::{free_motion, home_rule};
+use crate::{error, pose_array};
+
+// ---------------------------------------------------------------------------------------------
+// Input
+
+/// A whole number argument (not a bool) converted to `T`, or Ur5Error naming `what` and the
+/// range `range`.
+fn whole<T: for<'a, 'py> FromPyObject<'a, 'py>>(
+    obj: &Bound<'_, PyAny>,
+    what: &str,
+    range: &str,
+) -> PyResult<T> {
+    let value = if obj.is_instance_of::<PyBool>() {
+        None
+    } else {
+        obj.extract::<T>().ok()
+    };
+    value.ok_or_else(|| {
+        let shown = obj
+            .repr()
+            .map_or_else(|_| "?".to_owned(), |r| r.to_string());
+        error(format!("{what}: expected a whole number {range}, got {shown}"))
+    })
+}
+
+/// `n` as given: an int of at least 1.
+fn pair_count(obj: &Bound<'_, PyAny>) -> PyResult<usize> {
+    let range = format!("from 1 to {}", usize::MAX);
+    match whole::<usize>(obj, "n", &range)? {
+        0 => Err(error(format!("n: expected a whole number {range}, got 0"))),
+        n => Ok(n),
+    }
+}
+
+/// `seed` (or another u64 argument) as given: an int from 0 to 2**64 - 1.
+fn seed(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<u64> {
+    whole(obj, what, &format!("from 0 to {}", u64::MAX))
+}
+
+/// The short name of each method, as in `ur5 sweep --methods`.
+const METHOD_NAMES: [(&str, TaskMethod); 4] = [
+    ("ik", TaskMethod::Ik),
+    ("rr", TaskMethod::ResolvedRate),
+    ("tj", TaskMethod::TransposeJacobian),
+    ("dls", TaskMethod::DampedLeastSquares),
+];
+
+/// `methods` as given: a non-empty sequence of distinct method names.
+fn methods(obj: &Bound<'_, PyAny>) -> PyResult<Vec<TaskMethod>> {
+    if obj.is_instance_of::<PyString>() {
+        return Err(error(format!(
+            "methods: expected a sequence of method names such as (\"ik\", \"rr\"), got the str {}",
+            obj.repr()?
+        )));
+    }
+    let items = obj.try_iter().map_err(|_| {
+        let shown = obj
+            .repr()
+            .map_or_else(|_| "?".to_owned(), |r| r.to_string());
+        error(format!(
+            "methods: expected a sequence of method names, got {shown}"
+        ))
+    })?;
+    let mut methods = Vec::new();
+    for (i, item) in items.enumerate() {
+        let item = item?;
+        let method = item.extract::<String>().ok().and_then(|name| {
+            METHOD_NAMES
+                .iter()
+                .find(|(n, _)| *n == name)
+                .map(|&(_, m)| m)
+        });
+        let Some(method) = method else {
+            return Err(error(format!(
+                "methods[{i}]: expected 'ik', 'rr', 'tj' or 'dls', got {}",
+                item.repr()?
+            )));
+        };
+        if methods.contains(&method) {
+            return Err(error(format!(
+                "methods[{i}]: '{}' is given twice",
+                method.as_str()
+            )));
+        }
+        methods.push(method);
+    }
+    if methods.is_empty() {
+        return Err(error("methods: expected at least one method, got none"));
+    }
+    Ok(methods)
+}
+
+/// The sweep preset from its name.
+fn sweep_preset(name: &str) -> PyResult<Preset> {
+    match name {
+        "precise" => Ok(Preset::Precise),
+        "reference" => Ok(Preset::Reference),
+        _ => Err(error(format!(
+            "preset: expected 'precise' or 'reference', got '{name}'"
+        ))),
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Functions
+
+/// Runs the robustness sweep: the move-and-place task from a random start to a random target,
+/// `n` pairs, each by every method of `methods`, on all cores (without the GIL; not
+/// interruptible until it ends).
+///
+/// Each pair: gripper-down start and target poses with random yaw, 0.3–0.75 m from the base
+/// axis, 0.02–0.25 m above the table, at least 0.2 m apart; pair i depends only on (`seed`, i)
+/// (see `sweep_pair`). Pairs whose four goal poses have no common IK branch above the floor and
+/// clear of singularities are infeasible and left out of the rates.
+///
+/// Keyword options (the defaults of `ur5 sweep`): `n` (int ≥ 1, 1000), `seed` (int from 0 to
+/// 2**64 − 1, 1), `methods` (a non-empty sequence of distinct names among "ik", "rr", "tj",
+/// "dls"; all four), `preset` ("precise" or "reference", the controller settings of every
+/// method), `home` ("average", "upright" or "best", how each task chooses home; "best") and
+/// `free_motion` ("joint-path" or "direct", how "rr", "tj" and "dls" move between
+/// configurations; "joint-path"). Bad input raises Ur5Error naming the argument.
+#[pyfunction]
+#[pyo3(
+    signature = (
+        *, n = None, seed = None, methods = None, preset = "precise", home = "best",
+        free_motion = "joint-path"
+    ),
+    text_signature = "(*, n=1000, seed=1, methods=('ik', 'rr', 'tj', 'dls'), preset='precise', \
+                      home='best', free_motion='joint-path')"
+)]
+pub(crate) fn sweep(
+    py: Python<'_>,
+    n: Option<&Bound<'_, PyAny>>,
+    seed: Option<&Bound<'_, PyAny>>,
+    methods: Option<&Bound<'_, PyAny>>,
+    preset: &str,
+    home: &str,
+    free_motion: &str,
+) -> PyResult<PySweepResult> {
+    let defaults = Sweep::default();
+    let sweep = Sweep {
+        n: n.map_or(Ok(defaults.n), pair_count)?,
+        seed: seed.map_or(Ok(defaults.seed), |s| self::seed(s, "seed"))?,
+        methods: methods.map_or(Ok(defaults.methods), self::methods)?,
+        preset: sweep_preset(preset)?,
+        home: home_rule(home)?,
+        free_motion: self::free_motion(free_motion)?,
+    };
+    let robot = Robot::ur5();
+    let result = py
+        .detach(|| sweep.run(&robot, &|_| {}))
+        .map_err(setting_error)?;
+    Ok(PySweepResult { inner: result })
+}
+
+/// The gripper's start and target poses (4, 4) in base of pair `index` of the sweep with
+/// `seed` (both ints ≥ 0), as `sweep` draws them: pass them to `move_place` to rerun one task.
+#[pyfunction]
+pub(crate) fn sweep_pair<'py>(
+    py: Python<'py>,
+    seed: &Bound<'py, PyAny>,
+    index: &Bound<'py, PyAny>,
+) -> PyResult<(Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<f64>>)> {
+    let seed = self::seed(seed, "seed")?;
+    let index: usize = whole(index, "index", &format!("from 0 to {}", usize::MAX))?;
+    let pair = ur5_core::sweep::pair(seed, index);
+    Ok((pose_array(py, &pair.start)?, pose_array(py, &pair.target)?))
+}
+
+// ---------------------------------------------------------------------------------------------
+// Result
+
+/// The result of `sweep`.
+///
+/// `summary` (also `to_dict()`) is the JSON object of `ur5 sweep --json` as a dict: {"n",
+/// "feasible", "seed", "preset", "home", "free_motion", "methods": {METHOD: {"success_rate",
+/// "tasks", "aborts", "d_r3", "d_so3", "steps", "compute_time", "max_vertical_deviation"}}},
+/// each quantile entry {"median", "p95", "max"} or None (no values), `aborts` the failures by
+/// reason. Only `compute_time` (wall-clock seconds per task) differs between runs of the same
+/// sweep. `tasks` lists every task of the feasible pairs; `n`, `seed`, `feasible`, `methods`,
+/// `infeasible` as named. `repr` shows each method's success rate and failures.
+#[pyclass(frozen, name = "SweepResult", module = "ur5")]
+pub(crate) struct PySweepResult {
+    inner: SweepResult,
+}
+
+/// Quantiles as {"median", "p95", "max"}, or None.
+fn quantiles<'py>(py: Python<'py>, q: &Option<Quantiles>) -> PyResult<Bound<'py, PyAny>> {
+    match q {
+        Some(q) => {
+            let dict = PyDict::new(py);
+            dict.set_item("median", q.median)?;
+            dict.set_item("p95", q.p95)?;
+            dict.set_item("max", q.max)?;
+            Ok(dict.into_any())
+        }
+        None => Ok(py.None().into_bound(py)),
+    }
+}
+
+/// The summary of one method, as `ur5 sweep --json` writes it.
+fn method_dict<'py>(py: Python<'py>, m: &MethodSummary) -> PyResult<Bound<'py, PyDict>> {
+    let dict = PyDict::new(py);
+    dict.set_item("success_rate", m.success_rate)?;
+    dict.set_item("tasks", m.tasks)?;
+    let aborts = PyDict::new(py);
+    for (reason, count) in &m.aborts {
+        aborts.set_item(reason, count)?;
+    }
+    dict.set_item("aborts", aborts)?;
+    dict.set_item("d_r3", quantiles(py, &m.d_r3)?)?;
+    dict.set_item("d_so3", quantiles(py, &m.d_so3)?)?;
+    dict.set_item("steps", quantiles(py, &m.steps)?)?;
+    dict.set_item("compute_time", quantiles(py, &m.compute_time)?)?;
+    dict.set_item("max_vertical_deviation", m.max_vertical_deviation)?;
+    Ok(dict)
+}
+
+/// The outcome of a task as in the CSV of `ur5 sweep`.
+fn outcome(t: &TaskResult) -> &'static str {
+    match &t.end {
+        TaskEnd::Converged => "converged",
+        TaskEnd::Failed(reason) => *reason,
+        TaskEnd::Unplannable(_) => "unplannable",
+    }
+}
+
+/// One task as a dict of the CSV columns of `ur5 sweep`, with the planner's message.
+fn task_dict<'py>(py: Python<'py>, t: &TaskResult) -> PyResult<Bound<'py, PyDict>> {
+    let dict = PyDict::new(py);
+    dict.set_item("index", t.index)?;
+    dict.set_item("method", t.method.as_str())?;
+    dict.set_item("outcome", outcome(t))?;
+    for (k, goal) in ["start", "target"].into_iter().enumerate() {
+        let error = t.errors[k];
+        dict.set_item(format!("{goal}_d_so3"), error.map(|e| e.0))?;
+        dict.set_item(format!("{goal}_d_r3"), error.map(|e| e.1))?;
+    }
+    dict.set_item("steps", t.steps)?;
+    dict.set_item("max_vertical_deviation", t.max_vertical_deviation)?;
+    dict.set_item("compute_time", t.compute_time)?;
+    let message = match &t.end {
+        TaskEnd::Unplannable(message) => Some(message.as_str()),
+        _ => None,
+    };
+    dict.set_item("message", message)?;
+    Ok(dict)
+}
+
+#[pymethods]
+impl PySweepResult {
+    /// The summary of `ur5 sweep --json` as a fresh dict (see the class).
+    #[getter]
+    fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let s = &self.inner.sweep;
+        let dict = PyDict::new(py);
+        dict.set_item("n", s.n)?;
+        dict.set_item("feasible", self.inner.feasible())?;
+        dict.set_item("seed", s.seed)?;
+        dict.set_item("preset", s.preset.as_str())?;
+        dict.set_item("home", s.home.as_str())?;
+        dict.set_item("free_motion", s.free_motion.as_str())?;
+        let methods = PyDict::new(py);
+        for m in self.inner.summaries() {
+            methods.set_item(m.method.as_str(), method_dict(py, &m)?)?;
+        }
+        dict.set_item("methods", methods)?;
+        Ok(dict)
+    }
+
+    /// The summary, as `summary`.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        self.summary(py)
+    }
+
+    /// The number of pairs drawn.
+    #[getter]
+    fn n(&self) -> usize {
+        self.inner.sweep.n
+    }
+
+    /// The seed of the pairs.
+    #[getter]
+    fn seed(&self) -> u64 {
+        self.inner.sweep.seed
+    }
+
+    /// The number of feasible pairs, those the methods ran on.
+    #[getter]
+    fn feasible(&self) -> usize {
+        self.inner.feasible()
+    }
+
+    /// The indices of the infeasible pairs, in order.
+    #[getter]
+    fn infeasible(&self) -> Vec<usize> {
+        self.inner
+            .pairs
+            .iter()
+            .enumerate()
+            .filter_map(|(i, p)| p.is_none().then_some(i))
+            .collect()
+    }
+
+    /// The methods run, in order.
+    #[getter]
+    fn methods(&self) -> Vec<&'static str> {
+        self.inner
+            .sweep
+            .methods
+            .iter()
+            .map(TaskMethod::as_str)
+            .collect()
+    }
+
+    /// Every task of the feasible pairs, in pair order and then in the order of `methods`: a
+    /// list of fresh dicts with "index" (the pair's, for `sweep_pair`), "method", "outcome"
+    /// ("converged", an abort reason such as "floor", "step_budget", "start_error" or
+    /// "unplannable"), "start_d_so3", "start_d_r3", "target_d_so3", "target_d_r3" (the gripper's
+    /// errors at the goals, None where not reached), "steps", "max_vertical_deviation" (m),
+    /// "compute_time" (s) and "message" (why the plan was refused, for "unplannable"; else None).
+    #[getter]
+    fn tasks<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let list = PyList::empty(py);
+        for t in self.inner.pairs.iter().flatten().flatten() {
+            list.append(task_dict(py, t)?)?;
+        }
+        Ok(list)
+    }
+
+    fn __repr__(&self) -> String {
+        let s = &self.inner.sweep;
+        let mut out = format!(
+            "SweepResult(n={}, seed={}, feasible={}, preset='{}', home='{}', free_motion='{}')",
+            s.n,
+            s.seed,
+            self.inner.feasible(),
+            s.preset.as_str(),
+            s.home.as_str(),
+            s.free_motion.as_str()
+        );
+        for m in self.inner.summaries() {
+            let failures = if m.aborts.is_empty() {
+                "none".to_owned()
+            } else {
+                m.aborts
+                    .iter()
+                    .map(|(k, v)| format!("{k} {v}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            };
+            let _ = write!(
+                out,
+                "\n  {}: {:.1} % ({} of {}); failures: {failures}",
+                m.method.as_str(),
+                100.0 * m.success_rate,
+                m.successes,
+                m.tasks
+            );
+        }
+        out
+    }
+}
