@@ -19,4 +19,5 @@ python3 -m venv .venv
 .venv/bin/python -m pip install --quiet "maturin>=1.9.4,<2" numpy pytest mypy
 # Build in the shared target directory so the Rust crates compiled above are reused.
 CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$PWD/target}" .venv/bin/python -m pip install --quiet --force-reinstall --no-deps --no-build-isolation ./crates/ur5-py
-.venv/bin/python -m pytest
+# The sweep tests compare ur5.sweep with `ur5 sweep --json` of the program cargo test built.
+UR5_CLI="${CARGO_TARGET_DIR:-$PWD/target}/debug/ur5" .venv/bin/python -m pytest

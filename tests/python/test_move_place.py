@@ -171,6 +171,14 @@ MOVE_PLACE_ERRORS = {
     "max steps": (lambda: ur5.move_place(max_steps=0), "max_steps:"),
     "approach height": (lambda: ur5.move_place(approach_height=-0.1), "approach_height: got -0.1"),
     "line speed": (lambda: ur5.move_place(line_speed=0.0), "line_speed: got 0"),
+    "home": (
+        lambda: ur5.move_place(home="upright-ish"),
+        "home: expected 'average', 'upright' or 'best', got 'upright-ish'",
+    ),
+    "free motion": (
+        lambda: ur5.move_place(free_motion="joint_path"),
+        "free_motion: expected 'joint-path' or 'direct', got 'joint_path'",
+    ),
     "start nan": (lambda: ur5.move_place(start=[0.3, np.nan, 0.05]), "start: entry 1 is NaN"),
     "start shape": (
         lambda: ur5.move_place(start=[0.3, -0.45]),
@@ -198,6 +206,44 @@ def test_bad_input_raises_ur5_error(call, prefix):
     with pytest.raises(ur5.Ur5Error) as info:
         call()
     assert str(info.value).startswith(prefix), str(info.value)
+
+
+def test_defaults_are_the_average_home_and_the_joint_path(runs):
+    result = runs["tj"]
+    assert result.home_rule == "average" and result.free_motion == "joint-path"
+    assert "home='average', free_motion='joint-path')" in repr(result).splitlines()[0]
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_upright_home_and_direct_free_motion(runs, method):
+    result = ur5.move_place(method=method, home="upright", free_motion="direct")
+    assert result.converged and result.failure is None
+    assert result.home_rule == "upright" and result.free_motion == "direct"
+    assert repr(result).splitlines()[0].endswith("home='upright', free_motion='direct')")
+    # The upright posture: upper arm vertical, forearm 45 degrees up, tool pointing down.
+    home = result.home
+    assert home[1] == pytest.approx(-math.pi / 2) and abs(home[2]) == pytest.approx(math.pi / 4)
+    assert not np.allclose(home, runs[method].home)
+    gripper = ur5.gripper_pose(ROBOT.fk(home))
+    np.testing.assert_allclose(gripper[:3, 2], [0.0, 0.0, -1.0], atol=1e-9)
+    for key in ["start", "target"]:
+        assert result.errors[key]["d_r3"] <= (2e-3 if method == "tj" else 2e-4)
+
+
+@pytest.mark.parametrize("home", ["average", "upright", "best"])
+def test_every_home_rule_plans(runs, home):
+    result = ur5.move_place(method="ik", home=home)
+    assert result.converged and result.home_rule == home
+    if home == "average":
+        np.testing.assert_array_equal(result.q, runs["ik"].q)
+
+
+def test_free_motion_changes_the_path_of_the_jacobian_methods(runs):
+    direct = ur5.move_place(method="rr", free_motion="direct")
+    assert direct.converged
+    assert direct.steps != runs["rr"].steps or not np.array_equal(direct.q, runs["rr"].q)
+    # IK joint moves do not depend on it.
+    np.testing.assert_array_equal(ur5.move_place(method="ik", free_motion="direct").q, runs["ik"].q)
 
 
 def test_runs_from_threads_agree():

@@ -35,7 +35,9 @@ fn whole<T: for<'a, 'py> FromPyObject<'a, 'py>>(
         let shown = obj
             .repr()
             .map_or_else(|_| "?".to_owned(), |r| r.to_string());
-        error(format!("{what}: expected a whole number {range}, got {shown}"))
+        error(format!(
+            "{what}: expected a whole number {range}, got {shown}"
+        ))
     })
 }
 
@@ -169,6 +171,9 @@ pub(crate) fn sweep(
     Ok(PySweepResult { inner: result })
 }
 
+/// A pose as a (4, 4) float64 array.
+type PoseArray<'py> = Bound<'py, PyArrayDyn<f64>>;
+
 /// The gripper's start and target poses (4, 4) in base of pair `index` of the sweep with
 /// `seed` (both ints ≥ 0), as `sweep` draws them: pass them to `move_place` to rerun one task.
 #[pyfunction]
@@ -176,7 +181,7 @@ pub(crate) fn sweep_pair<'py>(
     py: Python<'py>,
     seed: &Bound<'py, PyAny>,
     index: &Bound<'py, PyAny>,
-) -> PyResult<(Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<f64>>)> {
+) -> PyResult<(PoseArray<'py>, PoseArray<'py>)> {
     let seed = self::seed(seed, "seed")?;
     let index: usize = whole(index, "index", &format!("from 0 to {}", usize::MAX))?;
     let pair = ur5_core::sweep::pair(seed, index);
@@ -236,7 +241,7 @@ fn method_dict<'py>(py: Python<'py>, m: &MethodSummary) -> PyResult<Bound<'py, P
 fn outcome(t: &TaskResult) -> &'static str {
     match &t.end {
         TaskEnd::Converged => "converged",
-        TaskEnd::Failed(reason) => *reason,
+        TaskEnd::Failed(reason) => reason,
         TaskEnd::Unplannable(_) => "unplannable",
     }
 }
