@@ -147,7 +147,8 @@ def test_reference_preset_and_options():
 
 
 def test_a_run_that_stops_reports_why():
-    result = ur5.move_place(method="rr", max_steps=10)
+    # Straight for a fixed goal, the budget is max_steps (a moving reference adds its ticks).
+    result = ur5.move_place(method="rr", max_steps=10, free_motion="direct")
     assert not result.converged
     assert len(result.segments) == 1 and len(result) == 10
     assert result.segments[0].outcome.kind == "step_budget"

@@ -102,7 +102,7 @@ def test_repr_shows_segments_and_figures(runs):
 def test_defaults_are_the_clis(runs):
     for method in METHODS:
         settings = runs[method].settings
-        assert settings["speed"] == (0.01 if method == "tj" else 0.05)
+        assert settings["speed"] == (0.005 if method == "tj" else 0.05)
         assert settings["approach_distance"] == 0.05 and settings["scale"] == 1.0
     explicit = ur5.trace(shape="tree", closed=True, plane="xz", origin=TREE_ORIGIN, method="rr")
     np.testing.assert_array_equal(explicit.q, runs["rr"].q)
@@ -163,8 +163,10 @@ def test_options_reach_the_task():
 
 
 def test_a_run_that_stops_reports_why():
-    result = ur5.trace(max_steps=10)
-    assert not result.converged and len(result) == 10
+    # IK along the approach line gets exactly max_steps ticks (a Jacobian controller following
+    # a moving reference would get the reference's ticks on top); home -> approach takes one.
+    result = ur5.trace(method="ik", max_steps=10)
+    assert not result.converged and len(result) == 11
     assert result.failure == (
         "segment 2 of 5 (approach -> first point) ran out of steps after 10 steps"
     )

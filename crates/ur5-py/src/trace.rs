@@ -165,7 +165,7 @@ fn trace_error(e: Error, source: Source, planar: bool) -> PyErr {
 /// perpendicular to the plane, pointing away from the base (along −y for base points).
 ///
 /// `method`: "ik", "rr" (resolved rate, the default), "tj" or "dls"; `speed` the tool speed
-/// along the outline and the approach lines (m/s; None: 0.05, 0.01 for "tj");
+/// along the outline and the approach lines (m/s; None: 0.05, 0.005 for "tj");
 /// `approach_distance` (m, 0.05). `preset`, `gain`, `dt`, `position_tolerance`,
 /// `rotation_tolerance`, `max_steps` (per segment), `max_joint_speed`, `singularity_threshold`,
 /// `floor_margin` as for move_place.

@@ -743,7 +743,7 @@ def trace(
     The outline, at most one of: path (a CSV file of x,y or x,y,z lines, metres), points
     ((N, 2) in the drawing plane or (N, 3) in base), shape "tree" (the default). closed: None
     is True for the tree, False otherwise. A planar outline is placed by plane, origin (None:
-    (0, -0.45, 0.15) m) and scale. speed None: 0.05 m/s, 0.01 for "tj". Bad input raises
+    (0, -0.45, 0.15) m) and scale. speed None: 0.05 m/s, 0.005 for "tj". Bad input raises
     Ur5Error (naming the CSV line, or the points out of reach); a file that cannot be read
     raises its OSError (FileNotFoundError). A run that stops returns with converged False.
     """
