@@ -7,6 +7,7 @@
 //! (`q[3]: …`) and run without the GIL.
 
 mod control;
+mod files;
 mod task;
 mod trace;
 

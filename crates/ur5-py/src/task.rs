@@ -3,13 +3,15 @@
 //! `ur5 move-place`, built from the same defaults as the CLI.
 
 use std::fmt::Write as _;
+use std::path::PathBuf;
 
 use numpy::{PyArray1, PyArrayDyn};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use ur5_cli::RunLog;
 use ur5_core::control::{Finish, Outcome};
 use ur5_core::task::{
-    GOAL_SEGMENTS, MovePlace, SEGMENTS, SegmentReport, TaskMethod, TaskStep, gripper_down,
+    GOAL_SEGMENTS, MovePlace, Plan, SEGMENTS, SegmentReport, TaskMethod, TaskStep, gripper_down,
 };
 use ur5_core::{Error, Pose, Robot};
 
@@ -143,6 +145,7 @@ pub(crate) fn move_place(
             preset: preset_name,
             task,
             home: run.plan().home,
+            plan: *run.plan(),
             steps,
             reports: run.reports().to_vec(),
             start_error: run.start_error().cloned(),
@@ -253,12 +256,14 @@ impl PySegmentReport {
 /// goal not reached), `segments` (list of SegmentReport, those that ran), `converged`, `failure`
 /// (why the run stopped, None when it converged), `method`, `preset`, `settings`, `home` (6,),
 /// `steps` (N), `sim_time`, `max_vertical_deviation`, `min_manipulability`. `repr` shows the
-/// segments and the error table as `ur5 move-place` prints them.
+/// segments and the error table as `ur5 move-place` prints them. `write_mcap(path)` and
+/// `plot(path)` write the log and the figure of `ur5 move-place --out --plot`.
 #[pyclass(frozen, name = "MovePlaceResult", module = "ur5")]
 pub(crate) struct PyMovePlaceResult {
     preset: &'static str,
     task: MovePlace,
     home: ur5_core::Joints,
+    plan: Plan,
     steps: Vec<TaskStep>,
     reports: Vec<SegmentReport>,
     start_error: Option<(usize, Error)>,
@@ -297,6 +302,16 @@ impl PyMovePlaceResult {
 
     fn sim_time_total(&self) -> f64 {
         self.reports.iter().map(|r| r.sim_time).sum()
+    }
+
+    /// What the log and the figure show besides the steps, of `robot` (the UR5 that ran).
+    fn run_log<'a>(&'a self, robot: &'a Robot) -> RunLog<'a> {
+        RunLog {
+            robot,
+            task: &self.task,
+            plan: &self.plan,
+            method: self.task.method.as_str(),
+        }
     }
 
     fn max_deviation(&self) -> Option<f64> {
@@ -494,6 +509,37 @@ impl PyMovePlaceResult {
     #[getter]
     fn min_manipulability(&self) -> Option<f64> {
         self.min_measure()
+    }
+
+    /// Writes the run's MCAP log for Foxglove to `path` (str or os.PathLike), as
+    /// `ur5 move-place --out` does: the scene, the arm and the gripper path on /tf,
+    /// /scene/arm, /scene/path, the goal frames on /targets, the state of each tick on
+    /// /ur5/state and the segment events on /events, JSON messages with foxglove schemas.
+    ///
+    /// The file is written whole or not at all (a temporary file beside it, renamed over it),
+    /// without the GIL. Raises OSError when the file cannot be written, the subclass of its
+    /// errno with `filename` set to `path` (FileNotFoundError for a missing directory,
+    /// PermissionError for an unwritable one, IsADirectoryError for a path naming no file);
+    /// `path` is then left as it was.
+    fn write_mcap(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+        py.detach(|| {
+            let robot = Robot::ur5();
+            ur5_cli::write_mcap(&path, &self.run_log(&robot), &self.steps, &self.reports)
+        })
+        .map_err(|e| crate::files::log_error(&path, &e))
+    }
+
+    /// Writes the run's figure to `path` (str or os.PathLike) as a PNG of 1600×900 pixels, as
+    /// `ur5 move-place --plot` does: the arm at the key moments of the task with the gripper's
+    /// path and the goal frames in 3-D, and the errors of tool0 against the simulated time.
+    ///
+    /// Written whole or not at all, without the GIL; raises OSError as `write_mcap`.
+    fn plot(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+        py.detach(|| {
+            let robot = Robot::ur5();
+            ur5_cli::write_plot(&path, &self.run_log(&robot), &self.steps, &self.reports)
+        })
+        .map_err(|e| crate::files::plot_error(&path, &e))
     }
 
     fn __len__(&self) -> usize {

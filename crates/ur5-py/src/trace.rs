@@ -9,10 +9,11 @@ use numpy::{PyArray1, PyArrayDyn};
 use pyo3::exceptions::PyOSError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use ur5_cli::TraceLog;
 use ur5_core::frames::gripper_pose;
 use ur5_core::nalgebra::Vector3;
 use ur5_core::task::{
-    Outline, Plane, TRACE_SEGMENTS, TaskStep, Trace, TraceReport, TraceSegment, tree,
+    Outline, Plane, TRACE_SEGMENTS, TaskStep, Trace, TracePlan, TraceReport, TraceSegment, tree,
 };
 use ur5_core::{Error, Joints, Robot};
 
@@ -246,6 +247,7 @@ pub(crate) fn trace(
         Ok(PyTraceResult {
             preset: preset_name,
             home: run.plan().home,
+            plan: run.plan().clone(),
             corners,
             steps,
             report: run.report(),
@@ -335,12 +337,14 @@ impl PyTraceSegment {
 /// distance from the outline), `max_rot_error` (rad, from the fixed orientation). Also
 /// `segments` (list of TraceSegment, those that ran), `converged`, `failure`, `method`,
 /// `preset`, `settings`, `plane`, `closed`, `home` (6,), `steps` (N), `sim_time`, `points` (M).
-/// `to_dict()` gives the figures of merit under the JSON keys of `ur5 trace`.
+/// `to_dict()` gives the figures of merit under the JSON keys of `ur5 trace`; `write_mcap(path)`
+/// and `plot(path)` write the log and the figure of `ur5 trace --out --plot`.
 #[pyclass(frozen, name = "TraceResult", module = "ur5")]
 pub(crate) struct PyTraceResult {
     preset: &'static str,
     task: Trace,
     home: Joints,
+    plan: TracePlan,
     corners: Vec<Vector3<f64>>,
     steps: Vec<TaskStep>,
     report: TraceReport,
@@ -348,6 +352,16 @@ pub(crate) struct PyTraceResult {
 }
 
 impl PyTraceResult {
+    /// What the log and the figure show besides the steps, of `robot` (the UR5 that ran).
+    fn trace_log<'a>(&'a self, robot: &'a Robot) -> TraceLog<'a> {
+        TraceLog {
+            robot,
+            trace: &self.task,
+            plan: &self.plan,
+            method: self.task.method.as_str(),
+        }
+    }
+
     fn failure_text(&self) -> Option<String> {
         if self.report.converged {
             return None;
@@ -543,6 +557,37 @@ impl PyTraceResult {
         dict.set_item("rms_deviation", self.report.rms_deviation)?;
         dict.set_item("max_rot_error", self.report.max_rot_error)?;
         Ok(dict)
+    }
+
+    /// Writes the trace's MCAP log for Foxglove to `path` (str or os.PathLike), as
+    /// `ur5 trace --out` does: the scene, the arm and the gripper path with the desired outline
+    /// on /tf, /scene/arm, /scene/path, the goal frames on /targets, the state of each tick on
+    /// /ur5/state and the segment events on /events, JSON messages with foxglove schemas.
+    ///
+    /// The file is written whole or not at all (a temporary file beside it, renamed over it),
+    /// without the GIL. Raises OSError when the file cannot be written, the subclass of its
+    /// errno with `filename` set to `path` (FileNotFoundError for a missing directory,
+    /// PermissionError for an unwritable one, IsADirectoryError for a path naming no file);
+    /// `path` is then left as it was.
+    fn write_mcap(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+        py.detach(|| {
+            let robot = Robot::ur5();
+            ur5_cli::write_trace_mcap(&path, &self.trace_log(&robot), &self.steps, &self.report)
+        })
+        .map_err(|e| crate::files::log_error(&path, &e))
+    }
+
+    /// Writes the trace's figure to `path` (str or os.PathLike) as a PNG of 1600×900 pixels, as
+    /// `ur5 trace --plot` does: the desired outline and the tip's path in the drawing plane,
+    /// and the arm with the outline in 3-D.
+    ///
+    /// Written whole or not at all, without the GIL; raises OSError as `write_mcap`.
+    fn plot(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+        py.detach(|| {
+            let robot = Robot::ur5();
+            ur5_cli::write_trace_plot(&path, &self.trace_log(&robot), &self.steps, &self.report)
+        })
+        .map_err(|e| crate::files::plot_error(&path, &e))
     }
 
     fn __len__(&self) -> usize {

@@ -519,6 +519,19 @@ class MovePlaceResult:
     def min_manipulability(self) -> Optional[float]:
         """Smallest manipulability measure over the run, or None without steps."""
     def __len__(self) -> int: ...
+    def write_mcap(self, path: Union[str, os.PathLike[str]]) -> None:
+        """Writes the MCAP log of `ur5 move-place --out` to path, whole or not at all.
+
+        Topics /tf, /scene/arm, /scene/path, /targets, /ur5/state, /events (JSON messages,
+        foxglove schemas). Runs without the GIL. Raises OSError, the subclass of its errno with
+        filename set (FileNotFoundError for a missing directory, PermissionError,
+        IsADirectoryError for a path naming no file), leaving path as it was.
+        """
+    def plot(self, path: Union[str, os.PathLike[str]]) -> None:
+        """Writes the figure of `ur5 move-place --plot` to path, a 1600x900 PNG.
+
+        Whole or not at all, without the GIL; raises OSError as write_mcap.
+        """
 
 def move_place(
     start: Optional[ArrayLike] = None,
@@ -638,6 +651,20 @@ class TraceResult:
         max_rot_error (metres and radians).
         """
     def __len__(self) -> int: ...
+    def write_mcap(self, path: Union[str, os.PathLike[str]]) -> None:
+        """Writes the MCAP log of `ur5 trace --out` to path, whole or not at all.
+
+        Topics /tf, /scene/arm, /scene/path, /targets, /ur5/state, /events (JSON messages,
+        foxglove schemas), the desired outline in /scene/path. Runs without the GIL. Raises
+        OSError, the subclass of its errno with filename set (FileNotFoundError for a missing
+        directory, PermissionError, IsADirectoryError for a path naming no file), leaving path
+        as it was.
+        """
+    def plot(self, path: Union[str, os.PathLike[str]]) -> None:
+        """Writes the figure of `ur5 trace --plot` to path, a 1600x900 PNG.
+
+        Whole or not at all, without the GIL; raises OSError as write_mcap.
+        """
 
 def trace(
     path: Union[str, os.PathLike[str], None] = None,

@@ -1,0 +1,181 @@
+"""Tests of write_mcap and plot of MovePlaceResult and TraceResult: the files of `ur5 move-place`
+and `ur5 trace --out --plot` from Python."""
+
+import json
+import os
+import struct
+import sys
+import threading
+
+import pytest
+from mcap.reader import make_reader
+
+import ur5
+
+# The channels of the log with their schema names, as the Rust tests of ur5-cli check them.
+SCHEMAS = {
+    "/tf": "foxglove.FrameTransforms",
+    "/scene/arm": "foxglove.SceneUpdate",
+    "/scene/path": "foxglove.SceneUpdate",
+    "/targets": "foxglove.PosesInFrame",
+    "/ur5/state": "ur5.State",
+    "/events": "foxglove.Log",
+}
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+KINDS = ["move_place", "trace"]
+
+
+@pytest.fixture(scope="module")
+def results():
+    return {"move_place": ur5.move_place(method="ik"), "trace": ur5.trace(method="ik")}
+
+
+def read_log(path):
+    """The channels by topic and the messages (topic, schema name, decoded data) of an MCAP file."""
+    with open(path, "rb") as f:
+        reader = make_reader(f)
+        summary = reader.get_summary()
+        assert summary is not None
+        channels = {
+            channel.topic: (summary.schemas[channel.schema_id], channel)
+            for channel in summary.channels.values()
+        }
+        messages = [
+            (channel.topic, schema.name, message.log_time, json.loads(message.data))
+            for schema, channel, message in reader.iter_messages(log_time_order=False)
+        ]
+    return channels, messages
+
+
+def png_size(path):
+    """The width and height of a PNG from its IHDR chunk, after checking the signature."""
+    with open(path, "rb") as f:
+        head = f.read(24)
+    assert head[:8] == PNG_SIGNATURE
+    assert head[12:16] == b"IHDR"
+    return struct.unpack(">II", head[16:24])
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_write_mcap_has_the_clis_channels_and_json_messages(results, kind, tmp_path):
+    result = results[kind]
+    path = tmp_path / "run.mcap"
+    assert result.write_mcap(path) is None
+    channels, messages = read_log(path)
+    assert set(channels) == set(SCHEMAS)
+    for topic, (schema, channel) in channels.items():
+        assert schema.name == SCHEMAS[topic], topic
+        assert schema.encoding == "jsonschema", topic
+        assert json.loads(schema.data)["title"] == SCHEMAS[topic], topic
+        assert channel.message_encoding == "json", topic
+    assert {topic for topic, *_ in messages} == set(SCHEMAS)
+    for topic, schema_name, _, data in messages:
+        assert schema_name == SCHEMAS[topic]
+        assert isinstance(data, dict), topic
+    states = [data for topic, _, _, data in messages if topic == "/ur5/state"]
+    assert len(states) == result.steps
+    assert all(state["method"] == result.method for state in states)
+    assert states[-1]["t"] == pytest.approx(result.t[-1])
+
+
+def test_write_mcap_logs_the_goal_frames_of_the_task(results, tmp_path):
+    for kind, frames in [
+        ("move_place", {"above_start", "start", "above_target", "target", "home"}),
+        ("trace", {"approach", "first_point", "last_point", "retreat", "home"}),
+    ]:
+        path = tmp_path / f"{kind}.mcap"
+        results[kind].write_mcap(str(path))
+        _, messages = read_log(path)
+        first_tf = next(data for topic, _, _, data in messages if topic == "/tf")
+        children = {t["child_frame_id"] for t in first_tf["transforms"]}
+        assert frames <= children, kind
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_plot_writes_a_png_of_1600_by_900(results, kind, tmp_path):
+    path = tmp_path / "run.png"
+    assert results[kind].plot(os.fspath(path)) is None
+    assert png_size(path) == (1600, 900)
+    assert os.listdir(tmp_path) == ["run.png"]
+
+
+@pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.parametrize("method", ["write_mcap", "plot"])
+def test_a_missing_directory_raises_file_not_found_and_leaves_no_file(
+    results, kind, method, tmp_path
+):
+    path = tmp_path / "missing" / "run.out"
+    with pytest.raises(FileNotFoundError) as raised:
+        getattr(results[kind], method)(path)
+    assert raised.value.filename == str(path)
+    assert not path.exists()
+    assert os.listdir(tmp_path) == []
+
+
+@pytest.mark.parametrize("method", ["write_mcap", "plot"])
+def test_a_path_naming_a_directory_raises_os_error_and_leaves_it(results, method, tmp_path):
+    target = tmp_path / "taken"
+    target.mkdir()
+    with pytest.raises(OSError) as raised:
+        getattr(results["move_place"], method)(target)
+    assert raised.value.filename == str(target)
+    assert target.is_dir() and os.listdir(target) == []
+    assert os.listdir(tmp_path) == ["taken"]
+    with pytest.raises(IsADirectoryError):
+        getattr(results["trace"], method)(tmp_path / "taken" / "..")
+
+
+@pytest.mark.skipif(
+    sys.platform == "win32" or (hasattr(os, "geteuid") and os.geteuid() == 0),
+    reason="needs a directory the user cannot write",
+)
+@pytest.mark.parametrize("method", ["write_mcap", "plot"])
+def test_an_unwritable_directory_raises_permission_error(results, method, tmp_path):
+    locked = tmp_path / "locked"
+    locked.mkdir()
+    locked.chmod(0o500)
+    try:
+        with pytest.raises(PermissionError):
+            getattr(results["trace"], method)(locked / "run.out")
+        assert os.listdir(locked) == []
+    finally:
+        locked.chmod(0o700)
+
+
+def test_a_failed_write_keeps_the_previous_file(results, tmp_path):
+    path = tmp_path / "run.mcap"
+    path.write_bytes(b"previous")
+    # A bad path of its own fails before path is touched; a good write replaces it whole.
+    with pytest.raises(OSError):
+        results["move_place"].write_mcap(tmp_path / "missing" / "run.mcap")
+    assert path.read_bytes() == b"previous"
+    results["move_place"].write_mcap(path)
+    assert path.read_bytes()[:8] == b"\x89MCAP0\r\n"
+
+
+def test_bad_path_types_raise_type_error(results):
+    with pytest.raises(TypeError):
+        results["move_place"].write_mcap(3)
+    with pytest.raises(TypeError):
+        results["trace"].plot(None)
+
+
+def test_writes_from_threads_release_the_gil(results, tmp_path):
+    errors = []
+
+    def write(k):
+        try:
+            results["trace"].write_mcap(tmp_path / f"{k}.mcap")
+            results["move_place"].plot(tmp_path / f"{k}.png")
+        except Exception as e:  # pragma: no cover - reported below
+            errors.append(e)
+
+    threads = [threading.Thread(target=write, args=(k,)) for k in range(3)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert errors == []
+    sizes = {(tmp_path / f"{k}.mcap").stat().st_size for k in range(3)}
+    assert len(sizes) == 1
+    assert all(png_size(tmp_path / f"{k}.png") == (1600, 900) for k in range(3))
