@@ -557,3 +557,39 @@ def test_bad_input_raises_ur5_error(call, prefix):
     if prefix == argument:
         # The argument's name is followed by ':' or '[row]:'.
         assert message[len(argument)] in ":[", message
+
+
+def test_fast_path_inputs_and_fresh_outputs(robot):
+    """A C-contiguous float64 array is read straight from its buffer; every other layout goes
+    through NumPy's conversion and gives the same results, and outputs are fresh arrays."""
+    qs = random_q(50, 7)
+    expected = np.stack([robot.fk(q) for q in qs])
+    np.testing.assert_array_equal(robot.fk(qs), expected)
+    np.testing.assert_array_equal(robot.fk(np.asfortranarray(qs)), expected)
+    # An unaligned float64 buffer (offset by one byte) is read by NumPy's conversion.
+    raw = np.zeros(qs.size * 8 + 1, dtype=np.uint8)
+    unaligned = np.frombuffer(raw.data, dtype=np.float64, count=qs.size, offset=1).reshape(qs.shape)
+    unaligned[...] = qs
+    assert not unaligned.flags.aligned
+    np.testing.assert_array_equal(robot.fk(unaligned), expected)
+    np.testing.assert_array_equal(robot.fk(unaligned[3]), expected[3])
+    # Outputs own fresh, writeable, C-contiguous float64 memory, unaffected by the input.
+    q = qs[0].copy()
+    for out, shape in [
+        (robot.fk(q), (4, 4)),
+        (robot.fk(qs), (50, 4, 4)),
+        (robot.body_jacobian(q), (6, 6)),
+        (robot.frames(qs), (50, 6, 4, 4)),
+    ]:
+        assert out.shape == shape and out.dtype == np.float64
+        assert out.flags.c_contiguous and out.flags.writeable
+    g = robot.fk(q)
+    q[0] += 1.0
+    np.testing.assert_array_equal(g, expected[0])
+    g[0, 0] = 42.0
+    np.testing.assert_array_equal(robot.fk(qs[0]), expected[0])
+    # Errors still name the row of a batch on the fast path.
+    bad = qs.copy()
+    bad[4, 2] = np.inf
+    with pytest.raises(ur5.Ur5Error, match=r"^q\[4\]"):
+        robot.fk(bad)

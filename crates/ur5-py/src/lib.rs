@@ -11,9 +11,13 @@ mod files;
 mod task;
 mod trace;
 
+use std::borrow::Cow;
 use std::path::PathBuf;
 
-use numpy::{AllowTypeChange, PyArray1, PyArrayDyn, PyArrayLikeDyn, PyArrayMethods};
+use numpy::ndarray::{Array, ArrayView, IxDyn};
+use numpy::{
+    AllowTypeChange, PyArray1, PyArrayDyn, PyArrayLikeDyn, PyArrayMethods, PyUntypedArrayMethods,
+};
 use pyo3::create_exception;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -66,16 +70,41 @@ fn urdf_error(e: Error, document: &str, base_link: &str, tip_link: &str) -> PyEr
 // ---------------------------------------------------------------------------------------------
 // Input
 
-/// The shape and the entries (in C order) of an array-like argument, converted to float64.
-fn read(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(Vec<usize>, Vec<f64>)> {
+/// Calls `f` with the shape and the entries (in C order) of an array-like argument, converted
+/// to float64. A C-contiguous, aligned float64 NumPy array is copied straight from its buffer
+/// (owned); anything else (lists, other dtypes, strided views) is converted by NumPy first
+/// (borrowed when NumPy's result is contiguous).
+fn read_with<R>(
+    obj: &Bound<'_, PyAny>,
+    what: &str,
+    f: impl FnOnce(&[usize], Cow<'_, [f64]>) -> PyResult<R>,
+) -> PyResult<R> {
+    if let Ok(array) = obj.cast::<PyArrayDyn<f64>>()
+        && array.is_c_contiguous()
+        // One copy of the buffer, without NumPy's conversion or the borrow checker's
+        // bookkeeping (`to_vec` refuses an unaligned array, read below).
+        && let Ok(data) = array.to_vec()
+    {
+        return f(array.shape(), Cow::Owned(data));
+    }
     let array: PyArrayLikeDyn<'_, f64, AllowTypeChange> = obj.extract().map_err(|e: PyErr| {
         error(format!(
             "{what}: cannot be read as an array of floats ({e})"
         ))
     })?;
     let view = array.as_array();
-    // `iter` walks the logical (C) order whatever the strides.
-    Ok((view.shape().to_vec(), view.iter().copied().collect()))
+    match view.as_slice() {
+        Some(data) => f(view.shape(), Cow::Borrowed(data)),
+        // `iter` walks the logical (C) order whatever the strides.
+        None => f(view.shape(), Cow::Owned(view.iter().copied().collect())),
+    }
+}
+
+/// The shape and the entries (in C order) of an array-like argument, converted to float64.
+fn read(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(Vec<usize>, Vec<f64>)> {
+    read_with(obj, what, |shape, data| {
+        Ok((shape.to_vec(), data.into_owned()))
+    })
 }
 
 /// NumPy's notation of a shape: `()`, `(6,)`, `(2, 6)`.
@@ -101,52 +130,52 @@ fn wrong_shape(what: &str, expected: &str, shape: &[usize]) -> PyErr {
 }
 
 /// One configuration or a batch of them.
-enum Batch<T> {
-    One(T),
-    Many(Vec<T>),
+enum Batch {
+    One(Joints),
+    /// N configurations, row after row (6 N angles).
+    Many(Vec<f64>),
 }
 
 /// Joint angles of shape (6,) or (N, 6), each checked finite.
-fn joints_batch(obj: &Bound<'_, PyAny>, what: &'static str) -> PyResult<Batch<Joints>> {
-    let (shape, data) = read(obj, what)?;
-    match shape[..] {
+fn joints_batch(obj: &Bound<'_, PyAny>, what: &'static str) -> PyResult<Batch> {
+    read_with(obj, what, |shape, data| match shape[..] {
         [6] => {
             let q = Joints::from_column_slice(&data);
             check_joints(&q, what).map_err(core_error)?;
             Ok(Batch::One(q))
         }
         [_, 6] => {
-            let qs: Vec<Joints> = data
-                .chunks_exact(6)
-                .map(Joints::from_column_slice)
-                .collect();
-            for (row, q) in qs.iter().enumerate() {
-                check_joints(q, what).map_err(|e| row_error(e, what, row))?;
+            for (row, q) in data.chunks_exact(6).enumerate() {
+                check_joints(&Joints::from_column_slice(q), what)
+                    .map_err(|e| row_error(e, what, row))?;
             }
-            Ok(Batch::Many(qs))
+            // The rows stay flat, one buffer (the only copy of a float64 array's).
+            Ok(Batch::Many(data.into_owned()))
         }
-        _ => Err(wrong_shape(what, "(6,) or (N, 6)", &shape)),
-    }
+        _ => Err(wrong_shape(what, "(6,) or (N, 6)", shape)),
+    })
 }
 
 /// Joint angles of shape (6,), checked finite.
 fn joints(obj: &Bound<'_, PyAny>, what: &'static str) -> PyResult<Joints> {
-    let (shape, data) = read(obj, what)?;
-    if shape[..] != [6] {
-        return Err(wrong_shape(what, "(6,)", &shape));
-    }
-    let q = Joints::from_column_slice(&data);
-    check_joints(&q, what).map_err(core_error)?;
-    Ok(q)
+    read_with(obj, what, |shape, data| {
+        if shape[..] != [6] {
+            return Err(wrong_shape(what, "(6,)", shape));
+        }
+        let q = Joints::from_column_slice(&data);
+        check_joints(&q, what).map_err(core_error)?;
+        Ok(q)
+    })
 }
 
 /// A rigid transform of shape (4, 4), validated by [`se3::pose_from_matrix`].
 fn pose(obj: &Bound<'_, PyAny>, what: &'static str) -> PyResult<Pose> {
-    let (shape, data) = read(obj, what)?;
-    if shape[..] != [4, 4] {
-        return Err(wrong_shape(what, "(4, 4)", &shape));
-    }
-    se3::pose_from_matrix(&Matrix4::from_row_slice(&data), what).map_err(core_error)
+    read_with(obj, what, |shape, data| {
+        if shape[..] != [4, 4] {
+            return Err(wrong_shape(what, "(4, 4)", shape));
+        }
+        se3::pose_from_matrix(&Matrix4::from_row_slice(&data), what).map_err(core_error)
+    })
 }
 
 /// Rigid transforms of shape (N, 4, 4), each validated by [`se3::pose_from_matrix`].
@@ -194,23 +223,35 @@ fn vector3(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vector3<f64>> {
 // ---------------------------------------------------------------------------------------------
 // Output
 
+/// A float64 array of `shape` over `data` (C order), which it takes without a copy.
 fn array<'py>(
     py: Python<'py>,
     shape: Vec<usize>,
     data: Vec<f64>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-    PyArray1::from_vec(py, data).reshape(shape)
+    let owned = Array::from_shape_vec(IxDyn(&shape), data).map_err(|e| error(e.to_string()))?;
+    Ok(PyArrayDyn::from_owned_array(py, owned))
 }
 
-/// Appends the 4×4 homogeneous matrix of `g` in C order.
-fn push_pose(out: &mut Vec<f64>, g: &Pose) {
-    out.extend_from_slice(g.to_homogeneous().transpose().as_slice());
+/// A new float64 array of `shape` holding a copy of `data` (C order), one NumPy allocation.
+fn array_of<'py>(
+    py: Python<'py>,
+    shape: &[usize],
+    data: &[f64],
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let view = ArrayView::from_shape(IxDyn(shape), data).map_err(|e| error(e.to_string()))?;
+    Ok(PyArrayDyn::from_array(py, &view))
+}
+
+/// Writes the 4×4 homogeneous matrix of `g` in C order into `out`.
+fn write_pose(out: &mut [f64; 16], g: &Pose) {
+    out.copy_from_slice(g.to_homogeneous().transpose().as_slice());
 }
 
 fn pose_array<'py>(py: Python<'py>, g: &Pose) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-    let mut out = Vec::with_capacity(16);
-    push_pose(&mut out, g);
-    array(py, vec![4, 4], out)
+    let mut out = [0.0; 16];
+    write_pose(&mut out, g);
+    array_of(py, &[4, 4], &out)
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -234,32 +275,32 @@ struct PyRobot {
 }
 
 /// Applies `f` to one configuration or to each row of a batch (without the GIL) and returns
-/// the results as an array of shape `item` or (N, *item).
-fn map_joints<'py>(
+/// the results as an array of shape `item` or (N, *item); `f` writes the `SIZE` C-order entries
+/// of one result (a size known at compile time, so the copies are inlined).
+fn map_joints<'py, const SIZE: usize>(
     py: Python<'py>,
     robot: &Robot,
     q: &Bound<'py, PyAny>,
     item: &[usize],
-    f: fn(&Robot, &Joints, &mut Vec<f64>),
+    f: fn(&Robot, &Joints, &mut [f64; SIZE]),
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-    let size: usize = item.iter().product();
     match joints_batch(q, "q")? {
         Batch::One(q) => {
-            let mut out = Vec::with_capacity(size);
+            let mut out = [0.0; SIZE];
             f(robot, &q, &mut out);
-            array(py, item.to_vec(), out)
+            array_of(py, item, &out)
         }
         Batch::Many(qs) => {
+            let n = qs.len() / 6;
             let out = py.detach(|| {
-                let mut out = Vec::with_capacity(size * qs.len());
-                for q in &qs {
-                    f(robot, q, &mut out);
+                // Zeroed by the allocator (fresh pages need no clearing), then written in place.
+                let mut out = vec![[0.0; SIZE]; n];
+                for (q, out) in qs.chunks_exact(6).zip(&mut out) {
+                    f(robot, &Joints::from_column_slice(q), out);
                 }
-                out
+                out.into_flattened()
             });
-            let shape = std::iter::once(qs.len())
-                .chain(item.iter().copied())
-                .collect();
+            let shape = std::iter::once(n).chain(item.iter().copied()).collect();
             array(py, shape, out)
         }
     }
@@ -345,8 +386,8 @@ impl PyRobot {
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        map_joints(py, &self.inner, q, &[4, 4], |r, q, out| {
-            push_pose(out, &r.fk(q))
+        map_joints::<16>(py, &self.inner, q, &[4, 4], |r, q, out| {
+            write_pose(out, &r.fk(q))
         })
     }
 
@@ -360,8 +401,8 @@ impl PyRobot {
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        map_joints(py, &self.inner, q, &[6, 6], |r, q, out| {
-            out.extend_from_slice(r.body_jacobian(q).transpose().as_slice());
+        map_joints::<36>(py, &self.inner, q, &[6, 6], |r, q, out| {
+            out.copy_from_slice(r.body_jacobian(q).transpose().as_slice());
         })
     }
 
@@ -375,8 +416,8 @@ impl PyRobot {
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        map_joints(py, &self.inner, q, &[6, 6], |r, q, out| {
-            out.extend_from_slice(r.space_jacobian(q).transpose().as_slice());
+        map_joints::<36>(py, &self.inner, q, &[6, 6], |r, q, out| {
+            out.copy_from_slice(r.space_jacobian(q).transpose().as_slice());
         })
     }
 
@@ -389,9 +430,9 @@ impl PyRobot {
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        map_joints(py, &self.inner, q, &[6, 4, 4], |r, q, out| {
-            for g in r.frames(q) {
-                push_pose(out, &g);
+        map_joints::<96>(py, &self.inner, q, &[6, 4, 4], |r, q, out| {
+            for (g, out) in r.frames(q).iter().zip(out.as_chunks_mut::<16>().0) {
+                write_pose(out, g);
             }
         })
     }
