@@ -26,29 +26,29 @@ fn ticks(c: &mut Criterion) {
     let tj = Settings::precise(Method::TransposeJacobian);
     let dls = Settings::precise(Method::DampedLeastSquares);
     c.bench_function("rr_step", |b| {
-        b.iter_batched(
+        b.iter_batched_ref(
             || ResolvedRate::new(robot.clone(), &q0, goal, rr).expect("valid"),
-            |mut c| black_box(c.next()),
+            |c| black_box(c.next()),
             BatchSize::SmallInput,
         )
     });
     c.bench_function("tj_step", |b| {
-        b.iter_batched(
+        b.iter_batched_ref(
             || {
                 TransposeJacobian::new(robot.clone(), &q0, goal, tj, StepSize::Fixed)
                     .expect("valid")
             },
-            |mut c| black_box(c.next()),
+            |c| black_box(c.next()),
             BatchSize::SmallInput,
         )
     });
     c.bench_function("dls_step", |b| {
-        b.iter_batched(
+        b.iter_batched_ref(
             || {
                 DampedLeastSquares::new(robot.clone(), &q0, goal, dls, Damping::default())
                     .expect("valid")
             },
-            |mut c| black_box(c.next()),
+            |c| black_box(c.next()),
             BatchSize::SmallInput,
         )
     });

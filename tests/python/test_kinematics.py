@@ -198,8 +198,9 @@ def test_space_jacobian_is_adjoint_of_body(robot):
         )
 
 
-def test_batched_equals_looped(robot):
-    qs = random_q(17, 11)
+@pytest.mark.parametrize("n", [17, 5000])  # 5000 rows run on all cores
+def test_batched_equals_looped(robot, n):
+    qs = random_q(n, 11)
     for method, shape in [
         (robot.fk, (4, 4)),
         (robot.body_jacobian, (6, 6)),
@@ -207,7 +208,7 @@ def test_batched_equals_looped(robot):
         (robot.frames, (6, 4, 4)),
     ]:
         batched = method(qs)
-        assert batched.shape == (17, *shape) and batched.dtype == np.float64
+        assert batched.shape == (n, *shape) and batched.dtype == np.float64
         looped = np.array([method(q) for q in qs])
         np.testing.assert_array_equal(batched, looped)
         assert method(np.zeros((0, 6))).shape == (0, *shape)
@@ -324,11 +325,12 @@ def test_ik_nearest_and_reference(robot):
     assert reference in robot.ik(pose)
 
 
-def test_ik_batch_equals_looped(robot):
-    poses = robot.fk(random_q(9, 300))
+@pytest.mark.parametrize("n", [9, 600])  # 600 poses run on all cores
+def test_ik_batch_equals_looped(robot, n):
+    poses = robot.fk(random_q(n, 300))
     poses = np.concatenate([poses, [np.array(UNREACHABLE)]])
     batched = robot.ik_batch(poses, q6_preferred=0.2)
-    assert isinstance(batched, list) and len(batched) == 10
+    assert isinstance(batched, list) and len(batched) == n + 1
     looped = [robot.ik(p, q6_preferred=0.2) for p in poses]
     assert batched == looped
     assert batched[-1] == []

@@ -232,15 +232,22 @@ struct Chain {
     y6: Vector3<f64>,
 }
 
+/// (sin qᵢ, cos qᵢ) of the six joints: batched ([`crate::trig::sin_cos`], within 4e-16 of
+/// `libm`) for joint values up to [`crate::trig::SIN_COS_MAX`], `libm` one by one beyond.
+#[inline(always)]
+fn joint_sin_cos(q: &Joints) -> ([f64; 6], [f64; 6]) {
+    let q: [f64; 6] = (*q).into();
+    if q.iter().all(|x| x.abs() <= crate::trig::SIN_COS_MAX) {
+        return crate::trig::sin_cos(&q);
+    }
+    let pairs = q.map(libm::sincos);
+    (pairs.map(|p| p.0), pairs.map(|p| p.1))
+}
+
 impl Chain {
     #[inline(always)]
     fn new(g: &UrGeometry, q: &Joints) -> Self {
-        let (s1, c1) = libm::sincos(q[0]);
-        let (s2, c2) = libm::sincos(q[1]);
-        let (s3, c3) = libm::sincos(q[2]);
-        let (s4, c4) = libm::sincos(q[3]);
-        let (s5, c5) = libm::sincos(q[4]);
-        let (s6, c6) = libm::sincos(q[5]);
+        let ([s1, s2, s3, s4, s5, s6], [c1, c2, c3, c4, c5, c6]) = joint_sin_cos(q);
         Self::from_sin_cos(g, &[s1, s2, s3, s4, s5, s6], &[c1, c2, c3, c4, c5, c6])
     }
 

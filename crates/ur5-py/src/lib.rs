@@ -23,6 +23,7 @@ use pyo3::create_exception;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use rayon::prelude::*;
 use ur5_core::nalgebra::{Matrix3, Matrix4, Vector3};
 use ur5_core::{Error, IkSolution, IkSolutions, Joints, Pose, Robot, check_joints, frames, se3};
 
@@ -275,6 +276,9 @@ struct PyRobot {
     inner: Robot,
 }
 
+/// Batches of at least this many rows are computed on all cores.
+const PARALLEL_BATCH: usize = 4096;
+
 /// Applies `f` to one configuration or to each row of a batch (without the GIL) and returns
 /// the results as an array of shape `item` or (N, *item); `f` writes the `SIZE` C-order entries
 /// of one result (a size known at compile time, so the copies are inlined).
@@ -294,10 +298,16 @@ fn map_joints<'py, const SIZE: usize>(
         Batch::Many(qs) => {
             let n = qs.len() / 6;
             let out = py.detach(|| {
-                // Zeroed by the allocator (fresh pages need no clearing), then written in place.
+                // Zeroed by the allocator (fresh pages need no clearing), then written in place,
+                // on all cores for large batches.
                 let mut out = vec![[0.0; SIZE]; n];
-                for (q, out) in qs.chunks_exact(6).zip(&mut out) {
-                    f(robot, &Joints::from_column_slice(q), out);
+                let one = |(q, out): (&[f64], &mut [f64; SIZE])| {
+                    f(robot, &Joints::from_column_slice(q), out)
+                };
+                if n >= PARALLEL_BATCH {
+                    qs.par_chunks_exact(6).zip(out.par_iter_mut()).for_each(one);
+                } else {
+                    qs.chunks_exact(6).zip(out.iter_mut()).for_each(one);
                 }
                 out.into_flattened()
             });
@@ -521,8 +531,14 @@ impl PyRobot {
     ) -> PyResult<Vec<Vec<PyIkSolution>>> {
         let goals = self::poses(poses, "poses")?;
         let robot = &self.inner;
-        let solved: Result<Vec<IkSolutions>, Error> =
-            py.detach(|| goals.iter().map(|g| robot.ik(g, q6_preferred)).collect());
+        let solve = |g: &Pose| robot.ik(g, q6_preferred);
+        let solved: Result<Vec<IkSolutions>, Error> = py.detach(|| {
+            if goals.len() >= PARALLEL_BATCH / 8 {
+                goals.par_iter().map(solve).collect()
+            } else {
+                goals.iter().map(solve).collect()
+            }
+        });
         Ok(solved
             .map_err(core_error)?
             .iter()
