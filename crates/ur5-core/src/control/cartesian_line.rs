@@ -4,12 +4,10 @@
 
 use std::iter::FusedIterator;
 
-use super::joint_move::whole_ticks;
+use super::joint_move::{commanded_step, whole_ticks};
 use super::{AbortReason, Finish, Outcome, Reference, Settings, Step, StraightLine};
-use crate::lu::Lu6;
-use crate::metrics::pose_distance;
 use crate::se3::validate_pose;
-use crate::{Error, Joints, ManipulabilityTracker, Pose, Result, Robot, Twist, check_joints};
+use crate::{Error, Joints, ManipulabilityTracker, Pose, Result, Robot, check_joints};
 
 /// A straight tool path from fk(q₀) to a goal pose: position along the segment, orientation
 /// along the SO(3) geodesic ([`StraightLine`]), solved by analytic inverse kinematics at every
@@ -228,31 +226,23 @@ impl<P: Reference> Iterator for IkFollower<P> {
                 delta: delta[joint],
             });
         }
-        let (pose, jacobian) = match s.safety.checked_kinematics(&self.robot, &q) {
-            Ok(kinematics) => kinematics,
-            Err(v) => return self.abort(v.into()),
-        };
-        let xi = Twist::log(&(desired.inverse() * pose));
-        let (d_so3, d_r3) = pose_distance(&pose, &desired);
-        let finite =
-            xi.to_vector().iter().all(|x| x.is_finite()) && d_so3.is_finite() && d_r3.is_finite();
-        if !finite {
-            return self.abort(AbortReason::NonFinite);
-        }
-        self.q = q;
-        self.d_so3 = d_so3;
-        self.d_r3 = d_r3;
-        self.steps = k;
-        Some(Step {
+        match commanded_step(
+            &self.robot,
+            &s,
+            &mut self.tracker,
+            (&self.q, q),
+            &desired,
             t,
-            q,
-            qd: delta / s.dt,
-            pose,
-            xi,
-            d_so3,
-            d_r3,
-            manipulability: self.tracker.measure(&jacobian, &Lu6::new(&jacobian)),
-        })
+        ) {
+            Ok(step) => {
+                self.q = q;
+                self.d_so3 = step.d_so3;
+                self.d_r3 = step.d_r3;
+                self.steps = k;
+                Some(step)
+            }
+            Err(reason) => self.abort(reason),
+        }
     }
 }
 

@@ -217,37 +217,60 @@ impl Iterator for JointMove {
         }
         let k = self.steps + 1;
         let q = self.sample(k);
-        let (pose, jacobian) = match s.safety.checked_kinematics(&self.robot, &q) {
-            Ok(kinematics) => kinematics,
-            Err(v) => return self.stop(Outcome::Aborted { reason: v.into() }),
-        };
-        let xi = Twist::log(&(self.goal.inverse() * pose));
-        let (d_so3, d_r3) = pose_distance(&pose, &self.goal);
-        let qd = (q - self.q) / s.dt;
-        let finite = xi.to_vector().iter().all(|x| x.is_finite())
-            && qd.iter().all(|x| x.is_finite())
-            && d_so3.is_finite()
-            && d_r3.is_finite();
-        if !finite {
-            return self.stop(Outcome::Aborted {
-                reason: AbortReason::NonFinite,
-            });
+        let t = k as f64 * s.dt;
+        match commanded_step(
+            &self.robot,
+            &s,
+            &mut self.tracker,
+            (&self.q, q),
+            &self.goal,
+            t,
+        ) {
+            Ok(step) => {
+                self.q = q;
+                self.d_so3 = step.d_so3;
+                self.d_r3 = step.d_r3;
+                self.steps = k;
+                Some(step)
+            }
+            Err(reason) => self.stop(Outcome::Aborted { reason }),
         }
-        self.q = q;
-        self.d_so3 = d_so3;
-        self.d_r3 = d_r3;
-        self.steps = k;
-        Some(Step {
-            t: k as f64 * s.dt,
-            q,
-            qd,
-            pose,
-            xi,
-            d_so3,
-            d_r3,
-            manipulability: self.tracker.measure(&jacobian, &Lu6::new(&jacobian)),
-        })
     }
+}
+
+/// The step of a controller that commands the configuration itself (a joint move, IK along a
+/// path): from `previous` to `q` at time `t`, checked ([`crate::SafetyLimits::checked_kinematics`]),
+/// with the errors to `desired` and the manipulability; why not, if a check fails or a value is
+/// not finite.
+pub(crate) fn commanded_step(
+    robot: &Robot,
+    s: &Settings,
+    tracker: &mut ManipulabilityTracker,
+    (previous, q): (&Joints, Joints),
+    desired: &Pose,
+    t: f64,
+) -> std::result::Result<Step, AbortReason> {
+    let (pose, jacobian) = s.safety.checked_kinematics(robot, &q)?;
+    let xi = Twist::log(&(desired.inverse() * pose));
+    let (d_so3, d_r3) = pose_distance(&pose, desired);
+    let qd = (q - previous) / s.dt;
+    let finite = xi.to_vector().iter().all(|x| x.is_finite())
+        && qd.iter().all(|x| x.is_finite())
+        && d_so3.is_finite()
+        && d_r3.is_finite();
+    if !finite {
+        return Err(AbortReason::NonFinite);
+    }
+    Ok(Step {
+        t,
+        q,
+        qd,
+        pose,
+        xi,
+        d_so3,
+        d_r3,
+        manipulability: tracker.measure(&jacobian, &Lu6::new(&jacobian)),
+    })
 }
 
 impl FusedIterator for JointMove {}

@@ -161,13 +161,13 @@ impl<R: Rule> JacobianController<R> {
         None
     }
 
-    /// The reference's motion over the next tick in the tool frame: ζ = log(g_d(t)⁻¹ g_d(t+dt))
-    /// taken to the tool by Ad_{g⁻¹g_d}; zero once the reference has stopped.
-    fn feedforward(&self) -> Vector6<f64> {
+    /// The reference's motion over the next tick, to `next` = g_d(t+dt), in the tool frame:
+    /// ζ = log(g_d(t)⁻¹ g_d(t+dt)) taken to the tool by Ad_{g⁻¹g_d}; zero once the reference has
+    /// stopped.
+    fn feedforward(&self, next: &Pose) -> Vector6<f64> {
         if self.t >= self.reference.end_time() {
             return Vector6::zeros();
         }
-        let next = self.reference.pose(self.t + self.settings.dt);
         let zeta = Twist::log(&(self.state.desired.inverse() * next)).to_vector();
         adjoint(&(self.state.pose.inverse() * self.state.desired)) * zeta
     }
@@ -194,7 +194,10 @@ impl<R: Rule> Iterator for JacobianController<R> {
         }
         let s = &self.settings;
         let xi = self.state.xi.to_vector();
-        let feedforward = self.feedforward();
+        // The reference at the next tick: the feedforward's target and the next state's goal.
+        let t = self.t + s.dt;
+        let goal = self.reference.pose(t);
+        let feedforward = self.feedforward(&goal);
         let delta = match self.rule.delta(
             &self.state.jacobian,
             &self.state.lu,
@@ -211,8 +214,6 @@ impl<R: Rule> Iterator for JacobianController<R> {
             Ok(kinematics) => kinematics,
             Err(v) => return self.stop(Outcome::Aborted { reason: v.into() }),
         };
-        let t = self.t + s.dt;
-        let goal = self.reference.pose(t);
         let next = State::new(q, pose, jacobian, &goal, &mut self.tracker);
         if self.rule.aborts_near_singularity()
             && let Err(v) = s.safety.check_manipulability(&next.manipulability)

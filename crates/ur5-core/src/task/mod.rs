@@ -379,6 +379,34 @@ pub(crate) enum Event {
     },
 }
 
+/// A running task: its [`Runner`] and the figures it keeps of the steps and the segment ends.
+pub(crate) trait TaskRun {
+    /// The runner of the segments.
+    fn runner(&mut self) -> &mut Runner;
+    /// Takes note of a step of `segment`.
+    fn track(&mut self, segment: usize, step: &Step);
+    /// Takes note of how `segment` ended.
+    fn close(&mut self, segment: usize, finish: Finish, sim_time: f64);
+}
+
+/// The next step of `run`, its figures told of every step and segment end on the way; `None`
+/// once the run is over.
+pub(crate) fn next_step(run: &mut impl TaskRun) -> Option<TaskStep> {
+    loop {
+        match run.runner().next()? {
+            Event::Step(s) => {
+                run.track(s.segment, &s.step);
+                return Some(s);
+            }
+            Event::End {
+                segment,
+                finish,
+                sim_time,
+            } => run.close(segment, finish, sim_time),
+        }
+    }
+}
+
 /// The segments of a task run one after the other, each from where the last one ended.
 pub(crate) struct Runner {
     robot: Robot,

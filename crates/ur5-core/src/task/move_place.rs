@@ -10,7 +10,8 @@
 use nalgebra::{Rotation3, Vector3};
 
 use super::{
-    Event, FreeMotion, HOME_LIFT, Motion, Runner, TaskMethod, TaskStep, lifted_home, lifted_home_by,
+    FreeMotion, HOME_LIFT, Motion, Runner, TaskMethod, TaskRun, TaskStep, lifted_home,
+    lifted_home_by, next_step,
 };
 use crate::control::{Finish, Outcome, Settings, Step};
 use crate::frames::{gripper_pose, tool0_goal};
@@ -420,6 +421,12 @@ impl MovePlaceRun {
                 .iter()
                 .all(|r| r.finish.outcome == Outcome::Converged)
     }
+}
+
+impl TaskRun for MovePlaceRun {
+    fn runner(&mut self) -> &mut Runner {
+        &mut self.runner
+    }
 
     /// Updates the figures of merit of the current segment with a step.
     fn track(&mut self, segment: usize, step: &Step) {
@@ -457,19 +464,7 @@ impl Iterator for MovePlaceRun {
     type Item = TaskStep;
 
     fn next(&mut self) -> Option<TaskStep> {
-        loop {
-            match self.runner.next()? {
-                Event::Step(s) => {
-                    self.track(s.segment, &s.step);
-                    return Some(s);
-                }
-                Event::End {
-                    segment,
-                    finish,
-                    sim_time,
-                } => self.close(segment, finish, sim_time),
-            }
-        }
+        next_step(self)
     }
 }
 

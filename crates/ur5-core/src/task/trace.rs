@@ -12,7 +12,7 @@
 use nalgebra::{Rotation3, Vector3};
 
 use super::outline::{Outline, Plane, tree};
-use super::{Event, Motion, Runner, TaskMethod, TaskStep, lifted_home};
+use super::{Motion, Runner, TaskMethod, TaskRun, TaskStep, lifted_home, next_step};
 use crate::control::{Finish, Outcome, Polyline, Settings, Step};
 use crate::frames::{gripper_pose, tool0_goal};
 use crate::ik::Elbow;
@@ -484,6 +484,12 @@ impl TraceRun {
             sim_time: self.sim_time,
         }
     }
+}
+
+impl TaskRun for TraceRun {
+    fn runner(&mut self) -> &mut Runner {
+        &mut self.runner
+    }
 
     fn track(&mut self, segment: usize, step: &Step) {
         self.steps += 1;
@@ -499,29 +505,21 @@ impl TraceRun {
         let turn = self.plan.gripper_path.rotation().inverse() * gripper.rotation;
         self.max_rot_error = self.max_rot_error.max(log_so3(&turn).norm());
     }
+
+    fn close(&mut self, segment: usize, finish: Finish, sim_time: f64) {
+        self.segments.push(TraceSegment {
+            segment,
+            finish,
+            sim_time,
+        });
+    }
 }
 
 impl Iterator for TraceRun {
     type Item = TaskStep;
 
     fn next(&mut self) -> Option<TaskStep> {
-        loop {
-            match self.runner.next()? {
-                Event::Step(s) => {
-                    self.track(s.segment, &s.step);
-                    return Some(s);
-                }
-                Event::End {
-                    segment,
-                    finish,
-                    sim_time,
-                } => self.segments.push(TraceSegment {
-                    segment,
-                    finish,
-                    sim_time,
-                }),
-            }
-        }
+        next_step(self)
     }
 }
 
