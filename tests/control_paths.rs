@@ -129,10 +129,10 @@ fn joint_move_errors_refer_to_the_final_pose() {
         assert!((step.d_so3 - d_so3).abs() < 1e-15 && (step.d_r3 - d_r3).abs() < 1e-15);
         assert!((step.xi.v.norm() > 0.0) == (step.q != q1));
         let (m, exact) = (step.manipulability, robot.manipulability(&step.q));
-        // Tracked measures: within 1e-7 relative of the SVD (see ManipulabilityTracker).
+        // Tracked measures: within 1e-9 relative of the SVD (see ManipulabilityTracker).
         assert!(
-            (m.sigma_min / exact.sigma_min - 1.0).abs() < 1e-7
-                && (m.inverse_condition / exact.inverse_condition - 1.0).abs() < 1e-7
+            (m.sigma_min / exact.sigma_min - 1.0).abs() < 1e-9
+                && (m.inverse_condition / exact.inverse_condition - 1.0).abs() < 1e-9
                 && (m.det - exact.det).abs() <= 1e-12 * exact.det,
             "{m:?} {exact:?}"
         );

@@ -7,7 +7,7 @@ mod common;
 use approx::assert_relative_eq;
 use proptest::prelude::*;
 use ur5::nalgebra::Matrix4;
-use ur5::{Jacobian, Joints, Manipulability, Robot, Twist, UrGeometry};
+use ur5::{FactoredJacobian, Jacobian, Joints, Manipulability, Robot, Twist, UrGeometry};
 
 /// Central differences of fk: column i of J_b is (g⁻¹ ∂g/∂qᵢ)^∨, of J_s is (∂g/∂qᵢ g⁻¹)^∨.
 fn finite_difference_jacobians(robot: &Robot, q: &Joints) -> (Jacobian, Jacobian) {
@@ -159,13 +159,13 @@ fn wrap_angle_stays_in_range() {
     }
 }
 
-/// The tracker agrees with the SVD to 1e-7 relative along a trajectory at the controllers' speed
-/// limit and on unrelated configurations (where it takes the SVD), and its determinant is the LU
-/// one.
+/// The tracker agrees with the SVD to 1e-9 relative along a trajectory at the controllers' speed
+/// limit and on unrelated configurations (where it takes the SVD), on the Jacobian factored in
+/// frame 1 (UR arms) and by LU (other chains), and its determinant is the closed-form one.
 #[test]
 fn manipulability_tracker_matches_the_svd() {
     let robot = Robot::ur5();
-    let mut tracker = ur5::ManipulabilityTracker::new();
+    let mut trackers = [(); 2].map(|_| ur5::ManipulabilityTracker::new());
     let (a, b) = (
         Joints::new(0.3, -1.2, 1.2, -1.6, -1.5, 0.2),
         Joints::new(-2.0, -0.6, -1.0, 0.5, 0.1, -1.0),
@@ -183,26 +183,38 @@ fn manipulability_tracker_matches_the_svd() {
             random.new_tree(&mut runner).expect("a sample").current()
         };
         let j = robot.body_jacobian(&q);
-        let lu = ur5::lu::Lu6::new(&j);
-        let (fast, exact) = (tracker.measure(&j, &lu), Manipulability::of(&j));
-        worst_min = worst_min.max((fast.sigma_min / exact.sigma_min - 1.0).abs());
-        worst_ratio =
-            worst_ratio.max((fast.inverse_condition / exact.inverse_condition - 1.0).abs());
-        assert!(
-            (fast.det - exact.det).abs() <= 1e-12 * exact.det.max(1e-3),
-            "{q:?}: {fast:?} {exact:?}"
-        );
+        let exact = Manipulability::of(&j);
+        let factored = [
+            robot.fk_jacobian_and_floor_heights(&q).1,
+            FactoredJacobian::general(&j),
+        ];
+        for (tracker, f) in trackers.iter_mut().zip(&factored) {
+            let fast = tracker.measure(f);
+            worst_min = worst_min.max((fast.sigma_min / exact.sigma_min - 1.0).abs());
+            worst_ratio =
+                worst_ratio.max((fast.inverse_condition / exact.inverse_condition - 1.0).abs());
+            let det = robot
+                .ur_geometry()
+                .expect("a UR arm")
+                .jacobian_det(&q)
+                .abs();
+            assert!(
+                (fast.det - det).abs() <= 1e-12 * det.max(1e-3),
+                "{q:?}: {fast:?} {exact:?}"
+            );
+        }
     }
-    assert!(worst_min <= 1e-7, "sigma_min off by {worst_min:e}");
+    assert!(worst_min <= 1e-9, "sigma_min off by {worst_min:e}");
     assert!(
-        worst_ratio <= 1e-7,
+        worst_ratio <= 1e-9,
         "inverse condition off by {worst_ratio:e}"
     );
     // Non-finite input neither panics nor poisons the next call.
     let mut nan = robot.body_jacobian(&a);
     nan[(2, 3)] = f64::NAN;
-    let _ = tracker.measure(&nan, &ur5::lu::Lu6::new(&nan));
+    let [tracker, _] = &mut trackers;
+    let _ = tracker.measure(&FactoredJacobian::general(&nan));
     let j = robot.body_jacobian(&b);
-    let m = tracker.measure(&j, &ur5::lu::Lu6::new(&j));
+    let m = tracker.measure(&FactoredJacobian::general(&j));
     assert!((m.sigma_min - Manipulability::of(&j).sigma_min).abs() < 1e-13);
 }

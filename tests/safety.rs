@@ -31,7 +31,7 @@ proptest! {
         for robot in [Robot::ur5(), urdf] {
             let (pose, jacobian, heights) = robot.fk_jacobian_and_floor_heights(&q);
             prop_assert_eq!(pose, robot.fk(&q));
-            prop_assert_eq!(jacobian, robot.body_jacobian(&q));
+            prop_assert!((jacobian.body() - robot.body_jacobian(&q)).amax() < 1e-14);
             prop_assert_eq!(heights, robot.floor_heights(&q));
         }
     }

@@ -3,7 +3,8 @@
 //! needs, from one factorisation.
 //!
 //! nalgebra's generic `LU` gives the same factors; this one is unrolled for the fixed size and
-//! also solves with Aᵀ, which the manipulability tracker's inverse iteration needs.
+//! also solves with Aᵀ, which the manipulability tracker needs for (JᵀJ)⁻¹ (see
+//! [`crate::FactoredJacobian`], whose general form it is).
 
 use nalgebra::{Matrix6, Vector6};
 

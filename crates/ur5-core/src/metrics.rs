@@ -1,6 +1,6 @@
 //! Pose-error metrics and manipulability measures.
 
-use crate::lu::Lu6;
+use crate::jacobian::FactoredJacobian;
 use crate::{Jacobian, Joints, Pose, Robot, UrGeometry};
 use nalgebra::{Matrix3, SVD, SymmetricEigen, Vector3, Vector6};
 
@@ -102,56 +102,27 @@ impl UrGeometry {
 /// Manipulability of a sequence of Jacobians that change little from one call to the next,
 /// the per-run scratch of a controller.
 ///
-/// σ_max² and σ_min² are the extreme eigenvalues of M = JᵀJ. The tracker keeps unit estimates
-/// v_max and v_min of their eigenvectors from the previous call and refines them on the new J:
-///
-/// - power iteration for σ_max: u = J v, z = Jᵀu = M v, v ← z/‖z‖, with the estimate
-///   σ_max = ‖z‖/‖u‖ (the square root of vᵀM²v / vᵀMv);
-/// - inverse iteration for σ_min, with the LU factors of J: y = J⁻ᵀv, x = J⁻¹y = M⁻¹v,
-///   v ← x/‖x‖, with the estimate σ_min = ‖y‖/‖x‖ (the square root of the Rayleigh quotient
-///   xᵀMx / xᵀx).
-///
-/// Each iterates until an iteration turns v by at most [`TRACK_TURN_TOL`] (1 − |v·v'|) or
-/// changes the estimate by at most [`TRACK_ESTIMATE_TOL`] relative; from the previous call's
-/// vectors that takes two to four iterations, and the estimates agree with the SVD to about
-/// 1e-8 relative (the tests' bound is 1e-7). Inverse iteration gains a factor (σ_min/σ₂)² per
-/// iteration, so σ_min converges fastest near a singularity. The determinant is the LU one.
-/// The first call, a non-finite or singular J, and an iteration that does not settle within
-/// [`TRACK_MAX_ITERATIONS`] (the previous vectors do not fit this J, e.g. after a jump) use
-/// the SVD instead ([`Manipulability::of`]) and restart the estimates from its singular
-/// vectors.
-#[derive(Debug, Clone)]
+/// σ_max² is the largest eigenvalue of M = J_bᵀJ_b and 1/σ_min² the largest of M⁻¹ (applied by
+/// the solves with J_b, [`FactoredJacobian::gram_solve`]). Each is found by the Lanczos method
+/// from the previous call's eigenvector estimate v: the Krylov basis q₁ = v, q₂ ∝ Mq₁, …
+/// orthonormalised in full, the tridiagonal Tₖ = QₖᵀMQₖ, and its
+/// largest eigenpair (θ, y), whose Ritz vector Qₖy is the next call's v. The residual
+/// ‖M Qₖy − θ Qₖy‖ = βₖ|yₖ| bounds the error of θ by ‖r‖²/gap (gap: the distance to the next
+/// eigenvalue); the iteration stops once ‖r‖ ≤ [`LANCZOS_RESIDUAL_TOL`]·θ, after one or two
+/// products from the previous call's vector, at the latest after six, when Q spans the space and
+/// θ is exact. The estimates agree with the SVD to about 1e-10 relative (the tests' bound is
+/// 1e-9). The determinant is the factored one ([`FactoredJacobian::abs_determinant`]).
+/// The first call, a singular or non-finite J, or a failed iteration use the SVD instead
+/// ([`Manipulability::of`]) and restart the estimates from its singular vectors.
+#[derive(Debug, Clone, Default)]
 pub struct ManipulabilityTracker {
     largest: Vector6<f64>,
     smallest: Vector6<f64>,
     warm: bool,
 }
 
-/// An iteration has settled when it turns its unit vector v to v' by 1 − |v·v'| ≤ this.
-pub const TRACK_TURN_TOL: f64 = 1e-10;
-
-/// Or when its estimate changed by at most this, relative, from the previous iteration's.
-pub const TRACK_ESTIMATE_TOL: f64 = 1e-9;
-
-/// Iterations before the tracker gives up and takes the SVD.
-pub const TRACK_MAX_ITERATIONS: usize = 8;
-
-/// Whether the iteration from `v` to `next`, with `estimate` after the previous iteration's
-/// `previous`, has settled.
-fn settled(v: &Vector6<f64>, next: &Vector6<f64>, estimate: f64, previous: f64) -> bool {
-    1.0 - v.dot(next).abs() <= TRACK_TURN_TOL
-        || (estimate - previous).abs() <= TRACK_ESTIMATE_TOL * estimate
-}
-
-impl Default for ManipulabilityTracker {
-    fn default() -> Self {
-        Self {
-            largest: Vector6::zeros(),
-            smallest: Vector6::zeros(),
-            warm: false,
-        }
-    }
-}
+/// The Lanczos iteration stops when its residual is at most this times the estimate.
+pub const LANCZOS_RESIDUAL_TOL: f64 = 1e-5;
 
 impl ManipulabilityTracker {
     /// A tracker with no history.
@@ -159,29 +130,30 @@ impl ManipulabilityTracker {
         Self::default()
     }
 
-    /// The three measures of `j`, whose LU factors are `lu` ([`Lu6::new`]).
-    pub fn measure(&mut self, j: &Jacobian, lu: &Lu6) -> Manipulability {
-        let det = lu.determinant().abs();
-        if self.warm && j.iter().all(|x| x.is_finite()) {
-            let largest = self.refine_largest(j);
-            let smallest = self.refine_smallest(lu);
-            if let (Some(sigma_max), Some(sigma_min)) = (largest, smallest) {
-                return Manipulability::from_extremes(sigma_min, sigma_max, det);
+    /// The three measures of `j`.
+    pub fn measure(&mut self, j: &FactoredJacobian) -> Manipulability {
+        let det = j.abs_determinant();
+        if self.warm && det > 0.0 && det.is_finite() {
+            let largest = largest_eigenpair(&self.largest, |v| Some(j.gram_mul(v)));
+            let smallest = largest_eigenpair(&self.smallest, |v| j.gram_solve(v));
+            if let (Some((max, v_max)), Some((inv_min, v_min))) = (largest, smallest) {
+                (self.largest, self.smallest) = (v_max, v_min);
+                return Manipulability::from_extremes(1.0 / inv_min.sqrt(), max.sqrt(), det);
             }
         }
         self.seed(j, det)
     }
 
     /// The measures from the SVD, which also restarts both eigenvector estimates.
-    fn seed(&mut self, j: &Jacobian, det: f64) -> Manipulability {
-        SEEDS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    fn seed(&mut self, j: &FactoredJacobian, det: f64) -> Manipulability {
         self.warm = false;
-        let svd = match SVD::try_new_unordered(*j, false, true, f64::EPSILON, SVD_MAX_ITERATIONS) {
+        let w = j.working_matrix();
+        let svd = match SVD::try_new_unordered(w, false, true, f64::EPSILON, SVD_MAX_ITERATIONS) {
             Some(svd) => svd,
-            None => return Manipulability::of(j),
+            None => return Manipulability::of(&w),
         };
         let (Some(v_t), sv) = (svd.v_t, svd.singular_values) else {
-            return Manipulability::of(j);
+            return Manipulability::of(&w);
         };
         let (min, max) = (sv.imin(), sv.imax());
         self.largest = v_t.row(max).transpose();
@@ -189,56 +161,140 @@ impl ManipulabilityTracker {
         self.warm = true;
         Manipulability::from_extremes(sv[min], sv[max], det)
     }
-
-    /// σ_max by power iteration from the previous v_max; `None` if it does not settle.
-    fn refine_largest(&mut self, j: &Jacobian) -> Option<f64> {
-        let (v, sigma) = iterate(self.largest, |v| {
-            let u = j * v;
-            let z = j.tr_mul(&u);
-            let u_norm = u.norm();
-            (u_norm > 0.0).then(|| (z, z.norm() / u_norm))
-        })?;
-        self.largest = v;
-        Some(sigma)
-    }
-
-    /// σ_min by inverse iteration from the previous v_min; `None` if J is singular or it does
-    /// not settle.
-    fn refine_smallest(&mut self, lu: &Lu6) -> Option<f64> {
-        let (v, sigma) = iterate(self.smallest, |v| {
-            let y = lu.solve_transpose(v)?;
-            let x = lu.solve(&y)?;
-            Some((x, y.norm() / x.norm()))
-        })?;
-        self.smallest = v;
-        Some(sigma)
-    }
 }
 
-/// Repeats `step`, which maps a unit vector v to a vector w along the improved eigenvector
-/// estimate and the singular value estimate, from `v` until it has [`settled`]; the final
-/// unit vector and estimate, or `None` if a step fails or it does not settle within
-/// [`TRACK_MAX_ITERATIONS`].
-fn iterate(
-    mut v: Vector6<f64>,
-    step: impl Fn(&Vector6<f64>) -> Option<(Vector6<f64>, f64)>,
-) -> Option<(Vector6<f64>, f64)> {
-    let mut previous = f64::NAN;
-    for _ in 0..TRACK_MAX_ITERATIONS {
-        let (w, estimate) = step(&v)?;
-        let norm = w.norm();
-        if !(norm > 0.0 && norm.is_finite()) {
+/// The largest eigenvalue of the symmetric positive definite operator `op` and a unit
+/// eigenvector, by the Lanczos method from the unit vector `v` (see
+/// [`ManipulabilityTracker`]); `None` if `op` fails or a value is not finite.
+fn largest_eigenpair(
+    v: &Vector6<f64>,
+    op: impl Fn(&Vector6<f64>) -> Option<Vector6<f64>>,
+) -> Option<(f64, Vector6<f64>)> {
+    // The first two steps written out (most calls end there), then the general loop.
+    let q0 = *v;
+    let mut w = op(&q0)?;
+    let a0 = q0.dot(&w);
+    w -= q0 * a0;
+    let b0 = w.norm();
+    if !(a0.is_finite() && b0.is_finite()) {
+        return None;
+    }
+    if b0 <= LANCZOS_RESIDUAL_TOL * a0 {
+        return Some((a0, q0));
+    }
+    let q1 = w / b0;
+    let mut w = op(&q1)?;
+    let a1 = q1.dot(&w);
+    w -= q1 * a1;
+    w -= q0 * q0.dot(&w);
+    let b1 = w.norm();
+    let (theta, y) = largest_tridiagonal(&[a0, a1], &[b0], f64::INFINITY);
+    let residual = b1 * y[1].abs();
+    if !(theta.is_finite() && residual.is_finite()) {
+        return None;
+    }
+    if residual <= LANCZOS_RESIDUAL_TOL * theta {
+        return Some((theta, (q0 * y[0] + q1 * y[1]).normalize()));
+    }
+    let mut basis = [q0, q1, w / b1, q0, q0, q0];
+    let (mut alpha, mut beta) = ([a0, a1, 0.0, 0.0, 0.0, 0.0], [b0, b1, 0.0, 0.0, 0.0, 0.0]);
+    // The previous step's Ritz value plus its residual: where the next one is looked for.
+    let mut above = theta + residual;
+    for k in 2..6 {
+        let mut w = op(&basis[k])?;
+        alpha[k] = basis[k].dot(&w);
+        for q in &basis[..=k] {
+            w -= q * q.dot(&w);
+        }
+        beta[k] = w.norm();
+        let (theta, y) = largest_tridiagonal(&alpha[..=k], &beta[..k], above);
+        let residual = beta[k] * y[k].abs();
+        if !(theta.is_finite() && residual.is_finite()) {
             return None;
         }
-        let next = w / norm;
-        let done = settled(&v, &next, estimate, previous);
-        (v, previous) = (next, estimate);
-        if done {
-            return Some((v, estimate));
+        if residual <= LANCZOS_RESIDUAL_TOL * theta || k == 5 {
+            let ritz = (1..=k).fold(basis[0] * y[0], |acc, i| acc + basis[i] * y[i]);
+            return Some((theta, ritz.normalize()));
         }
+        above = theta + residual;
+        basis[k + 1] = w / beta[k];
     }
     None
 }
 
-#[allow(missing_docs)]
-pub static SEEDS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+/// The largest eigenvalue θ of the symmetric tridiagonal matrix with diagonal `alpha` and
+/// off-diagonal `beta` (n = 1…6), and a unit eigenvector (its first n entries); `above` is a
+/// guess at a bound above θ (infinite for none).
+///
+/// n = 1 is α₀; n = 2 the closed form θ = (α₀ + α₁)/2 + √(d² + β₀²), d = (α₀ − α₁)/2, with the
+/// eigenvector (θ − α₁, β₀) or (β₀, θ − α₀), whichever has no cancellation. Larger n take
+/// Newton's method on p(x) = det(xI − T), with p and p′ from the three-term recurrence
+/// pᵢ = (x − αᵢ₋₁)pᵢ₋₁ − βᵢ₋₂²pᵢ₋₂, from `above` if every pᵢ is positive there (Sturm: then
+/// x is above every eigenvalue), else from the Gershgorin bound; from above the largest root,
+/// Newton falls monotonically onto it. The eigenvector comes from the rows of (T − θ)y = 0
+/// taken from the bottom up, yₙ₋₁ = 1.
+fn largest_tridiagonal(alpha: &[f64], beta: &[f64], above: f64) -> (f64, [f64; 6]) {
+    let n = alpha.len();
+    let mut y = [0.0; 6];
+    match n {
+        1 => {
+            y[0] = 1.0;
+            return (alpha[0], y);
+        }
+        2 => {
+            let d = 0.5 * (alpha[0] - alpha[1]);
+            let h = (d * d + beta[0] * beta[0]).sqrt();
+            let theta = 0.5 * (alpha[0] + alpha[1]) + h;
+            let (a, b) = if d >= 0.0 {
+                (d + h, beta[0])
+            } else {
+                (beta[0], h - d)
+            };
+            let norm = (a * a + b * b).sqrt();
+            (y[0], y[1]) = (a / norm, b / norm);
+            return (theta, y);
+        }
+        _ => {}
+    }
+    // p(x) and p′(x), and whether every pᵢ(x) > 0.
+    let characteristic = |x: f64| {
+        let (mut p, mut p_prev, mut dp, mut dp_prev) = (x - alpha[0], 1.0, 1.0, 0.0);
+        let mut positive = p > 0.0;
+        for i in 1..n {
+            let b2 = beta[i - 1] * beta[i - 1];
+            let next = (x - alpha[i]) * p - b2 * p_prev;
+            let dnext = p + (x - alpha[i]) * dp - b2 * dp_prev;
+            (p_prev, p, dp_prev, dp) = (p, next, dp, dnext);
+            positive &= p > 0.0;
+        }
+        (p, dp, positive)
+    };
+    let gershgorin = || {
+        let off = |i: usize| if i < n - 1 { beta[i].abs() } else { 0.0 };
+        (0..n)
+            .map(|i| alpha[i] + off(i) + if i > 0 { off(i - 1) } else { 0.0 })
+            .fold(f64::MIN, f64::max)
+    };
+    let mut x = above;
+    let (mut p, mut dp, positive) = characteristic(x);
+    if !(positive && x.is_finite()) {
+        x = gershgorin();
+        (p, dp, _) = characteristic(x);
+    }
+    for _ in 0..100 {
+        let step = p / dp;
+        if step.is_nan() || step <= 2.0 * f64::EPSILON * x.abs() {
+            break;
+        }
+        x -= step;
+        (p, dp, _) = characteristic(x);
+    }
+    y[n - 1] = 1.0;
+    y[n - 2] = (x - alpha[n - 1]) / beta[n - 2];
+    for i in (1..n - 1).rev() {
+        y[i - 1] = ((x - alpha[i]) * y[i] - beta[i] * y[i + 1]) / beta[i - 1];
+    }
+    let norm = y.iter().map(|v| v * v).sum::<f64>().sqrt();
+    y.iter_mut().for_each(|v| *v /= norm);
+    (x, y)
+}

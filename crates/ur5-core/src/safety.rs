@@ -5,7 +5,8 @@
 //! only yields the step if the answer is `Ok`; the [`Violation`] says what would have gone wrong.
 
 use crate::frames::gripper_in_tool0;
-use crate::{Jacobian, Joints, Manipulability, Pose, Robot};
+use crate::jacobian::FactoredJacobian;
+use crate::{Joints, Manipulability, Pose, Robot};
 
 /// The thresholds of the checks.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -166,17 +167,22 @@ impl Robot {
         ]
     }
 
-    /// `tool0`'s pose, the body Jacobian and the [floor heights](Self::floor_heights) at `q`;
-    /// for UR models from one pass over the chain.
+    /// `tool0`'s pose, the body Jacobian (factored) and the [floor heights](Self::floor_heights)
+    /// at `q`; for UR models from one pass over the chain.
+    #[inline(always)]
     pub fn fk_jacobian_and_floor_heights(
         &self,
         q: &Joints,
-    ) -> (Pose, Jacobian, [(ArmPoint, f64); 6]) {
+    ) -> (Pose, FactoredJacobian, [(ArmPoint, f64); 6]) {
         match &self.ur {
             Some(ur) => ur.fk_jacobian_and_floor_heights(q),
             None => {
                 let (pose, jacobian) = self.fk_and_body_jacobian_poe(q);
-                (pose, jacobian, self.floor_heights_from_frames(q))
+                (
+                    pose,
+                    FactoredJacobian::general(&jacobian),
+                    self.floor_heights_from_frames(q),
+                )
             }
         }
     }
@@ -203,11 +209,12 @@ impl SafetyLimits {
     /// [`check_configuration`](Self::check_configuration), then tool0's pose and the body
     /// Jacobian at `q`: the checks and the kinematics of a control tick, from one pass over the
     /// chain for UR models.
+    #[inline(always)]
     pub fn checked_kinematics(
         &self,
         robot: &Robot,
         q: &Joints,
-    ) -> Result<(Pose, Jacobian), Violation> {
+    ) -> Result<(Pose, FactoredJacobian), Violation> {
         self.check_joint_values(robot, q)?;
         let (pose, jacobian, heights) = robot.fk_jacobian_and_floor_heights(q);
         self.check_floor(&heights)?;

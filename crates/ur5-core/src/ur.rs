@@ -17,9 +17,10 @@
 //! both Jacobians. The generic product of exponentials in [`crate::kinematics`] is the
 //! reference these closed forms are tested against.
 
-use nalgebra::{Matrix3, Rotation3, Vector3};
+use nalgebra::{Matrix3, Rotation3, Vector3, Vector6};
 
 use crate::frames::gripper_in_tool0;
+use crate::jacobian::FactoredJacobian;
 use crate::{ArmPoint, Jacobian, Joints, Pose};
 
 /// The six DH lengths of a UR arm (metres); the twist angles are fixed at
@@ -167,16 +168,17 @@ impl UrGeometry {
         (c.pose(c.p6, c.x6, c.y6, c.z5), c.body_jacobian())
     }
 
-    /// `tool0` in `base`, the body Jacobian and the floor heights at `q`, from one pass over the
-    /// chain: what a control tick needs.
+    /// `tool0` in `base`, the body Jacobian (factored in frame 1's axes) and the floor heights
+    /// at `q`, from one pass over the chain: what a control tick needs.
+    #[inline(always)]
     pub fn fk_jacobian_and_floor_heights(
         &self,
         q: &Joints,
-    ) -> (Pose, Jacobian, [(ArmPoint, f64); 6]) {
+    ) -> (Pose, FactoredJacobian, [(ArmPoint, f64); 6]) {
         let c = Chain::new(self, q);
         (
             c.pose(c.p6, c.x6, c.y6, c.z5),
-            c.body_jacobian(),
+            c.factored_jacobian(),
             c.floor_heights(),
         )
     }
@@ -341,6 +343,20 @@ impl Chain {
             (self.z4, self.p4),
             (self.z5, self.p5),
         ]
+    }
+
+    /// The Jacobian in frame 1's axes about the tool point, column i = (ωᵢ × (p₆ − oᵢ), ωᵢ),
+    /// with the tool's rotation (x₆, y₆, z₅): [`FactoredJacobian::from_frame_one`].
+    #[inline(always)]
+    fn factored_jacobian(&self) -> FactoredJacobian {
+        let columns = self.axes().map(|(w, o)| {
+            let v = w.cross(&(self.p6 - o));
+            Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z)
+        });
+        FactoredJacobian::from_frame_one(
+            &columns,
+            Matrix3::from_columns(&[self.x6, self.y6, self.z5]),
+        )
     }
 
     #[inline(always)]

@@ -3,12 +3,11 @@
 //! λ² = 0 while σ_min ≥ ε and λ² = λ_max²(1 − (σ_min/ε)²) inside the singular band σ_min < ε
 //! (Nakamura & Hanafusa; Chiaverini). Near a singularity the arm slows down instead of aborting.
 
-use nalgebra::{Matrix6, Vector6};
+use nalgebra::Vector6;
 
 use super::stepper::{JacobianController, Rule};
 use super::{AbortReason, Reference, Settings};
-use crate::lu::Lu6;
-use crate::{Error, Jacobian, Joints, Manipulability, Result, Robot};
+use crate::{Error, FactoredJacobian, Joints, Manipulability, Result, Robot};
 
 /// The variable damping: the band ε on σ_min and the largest damping λ_max.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -49,8 +48,7 @@ pub struct DampedLeastSquaresRule {
 impl Rule for DampedLeastSquaresRule {
     fn delta(
         &self,
-        j: &Jacobian,
-        lu: &Lu6,
+        j: &FactoredJacobian,
         xi: &Vector6<f64>,
         feedforward: &Vector6<f64>,
         m: &Manipulability,
@@ -58,13 +56,11 @@ impl Rule for DampedLeastSquaresRule {
     ) -> Result<Joints, AbortReason> {
         let lambda_squared = self.damping.lambda_squared(m.sigma_min);
         let b = xi * (-s.gain * s.dt) + feedforward;
-        // Undamped, Jᵀ(J Jᵀ)⁻¹ is J⁻¹ for the square regular J: one solve with its LU factors.
+        // Undamped, Jᵀ(J Jᵀ)⁻¹ is J⁻¹ for the square regular J: one solve.
         let delta = if lambda_squared == 0.0 {
-            lu.solve(&b)
+            j.solve(&b)
         } else {
-            (j * j.transpose() + Matrix6::identity() * lambda_squared)
-                .cholesky()
-                .map(|c| j.tr_mul(&c.solve(&b)))
+            j.damped_solve(&b, lambda_squared)
         };
         delta
             .filter(|d| d.iter().all(|x| x.is_finite()))

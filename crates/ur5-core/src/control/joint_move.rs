@@ -4,7 +4,6 @@
 use std::iter::FusedIterator;
 
 use super::{AbortReason, Finish, Outcome, Reference, Settings, Step};
-use crate::lu::Lu6;
 use crate::metrics::pose_distance;
 use crate::{Error, Joints, ManipulabilityTracker, Pose, Result, Robot, Twist, check_joints};
 
@@ -269,7 +268,7 @@ pub(crate) fn commanded_step(
         xi,
         d_so3,
         d_r3,
-        manipulability: tracker.measure(&jacobian, &Lu6::new(&jacobian)),
+        manipulability: tracker.measure(&jacobian),
     })
 }
 

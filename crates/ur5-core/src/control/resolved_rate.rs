@@ -1,13 +1,12 @@
-//! Resolved-rate control: q ← q + J_b⁻¹(ζ − K·dt·ξ), by an LU solve of J_b Δq = ζ − K·dt·ξ,
+//! Resolved-rate control: q ← q + J_b⁻¹(ζ − K·dt·ξ), by a solve of J_b Δq = ζ − K·dt·ξ
 //! with ζ the motion of a moving reference over the tick (zero for a fixed goal).
 
 use nalgebra::Vector6;
 
 use super::stepper::{JacobianController, Rule};
 use super::{AbortReason, Reference, Settings};
-use crate::lu::Lu6;
 use crate::safety::Measure;
-use crate::{Jacobian, Joints, Manipulability, Result, Robot};
+use crate::{FactoredJacobian, Joints, Manipulability, Result, Robot};
 
 /// The resolved-rate rule.
 #[derive(Debug, Clone, Copy, Default)]
@@ -16,14 +15,13 @@ pub struct ResolvedRateRule;
 impl Rule for ResolvedRateRule {
     fn delta(
         &self,
-        _j: &Jacobian,
-        lu: &Lu6,
+        j: &FactoredJacobian,
         xi: &Vector6<f64>,
         feedforward: &Vector6<f64>,
         m: &Manipulability,
         s: &Settings,
     ) -> Result<Joints, AbortReason> {
-        lu.solve(&(xi * (-s.gain * s.dt) + feedforward))
+        j.solve(&(xi * (-s.gain * s.dt) + feedforward))
             .filter(|d| d.iter().all(|x| x.is_finite()))
             .ok_or(AbortReason::Singular {
                 measure: Measure::Determinant,

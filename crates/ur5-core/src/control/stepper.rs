@@ -6,24 +6,21 @@ use std::iter::FusedIterator;
 use nalgebra::Vector6;
 
 use super::{AbortReason, Finish, Outcome, Reference, Settings, Step};
-use crate::lu::Lu6;
 use crate::metrics::pose_distance;
 use crate::se3::adjoint;
 use crate::{
-    Jacobian, Joints, Manipulability, ManipulabilityTracker, Pose, Result, Robot, Twist,
+    FactoredJacobian, Joints, Manipulability, ManipulabilityTracker, Pose, Result, Robot, Twist,
     check_joints,
 };
 
 /// An update rule: the joint step for the error twist ξ at a configuration with body
 /// Jacobian J and its manipulability.
 pub trait Rule {
-    /// Δq for one tick (before the speed bound), or why there is none; `lu` factorises `j`,
-    /// `feedforward` is the tool displacement (a body twist) that keeps up with a moving
+    /// Δq for one tick (before the speed bound), or why there is none; `feedforward` is the tool displacement (a body twist) that keeps up with a moving
     /// reference over the tick, zero for a fixed goal.
     fn delta(
         &self,
-        j: &Jacobian,
-        lu: &Lu6,
+        j: &FactoredJacobian,
         xi: &Vector6<f64>,
         feedforward: &Vector6<f64>,
         m: &Manipulability,
@@ -37,14 +34,12 @@ pub trait Rule {
     }
 }
 
-/// Where the arm is: configuration, pose, Jacobian, manipulability, and the error to the goal.
+/// Where the arm is: configuration, pose, manipulability, and the error to the goal.
 #[derive(Debug, Clone, Copy)]
 struct State {
     q: Joints,
     pose: Pose,
     desired: Pose,
-    jacobian: Jacobian,
-    lu: Lu6,
     manipulability: Manipulability,
     xi: Twist,
     d_so3: f64,
@@ -54,23 +49,21 @@ struct State {
 impl State {
     /// The state at `q`, where tool0 is at `pose` with body Jacobian `jacobian`, for the goal
     /// `goal`.
+    #[inline(always)]
     fn new(
         q: Joints,
         pose: Pose,
-        jacobian: Jacobian,
+        jacobian: &FactoredJacobian,
         goal: &Pose,
         tracker: &mut ManipulabilityTracker,
     ) -> Self {
         let xi = Twist::log(&(goal.inverse() * pose));
         let (d_so3, d_r3) = pose_distance(&pose, goal);
-        let lu = Lu6::new(&jacobian);
         Self {
             q,
             pose,
             desired: *goal,
-            jacobian,
-            lu,
-            manipulability: tracker.measure(&jacobian, &lu),
+            manipulability: tracker.measure(jacobian),
             xi,
             d_so3,
             d_r3,
@@ -80,12 +73,19 @@ impl State {
 
 /// A controller stepping the arm by a [`Rule`] towards a [`Reference`]; the concrete
 /// controllers are this type with their rule ([`super::ResolvedRate`], …).
+///
+/// The rule is applied as soon as a state is known, while its Jacobian is at hand: each tick
+/// executes the command computed at the end of the previous one and computes the next.
 pub struct JacobianController<R: Rule> {
     robot: Robot,
     reference: Box<dyn Reference>,
     settings: Settings,
     rule: R,
     state: State,
+    /// The rule's Δq from `state` (before the speed bound), or why there is none.
+    command: std::result::Result<Joints, AbortReason>,
+    /// The reference at the next tick, the goal `command` steers to.
+    next_goal: Pose,
     tracker: ManipulabilityTracker,
     t: f64,
     steps: usize,
@@ -116,14 +116,25 @@ impl<R: Rule> JacobianController<R> {
         crate::se3::validate_pose(&reference.pose(0.0), "goal")?;
         crate::se3::validate_pose(&reference.pose(end), "goal")?;
         let mut tracker = ManipulabilityTracker::new();
-        let (pose, jacobian) = robot.fk_and_body_jacobian(q0);
-        let state = State::new(*q0, pose, jacobian, &reference.pose(0.0), &mut tracker);
+        let (pose, jacobian, _) = robot.fk_jacobian_and_floor_heights(q0);
+        let state = State::new(*q0, pose, &jacobian, &reference.pose(0.0), &mut tracker);
+        let next_goal = reference.pose(settings.dt);
+        let feedforward = feedforward(&state, &next_goal, 0.0 < end);
+        let command = rule.delta(
+            &jacobian,
+            &state.xi.to_vector(),
+            &feedforward,
+            &state.manipulability,
+            &settings,
+        );
         Ok(Self {
             robot,
             reference,
             settings,
             rule,
             state,
+            command,
+            next_goal,
             tracker,
             t: 0.0,
             steps: 0,
@@ -161,22 +172,23 @@ impl<R: Rule> JacobianController<R> {
         None
     }
 
-    /// The reference's motion over the next tick, to `next` = g_d(t+dt), in the tool frame:
-    /// ζ = log(g_d(t)⁻¹ g_d(t+dt)) taken to the tool by Ad_{g⁻¹g_d}; zero once the reference has
-    /// stopped.
-    fn feedforward(&self, next: &Pose) -> Vector6<f64> {
-        if self.t >= self.reference.end_time() {
-            return Vector6::zeros();
-        }
-        let zeta = Twist::log(&(self.state.desired.inverse() * next)).to_vector();
-        adjoint(&(self.state.pose.inverse() * self.state.desired)) * zeta
-    }
-
     fn converged(&self) -> bool {
         self.t >= self.reference.end_time()
             && self.state.d_r3 <= self.settings.position_tolerance
             && self.state.xi.w.norm() <= self.settings.rotation_tolerance
     }
+}
+
+/// The reference's motion over the next tick, to `next` = g_d(t+dt), in the tool frame of
+/// `state`: ζ = log(g_d(t)⁻¹ g_d(t+dt)) taken to the tool by Ad_{g⁻¹g_d}; zero unless the
+/// reference is `moving`.
+#[inline(always)]
+fn feedforward(state: &State, next: &Pose, moving: bool) -> Vector6<f64> {
+    if !moving {
+        return Vector6::zeros();
+    }
+    let zeta = Twist::log(&(state.desired.inverse() * next)).to_vector();
+    adjoint(&(state.pose.inverse() * state.desired)) * zeta
 }
 
 impl<R: Rule> Iterator for JacobianController<R> {
@@ -193,19 +205,7 @@ impl<R: Rule> Iterator for JacobianController<R> {
             return self.stop(Outcome::StepBudget);
         }
         let s = &self.settings;
-        let xi = self.state.xi.to_vector();
-        // The reference at the next tick: the feedforward's target and the next state's goal.
-        let t = self.t + s.dt;
-        let goal = self.reference.pose(t);
-        let feedforward = self.feedforward(&goal);
-        let delta = match self.rule.delta(
-            &self.state.jacobian,
-            &self.state.lu,
-            &xi,
-            &feedforward,
-            &self.state.manipulability,
-            s,
-        ) {
+        let delta = match self.command {
             Ok(d) => s.safety.limit_speed(&d, s.dt),
             Err(reason) => return self.stop(Outcome::Aborted { reason }),
         };
@@ -214,7 +214,8 @@ impl<R: Rule> Iterator for JacobianController<R> {
             Ok(kinematics) => kinematics,
             Err(v) => return self.stop(Outcome::Aborted { reason: v.into() }),
         };
-        let next = State::new(q, pose, jacobian, &goal, &mut self.tracker);
+        let t = self.t + s.dt;
+        let next = State::new(q, pose, &jacobian, &self.next_goal, &mut self.tracker);
         if self.rule.aborts_near_singularity()
             && let Err(v) = s.safety.check_manipulability(&next.manipulability)
         {
@@ -225,14 +226,24 @@ impl<R: Rule> Iterator for JacobianController<R> {
                 reason: AbortReason::NonFinite,
             });
         }
-        let qd = delta / s.dt;
+        // The command for the next tick, towards the reference one tick further on.
+        self.next_goal = self.reference.pose(t + s.dt);
+        let moving = t < self.reference.end_time();
+        let feedforward = feedforward(&next, &self.next_goal, moving);
+        self.command = self.rule.delta(
+            &jacobian,
+            &next.xi.to_vector(),
+            &feedforward,
+            &next.manipulability,
+            s,
+        );
         self.state = next;
         self.t = t;
         self.steps += 1;
         Some(Step {
             t,
             q,
-            qd,
+            qd: delta / s.dt,
             pose: next.pose,
             xi: next.xi,
             d_so3: next.d_so3,

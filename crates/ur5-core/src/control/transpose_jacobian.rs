@@ -7,8 +7,7 @@ use nalgebra::Vector6;
 
 use super::stepper::{JacobianController, Rule};
 use super::{AbortReason, Reference, Settings};
-use crate::lu::Lu6;
-use crate::{Jacobian, Joints, Manipulability, Result, Robot};
+use crate::{FactoredJacobian, Joints, Manipulability, Result, Robot};
 
 /// How the transpose-Jacobian step is scaled.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -29,8 +28,7 @@ pub struct TransposeJacobianRule {
 impl Rule for TransposeJacobianRule {
     fn delta(
         &self,
-        j: &Jacobian,
-        _lu: &Lu6,
+        j: &FactoredJacobian,
         xi: &Vector6<f64>,
         feedforward: &Vector6<f64>,
         _m: &Manipulability,
@@ -52,8 +50,8 @@ impl Rule for TransposeJacobianRule {
 }
 
 /// The scalar α minimising ‖e − α J Jᵀe‖ (Buss): ⟨e, J Jᵀe⟩ / ‖J Jᵀe‖², 0 for e = 0.
-fn best_step(j: &Jacobian, e: &Vector6<f64>, jt_e: &Joints) -> f64 {
-    let j_jt_e = j * jt_e;
+fn best_step(j: &FactoredJacobian, e: &Vector6<f64>, jt_e: &Joints) -> f64 {
+    let j_jt_e = j.mul(jt_e);
     let norm2 = j_jt_e.norm_squared();
     if norm2 > 0.0 {
         e.dot(&j_jt_e) / norm2

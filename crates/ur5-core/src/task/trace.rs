@@ -291,12 +291,9 @@ impl Trace {
             let ok = match robot.ik_nearest(&goal, &q)? {
                 Some(next) if (next.q - q).amax() <= largest_step => {
                     q = next.q;
-                    let (_, j) = match safety.checked_kinematics(robot, &q) {
-                        Ok(kinematics) => kinematics,
-                        Err(_) => (goal, crate::Jacobian::zeros()),
-                    };
-                    let m = tracker.measure(&j, &crate::lu::Lu6::new(&j));
-                    safety.check_manipulability(&m).is_ok()
+                    safety.checked_kinematics(robot, &q).is_ok_and(|(_, j)| {
+                        safety.check_manipulability(&tracker.measure(&j)).is_ok()
+                    })
                 }
                 _ => false,
             };
