@@ -223,6 +223,10 @@ impl SafetyLimits {
 
     /// Finite values within the joint limits.
     pub fn check_joint_values(&self, robot: &Robot, q: &Joints) -> Result<(), Violation> {
+        // The common case first: every joint within its limits (which NaN is not).
+        if (0..6).all(|i| robot.limits()[i].contains(q[i])) {
+            return Ok(());
+        }
         if let Some(i) = q.iter().position(|x| !x.is_finite()) {
             return Err(Violation::NonFinite { joint: i + 1 });
         }
@@ -237,6 +241,9 @@ impl SafetyLimits {
 
     /// The floor check on [`Robot::floor_heights`]: the lowest point must keep the margin.
     pub fn check_floor(&self, heights: &[(ArmPoint, f64); 6]) -> Result<(), Violation> {
+        if heights.iter().all(|&(_, z)| z >= self.floor_margin) {
+            return Ok(());
+        }
         let lowest = heights
             .iter()
             .copied()

@@ -92,12 +92,17 @@ impl Twist {
     /// The logarithm of a rigid motion, the twist ξ with e^ξ̂ = g and ‖ω‖ ∈ [0, π]:
     /// ω = log R (see [`log_so3`]), v = V⁻¹ p with
     /// V⁻¹ = I − ω̂/2 + (1 − θ sin θ / (2(1 − cos θ)))/θ² ω̂².
+    ///
+    /// θ sin θ / (2(1 − cos θ)) = (θ/2) cot(θ/2) is θ(1 + cos θ)/(2 sin θ) from the rotation's own
+    /// sine and cosine up to θ = π/2, and from sin(θ/2), cos(θ/2) beyond, where 1 + cos θ cancels.
     pub fn log(g: &Pose) -> Self {
-        let w = log_so3(&g.rotation);
+        let (w, sin, cos) = log_so3_sin_cos(&g.rotation);
         let theta2 = w.norm_squared();
         let theta = theta2.sqrt();
         let k = if theta < SERIES_ANGLE {
             1.0 / 12.0 + theta2 / 720.0 + theta2 * theta2 / 30240.0
+        } else if cos >= 0.0 {
+            (1.0 - 0.5 * theta * (1.0 + cos) / sin) / theta2
         } else {
             // θ sin θ / (2(1 − cos θ)) = (θ/2) cot(θ/2), free of the cancellation in 1 − cos θ.
             let (s, c) = libm::sincos(0.5 * theta);
@@ -166,11 +171,16 @@ pub fn exp_so3(w: &Vector3<f64>) -> Rotation3<f64> {
 /// (R + Rᵀ)/2 = cos θ I + (1 − cos θ) n nᵀ, whose largest column gives n to full precision up
 /// to θ = π, its sign taken from the skew part.
 pub fn log_so3(r: &Rotation3<f64>) -> Vector3<f64> {
+    log_so3_sin_cos(r).0
+}
+
+/// [`log_so3`] with the sine and cosine of the angle it found.
+fn log_so3_sin_cos(r: &Rotation3<f64>) -> (Vector3<f64>, f64, f64) {
     let m = r.matrix();
     let skew = vee(m);
     let s = skew.norm();
     let c = 0.5 * (m.trace() - 1.0);
-    let theta = libm::atan2(s, c);
+    let [theta] = crate::trig::atan2(&[s], &[c]);
     if c >= 0.0 {
         let k = if theta < SERIES_ANGLE {
             let t2 = theta * theta;
@@ -178,7 +188,7 @@ pub fn log_so3(r: &Rotation3<f64>) -> Vector3<f64> {
         } else {
             theta / s
         };
-        return skew * k;
+        return (skew * k, s, c);
     }
     let sym = (m + m.transpose()) * 0.5;
     let one_minus_c = 1.0 - c;
@@ -195,7 +205,7 @@ pub fn log_so3(r: &Rotation3<f64>) -> Vector3<f64> {
     if n.dot(&skew) < 0.0 {
         n = -n;
     }
-    n * theta
+    (n * theta, s, c)
 }
 
 /// The adjoint Ad_g = [[R, p̂R], [0, R]] (Murray, Li & Sastry eq. 2.58, (v, ω) order):
