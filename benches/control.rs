@@ -4,8 +4,9 @@
 //! Run with `cargo bench --bench control`.
 
 use std::hint::black_box;
+use std::time::{Duration, Instant};
 
-use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
+use criterion::{Bencher, Criterion, criterion_group, criterion_main};
 use ur5::control::{
     DampedLeastSquares, Damping, Method, ResolvedRate, Settings, StepSize, TransposeJacobian,
 };
@@ -19,6 +20,28 @@ fn pair() -> (Joints, Pose) {
     (q0, goal)
 }
 
+/// Times ticks of whole runs: each batch of `iters` ticks drives controllers from `build` (built
+/// outside the timing) through as many ticks of their run as it needs, so the figure is the
+/// average tick of the run, from the first full-speed step to the converging tail.
+fn run_ticks<C: Iterator>(b: &mut Bencher, build: impl Fn() -> C) {
+    let run = build().count() as u64;
+    b.iter_custom(|iters| {
+        let mut total = Duration::ZERO;
+        let mut left = iters;
+        while left > 0 {
+            let mut controller = build();
+            let n = left.min(run);
+            let start = Instant::now();
+            for _ in 0..n {
+                black_box(controller.next());
+            }
+            total += start.elapsed();
+            left -= n;
+        }
+        total
+    });
+}
+
 fn ticks(c: &mut Criterion) {
     let (q0, goal) = pair();
     let robot = Robot::ur5();
@@ -26,31 +49,20 @@ fn ticks(c: &mut Criterion) {
     let tj = Settings::precise(Method::TransposeJacobian);
     let dls = Settings::precise(Method::DampedLeastSquares);
     c.bench_function("rr_step", |b| {
-        b.iter_batched_ref(
-            || ResolvedRate::new(robot.clone(), &q0, goal, rr).expect("valid"),
-            |c| black_box(c.next()),
-            BatchSize::SmallInput,
-        )
+        run_ticks(b, || {
+            ResolvedRate::new(robot.clone(), &q0, goal, rr).expect("valid")
+        })
     });
     c.bench_function("tj_step", |b| {
-        b.iter_batched_ref(
-            || {
-                TransposeJacobian::new(robot.clone(), &q0, goal, tj, StepSize::Fixed)
-                    .expect("valid")
-            },
-            |c| black_box(c.next()),
-            BatchSize::SmallInput,
-        )
+        run_ticks(b, || {
+            TransposeJacobian::new(robot.clone(), &q0, goal, tj, StepSize::Fixed).expect("valid")
+        })
     });
     c.bench_function("dls_step", |b| {
-        b.iter_batched_ref(
-            || {
-                DampedLeastSquares::new(robot.clone(), &q0, goal, dls, Damping::default())
-                    .expect("valid")
-            },
-            |c| black_box(c.next()),
-            BatchSize::SmallInput,
-        )
+        run_ticks(b, || {
+            DampedLeastSquares::new(robot.clone(), &q0, goal, dls, Damping::default())
+                .expect("valid")
+        })
     });
 }
 
