@@ -235,6 +235,7 @@ impl IkSolutions {
     }
 
     /// Adds `s` unless it is the same as one already in, which `known_new` rules out.
+    #[inline(always)]
     fn push(&mut self, s: IkSolution, known_new: bool) {
         let same = |o: &IkSolution| (0..6).all(|i| same_angle(o.q[i], s.q[i]));
         if known_new || !self.as_slice().iter().any(same) {
@@ -410,6 +411,7 @@ impl Candidates {
     }
 
     /// The joints of slot k.
+    #[inline(always)]
     fn joints(&self, k: usize) -> Joints {
         let (i, j) = (k / 4, k / 2);
         let (sign5, sign3) = Self::signs(k);
@@ -435,6 +437,7 @@ impl Candidates {
     }
 
     /// The present candidates with their slots.
+    #[inline(always)]
     fn iter(&self) -> impl Iterator<Item = (usize, IkSolution)> + '_ {
         (0..8).filter(|&k| self.present[k]).map(|k| {
             (
@@ -683,41 +686,49 @@ impl UrGeometry {
             angles[range].copy_from_slice(values);
         }
         let (sin, cos) = trig::sin_cos(&angles);
-        // Joints 2 to 6 of every slot.
-        let (mut s, mut co) = ([[0.0; 8]; 5], [[0.0; 8]; 5]);
-        for k in 0..8 {
-            let (i, j) = (k / 4, k / 2);
+        // Joints 2 to 6 of every slot, built joint by joint (whole rows, so that they are
+        // written as vectors).
+        let slot_angle = |n: usize, k: usize| {
             let (sign5, sign3) = Candidates::signs(k);
-            for (n, (at, sign)) in [
-                (12 + k, 1.0),
-                (8 + j, sign3),
-                (20 + k, 1.0),
-                (2 + i, sign5),
-                (4 + j, 1.0),
-            ]
-            .into_iter()
-            .enumerate()
-            {
-                s[n][k] = sign * sin[at];
-                co[n][k] = cos[at];
+            match n {
+                0 => (12 + k, 1.0),
+                1 => (8 + k / 2, sign3),
+                2 => (20 + k, 1.0),
+                3 => (2 + k / 4, sign5),
+                _ => (4 + k / 2, 1.0),
             }
-        }
+        };
+        let s: [[f64; 8]; 5] = std::array::from_fn(|n| {
+            std::array::from_fn(|k| {
+                let (at, sign) = slot_angle(n, k);
+                sign * sin[at]
+            })
+        });
+        let co: [[f64; 8]; 5] =
+            std::array::from_fn(|n| std::array::from_fn(|k| cos[slot_angle(n, k).0]));
         let tool = self.tool_in_frame_one(&s, &co);
         let mut squared = [(f64::INFINITY, f64::INFINITY); 8];
         for i in 0..2 {
             let g = FrameOneGoal::new(goal, self.d1, cos[i], sin[i]).0;
-            for k in 4 * i..4 * i + 4 {
-                let (mut rotation, mut position) = (0.0, 0.0);
-                for n in 0..3 {
-                    for v in 0..3 {
-                        let d = tool[v][n][k] - g[v][n];
-                        rotation += d * d;
+            // The shoulder's four slots side by side (so that the sums vectorise), each summed
+            // over n, then v.
+            let slots = 4 * i..4 * i + 4;
+            let (mut rotation, mut position) = ([0.0; 4], [0.0; 4]);
+            for n in 0..3 {
+                for v in 0..3 {
+                    for (sum, t) in rotation.iter_mut().zip(&tool[v][n][slots.clone()]) {
+                        let d = t - g[v][n];
+                        *sum += d * d;
                     }
-                    let d = tool[3][n][k] - g[3][n];
-                    position += d * d;
                 }
+                for (sum, t) in position.iter_mut().zip(&tool[3][n][slots.clone()]) {
+                    let d = t - g[3][n];
+                    *sum += d * d;
+                }
+            }
+            for (l, k) in slots.enumerate() {
                 if c.present[k] {
-                    squared[k] = (rotation, position);
+                    squared[k] = (rotation[l], position[l]);
                 }
             }
         }
@@ -730,6 +741,7 @@ impl UrGeometry {
 struct FrameOneGoal([[f64; 3]; 4]);
 
 impl FrameOneGoal {
+    #[inline(always)]
     fn new(goal: &Pose, d1: f64, c1: f64, s1: f64) -> Self {
         let to_frame_one = |u: Vector3<f64>| [u.x * c1 + u.y * s1, u.z, u.x * s1 - u.y * c1];
         let r = goal.rotation.matrix();
