@@ -479,10 +479,22 @@ struct Arm {
     wrist: Wrist,
 }
 
-/// Slots of the batched `atan2` arguments: per shoulder q₁, q₅, q₆, q₂₃₄; then per arm φ, β, q₃.
+/// The batched `atan2`: q₁, q₅, q₆, q₂₃₄ of each shoulder, then φ, β, q₃ of each arm.
 const SHOULDER_ANGLES: usize = 4;
+/// Angles per arm.
 const ARM_ANGLES: usize = 3;
+/// Angles in the batch.
 const ANGLES: usize = 2 * SHOULDER_ANGLES + 4 * ARM_ANGLES;
+
+/// Where shoulder i's angle n (q₁, q₅, q₆, q₂₃₄) sits in the batch: 2n + i.
+const fn shoulder_angle(n: usize, i: usize) -> usize {
+    2 * n + i
+}
+
+/// Where arm j's angle n (φ, β, q₃) sits in the batch: after the shoulders', 4n + j.
+const fn arm_angle(n: usize, j: usize) -> usize {
+    2 * SHOULDER_ANGLES + 4 * n + j
+}
 
 impl UrGeometry {
     /// The unverified candidates (see the module docs); obstacles are recorded in `out`.
@@ -510,20 +522,26 @@ impl UrGeometry {
             let (w, flip) = (&wrists[j / 2], if j % 2 == 0 { 1.0 } else { -1.0 });
             self.arm(&p5, w, flip * w.c234, flip * w.s234, out)
         });
-        let (mut ys, mut xs) = ([0.0; ANGLES], [0.0; ANGLES]);
-        for (i, w) in wrists.iter().enumerate() {
-            let at = SHOULDER_ANGLES * i;
-            ys[at..at + SHOULDER_ANGLES].copy_from_slice(&[w.s1, w.s5, w.s6, w.s234]);
-            xs[at..at + SHOULDER_ANGLES].copy_from_slice(&[w.c1, w.c5, w.c6, w.c234]);
-        }
-        for (j, a) in arms.iter().enumerate() {
-            let at = 2 * SHOULDER_ANGLES + ARM_ANGLES * j;
-            ys[at..at + ARM_ANGLES].copy_from_slice(&[a.y, self.a3 * a.s3, a.s3]);
-            xs[at..at + ARM_ANGLES].copy_from_slice(&[a.x, self.a2 + self.a3 * a.c3, a.c3]);
-        }
+        // Each kind of angle for both shoulders (or all four arms) side by side, so that the
+        // arguments are computed and stored in pairs.
+        let argument = |m: usize| {
+            if m < 2 * SHOULDER_ANGLES {
+                let w = &wrists[m % 2];
+                [(w.s1, w.c1), (w.s5, w.c5), (w.s6, w.c6), (w.s234, w.c234)][m / 2]
+            } else {
+                let (n, a) = ((m - 2 * SHOULDER_ANGLES) / 4, &arms[m % 4]);
+                [
+                    (a.y, a.x),
+                    (self.a3 * a.s3, self.a2 + self.a3 * a.c3),
+                    (a.s3, a.c3),
+                ][n]
+            }
+        };
+        let ys: [f64; ANGLES] = std::array::from_fn(|m| argument(m).0);
+        let xs: [f64; ANGLES] = std::array::from_fn(|m| argument(m).1);
         let angles = trig::atan2(&ys, &xs);
         for (i, w) in wrists.iter().enumerate() {
-            let [q1, q5, q6, _] = std::array::from_fn(|n| angles[SHOULDER_ANGLES * i + n]);
+            let [q1, q5, q6, _] = std::array::from_fn(|n| angles[shoulder_angle(n, i)]);
             let q6 = if w.singular { q6_preferred } else { q6 };
             found.q1[i] = wrap(q1);
             found.q5[i] = q5;
@@ -532,9 +550,8 @@ impl UrGeometry {
         }
         for (j, arm) in arms.iter().enumerate() {
             let (i, flipped) = (j / 2, j % 2 == 1);
-            let q234 = angles[SHOULDER_ANGLES * i + 3] + if flipped { PI } else { 0.0 };
-            let [phi, beta, q3] =
-                std::array::from_fn(|n| angles[2 * SHOULDER_ANGLES + ARM_ANGLES * j + n]);
+            let q234 = angles[shoulder_angle(3, i)] + if flipped { PI } else { 0.0 };
+            let [phi, beta, q3] = std::array::from_fn(|n| angles[arm_angle(n, j)]);
             found.q3[j] = q3;
             let outward = if arm.x >= 0.0 { 1.0 } else { -1.0 };
             for e in 0..2 {
