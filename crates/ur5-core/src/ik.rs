@@ -235,6 +235,7 @@ impl IkSolutions {
     }
 
     /// Adds `s` unless it is the same as one already in, which `known_new` rules out.
+    #[inline(always)]
     fn push(&mut self, s: IkSolution, known_new: bool) {
         let same = |o: &IkSolution| (0..6).all(|i| same_angle(o.q[i], s.q[i]));
         if known_new || !self.as_slice().iter().any(same) {
@@ -410,6 +411,7 @@ impl Candidates {
     }
 
     /// The joints of slot k.
+    #[inline(always)]
     fn joints(&self, k: usize) -> Joints {
         let (i, j) = (k / 4, k / 2);
         let (sign5, sign3) = Self::signs(k);
@@ -435,6 +437,7 @@ impl Candidates {
     }
 
     /// The present candidates with their slots.
+    #[inline(always)]
     fn iter(&self) -> impl Iterator<Item = (usize, IkSolution)> + '_ {
         (0..8).filter(|&k| self.present[k]).map(|k| {
             (
@@ -476,10 +479,22 @@ struct Arm {
     wrist: Wrist,
 }
 
-/// Slots of the batched `atan2` arguments: per shoulder q₁, q₅, q₆, q₂₃₄; then per arm φ, β, q₃.
+/// The batched `atan2`: q₁, q₅, q₆, q₂₃₄ of each shoulder, then φ, β, q₃ of each arm.
 const SHOULDER_ANGLES: usize = 4;
+/// Angles per arm.
 const ARM_ANGLES: usize = 3;
+/// Angles in the batch.
 const ANGLES: usize = 2 * SHOULDER_ANGLES + 4 * ARM_ANGLES;
+
+/// Where shoulder i's angle n (q₁, q₅, q₆, q₂₃₄) sits in the batch: 2n + i.
+const fn shoulder_angle(n: usize, i: usize) -> usize {
+    2 * n + i
+}
+
+/// Where arm j's angle n (φ, β, q₃) sits in the batch: after the shoulders', 4n + j.
+const fn arm_angle(n: usize, j: usize) -> usize {
+    2 * SHOULDER_ANGLES + 4 * n + j
+}
 
 impl UrGeometry {
     /// The unverified candidates (see the module docs); obstacles are recorded in `out`.
@@ -507,20 +522,26 @@ impl UrGeometry {
             let (w, flip) = (&wrists[j / 2], if j % 2 == 0 { 1.0 } else { -1.0 });
             self.arm(&p5, w, flip * w.c234, flip * w.s234, out)
         });
-        let (mut ys, mut xs) = ([0.0; ANGLES], [0.0; ANGLES]);
-        for (i, w) in wrists.iter().enumerate() {
-            let at = SHOULDER_ANGLES * i;
-            ys[at..at + SHOULDER_ANGLES].copy_from_slice(&[w.s1, w.s5, w.s6, w.s234]);
-            xs[at..at + SHOULDER_ANGLES].copy_from_slice(&[w.c1, w.c5, w.c6, w.c234]);
-        }
-        for (j, a) in arms.iter().enumerate() {
-            let at = 2 * SHOULDER_ANGLES + ARM_ANGLES * j;
-            ys[at..at + ARM_ANGLES].copy_from_slice(&[a.y, self.a3 * a.s3, a.s3]);
-            xs[at..at + ARM_ANGLES].copy_from_slice(&[a.x, self.a2 + self.a3 * a.c3, a.c3]);
-        }
+        // Each kind of angle for both shoulders (or all four arms) side by side, so that the
+        // arguments are computed and stored in pairs.
+        let argument = |m: usize| {
+            if m < 2 * SHOULDER_ANGLES {
+                let w = &wrists[m % 2];
+                [(w.s1, w.c1), (w.s5, w.c5), (w.s6, w.c6), (w.s234, w.c234)][m / 2]
+            } else {
+                let (n, a) = ((m - 2 * SHOULDER_ANGLES) / 4, &arms[m % 4]);
+                [
+                    (a.y, a.x),
+                    (self.a3 * a.s3, self.a2 + self.a3 * a.c3),
+                    (a.s3, a.c3),
+                ][n]
+            }
+        };
+        let ys: [f64; ANGLES] = std::array::from_fn(|m| argument(m).0);
+        let xs: [f64; ANGLES] = std::array::from_fn(|m| argument(m).1);
         let angles = trig::atan2(&ys, &xs);
         for (i, w) in wrists.iter().enumerate() {
-            let [q1, q5, q6, _] = std::array::from_fn(|n| angles[SHOULDER_ANGLES * i + n]);
+            let [q1, q5, q6, _] = std::array::from_fn(|n| angles[shoulder_angle(n, i)]);
             let q6 = if w.singular { q6_preferred } else { q6 };
             found.q1[i] = wrap(q1);
             found.q5[i] = q5;
@@ -529,9 +550,8 @@ impl UrGeometry {
         }
         for (j, arm) in arms.iter().enumerate() {
             let (i, flipped) = (j / 2, j % 2 == 1);
-            let q234 = angles[SHOULDER_ANGLES * i + 3] + if flipped { PI } else { 0.0 };
-            let [phi, beta, q3] =
-                std::array::from_fn(|n| angles[2 * SHOULDER_ANGLES + ARM_ANGLES * j + n]);
+            let q234 = angles[shoulder_angle(3, i)] + if flipped { PI } else { 0.0 };
+            let [phi, beta, q3] = std::array::from_fn(|n| angles[arm_angle(n, j)]);
             found.q3[j] = q3;
             let outward = if arm.x >= 0.0 { 1.0 } else { -1.0 };
             for e in 0..2 {
@@ -683,41 +703,49 @@ impl UrGeometry {
             angles[range].copy_from_slice(values);
         }
         let (sin, cos) = trig::sin_cos(&angles);
-        // Joints 2 to 6 of every slot.
-        let (mut s, mut co) = ([[0.0; 8]; 5], [[0.0; 8]; 5]);
-        for k in 0..8 {
-            let (i, j) = (k / 4, k / 2);
+        // Joints 2 to 6 of every slot, built joint by joint (whole rows, so that they are
+        // written as vectors).
+        let slot_angle = |n: usize, k: usize| {
             let (sign5, sign3) = Candidates::signs(k);
-            for (n, (at, sign)) in [
-                (12 + k, 1.0),
-                (8 + j, sign3),
-                (20 + k, 1.0),
-                (2 + i, sign5),
-                (4 + j, 1.0),
-            ]
-            .into_iter()
-            .enumerate()
-            {
-                s[n][k] = sign * sin[at];
-                co[n][k] = cos[at];
+            match n {
+                0 => (12 + k, 1.0),
+                1 => (8 + k / 2, sign3),
+                2 => (20 + k, 1.0),
+                3 => (2 + k / 4, sign5),
+                _ => (4 + k / 2, 1.0),
             }
-        }
+        };
+        let s: [[f64; 8]; 5] = std::array::from_fn(|n| {
+            std::array::from_fn(|k| {
+                let (at, sign) = slot_angle(n, k);
+                sign * sin[at]
+            })
+        });
+        let co: [[f64; 8]; 5] =
+            std::array::from_fn(|n| std::array::from_fn(|k| cos[slot_angle(n, k).0]));
         let tool = self.tool_in_frame_one(&s, &co);
         let mut squared = [(f64::INFINITY, f64::INFINITY); 8];
         for i in 0..2 {
             let g = FrameOneGoal::new(goal, self.d1, cos[i], sin[i]).0;
-            for k in 4 * i..4 * i + 4 {
-                let (mut rotation, mut position) = (0.0, 0.0);
-                for n in 0..3 {
-                    for v in 0..3 {
-                        let d = tool[v][n][k] - g[v][n];
-                        rotation += d * d;
+            // The shoulder's four slots side by side (so that the sums vectorise), each summed
+            // over n, then v.
+            let slots = 4 * i..4 * i + 4;
+            let (mut rotation, mut position) = ([0.0; 4], [0.0; 4]);
+            for n in 0..3 {
+                for v in 0..3 {
+                    for (sum, t) in rotation.iter_mut().zip(&tool[v][n][slots.clone()]) {
+                        let d = t - g[v][n];
+                        *sum += d * d;
                     }
-                    let d = tool[3][n][k] - g[3][n];
-                    position += d * d;
                 }
+                for (sum, t) in position.iter_mut().zip(&tool[3][n][slots.clone()]) {
+                    let d = t - g[3][n];
+                    *sum += d * d;
+                }
+            }
+            for (l, k) in slots.enumerate() {
                 if c.present[k] {
-                    squared[k] = (rotation, position);
+                    squared[k] = (rotation[l], position[l]);
                 }
             }
         }
@@ -730,6 +758,7 @@ impl UrGeometry {
 struct FrameOneGoal([[f64; 3]; 4]);
 
 impl FrameOneGoal {
+    #[inline(always)]
     fn new(goal: &Pose, d1: f64, c1: f64, s1: f64) -> Self {
         let to_frame_one = |u: Vector3<f64>| [u.x * c1 + u.y * s1, u.z, u.x * s1 - u.y * c1];
         let r = goal.rotation.matrix();
