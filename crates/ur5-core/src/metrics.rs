@@ -133,15 +133,34 @@ impl ManipulabilityTracker {
     /// The three measures of `j`.
     pub fn measure(&mut self, j: &FactoredJacobian) -> Manipulability {
         let det = j.abs_determinant();
-        if self.warm && det > 0.0 && det.is_finite() {
-            let largest = largest_eigenpair(&self.largest, |v| Some(j.gram_mul(v)));
-            let smallest = largest_eigenpair(&self.smallest, |v| j.gram_solve(v));
-            if let (Some((max, v_max)), Some((inv_min, v_min))) = (largest, smallest) {
-                (self.largest, self.smallest) = (v_max, v_min);
-                return Manipulability::from_extremes(1.0 / inv_min.sqrt(), max.sqrt(), det);
-            }
+        if self.warm
+            && det > 0.0
+            && det.is_finite()
+            && let Some(((max, v_max), (inv_min, v_min))) = self.extremes(j)
+        {
+            (self.largest, self.smallest) = (v_max, v_min);
+            return Manipulability::from_extremes(1.0 / inv_min.sqrt(), max.sqrt(), det);
         }
         self.seed(j, det)
+    }
+
+    /// The largest eigenpairs of M = JᵀJ and of M⁻¹ by [`Lanczos`] from the previous vectors,
+    /// each step taken for both side by side (the two are independent, so the processor
+    /// overlaps their dependency chains); `None` if either fails.
+    fn extremes(&self, j: &FactoredJacobian) -> Option<(Eigenpair, Eigenpair)> {
+        let mul = |v: &Vector6<f64>| Some(j.gram_mul(v));
+        let solve = |v: &Vector6<f64>| j.gram_solve(v);
+        let (mut max, mut inv_min) = (
+            Lanczos::start(&self.largest, j.gram_mul(&self.largest))?,
+            Lanczos::start(&self.smallest, j.gram_solve(&self.smallest)?)?,
+        );
+        if let Lanczos::Going(first) = &max {
+            max = first.second(j.gram_mul(&first.q1))?;
+        }
+        if let Lanczos::Going(first) = &inv_min {
+            inv_min = first.second(j.gram_solve(&first.q1)?)?;
+        }
+        Some((max.finish(mul)?, inv_min.finish(solve)?))
     }
 
     /// The measures from the SVD, which also restarts both eigenvector estimates.
@@ -163,63 +182,127 @@ impl ManipulabilityTracker {
     }
 }
 
-/// The largest eigenvalue of the symmetric positive definite operator `op` and a unit
-/// eigenvector, by the Lanczos method from the unit vector `v` (see
-/// [`ManipulabilityTracker`]); `None` if `op` fails or a value is not finite.
-fn largest_eigenpair(
-    v: &Vector6<f64>,
-    op: impl Fn(&Vector6<f64>) -> Option<Vector6<f64>>,
-) -> Option<(f64, Vector6<f64>)> {
-    // The first two steps written out (most calls end there), then the general loop.
-    let q0 = *v;
-    let mut w = op(&q0)?;
-    let a0 = q0.dot(&w);
-    w -= q0 * a0;
-    let b0 = w.norm();
-    if !(a0.is_finite() && b0.is_finite()) {
-        return None;
-    }
-    if b0 <= LANCZOS_RESIDUAL_TOL * a0 {
-        return Some((a0, q0));
-    }
-    let q1 = w / b0;
-    let mut w = op(&q1)?;
-    let a1 = q1.dot(&w);
-    w -= q1 * a1;
-    w -= q0 * q0.dot(&w);
-    let b1 = w.norm();
-    let (theta, y) = largest_tridiagonal(&[a0, a1], &[b0], f64::INFINITY);
-    let residual = b1 * y[1].abs();
-    if !(theta.is_finite() && residual.is_finite()) {
-        return None;
-    }
-    if residual <= LANCZOS_RESIDUAL_TOL * theta {
-        return Some((theta, (q0 * y[0] + q1 * y[1]).normalize()));
-    }
-    let mut basis = [q0, q1, w / b1, q0, q0, q0];
-    let (mut alpha, mut beta) = ([a0, a1, 0.0, 0.0, 0.0, 0.0], [b0, b1, 0.0, 0.0, 0.0, 0.0]);
-    // The previous step's Ritz value plus its residual: where the next one is looked for.
-    let mut above = theta + residual;
-    for k in 2..6 {
-        let mut w = op(&basis[k])?;
-        alpha[k] = basis[k].dot(&w);
-        for q in &basis[..=k] {
-            w -= q * q.dot(&w);
+/// An eigenvalue estimate and its unit eigenvector.
+type Eigenpair = (f64, Vector6<f64>);
+
+/// The Lanczos method for the largest eigenvalue of a symmetric positive definite operator M and
+/// a unit eigenvector (see [`ManipulabilityTracker`]), from a unit vector q₀: its first two
+/// steps are written out (most calls end there), then a general loop.
+enum Lanczos {
+    /// The estimate θ and its Ritz vector.
+    Done(f64, Vector6<f64>),
+    /// One step taken without reaching the tolerance.
+    Going(FirstStep),
+    /// Two steps taken: the state the general loop goes on from.
+    Later(Later),
+}
+
+/// The Lanczos state after one step: q₀, q₁, α₀ and β₀.
+struct FirstStep {
+    q0: Vector6<f64>,
+    q1: Vector6<f64>,
+    a0: f64,
+    b0: f64,
+}
+
+/// The Lanczos state after two steps: q₀, q₁, q₂, α₀, α₁, β₀, β₁, and the last Ritz value plus
+/// its residual, where the next one is looked for.
+struct Later {
+    q: [Vector6<f64>; 3],
+    alpha: [f64; 2],
+    beta: [f64; 2],
+    above: f64,
+}
+
+impl Lanczos {
+    /// The first step from q₀ with w = Mq₀: the Rayleigh quotient α₀ = q₀·w, done when the
+    /// residual β₀ = ‖w − α₀q₀‖ is at most [`LANCZOS_RESIDUAL_TOL`]·α₀; `None` if not finite.
+    #[inline(always)]
+    fn start(q0: &Vector6<f64>, mut w: Vector6<f64>) -> Option<Self> {
+        let a0 = q0.dot(&w);
+        w -= q0 * a0;
+        let b0 = w.norm();
+        if !(a0.is_finite() && b0.is_finite()) {
+            return None;
         }
-        beta[k] = w.norm();
-        let (theta, y) = largest_tridiagonal(&alpha[..=k], &beta[..k], above);
-        let residual = beta[k] * y[k].abs();
+        if b0 <= LANCZOS_RESIDUAL_TOL * a0 {
+            return Some(Self::Done(a0, *q0));
+        }
+        Some(Self::Going(FirstStep {
+            q0: *q0,
+            q1: w / b0,
+            a0,
+            b0,
+        }))
+    }
+
+    /// The estimate, taking the remaining steps with `op` (M applied to a vector) if needed.
+    fn finish(self, op: impl Fn(&Vector6<f64>) -> Option<Vector6<f64>>) -> Option<Eigenpair> {
+        match self {
+            Self::Done(theta, v) => Some((theta, v)),
+            Self::Going(first) => first.second(op(&first.q1)?)?.finish(op),
+            Self::Later(later) => later.finish(op),
+        }
+    }
+}
+
+impl FirstStep {
+    /// The second step with w = Mq₁: the 2×2 tridiagonal's largest eigenpair, done when its
+    /// residual β₁|y₁| is within the tolerance; `None` if not finite.
+    #[inline(always)]
+    fn second(&self, mut w: Vector6<f64>) -> Option<Lanczos> {
+        let Self { q0, q1, a0, b0 } = *self;
+        let a1 = q1.dot(&w);
+        w -= q1 * a1;
+        w -= q0 * q0.dot(&w);
+        let b1 = w.norm();
+        let (theta, y) = largest_tridiagonal(&[a0, a1], &[b0], f64::INFINITY);
+        let residual = b1 * y[1].abs();
         if !(theta.is_finite() && residual.is_finite()) {
             return None;
         }
-        if residual <= LANCZOS_RESIDUAL_TOL * theta || k == 5 {
-            let ritz = (1..=k).fold(basis[0] * y[0], |acc, i| acc + basis[i] * y[i]);
-            return Some((theta, ritz.normalize()));
+        if residual <= LANCZOS_RESIDUAL_TOL * theta {
+            return Some(Lanczos::Done(theta, (q0 * y[0] + q1 * y[1]).normalize()));
         }
-        above = theta + residual;
-        basis[k + 1] = w / beta[k];
+        Some(Lanczos::Later(Later {
+            q: [q0, q1, w / b1],
+            alpha: [a0, a1],
+            beta: [b0, b1],
+            above: theta + residual,
+        }))
     }
-    None
+}
+
+impl Later {
+    /// Steps k = 2 … 5 until the residual is within the tolerance (at k = 5 the basis spans the
+    /// space); `None` if `op` fails or a value is not finite.
+    fn finish(self, op: impl Fn(&Vector6<f64>) -> Option<Vector6<f64>>) -> Option<Eigenpair> {
+        let [q0, q1, q2] = self.q;
+        let mut basis = [q0, q1, q2, q0, q0, q0];
+        let mut alpha = [self.alpha[0], self.alpha[1], 0.0, 0.0, 0.0, 0.0];
+        let mut beta = [self.beta[0], self.beta[1], 0.0, 0.0, 0.0, 0.0];
+        let mut above = self.above;
+        for k in 2..6 {
+            let mut w = op(&basis[k])?;
+            alpha[k] = basis[k].dot(&w);
+            for q in &basis[..=k] {
+                w -= q * q.dot(&w);
+            }
+            beta[k] = w.norm();
+            let (theta, y) = largest_tridiagonal(&alpha[..=k], &beta[..k], above);
+            let residual = beta[k] * y[k].abs();
+            if !(theta.is_finite() && residual.is_finite()) {
+                return None;
+            }
+            if residual <= LANCZOS_RESIDUAL_TOL * theta || k == 5 {
+                let ritz = (1..=k).fold(basis[0] * y[0], |acc, i| acc + basis[i] * y[i]);
+                return Some((theta, ritz.normalize()));
+            }
+            above = theta + residual;
+            basis[k + 1] = w / beta[k];
+        }
+        None
+    }
 }
 
 /// The largest eigenvalue θ of the symmetric tridiagonal matrix with diagonal `alpha` and
