@@ -230,7 +230,7 @@ impl Lanczos {
         }
         Some(Self::Going(FirstStep {
             q0: *q0,
-            q1: w / b0,
+            q1: w * b0.recip(),
             a0,
             b0,
         }))
@@ -262,10 +262,10 @@ impl FirstStep {
             return None;
         }
         if residual <= LANCZOS_RESIDUAL_TOL * theta {
-            return Some(Lanczos::Done(theta, (q0 * y[0] + q1 * y[1]).normalize()));
+            return Some(Lanczos::Done(theta, unit(q0 * y[0] + q1 * y[1])));
         }
         Some(Lanczos::Later(Later {
-            q: [q0, q1, w / b1],
+            q: [q0, q1, w * b1.recip()],
             alpha: [a0, a1],
             beta: [b0, b1],
             above: theta + residual,
@@ -296,13 +296,19 @@ impl Later {
             }
             if residual <= LANCZOS_RESIDUAL_TOL * theta || k == 5 {
                 let ritz = (1..=k).fold(basis[0] * y[0], |acc, i| acc + basis[i] * y[i]);
-                return Some((theta, ritz.normalize()));
+                return Some((theta, unit(ritz)));
             }
             above = theta + residual;
-            basis[k + 1] = w / beta[k];
+            basis[k + 1] = w * beta[k].recip();
         }
         None
     }
+}
+
+/// v/‖v‖, by one division and six products.
+#[inline(always)]
+fn unit(v: Vector6<f64>) -> Vector6<f64> {
+    v * v.norm().recip()
 }
 
 /// The largest eigenvalue θ of the symmetric tridiagonal matrix with diagonal `alpha` and

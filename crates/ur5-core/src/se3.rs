@@ -96,9 +96,8 @@ impl Twist {
     /// θ sin θ / (2(1 − cos θ)) = (θ/2) cot(θ/2) is θ(1 + cos θ)/(2 sin θ) from the rotation's own
     /// sine and cosine up to θ = π/2, and from sin(θ/2), cos(θ/2) beyond, where 1 + cos θ cancels.
     pub fn log(g: &Pose) -> Self {
-        let (w, sin, cos) = log_so3_sin_cos(&g.rotation);
-        let theta2 = w.norm_squared();
-        let theta = theta2.sqrt();
+        let (w, theta, sin, cos) = log_so3_sin_cos(&g.rotation);
+        let theta2 = theta * theta;
         let k = if theta < SERIES_ANGLE {
             1.0 / 12.0 + theta2 / 720.0 + theta2 * theta2 / 30240.0
         } else if cos >= 0.0 {
@@ -174,8 +173,8 @@ pub fn log_so3(r: &Rotation3<f64>) -> Vector3<f64> {
     log_so3_sin_cos(r).0
 }
 
-/// [`log_so3`] with the sine and cosine of the angle it found.
-fn log_so3_sin_cos(r: &Rotation3<f64>) -> (Vector3<f64>, f64, f64) {
+/// [`log_so3`] with the angle θ it found, sin θ and cos θ.
+fn log_so3_sin_cos(r: &Rotation3<f64>) -> (Vector3<f64>, f64, f64, f64) {
     let m = r.matrix();
     let skew = vee(m);
     let s = skew.norm();
@@ -188,7 +187,7 @@ fn log_so3_sin_cos(r: &Rotation3<f64>) -> (Vector3<f64>, f64, f64) {
         } else {
             theta / s
         };
-        return (skew * k, s, c);
+        return (skew * k, theta, s, c);
     }
     let sym = (m + m.transpose()) * 0.5;
     let one_minus_c = 1.0 - c;
@@ -205,7 +204,7 @@ fn log_so3_sin_cos(r: &Rotation3<f64>) -> (Vector3<f64>, f64, f64) {
     if n.dot(&skew) < 0.0 {
         n = -n;
     }
-    (n * theta, s, c)
+    (n * theta, theta, s, c)
 }
 
 /// The adjoint Ad_g = [[R, p̂R], [0, R]] (Murray, Li & Sastry eq. 2.58, (v, ω) order):

@@ -250,7 +250,7 @@ pub(crate) fn commanded_step(
     t: f64,
 ) -> std::result::Result<Step, AbortReason> {
     let (pose, jacobian) = s.safety.checked_kinematics(robot, &q)?;
-    let xi = Twist::log(&(desired.inverse() * pose));
+    let xi = Twist::log(&desired.inv_mul(&pose));
     let (d_so3, d_r3) = pose_distance(&pose, desired);
     let qd = (q - previous) / s.dt;
     let finite = xi.to_vector().iter().all(|x| x.is_finite())

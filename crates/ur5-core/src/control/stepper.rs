@@ -57,7 +57,7 @@ impl State {
         goal: &Pose,
         tracker: &mut ManipulabilityTracker,
     ) -> Self {
-        let xi = Twist::log(&(goal.inverse() * pose));
+        let xi = Twist::log(&goal.inv_mul(&pose));
         let (d_so3, d_r3) = pose_distance(&pose, goal);
         Self {
             q,
@@ -187,8 +187,8 @@ fn feedforward(state: &State, next: &Pose, moving: bool) -> Vector6<f64> {
     if !moving {
         return Vector6::zeros();
     }
-    let zeta = Twist::log(&(state.desired.inverse() * next)).to_vector();
-    adjoint(&(state.pose.inverse() * state.desired)) * zeta
+    let zeta = Twist::log(&state.desired.inv_mul(next)).to_vector();
+    adjoint(&state.pose.inv_mul(&state.desired)) * zeta
 }
 
 impl<R: Rule> Iterator for JacobianController<R> {
