@@ -104,7 +104,8 @@ impl UrGeometry {
 ///
 /// σ_max² is the largest eigenvalue of M = J_bᵀJ_b and 1/σ_min² the largest of M⁻¹ (applied by
 /// the solves with J_b, [`FactoredJacobian::gram_solve`]). Each is found by the Lanczos method
-/// from the previous call's eigenvector estimate v: the Krylov basis q₁ = v, q₂ ∝ Mq₁, …
+/// from the previous call's eigenvector estimate v, or from its extrapolation along the last
+/// two calls' estimates while that predicts better: the Krylov basis q₁ = v, q₂ ∝ Mq₁, …
 /// orthonormalised in full, the tridiagonal Tₖ = QₖᵀMQₖ, and its
 /// largest eigenpair (θ, y), whose Ritz vector Qₖy is the next call's v. The residual
 /// ‖M Qₖy − θ Qₖy‖ = βₖ|yₖ| bounds the error of θ by ‖r‖²/gap (gap: the distance to the next
@@ -116,9 +117,51 @@ impl UrGeometry {
 /// ([`Manipulability::of`]) and restart the estimates from its singular vectors.
 #[derive(Debug, Clone, Default)]
 pub struct ManipulabilityTracker {
-    largest: Vector6<f64>,
-    smallest: Vector6<f64>,
+    largest: Track,
+    smallest: Track,
     warm: bool,
+}
+
+/// An eigenvector followed from call to call: the last two estimates, and whether the next call
+/// starts from their linear extrapolation 2v − v₋₁ (normalised) rather than from v. Along a
+/// smooth path the extrapolation is a step closer; it is kept while it predicts the vector found
+/// better than v did (a zigzag path, as transpose-Jacobian control can take, turns it off).
+#[derive(Debug, Clone, Copy, Default)]
+struct Track {
+    v: Vector6<f64>,
+    previous: Vector6<f64>,
+    extrapolate: bool,
+}
+
+impl Track {
+    /// A track restarted at `v`.
+    fn seed(v: Vector6<f64>) -> Self {
+        Self {
+            v,
+            previous: v,
+            extrapolate: false,
+        }
+    }
+
+    /// The extrapolation 2v − v₋₁, normalised.
+    #[inline(always)]
+    fn predicted(&self) -> Vector6<f64> {
+        unit(self.v * 2.0 - self.previous)
+    }
+
+    /// Where the next iteration starts, given the [`predicted`](Self::predicted) vector.
+    #[inline(always)]
+    fn start(&self, predicted: &Vector6<f64>) -> Vector6<f64> {
+        if self.extrapolate { *predicted } else { self.v }
+    }
+
+    /// Moves on to `found`, judging the prediction against it.
+    #[inline(always)]
+    fn advance(&mut self, predicted: &Vector6<f64>, found: Vector6<f64>) {
+        self.extrapolate = found.dot(predicted).abs() > found.dot(&self.v).abs();
+        self.previous = self.v;
+        self.v = found;
+    }
 }
 
 /// The Lanczos iteration stops when its residual is at most this times the estimate.
@@ -136,31 +179,29 @@ impl ManipulabilityTracker {
         if self.warm
             && det > 0.0
             && det.is_finite()
-            && let Some(((max, v_max), (inv_min, v_min))) = self.extremes(j)
+            && let Some(m) = self.track(j, det)
         {
-            (self.largest, self.smallest) = (v_max, v_min);
-            return Manipulability::from_extremes(1.0 / inv_min.sqrt(), max.sqrt(), det);
+            return m;
         }
         self.seed(j, det)
     }
 
-    /// The largest eigenpairs of M = JᵀJ and of M⁻¹ by [`Lanczos`] from the previous vectors,
-    /// each step taken for both side by side (the two are independent, so the processor
-    /// overlaps their dependency chains); `None` if either fails.
-    fn extremes(&self, j: &FactoredJacobian) -> Option<(Eigenpair, Eigenpair)> {
-        let mul = |v: &Vector6<f64>| Some(j.gram_mul(v));
-        let solve = |v: &Vector6<f64>| j.gram_solve(v);
-        let (mut max, mut inv_min) = (
-            Lanczos::start(&self.largest, j.gram_mul(&self.largest))?,
-            Lanczos::start(&self.smallest, j.gram_solve(&self.smallest)?)?,
+    /// The measures from the tracked vectors, which move on to the new estimates; `None` if the
+    /// iteration fails.
+    fn track(&mut self, j: &FactoredJacobian, det: f64) -> Option<Manipulability> {
+        let predicted = (self.largest.predicted(), self.smallest.predicted());
+        let starts = (
+            self.largest.start(&predicted.0),
+            self.smallest.start(&predicted.1),
         );
-        if let Lanczos::Going(first) = &max {
-            max = first.second(j.gram_mul(&first.q1))?;
-        }
-        if let Lanczos::Going(first) = &inv_min {
-            inv_min = first.second(j.gram_solve(&first.q1)?)?;
-        }
-        Some((max.finish(mul)?, inv_min.finish(solve)?))
+        let ((max, v_max), (inv_min, v_min)) = extremes(j, &starts.0, &starts.1)?;
+        self.largest.advance(&predicted.0, v_max);
+        self.smallest.advance(&predicted.1, v_min);
+        Some(Manipulability::from_extremes(
+            1.0 / inv_min.sqrt(),
+            max.sqrt(),
+            det,
+        ))
     }
 
     /// The measures from the SVD, which also restarts both eigenvector estimates.
@@ -175,11 +216,34 @@ impl ManipulabilityTracker {
             return Manipulability::of(&w);
         };
         let (min, max) = (sv.imin(), sv.imax());
-        self.largest = v_t.row(max).transpose();
-        self.smallest = v_t.row(min).transpose();
+        self.largest = Track::seed(v_t.row(max).transpose());
+        self.smallest = Track::seed(v_t.row(min).transpose());
         self.warm = true;
         Manipulability::from_extremes(sv[min], sv[max], det)
     }
+}
+
+/// The largest eigenpairs of M = JᵀJ and of M⁻¹ by [`Lanczos`] from the unit vectors `largest`
+/// and `smallest`, each step taken for both side by side (the two are independent, so the
+/// processor overlaps their dependency chains); `None` if either fails.
+fn extremes(
+    j: &FactoredJacobian,
+    largest: &Vector6<f64>,
+    smallest: &Vector6<f64>,
+) -> Option<(Eigenpair, Eigenpair)> {
+    let mul = |v: &Vector6<f64>| Some(j.gram_mul(v));
+    let solve = |v: &Vector6<f64>| j.gram_solve(v);
+    let (mut max, mut inv_min) = (
+        Lanczos::start(largest, j.gram_mul(largest))?,
+        Lanczos::start(smallest, j.gram_solve(smallest)?)?,
+    );
+    if let Lanczos::Going(first) = &max {
+        max = first.second(j.gram_mul(&first.q1))?;
+    }
+    if let Lanczos::Going(first) = &inv_min {
+        inv_min = first.second(j.gram_solve(&first.q1)?)?;
+    }
+    Some((max.finish(mul)?, inv_min.finish(solve)?))
 }
 
 /// An eigenvalue estimate and its unit eigenvector.
@@ -295,8 +359,10 @@ impl Later {
                 return None;
             }
             if residual <= LANCZOS_RESIDUAL_TOL * theta || k == 5 {
+                // Oriented along q₀, as the first two steps' vectors are, for the next start.
+                let sign = if y[0] < 0.0 { -1.0 } else { 1.0 };
                 let ritz = (1..=k).fold(basis[0] * y[0], |acc, i| acc + basis[i] * y[i]);
-                return Some((theta, unit(ritz)));
+                return Some((theta, unit(ritz) * sign));
             }
             above = theta + residual;
             basis[k + 1] = w * beta[k].recip();
