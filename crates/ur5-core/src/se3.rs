@@ -2,8 +2,9 @@
 //!
 //! Formulas follow Murray, Li & Sastry, *A Mathematical Introduction to Robotic Manipulation*
 //! (1994), ch. 2. Twists are ordered **linear first**, ξ = (v, ω). Where a formula divides by a
-//! small angle the code switches to its Taylor series (below [`SERIES_ANGLE`]); the logarithm has
-//! its own branch near θ = π, where the skew part of R vanishes and the axis comes from R + Rᵀ.
+//! small angle the code switches to its Taylor series (below [`SERIES_ANGLE`] for the
+//! exponentials, [`LOG_SERIES_SINE`] for the logarithm); the logarithm has its own branch near
+//! θ = π, where the skew part of R vanishes and the axis comes from R + Rᵀ.
 
 use nalgebra::{Matrix3, Matrix4, Matrix6, Rotation3, SMatrix, SVD, Vector3, Vector6};
 
@@ -13,6 +14,20 @@ use crate::{Error, Pose, Result};
 ///
 /// The series are kept to θ⁴, so their truncation error is below θ⁶ ≈ 1e-18 here.
 pub const SERIES_ANGLE: f64 = 1e-3;
+
+/// Below this sine of the rotation angle (with cos θ > 0, so θ < 0.01) the logarithm takes
+/// θ/sin θ = asin(s)/s and V⁻¹'s coefficient from their series (see [`asin_over`] and
+/// [`Twist::log`]): a control tick's error rotation, without an arctangent or a division.
+pub const LOG_SERIES_SINE: f64 = 1e-2;
+
+/// asin(s)/s = Σ (2n)! / (4ⁿ (n!)² (2n + 1)) s²ⁿ, kept to s¹⁰: for s < [`LOG_SERIES_SINE`] the
+/// next term, 231/13312 s¹², is below 2e-26.
+fn asin_over(s: f64) -> f64 {
+    let s2 = s * s;
+    1.0 + s2
+        * (1.0 / 6.0
+            + s2 * (3.0 / 40.0 + s2 * (5.0 / 112.0 + s2 * (35.0 / 1152.0 + s2 * (63.0 / 2816.0)))))
+}
 
 /// Largest ‖RᵀR − I‖ (Frobenius) accepted from a caller; within it a rotation is projected
 /// onto SO(3), beyond it the pose is refused with [`Error::NotRotation`].
@@ -98,8 +113,8 @@ impl Twist {
     pub fn log(g: &Pose) -> Self {
         let (w, theta, sin, cos) = log_so3_sin_cos(&g.rotation);
         let theta2 = theta * theta;
-        let k = if theta < SERIES_ANGLE {
-            1.0 / 12.0 + theta2 / 720.0 + theta2 * theta2 / 30240.0
+        let k = if theta < LOG_SERIES_SINE {
+            v_inverse_series(theta2)
         } else if cos >= 0.0 {
             (1.0 - 0.5 * theta * (1.0 + cos) / sin) / theta2
         } else {
@@ -117,6 +132,16 @@ impl Twist {
     pub fn scale(&self, s: f64) -> Self {
         Self::new(self.v * s, self.w * s)
     }
+}
+
+/// The coefficient of ω̂² in V⁻¹, (1 − (θ/2) cot(θ/2))/θ² = 1/12 + θ²/720 + θ⁴/30240 +
+/// θ⁶/1209600 + θ⁸/47900160 + …, kept to θ⁸: for θ < [`LOG_SERIES_SINE`] the next term is
+/// below 1e-29.
+fn v_inverse_series(theta2: f64) -> f64 {
+    1.0 / 12.0
+        + theta2
+            * (1.0 / 720.0
+                + theta2 * (1.0 / 30240.0 + theta2 * (1.0 / 1209600.0 + theta2 / 47900160.0)))
 }
 
 /// Coefficients (sin θ/θ, (1 − cos θ)/θ², (θ − sin θ)/θ³) of the exponential maps, with their
@@ -179,15 +204,13 @@ fn log_so3_sin_cos(r: &Rotation3<f64>) -> (Vector3<f64>, f64, f64, f64) {
     let skew = vee(m);
     let s = skew.norm();
     let c = 0.5 * (m.trace() - 1.0);
+    if c >= 0.0 && s < LOG_SERIES_SINE {
+        let k = asin_over(s);
+        return (skew * k, s * k, s, c);
+    }
     let [theta] = crate::trig::atan2(&[s], &[c]);
     if c >= 0.0 {
-        let k = if theta < SERIES_ANGLE {
-            let t2 = theta * theta;
-            1.0 + t2 / 6.0 + 7.0 * t2 * t2 / 360.0
-        } else {
-            theta / s
-        };
-        return (skew * k, theta, s, c);
+        return (skew * (theta / s), theta, s, c);
     }
     let sym = (m + m.transpose()) * 0.5;
     let one_minus_c = 1.0 - c;
@@ -333,6 +356,38 @@ pub fn validate_pose(g: &Pose, what: &'static str) -> Result<Pose> {
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+
+    /// The log's series and closed forms agree across their switch at sin θ = 0.01.
+    #[test]
+    fn log_series_meet_the_closed_forms() {
+        for theta in [2e-3, 5e-3, 9.9e-3, 1e-2, 1.01e-2, 2e-2] {
+            let (s, c) = libm::sincos(theta);
+            let closed = libm::atan2(s, c) / s;
+            assert!(
+                (asin_over(s) / closed - 1.0).abs() <= 2.0 * f64::EPSILON,
+                "{theta}"
+            );
+            let (sh, ch) = libm::sincos(0.5 * theta);
+            let closed = (1.0 - 0.5 * theta * ch / sh) / (theta * theta);
+            // The closed form loses about 12·ε/θ² relative to the cancellation in 1 − (θ/2)cot(θ/2)
+            // (the series does not; at θ = 0.01 it matches a 40-digit evaluation to 1e-17).
+            let tol = 64.0 * f64::EPSILON / (theta * theta);
+            assert!(
+                (v_inverse_series(theta * theta) / closed - 1.0).abs() <= tol,
+                "{theta}"
+            );
+        }
+        let w = Vector3::new(0.3, -0.5, 0.8).normalize();
+        for theta in [9.99e-3, 1.001e-2] {
+            let g = Twist::new(Vector3::new(0.1, 0.2, -0.3), w * theta).exp();
+            let xi = Twist::log(&g);
+            assert!((xi.w - w * theta).norm() <= 1e-17, "{theta}");
+            assert!(
+                (xi.v - Vector3::new(0.1, 0.2, -0.3)).norm() <= 1e-15,
+                "{theta}"
+            );
+        }
+    }
 
     #[test]
     fn hat_vee_round_trip() {
