@@ -216,38 +216,19 @@ pub struct IkSolutions {
     radius: f64,
 }
 
+impl IkSolution {
+    /// What the unused entries of [`IkSolutions`] hold.
+    const PLACEHOLDER: Self = Self {
+        q: Joints::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+        branch: Branch {
+            shoulder: Shoulder::Left,
+            elbow: Elbow::Up,
+            wrist: Wrist::Up,
+        },
+    };
+}
+
 impl IkSolutions {
-    fn empty(radius: f64) -> Self {
-        let none = IkSolution {
-            q: Joints::zeros(),
-            branch: Branch {
-                shoulder: Shoulder::Left,
-                elbow: Elbow::Up,
-                wrist: Wrist::Up,
-            },
-        };
-        Self {
-            solutions: [none; 8],
-            len: 0,
-            unreachable: None,
-            radius,
-        }
-    }
-
-    /// Adds `s` unless it is the same as one already in, which `known_new` rules out.
-    #[inline(always)]
-    fn push(&mut self, s: IkSolution, known_new: bool) {
-        let same = |o: &IkSolution| (0..6).all(|i| same_angle(o.q[i], s.q[i]));
-        if known_new || !self.as_slice().iter().any(same) {
-            self.solutions[self.len] = s;
-            self.len += 1;
-        }
-    }
-
-    fn miss(&mut self, reason: Unreachable) {
-        self.unreachable.get_or_insert(reason);
-    }
-
     /// The solutions as a slice.
     pub fn as_slice(&self) -> &[IkSolution] {
         &self.solutions[..self.len]
@@ -341,22 +322,40 @@ impl Robot {
                 value: q6_preferred,
             });
         }
-        let mut out = IkSolutions::empty(pose.translation.vector.xy().norm());
-        let candidates = ur.ik_candidates(pose, q6_preferred, &mut out);
+        let mut unreachable = None;
+        let candidates = ur.ik_candidates(pose, q6_preferred, &mut unreachable);
         let squared = ur.verify(&candidates, pose);
+        // The slots returned, in order: verified, and not the same as one taken before.
         let distinct = candidates.distinct();
-        for (k, candidate) in candidates.iter() {
-            let (so3, r3) = squared[k];
+        let (mut taken, mut len) = ([0; 8], 0);
+        for (k, &(so3, r3)) in squared.iter().enumerate() {
+            if !candidates.present[k] {
+                continue;
+            }
             if within_verify_tol(so3) && within_verify_tol(r3) {
-                out.push(candidate, distinct);
+                if distinct || !taken[..len].iter().any(|&t| candidates.same(t, k)) {
+                    taken[len] = k;
+                    len += 1;
+                }
             } else {
-                out.miss(Unreachable::Inaccurate {
+                unreachable.get_or_insert(Unreachable::Inaccurate {
                     d_so3: so3.sqrt(),
                     d_r3: r3.sqrt(),
                 });
             }
         }
-        Ok(out)
+        Ok(IkSolutions {
+            solutions: std::array::from_fn(|n| {
+                if n < len {
+                    candidates.solution(taken[n])
+                } else {
+                    IkSolution::PLACEHOLDER
+                }
+            }),
+            len,
+            unreachable,
+            radius: pose.translation.vector.xy().norm(),
+        })
     }
 
     /// The solution nearest to `current` within the joint limits (see [`IkSolutions::nearest`]),
@@ -436,47 +435,56 @@ impl Candidates {
             && self.q3.iter().all(|&q3| !same_angle(q3, -q3))
     }
 
-    /// The present candidates with their slots.
+    /// Whether slots k and l are the same solution: within [`DUPLICATE_TOL`] in every joint.
+    fn same(&self, k: usize, l: usize) -> bool {
+        let (a, b) = (self.joints(k), self.joints(l));
+        (0..6).all(|i| same_angle(a[i], b[i]))
+    }
+
+    /// Slot k as a solution.
     #[inline(always)]
+    fn solution(&self, k: usize) -> IkSolution {
+        IkSolution {
+            q: self.joints(k),
+            branch: self.branch[k],
+        }
+    }
+
+    /// The present candidates with their slots.
+    #[cfg(test)]
     fn iter(&self) -> impl Iterator<Item = (usize, IkSolution)> + '_ {
-        (0..8).filter(|&k| self.present[k]).map(|k| {
-            (
-                k,
-                IkSolution {
-                    q: self.joints(k),
-                    branch: self.branch[k],
-                },
-            )
-        })
+        (0..8)
+            .filter(|&k| self.present[k])
+            .map(|k| (k, self.solution(k)))
     }
 }
 
-/// What one shoulder fixes: joint 1, the wrist as solved (the other wrist branch is its flip
-/// (q₅, q₆, q₂₃₄) → (−q₅, q₆ + π, q₂₃₄ + π)), and the shoulder label.
-#[derive(Clone, Copy)]
-struct ShoulderWrist {
-    c1: f64,
-    s1: f64,
-    shoulder: Shoulder,
-    c5: f64,
-    s5: f64,
-    c6: f64,
-    s6: f64,
+/// What the two shoulders fix, side by side (shoulder i in lane i): joint 1, the wrist as
+/// solved (the other wrist branch is its flip (q₅, q₆, q₂₃₄) → (−q₅, q₆ + π, q₂₃₄ + π)), and
+/// the shoulder label.
+struct Shoulders {
+    c1: [f64; 2],
+    s1: [f64; 2],
+    label: [Shoulder; 2],
+    c5: [f64; 2],
+    s5: [f64; 2],
+    c6: [f64; 2],
+    s6: [f64; 2],
     /// sin q₅ ≈ 0: q₆ is the preferred value.
-    singular: bool,
-    c234: f64,
-    s234: f64,
+    singular: [bool; 2],
+    c234: [f64; 2],
+    s234: [f64; 2],
 }
 
-/// The planar 2R arm of one shoulder and wrist branch, reaching wrist 1 at (x, y).
-#[derive(Clone, Copy)]
-struct Arm {
-    x: f64,
-    y: f64,
-    c3: f64,
-    s3: f64,
-    reachable: bool,
-    wrist: Wrist,
+/// The planar 2R arms of the four shoulder and wrist branches side by side (arm j = 2i + w
+/// in lane j), arm j reaching wrist 1 at (x[j], y[j]).
+struct Arms {
+    x: [f64; 4],
+    y: [f64; 4],
+    c3: [f64; 4],
+    s3: [f64; 4],
+    reachable: [bool; 4],
+    wrist: [Wrist; 4],
 }
 
 /// The batched `atan2`: q₁, q₅, q₆, q₂₃₄ of each shoulder, then φ, β, q₃ of each arm.
@@ -496,96 +504,116 @@ const fn arm_angle(n: usize, j: usize) -> usize {
     2 * SHOULDER_ANGLES + 4 * n + j
 }
 
+/// `[f(0), …, f(N − 1)]`: one value a lane.
+#[inline(always)]
+fn lanes<const N: usize>(f: impl FnMut(usize) -> f64) -> [f64; N] {
+    std::array::from_fn(f)
+}
+
+/// +1 for arm j's wrist as solved, −1 for its flip.
+fn flip(j: usize) -> f64 {
+    if j & 1 == 0 { 1.0 } else { -1.0 }
+}
+
 impl UrGeometry {
-    /// The unverified candidates (see the module docs); obstacles are recorded in `out`.
+    /// The unverified candidates (see the module docs); the first obstacle met goes to
+    /// `unreachable` unless one is there.
     ///
     /// Sines and cosines are carried algebraically from the pose; the 20 distinct angles (q₁,
     /// q₅, q₆ and q₂₃₄ of each shoulder, φ, β and q₃ of each arm) come from one batched
     /// [`trig::atan2`].
-    fn ik_candidates(&self, pose: &Pose, q6_preferred: f64, out: &mut IkSolutions) -> Candidates {
+    fn ik_candidates(
+        &self,
+        pose: &Pose,
+        q6_preferred: f64,
+        unreachable: &mut Option<Unreachable>,
+    ) -> Candidates {
         use std::f64::consts::PI;
-        let mut found = Candidates::none();
         let r = pose.rotation.matrix();
         let z6: Vector3<f64> = r.column(2).into();
         let p5 = pose.translation.vector - z6 * self.d6;
         let rho = (p5.x * p5.x + p5.y * p5.y).sqrt();
         // Rounding can put ρ a hair below |d₄| on the shoulder singularity itself.
         if rho < self.d4.abs() - REACH_TOL || rho == 0.0 {
-            out.miss(Unreachable::WristNearBaseAxis {
+            unreachable.get_or_insert(Unreachable::WristNearBaseAxis {
                 distance: rho,
                 min: self.d4.abs(),
             });
-            return found;
+            return Candidates::none();
         }
-        let wrists = self.shoulder_wrists(pose, &p5, rho, q6_preferred);
-        let arms: [Arm; 4] = std::array::from_fn(|j| {
-            let (w, flip) = (&wrists[j / 2], if j % 2 == 0 { 1.0 } else { -1.0 });
-            self.arm(&p5, w, flip * w.c234, flip * w.s234, out)
-        });
+        let sh = self.shoulders(pose, &p5, rho, q6_preferred);
+        let arms = self.arms(&p5, &sh, unreachable);
         // Each kind of angle for both shoulders (or all four arms) side by side, so that the
         // arguments are computed and stored in pairs.
-        let argument = |m: usize| {
-            if m < 2 * SHOULDER_ANGLES {
-                let w = &wrists[m % 2];
-                [(w.s1, w.c1), (w.s5, w.c5), (w.s6, w.c6), (w.s234, w.c234)][m / 2]
-            } else {
-                let (n, a) = ((m - 2 * SHOULDER_ANGLES) / 4, &arms[m % 4]);
-                [
-                    (a.y, a.x),
-                    (self.a3 * a.s3, self.a2 + self.a3 * a.c3),
-                    (a.s3, a.c3),
-                ][n]
-            }
-        };
-        let ys: [f64; ANGLES] = std::array::from_fn(|m| argument(m).0);
-        let xs: [f64; ANGLES] = std::array::from_fn(|m| argument(m).1);
-        let angles = trig::atan2(&ys, &xs);
-        for (i, w) in wrists.iter().enumerate() {
-            let [q1, q5, q6, _] = std::array::from_fn(|n| angles[shoulder_angle(n, i)]);
-            let q6 = if w.singular { q6_preferred } else { q6 };
-            found.q1[i] = wrap(q1);
-            found.q5[i] = q5;
-            found.q6[2 * i] = wrap(q6);
-            found.q6[2 * i + 1] = wrap(q6 + PI);
+        let (mut ys, mut xs) = ([0.0; ANGLES], [0.0; ANGLES]);
+        for (n, (y, x)) in [
+            (sh.s1, sh.c1),
+            (sh.s5, sh.c5),
+            (sh.s6, sh.c6),
+            (sh.s234, sh.c234),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            ys[shoulder_angle(n, 0)..][..2].copy_from_slice(&y);
+            xs[shoulder_angle(n, 0)..][..2].copy_from_slice(&x);
         }
-        for (j, arm) in arms.iter().enumerate() {
-            let (i, flipped) = (j / 2, j % 2 == 1);
-            let q234 = angles[shoulder_angle(3, i)] + if flipped { PI } else { 0.0 };
-            let [phi, beta, q3] = std::array::from_fn(|n| angles[arm_angle(n, j)]);
-            found.q3[j] = q3;
-            let outward = if arm.x >= 0.0 { 1.0 } else { -1.0 };
-            for e in 0..2 {
-                let k = 2 * j + e;
-                // q₂ = φ − β; the other elbow negates q₃ and β.
-                let (_, sign) = Candidates::signs(k);
-                let (q2, q3) = (phi - sign * beta, sign * q3);
-                found.q2[k] = wrap(q2);
-                found.q4[k] = wrap(q234 - q2 - q3);
-                let elbow = if -outward * self.a2 * self.a3 * sign * arm.s3 > 0.0 {
+        let beta_y: [f64; 4] = std::array::from_fn(|j| self.a3 * arms.s3[j]);
+        let beta_x: [f64; 4] = std::array::from_fn(|j| self.a2 + self.a3 * arms.c3[j]);
+        for (n, (y, x)) in [(arms.y, arms.x), (beta_y, beta_x), (arms.s3, arms.c3)]
+            .into_iter()
+            .enumerate()
+        {
+            ys[arm_angle(n, 0)..][..4].copy_from_slice(&y);
+            xs[arm_angle(n, 0)..][..4].copy_from_slice(&x);
+        }
+        let angles = trig::atan2(&ys, &xs);
+        let q6: [f64; 2] = std::array::from_fn(|i| {
+            if sh.singular[i] {
+                q6_preferred
+            } else {
+                angles[shoulder_angle(2, i)]
+            }
+        });
+        // Slot k = 2j + e: q₂ = φ − β; the other elbow negates q₃ and β.
+        let q2: [f64; 8] = std::array::from_fn(|k| {
+            let (j, (_, sign)) = (k / 2, Candidates::signs(k));
+            angles[arm_angle(0, j)] - sign * angles[arm_angle(1, j)]
+        });
+        Candidates {
+            q1: std::array::from_fn(|i| wrap(angles[shoulder_angle(0, i)])),
+            q5: std::array::from_fn(|i| angles[shoulder_angle(1, i)]),
+            q6: std::array::from_fn(|j| wrap(q6[j / 2] + if j % 2 == 1 { PI } else { 0.0 })),
+            q3: std::array::from_fn(|j| angles[arm_angle(2, j)]),
+            q2: q2.map(wrap),
+            q4: std::array::from_fn(|k| {
+                let (j, (_, sign)) = (k / 2, Candidates::signs(k));
+                let q234 = angles[shoulder_angle(3, j / 2)] + if j % 2 == 1 { PI } else { 0.0 };
+                wrap(q234 - q2[k] - sign * angles[arm_angle(2, j)])
+            }),
+            branch: std::array::from_fn(|k| {
+                let (j, (_, sign)) = (k / 2, Candidates::signs(k));
+                let outward = if arms.x[j] >= 0.0 { 1.0 } else { -1.0 };
+                let elbow = if -outward * self.a2 * self.a3 * sign * arms.s3[j] > 0.0 {
                     Elbow::Up
                 } else {
                     Elbow::Down
                 };
-                found.branch[k] = Branch {
-                    shoulder: wrists[i].shoulder,
+                Branch {
+                    shoulder: sh.label[j / 2],
                     elbow,
-                    wrist: arm.wrist,
-                };
-                found.present[k] = arm.reachable;
-            }
+                    wrist: arms.wrist[j],
+                }
+            }),
+            present: std::array::from_fn(|k| arms.reachable[k / 2]),
         }
-        found
     }
 
     /// Both shoulders (q₁ = ψ + α and ψ + π − α, with (cos ψ, sin ψ) = p₅xy/ρ and
-    /// sin α = d₄/ρ) and the wrist each fixes (steps 1 to 4 of the module docs).
-    fn shoulder_wrists(
-        &self,
-        pose: &Pose,
-        p5: &Vector3<f64>,
-        rho: f64,
-        q6_preferred: f64,
-    ) -> [ShoulderWrist; 2] {
+    /// sin α = d₄/ρ) and the wrist each fixes (steps 1 to 4 of the module docs), computed
+    /// lane by lane.
+    #[inline(always)]
+    fn shoulders(&self, pose: &Pose, p5: &Vector3<f64>, rho: f64, q6_preferred: f64) -> Shoulders {
         let r = pose.rotation.matrix();
         let (x6, y6, z6): (Vector3<f64>, Vector3<f64>, Vector3<f64>) =
             (r.column(0).into(), r.column(1).into(), r.column(2).into());
@@ -593,90 +621,98 @@ impl UrGeometry {
         let (c_psi, s_psi) = (p5.x * inv_rho, p5.y * inv_rho);
         let s_alpha = (self.d4 * inv_rho).clamp(-1.0, 1.0);
         let c_alpha = (1.0 - s_alpha * s_alpha).sqrt();
-        let shoulders = [
-            (
-                c_psi * c_alpha - s_psi * s_alpha,
-                s_psi * c_alpha + c_psi * s_alpha,
-            ),
-            (
-                -(c_psi * c_alpha + s_psi * s_alpha),
-                -(s_psi * c_alpha - c_psi * s_alpha),
-            ),
+        let c1 = [
+            c_psi * c_alpha - s_psi * s_alpha,
+            -(c_psi * c_alpha + s_psi * s_alpha),
         ];
-        shoulders.map(|(c1, s1)| {
-            let x1 = Vector3::new(c1, s1, 0.0);
-            let z1 = Vector3::new(s1, -c1, 0.0);
-            let shoulder = if self.d4 * p5.dot(&x1) < 0.0 {
-                Shoulder::Left
-            } else {
-                Shoulder::Right
-            };
-            let c5 = z6.dot(&z1);
-            let (a, b) = (z6.dot(&x1), z6.z);
-            let s5 = (a * a + b * b).sqrt();
-            let singular = s5 < WRIST_SINGULAR_TOL;
-            let (s6, c6) = if singular {
-                libm::sincos(q6_preferred)
-            } else {
-                let (s, c) = (-z1.dot(&y6), z1.dot(&x6));
-                let h = (s * s + c * c).sqrt();
-                (s / h, c / h)
-            };
-            let x4 = (x6 * c6 - y6 * s6) * c5 - z6 * s5;
-            ShoulderWrist {
-                c1,
-                s1,
-                shoulder,
-                c5,
-                s5,
-                c6,
-                s6,
-                singular,
-                c234: x4.dot(&x1),
-                s234: x4.z,
+        let s1 = [
+            s_psi * c_alpha + c_psi * s_alpha,
+            -(s_psi * c_alpha - c_psi * s_alpha),
+        ];
+        let x1 = |i: usize| Vector3::new(c1[i], s1[i], 0.0);
+        let z1 = |i: usize| Vector3::new(s1[i], -c1[i], 0.0);
+        let c5 = lanes::<2>(|i| z6.dot(&z1(i)));
+        let s5 = lanes::<2>(|i| {
+            let (a, b) = (z6.dot(&x1(i)), z6.z);
+            (a * a + b * b).sqrt()
+        });
+        let singular = s5.map(|s5| s5 < WRIST_SINGULAR_TOL);
+        let (s, c) = (
+            lanes::<2>(|i| -z1(i).dot(&y6)),
+            lanes::<2>(|i| z1(i).dot(&x6)),
+        );
+        let h = lanes::<2>(|i| (s[i] * s[i] + c[i] * c[i]).sqrt());
+        let (mut s6, mut c6) = (lanes::<2>(|i| s[i] / h[i]), lanes::<2>(|i| c[i] / h[i]));
+        if singular[0] || singular[1] {
+            let (s, c) = libm::sincos(q6_preferred);
+            for i in (0..2).filter(|&i| singular[i]) {
+                (s6[i], c6[i]) = (s, c);
             }
-        })
+        }
+        let x4 = |i: usize| (x6 * c6[i] - y6 * s6[i]) * c5[i] - z6 * s5[i];
+        Shoulders {
+            c1,
+            s1,
+            label: std::array::from_fn(|i| {
+                if self.d4 * p5.dot(&x1(i)) < 0.0 {
+                    Shoulder::Left
+                } else {
+                    Shoulder::Right
+                }
+            }),
+            c5,
+            s5,
+            c6,
+            s6,
+            singular,
+            c234: lanes::<2>(|i| x4(i).dot(&x1(i))),
+            s234: lanes::<2>(|i| x4(i).z),
+        }
     }
 
-    /// The planar 2R arm of one shoulder and wrist branch (cos and sin of its q₂₃₄ given):
-    /// wrist 1 at p₄ = p₅ − d₅z₄ with z₄ = (s₂₃₄, −c₂₃₄, 0) in frame 1, q₃ by the law of
-    /// cosines (both elbows; none beyond reach), and the wrist label.
-    fn arm(
+    /// The planar 2R arms of both shoulders and wrist branches, lane by lane: wrist 1 at
+    /// p₄ = p₅ − d₅z₄ with z₄ = (s₂₃₄, −c₂₃₄, 0) in frame 1, q₃ by the law of cosines (both
+    /// elbows; none beyond reach, recorded in `unreachable`), and the wrist label.
+    #[inline(always)]
+    fn arms(
         &self,
         p5: &Vector3<f64>,
-        w: &ShoulderWrist,
-        c234: f64,
-        s234: f64,
-        out: &mut IkSolutions,
-    ) -> Arm {
-        let x = p5.x * w.c1 + p5.y * w.s1 - self.d5 * s234;
-        let y = p5.z - self.d1 + self.d5 * c234;
-        let c3 =
-            (x * x + y * y - self.a2 * self.a2 - self.a3 * self.a3) / (2.0 * self.a2 * self.a3);
-        let reachable = c3.abs() <= 1.0 + REACH_TOL;
-        if !reachable {
+        sh: &Shoulders,
+        unreachable: &mut Option<Unreachable>,
+    ) -> Arms {
+        let c234 = lanes::<4>(|j| flip(j) * sh.c234[j / 2]);
+        let s234 = lanes::<4>(|j| flip(j) * sh.s234[j / 2]);
+        let x = lanes::<4>(|j| p5.x * sh.c1[j / 2] + p5.y * sh.s1[j / 2] - self.d5 * s234[j]);
+        let y = lanes::<4>(|j| p5.z - self.d1 + self.d5 * c234[j]);
+        let c3 = lanes::<4>(|j| {
+            (x[j] * x[j] + y[j] * y[j] - self.a2 * self.a2 - self.a3 * self.a3)
+                / (2.0 * self.a2 * self.a3)
+        });
+        let reachable = c3.map(|c3| c3.abs() <= 1.0 + REACH_TOL);
+        if let Some(j) = (0..4).find(|&j| !reachable[j]) {
             let reach = (self.a2.abs() - self.a3.abs()).abs();
-            out.miss(Unreachable::ElbowOutOfReach {
-                distance: (x * x + y * y).sqrt(),
+            unreachable.get_or_insert(Unreachable::ElbowOutOfReach {
+                distance: (x[j] * x[j] + y[j] * y[j]).sqrt(),
                 min: reach,
                 max: self.a2.abs() + self.a3.abs(),
             });
         }
-        let c3 = c3.clamp(-1.0, 1.0);
-        let outward = if x >= 0.0 { 1.0 } else { -1.0 };
-        let level = c234.abs() <= LABEL_TOL;
-        let wrist = if -c234 > LABEL_TOL || (level && outward * s234 > 0.0) {
-            Wrist::Up
-        } else {
-            Wrist::Down
-        };
-        Arm {
+        let c3 = c3.map(|c3| c3.clamp(-1.0, 1.0));
+        Arms {
             x,
             y,
             c3,
-            s3: (1.0 - c3 * c3).sqrt(),
+            s3: c3.map(|c3| (1.0 - c3 * c3).sqrt()),
             reachable,
-            wrist,
+            wrist: std::array::from_fn(|j| {
+                let outward = if x[j] >= 0.0 { 1.0 } else { -1.0 };
+                let level = c234[j].abs() <= LABEL_TOL;
+                if -c234[j] > LABEL_TOL || (level && outward * s234[j] > 0.0) {
+                    Wrist::Up
+                } else {
+                    Wrist::Down
+                }
+            }),
         }
     }
 
@@ -838,8 +874,7 @@ mod tests {
         let ur = UrGeometry::UR5;
         for q in configurations() {
             let goal = ur.fk(&q);
-            let mut out = IkSolutions::empty(0.0);
-            let c = ur.ik_candidates(&goal, q[5], &mut out);
+            let c = ur.ik_candidates(&goal, q[5], &mut None);
             assert_verify_is_fk(&ur, &c, &goal);
         }
     }
@@ -849,8 +884,7 @@ mod tests {
         let ur = UrGeometry::UR5;
         let q = Joints::new(0.1, -1.2, 1.4, -1.8, -1.4, 0.3);
         let goal = ur.fk(&q);
-        let mut out = IkSolutions::empty(0.0);
-        let exact = ur.ik_candidates(&goal, q[5], &mut out);
+        let exact = ur.ik_candidates(&goal, q[5], &mut None);
         let within = |(r, p): (f64, f64)| within_verify_tol(r) && within_verify_tol(p);
         assert!(ur.verify(&exact, &goal).into_iter().all(within));
         type Corrupt = fn(&mut Candidates);
