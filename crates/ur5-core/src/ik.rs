@@ -314,7 +314,14 @@ impl Robot {
             model: self.name.clone(),
         })?;
         // Solve for the nearest rigid pose, so that a rotation off SO(3) by rounding still verifies.
-        let pose = &validate_pose(pose, "pose")?;
+        let rigid = validate_pose(pose, "pose")?;
+        // Unless its rotation was projected, the caller's own pose is read from here on: the
+        // solver's loads then need not wait for the copy's stores.
+        let pose = if rigid.rotation.matrix() == pose.rotation.matrix() {
+            pose
+        } else {
+            &rigid
+        };
         if !q6_preferred.is_finite() {
             return Err(Error::NonFiniteJoint {
                 what: "q6_preferred",
@@ -325,8 +332,25 @@ impl Robot {
         let mut unreachable = None;
         let candidates = ur.ik_candidates(pose, q6_preferred, &mut unreachable);
         let squared = ur.verify(&candidates, pose);
-        // The slots returned, in order: verified, and not the same as one taken before.
         let distinct = candidates.distinct();
+        let radius = pose.translation.vector.xy().norm();
+        // The common case, tested without branches: all eight slots present, clearly within
+        // the tolerance and distinct, so all are returned in order.
+        let all = (0..8).fold(distinct, |all, k| {
+            let (so3, r3) = squared[k];
+            all & candidates.present[k]
+                & (so3 <= CLEARLY_WITHIN_SQUARED)
+                & (r3 <= CLEARLY_WITHIN_SQUARED)
+        });
+        if all {
+            return Ok(IkSolutions {
+                solutions: std::array::from_fn(|k| candidates.solution(k)),
+                len: 8,
+                unreachable,
+                radius,
+            });
+        }
+        // The slots returned, in order: verified, and not the same as one taken before.
         let (mut taken, mut len) = ([0; 8], 0);
         for (k, &(so3, r3)) in squared.iter().enumerate() {
             if !candidates.present[k] {
@@ -354,7 +378,7 @@ impl Robot {
             }),
             len,
             unreachable,
-            radius: pose.translation.vector.xy().norm(),
+            radius,
         })
     }
 
@@ -576,21 +600,23 @@ impl UrGeometry {
             }
         });
         // Slot k = 2j + e: q₂ = φ − β; the other elbow negates q₃ and β.
-        let q2: [f64; 8] = std::array::from_fn(|k| {
+        let q2 = lanes::<8>(|k| {
             let (j, (_, sign)) = (k / 2, Candidates::signs(k));
             angles[arm_angle(0, j)] - sign * angles[arm_angle(1, j)]
         });
+        // Every kind of angle is wrapped as whole rows, so that it is stored as vectors: the
+        // check loads them as such.
         Candidates {
-            q1: std::array::from_fn(|i| wrap(angles[shoulder_angle(0, i)])),
-            q5: std::array::from_fn(|i| angles[shoulder_angle(1, i)]),
-            q6: std::array::from_fn(|j| wrap(q6[j / 2] + if j % 2 == 1 { PI } else { 0.0 })),
-            q3: std::array::from_fn(|j| angles[arm_angle(2, j)]),
-            q2: q2.map(wrap),
-            q4: std::array::from_fn(|k| {
+            q1: wrap_all([angles[shoulder_angle(0, 0)], angles[shoulder_angle(0, 1)]]),
+            q5: [angles[shoulder_angle(1, 0)], angles[shoulder_angle(1, 1)]],
+            q6: wrap_all([q6[0], q6[0] + PI, q6[1], q6[1] + PI]),
+            q3: lanes::<4>(|j| angles[arm_angle(2, j)]),
+            q2: wrap_all(q2),
+            q4: wrap_all(lanes::<8>(|k| {
                 let (j, (_, sign)) = (k / 2, Candidates::signs(k));
                 let q234 = angles[shoulder_angle(3, j / 2)] + if j % 2 == 1 { PI } else { 0.0 };
-                wrap(q234 - q2[k] - sign * angles[arm_angle(2, j)])
-            }),
+                q234 - q2[k] - sign * angles[arm_angle(2, j)]
+            })),
             branch: std::array::from_fn(|k| {
                 let (j, (_, sign)) = (k / 2, Candidates::signs(k));
                 let outward = if arms.x[j] >= 0.0 { 1.0 } else { -1.0 };
@@ -636,7 +662,7 @@ impl UrGeometry {
             let (a, b) = (z6.dot(&x1(i)), z6.z);
             (a * a + b * b).sqrt()
         });
-        let singular = s5.map(|s5| s5 < WRIST_SINGULAR_TOL);
+        let singular = [0, 1].map(|i| s5[i] < WRIST_SINGULAR_TOL);
         let (s, c) = (
             lanes::<2>(|i| -z1(i).dot(&y6)),
             lanes::<2>(|i| z1(i).dot(&x6)),
@@ -727,17 +753,14 @@ impl UrGeometry {
     /// Returns (d_SO3², d_R3²); absent slots get (∞, ∞).
     fn verify(&self, candidates: &Candidates, goal: &Pose) -> [(f64, f64); 8] {
         let c = candidates;
-        let mut angles = [0.0; 28];
-        for (range, values) in [
-            (0..2, &c.q1[..]),
-            (2..4, &c.q5[..]),
-            (4..8, &c.q6[..]),
-            (8..12, &c.q3[..]),
-            (12..20, &c.q2[..]),
-            (20..28, &c.q4[..]),
-        ] {
-            angles[range].copy_from_slice(values);
-        }
+        let angles: [f64; 28] = std::array::from_fn(|m| match m {
+            0..2 => c.q1[m],
+            2..4 => c.q5[m - 2],
+            4..8 => c.q6[m - 4],
+            8..12 => c.q3[m - 8],
+            12..20 => c.q2[m - 12],
+            _ => c.q4[m - 20],
+        });
         let (sin, cos) = trig::sin_cos(&angles);
         // Joints 2 to 6 of every slot, built joint by joint (whole rows, so that they are
         // written as vectors).
@@ -808,10 +831,14 @@ impl FrameOneGoal {
     }
 }
 
-/// Whether a squared distance d² has d ≤ [`IK_VERIFY_TOL`]. Below 0.99·tol² that holds without
-/// the square root (√ is monotone and correctly rounded); otherwise d is taken.
+/// A squared distance at most this is within [`IK_VERIFY_TOL`] without the square root (√ is
+/// monotone and correctly rounded, and 0.99 leaves a wide margin for the rounding of tol²).
+const CLEARLY_WITHIN_SQUARED: f64 = 0.99 * IK_VERIFY_TOL * IK_VERIFY_TOL;
+
+/// Whether a squared distance d² has d ≤ [`IK_VERIFY_TOL`]: at most
+/// [`CLEARLY_WITHIN_SQUARED`] without the square root, otherwise d is taken.
 fn within_verify_tol(squared: f64) -> bool {
-    squared <= 0.99 * IK_VERIFY_TOL * IK_VERIFY_TOL || squared.sqrt() <= IK_VERIFY_TOL
+    squared <= CLEARLY_WITHIN_SQUARED || squared.sqrt() <= IK_VERIFY_TOL
 }
 
 /// Whether two angles in [−π, π] are within [`DUPLICATE_TOL`] modulo 2π: |wrap(a − b)| is the
@@ -836,6 +863,27 @@ fn wrap(x: f64) -> f64 {
         y
     } else {
         wrap_angle(x)
+    }
+}
+
+/// [`wrap`] of every lane, the lanes side by side: the one subtraction or addition of 2π
+/// taken by selects, and [`wrap`] lane by lane where that does not suffice.
+#[inline(always)]
+fn wrap_all<const N: usize>(x: [f64; N]) -> [f64; N] {
+    use std::f64::consts::{PI, TAU};
+    let y = lanes::<N>(|i| {
+        if x[i] > PI {
+            x[i] - TAU
+        } else if x[i] < -PI {
+            x[i] + TAU
+        } else {
+            x[i]
+        }
+    });
+    if y.iter().fold(true, |ok, y| ok & (-PI..=PI).contains(y)) {
+        y
+    } else {
+        x.map(wrap)
     }
 }
 
