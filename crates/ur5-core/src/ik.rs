@@ -783,32 +783,38 @@ impl UrGeometry {
         let co: [[f64; 8]; 5] =
             std::array::from_fn(|n| std::array::from_fn(|k| cos[slot_angle(n, k).0]));
         let tool = self.tool_in_frame_one(&s, &co);
-        let mut squared = [(f64::INFINITY, f64::INFINITY); 8];
+        // Each shoulder's four slots side by side (so that the sums vectorise), each summed
+        // over n, then v; the absent slots are masked afterwards.
+        let (mut rotation, mut position) = ([0.0; 8], [0.0; 8]);
         for i in 0..2 {
             let g = FrameOneGoal::new(goal, self.d1, cos[i], sin[i]).0;
-            // The shoulder's four slots side by side (so that the sums vectorise), each summed
-            // over n, then v.
             let slots = 4 * i..4 * i + 4;
-            let (mut rotation, mut position) = ([0.0; 4], [0.0; 4]);
             for n in 0..3 {
                 for v in 0..3 {
-                    for (sum, t) in rotation.iter_mut().zip(&tool[v][n][slots.clone()]) {
+                    for (sum, t) in rotation[slots.clone()]
+                        .iter_mut()
+                        .zip(&tool[v][n][slots.clone()])
+                    {
                         let d = t - g[v][n];
                         *sum += d * d;
                     }
                 }
-                for (sum, t) in position.iter_mut().zip(&tool[3][n][slots.clone()]) {
+                for (sum, t) in position[slots.clone()]
+                    .iter_mut()
+                    .zip(&tool[3][n][slots.clone()])
+                {
                     let d = t - g[3][n];
                     *sum += d * d;
                 }
             }
-            for (l, k) in slots.enumerate() {
-                if c.present[k] {
-                    squared[k] = (rotation[l], position[l]);
-                }
-            }
         }
-        squared
+        std::array::from_fn(|k| {
+            if c.present[k] {
+                (rotation[k], position[k])
+            } else {
+                (f64::INFINITY, f64::INFINITY)
+            }
+        })
     }
 }
 

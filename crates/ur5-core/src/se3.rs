@@ -282,6 +282,10 @@ fn check_finite<const R: usize, const C: usize>(
     m: &SMatrix<f64, R, C>,
     what: &'static str,
 ) -> Result<()> {
+    // Tested without branches first: finite is the common case.
+    if m.iter().fold(true, |finite, x| finite & x.is_finite()) {
+        return Ok(());
+    }
     match m.iter().position(|x| !x.is_finite()) {
         // Entries are stored column by column.
         Some(i) => Err(Error::NonFinitePose {
@@ -298,7 +302,18 @@ fn check_finite<const R: usize, const C: usize>(
 /// deviation ‖RᵀR − I‖.
 fn check_rotation(r: &Matrix3<f64>, what: &'static str) -> Result<f64> {
     check_finite(r, what)?;
-    let deviation = (r.transpose() * r - Matrix3::identity()).norm();
+    // (RᵀR − I)ᵢⱼ = cᵢ·cⱼ − δᵢⱼ for the columns cᵢ, and the Frobenius norm column by column:
+    // the sums in nalgebra's order, so the value is that of
+    // `(r.transpose() * r - Matrix3::identity()).norm()` to the bit.
+    let gram = |i: usize, j: usize| {
+        let d = (r[(0, i)] * r[(0, j)] + r[(1, i)] * r[(1, j)]) + r[(2, i)] * r[(2, j)];
+        if i == j { d - 1.0 } else { d }
+    };
+    let column = |j: usize| {
+        let (a, b, c) = (gram(0, j), gram(1, j), gram(2, j));
+        (a * a + b * b) + c * c
+    };
+    let deviation = ((column(0) + column(1)) + column(2)).sqrt();
     let det = r.determinant();
     if deviation > ORTHONORMAL_TOL || det <= 0.0 {
         return Err(Error::NotRotation {
