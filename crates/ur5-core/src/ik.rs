@@ -309,7 +309,29 @@ impl Robot {
     /// wrist branch (the flipped branch has it + π); pass the current q₆. A rotation off SO(3)
     /// within [`ORTHONORMAL_TOL`](crate::se3::ORTHONORMAL_TOL) is solved for its projection. Errors only for invalid input: a non-finite or non-rigid pose, a
     /// non-finite `q6_preferred`, a model without UR geometry.
+    ///
+    /// On an x86-64 CPU with AVX2 the same arithmetic runs compiled for AVX2 (four lanes where
+    /// SSE2 has two); the answer is bit for bit the same, as no operation is fused or reordered.
     pub fn ik(&self, pose: &Pose, q6_preferred: f64) -> Result<IkSolutions> {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: `ik_avx2` needs only AVX2, which the CPU has: detected just above.
+            #[allow(unsafe_code)]
+            return unsafe { self.ik_avx2(pose, q6_preferred) };
+        }
+        self.ik_portable(pose, q6_preferred)
+    }
+
+    /// [`Robot::ik`] compiled for AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn ik_avx2(&self, pose: &Pose, q6_preferred: f64) -> Result<IkSolutions> {
+        self.ik_portable(pose, q6_preferred)
+    }
+
+    /// [`Robot::ik`] for any CPU, inlined into [`Robot::ik_avx2`] to be compiled for AVX2 there.
+    #[inline(always)]
+    fn ik_portable(&self, pose: &Pose, q6_preferred: f64) -> Result<IkSolutions> {
         let ur = self.ur.as_ref().ok_or_else(|| Error::IkUnavailable {
             model: self.name.clone(),
         })?;
@@ -546,6 +568,7 @@ impl UrGeometry {
     /// Sines and cosines are carried algebraically from the pose; the 20 distinct angles (q₁,
     /// q₅, q₆ and q₂₃₄ of each shoulder, φ, β and q₃ of each arm) come from one batched
     /// [`trig::atan2`].
+    #[inline(always)]
     fn ik_candidates(
         &self,
         pose: &Pose,
@@ -751,6 +774,7 @@ impl UrGeometry {
     /// (the goal rotated by the candidate's own joint 1 once per shoulder; the distances do not
     /// depend on the frame). Nothing from the solver's algebra enters but the returned angles.
     /// Returns (d_SO3², d_R3²); absent slots get (∞, ∞).
+    #[inline(always)]
     fn verify(&self, candidates: &Candidates, goal: &Pose) -> [(f64, f64); 8] {
         let c = candidates;
         let angles: [f64; 28] = std::array::from_fn(|m| match m {
@@ -921,6 +945,73 @@ mod tests {
                 "{k}: {errors:?} {d_r3:e}"
             );
         }
+    }
+
+    /// Poses of every kind [`Robot::ik`] meets: generic, wrist-singular (q₅ = 0, π), stretched
+    /// and folded arms (q₃ = 0, π), the shoulder singularity, and random poses (mostly
+    /// unreachable), each also 1e-10 off SO(3).
+    fn poses_of_every_kind() -> Vec<Pose> {
+        use rand::{RngExt, SeedableRng};
+        let ur = UrGeometry::UR5;
+        let mut configurations: Vec<Joints> = configurations().collect();
+        for (n, q) in configurations.clone().into_iter().take(100).enumerate() {
+            let mut q = q;
+            q[4] = if n % 2 == 0 {
+                0.0
+            } else {
+                std::f64::consts::PI
+            };
+            q[2] = if n % 3 == 0 { 0.0 } else { q[2] };
+            configurations.push(q);
+        }
+        configurations.push(Joints::new(0.3, -2.1480205381021324, 1.0, 0.3, 0.8, 0.2));
+        let mut poses: Vec<Pose> = configurations.iter().map(|q| ur.fk(q)).collect();
+        let mut rng = rand_xorshift::XorShiftRng::seed_from_u64(2);
+        for _ in 0..500 {
+            let axis = Vector3::from_fn(|_, _| rng.random_range(-1.0..1.0));
+            let at = Vector3::from_fn(|_, _| rng.random_range(-1.0..1.0));
+            poses.push(Pose::from_parts(
+                at.into(),
+                nalgebra::Rotation3::from_scaled_axis(axis * 3.0),
+            ));
+        }
+        let off_so3: Vec<Pose> = poses
+            .iter()
+            .map(|p| {
+                let mut m = p.rotation.into_inner();
+                m[(0, 1)] += 1e-10;
+                Pose::from_parts(p.translation, nalgebra::Rotation3::from_matrix_unchecked(m))
+            })
+            .collect();
+        poses.extend(off_so3);
+        poses
+    }
+
+    /// [`Robot::ik`] as dispatched (compiled for AVX2 where the CPU has it) answers bit for bit
+    /// as the portable build of the same code.
+    #[test]
+    fn dispatched_ik_is_the_portable_ik_bit_for_bit() {
+        let robot = Robot::ur5();
+        let (mut eight, mut empty) = (0, 0);
+        for pose in poses_of_every_kind() {
+            for q6 in [0.0, 1.3] {
+                let a = robot.ik(&pose, q6).unwrap();
+                let b = robot.ik_portable(&pose, q6).unwrap();
+                assert_eq!(a.len(), b.len(), "{pose:?}");
+                assert_eq!(
+                    format!("{:?}", a.unreachable()),
+                    format!("{:?}", b.unreachable())
+                );
+                assert_eq!(a.radius.to_bits(), b.radius.to_bits());
+                for (x, y) in a.iter().zip(&b) {
+                    assert_eq!(x.branch, y.branch);
+                    assert_eq!(x.q.map(f64::to_bits), y.q.map(f64::to_bits), "{pose:?}");
+                }
+                eight += usize::from(a.len() == 8);
+                empty += usize::from(a.is_empty());
+            }
+        }
+        assert!(eight > 500 && empty > 500, "{eight} {empty}");
     }
 
     #[test]

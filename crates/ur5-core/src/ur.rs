@@ -131,6 +131,7 @@ impl UrGeometry {
     /// that it vectorises, from the sines and cosines of joints 2 to 6 (`sin[i][k]` is
     /// sin qᵢ₊₂ of configuration k). The result is x₆, y₆, z₆ and p₆ − p₁ as
     /// `[vector][component][k]`, components along (x₁, y₁, z₁).
+    #[inline(always)]
     pub(crate) fn tool_in_frame_one<const N: usize>(
         &self,
         sin: &[[f64; N]; 5],
