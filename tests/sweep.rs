@@ -77,6 +77,35 @@ fn results_do_not_depend_on_the_thread_count() {
     assert_eq!(run(1), run(3));
 }
 
+/// A sweep stopped from its progress callback skips the pairs not yet begun and says how many
+/// were done.
+#[test]
+fn a_stopped_sweep_says_how_far_it_got() {
+    let robot = Robot::ur5();
+    let sweep = Sweep {
+        n: 1000,
+        methods: vec![TaskMethod::Ik],
+        ..Sweep::default()
+    };
+    let stop = std::sync::atomic::AtomicBool::new(false);
+    let result = sweep.run_until(
+        &robot,
+        &|done| {
+            if done >= 5 {
+                stop.store(true, std::sync::atomic::Ordering::Relaxed);
+            }
+        },
+        &stop,
+    );
+    match result {
+        Err(ur5::Error::Stopped { done, total, unit }) => {
+            assert!((5..100).contains(&done), "{done}");
+            assert_eq!((total, unit), (1000, "pairs"));
+        }
+        other => panic!("not stopped: {other:?}"),
+    }
+}
+
 #[test]
 fn the_summary_counts_every_task() {
     let robot = Robot::ur5();

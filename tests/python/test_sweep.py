@@ -1,11 +1,13 @@
 """Tests of ur5.sweep and ur5.sweep_pair, the robustness sweep of `ur5 sweep` from Python."""
 
+import _thread
 import json
 import math
 import os
 import re
 import subprocess
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -199,6 +201,20 @@ def test_runs_from_threads_agree():
     for thread in threads:
         thread.join()
     assert without_compute_time(results[0].summary) == without_compute_time(results[1].summary)
+
+
+def test_ctrl_c_stops_a_sweep():
+    """KeyboardInterrupt, as Ctrl-C raises it, stops a sweep of about a minute and a half soon
+    after it arrives."""
+    timer = threading.Timer(0.5, _thread.interrupt_main)
+    start = time.monotonic()
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            ur5.sweep(n=20_000)
+    finally:
+        timer.cancel()
+    assert time.monotonic() - start < 20.0
 
 
 def cli():

@@ -146,6 +146,16 @@ pub enum Error {
         /// What is wrong there.
         reason: String,
     },
+    /// A long run was stopped on request before its end.
+    #[error("stopped on request after {done} of {total} {unit}")]
+    Stopped {
+        /// How many items were done.
+        done: usize,
+        /// How many there were to do.
+        total: usize,
+        /// What the items are, e.g. `"pairs"`.
+        unit: &'static str,
+    },
     /// Analytic inverse kinematics needs a robot with the UR geometry.
     #[error(
         "inverse kinematics: model `{model}` has no UR geometry (build it with `Robot::ur5()`)"

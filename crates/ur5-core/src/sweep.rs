@@ -8,6 +8,7 @@
 
 use std::collections::BTreeMap;
 use std::f64::consts::PI;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Instant;
 
 use rand::{RngExt, SeedableRng};
@@ -176,6 +177,18 @@ impl Sweep {
     /// Runs the sweep on all cores; `progress` is called with the number of pairs done after
     /// each pair (from any thread). Refuses n = 0 and an empty method list.
     pub fn run(&self, robot: &Robot, progress: &(dyn Fn(usize) + Sync)) -> Result<SweepResult> {
+        self.run_until(robot, progress, &AtomicBool::new(false))
+    }
+
+    /// [`Sweep::run`], stopped early once `stop` is set (from any thread): the pairs not yet
+    /// begun are skipped, those under way finish, and the result is [`Error::Stopped`] with the
+    /// number done.
+    pub fn run_until(
+        &self,
+        robot: &Robot,
+        progress: &(dyn Fn(usize) + Sync),
+        stop: &AtomicBool,
+    ) -> Result<SweepResult> {
         if self.n == 0 || self.methods.is_empty() {
             return Err(Error::InvalidSetting {
                 name: if self.n == 0 { "n" } else { "methods" },
@@ -183,19 +196,29 @@ impl Sweep {
                 requirement: "at least one",
             });
         }
-        let done = std::sync::atomic::AtomicUsize::new(0);
-        let pairs = (0..self.n)
+        let done = AtomicUsize::new(0);
+        let pairs: Option<Vec<_>> = (0..self.n)
             .into_par_iter()
             .map(|i| {
+                if stop.load(Ordering::Relaxed) {
+                    return None;
+                }
                 let result = self.run_pair(robot, i);
-                progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1);
-                result
+                progress(done.fetch_add(1, Ordering::Relaxed) + 1);
+                Some(result)
             })
             .collect();
-        Ok(SweepResult {
-            sweep: self.clone(),
-            pairs,
-        })
+        match pairs {
+            Some(pairs) => Ok(SweepResult {
+                sweep: self.clone(),
+                pairs,
+            }),
+            None => Err(Error::Stopped {
+                done: done.into_inner(),
+                total: self.n,
+                unit: "pairs",
+            }),
+        }
     }
 
     /// Pair `index` by every method, or `None` if it is infeasible.

@@ -4,6 +4,8 @@
 //! index)` gives the gripper poses of one pair to reproduce a task.
 
 use std::fmt::Write as _;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
 
 use numpy::PyArrayDyn;
 use pyo3::prelude::*;
@@ -123,8 +125,8 @@ fn sweep_preset(name: &str) -> PyResult<Preset> {
 // Functions
 
 /// Runs the robustness sweep: the move-and-place task from a random start to a random target,
-/// `n` pairs, each by every method of `methods`, on all cores (without the GIL; not
-/// interruptible until it ends).
+/// `n` pairs, each by every method of `methods`, on all cores (without the GIL). Ctrl-C stops it
+/// within about one pair and raises KeyboardInterrupt.
 ///
 /// Each pair: gripper-down start and target poses with random yaw, 0.3–0.75 m from the base
 /// axis, 0.02–0.25 m above the table, at least 0.2 m apart; pair i depends only on (`seed`, i)
@@ -164,11 +166,39 @@ pub(crate) fn sweep(
         home: home_rule(home)?,
         free_motion: self::free_motion(free_motion)?,
     };
-    let robot = Robot::ur5();
-    let result = py
-        .detach(|| sweep.run(&robot, &|_| {}))
-        .map_err(setting_error)?;
+    let result = run_interruptible(py, &sweep)?;
     Ok(PySweepResult { inner: result })
+}
+
+/// How often a running sweep looks for Ctrl-C.
+const SIGNAL_POLL: Duration = Duration::from_millis(50);
+
+/// Runs `sweep` on a worker thread without the GIL. Ctrl-C reaches Python only on this thread,
+/// so it waits for the worker in slices of [`SIGNAL_POLL`] and looks for signals in between; on
+/// one (KeyboardInterrupt, or whatever a handler raises) it stops the sweep, waits for the pairs
+/// under way, and raises it.
+fn run_interruptible(py: Python<'_>, sweep: &Sweep) -> PyResult<SweepResult> {
+    let robot = Robot::ur5();
+    let stop = AtomicBool::new(false);
+    let waiting = std::thread::current();
+    std::thread::scope(|scope| {
+        let worker = scope.spawn(|| {
+            let result = sweep.run_until(&robot, &|_| {}, &stop);
+            waiting.unpark();
+            result
+        });
+        while !worker.is_finished() {
+            py.detach(|| std::thread::park_timeout(SIGNAL_POLL));
+            if let Err(signal) = py.check_signals() {
+                stop.store(true, Ordering::Relaxed);
+                return Err(signal);
+            }
+        }
+        match worker.join() {
+            Ok(result) => result.map_err(setting_error),
+            Err(panic) => std::panic::resume_unwind(panic),
+        }
+    })
 }
 
 /// A pose as a (4, 4) float64 array.
