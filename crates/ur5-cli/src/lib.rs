@@ -4,6 +4,8 @@
 //! parses arguments or prints.
 
 mod atomic;
+#[cfg(test)]
+mod fixtures;
 pub mod log;
 pub mod plot;
 pub mod run;

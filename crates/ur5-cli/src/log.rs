@@ -1452,50 +1452,17 @@ mod tests {
     use std::collections::HashMap;
     use std::ffi::OsString;
     use std::io::Cursor;
-    use std::sync::OnceLock;
 
     use serde_json::json;
-    use ur5_core::Robot;
     use ur5_core::control::{AbortReason, Finish};
     use ur5_core::nalgebra::{Quaternion, Translation3};
-    use ur5_core::task::{
-        MovePlace, OUTLINE_SEGMENT, Plan, SEGMENTS, TRACE_SEGMENTS, TaskMethod, Trace, TracePlan,
-    };
+    use ur5_core::task::{MovePlace, OUTLINE_SEGMENT, SEGMENTS, TRACE_SEGMENTS, TaskMethod};
 
     use super::*;
+    use crate::fixtures::{MovePlaceRun, TraceRun, default_run, trace_run};
 
-    /// The default resolved-rate task, run once for all the tests.
-    struct Fixture {
-        robot: Robot,
-        task: MovePlace,
-        plan: Plan,
-        steps: Vec<TaskStep>,
-        reports: Vec<SegmentReport>,
-    }
-
-    impl Fixture {
-        fn run(task: MovePlace) -> Self {
-            let robot = Robot::ur5();
-            let mut run = task.run(&robot).expect("the task plans");
-            let steps: Vec<TaskStep> = run.by_ref().collect();
-            Self {
-                plan: *run.plan(),
-                reports: run.reports().to_vec(),
-                robot,
-                task,
-                steps,
-            }
-        }
-
-        fn log(&self) -> RunLog<'_> {
-            RunLog {
-                robot: &self.robot,
-                task: &self.task,
-                plan: &self.plan,
-                method: self.task.method.as_str(),
-            }
-        }
-
+    impl MovePlaceRun {
+        /// The log, written to memory.
         fn bytes(&self) -> Vec<u8> {
             write_mcap_to(
                 Cursor::new(Vec::new()),
@@ -1510,11 +1477,6 @@ mod tests {
         fn end_ns(&self) -> u64 {
             secs_to_ns(self.steps.last().expect("steps").step.t).expect("a time")
         }
-    }
-
-    fn default_run() -> &'static Fixture {
-        static RUN: OnceLock<Fixture> = OnceLock::new();
-        RUN.get_or_init(|| Fixture::run(MovePlace::new(TaskMethod::ResolvedRate)))
     }
 
     /// One message read back.
@@ -2076,7 +2038,7 @@ mod tests {
     fn a_run_that_stops_early_is_logged_up_to_where_it_stopped() {
         let mut task = MovePlace::new(TaskMethod::ResolvedRate);
         task.settings.max_steps = 50;
-        let run = Fixture::run(task);
+        let run = MovePlaceRun::run(task);
         assert_eq!(run.reports.len(), 1);
         assert_eq!(run.reports[0].finish.outcome, Outcome::StepBudget);
         let (messages, channels) = read(&run.bytes());
@@ -2177,25 +2139,8 @@ mod tests {
         assert!(matches!(e, Err(LogError::Path(_))), "{e:?}");
     }
 
-    /// The built-in tree traced by analytic IK, run once for the trace tests.
-    struct TraceFixture {
-        robot: Robot,
-        trace: Trace,
-        plan: TracePlan,
-        steps: Vec<TaskStep>,
-        report: TraceReport,
-    }
-
-    impl TraceFixture {
-        fn log(&self) -> TraceLog<'_> {
-            TraceLog {
-                robot: &self.robot,
-                trace: &self.trace,
-                plan: &self.plan,
-                method: self.trace.method.as_str(),
-            }
-        }
-
+    impl TraceRun {
+        /// The log, written to memory.
         fn bytes(&self) -> Vec<u8> {
             write_trace_mcap_to(
                 Cursor::new(Vec::new()),
@@ -2206,23 +2151,6 @@ mod tests {
             .expect("the log is written")
             .into_inner()
         }
-    }
-
-    fn trace_run() -> &'static TraceFixture {
-        static RUN: OnceLock<TraceFixture> = OnceLock::new();
-        RUN.get_or_init(|| {
-            let robot = Robot::ur5();
-            let trace = Trace::tree(TaskMethod::Ik);
-            let mut run = trace.run(&robot).expect("the tree plans");
-            let steps: Vec<TaskStep> = run.by_ref().collect();
-            TraceFixture {
-                plan: run.plan().clone(),
-                report: run.report(),
-                robot,
-                trace,
-                steps,
-            }
-        })
     }
 
     /// The points of a line strip.

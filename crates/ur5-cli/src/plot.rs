@@ -932,57 +932,17 @@ fn draw_error(
 #[cfg(test)]
 mod tests {
     use std::io::Cursor;
-    use std::sync::OnceLock;
 
-    use ur5_core::Robot;
-    use ur5_core::task::{MovePlace, Plan, TaskMethod, Trace, TracePlan};
+    use ur5_core::task::{MovePlace, TaskMethod};
 
     use super::*;
-
-    /// A run of the task, with what its figure needs.
-    struct Fixture {
-        robot: Robot,
-        task: MovePlace,
-        plan: Plan,
-        steps: Vec<TaskStep>,
-        reports: Vec<SegmentReport>,
-    }
-
-    impl Fixture {
-        fn run(task: MovePlace) -> Self {
-            let robot = Robot::ur5();
-            let mut run = task.run(&robot).expect("the task plans");
-            let steps: Vec<TaskStep> = run.by_ref().collect();
-            Self {
-                plan: *run.plan(),
-                reports: run.reports().to_vec(),
-                robot,
-                task,
-                steps,
-            }
-        }
-
-        fn log(&self) -> RunLog<'_> {
-            RunLog {
-                robot: &self.robot,
-                task: &self.task,
-                plan: &self.plan,
-                method: self.task.method.as_str(),
-            }
-        }
-    }
-
-    /// The default resolved-rate task, run once for all the tests.
-    fn default_run() -> &'static Fixture {
-        static RUN: OnceLock<Fixture> = OnceLock::new();
-        RUN.get_or_init(|| Fixture::run(MovePlace::new(TaskMethod::ResolvedRate)))
-    }
+    use crate::fixtures::{MovePlaceRun, default_run, trace_run};
 
     /// A run that spends the first segment's step budget.
-    fn stopped_run() -> Fixture {
+    fn stopped_run() -> MovePlaceRun {
         let mut task = MovePlace::new(TaskMethod::ResolvedRate);
         task.settings.max_steps = 50;
-        Fixture::run(task)
+        MovePlaceRun::run(task)
     }
 
     fn decode(png: &[u8]) -> image::RgbImage {
@@ -1082,7 +1042,7 @@ mod tests {
     #[test]
     fn the_path_is_thinned_and_ends_at_the_last_step() {
         // Transpose-Jacobian control takes the most steps of the methods.
-        let run = Fixture::run(MovePlace::new(TaskMethod::TransposeJacobian));
+        let run = MovePlaceRun::run(MovePlace::new(TaskMethod::TransposeJacobian));
         assert!(run.steps.len() > PATH_POINTS);
         let path = gripper_path(&run.steps);
         assert!(path.len() <= PATH_POINTS + 1 && path.len() > PATH_POINTS / 2);
@@ -1152,44 +1112,6 @@ mod tests {
         // A path that names no file.
         let e = write_plot(Path::new("/"), &log, steps, reports);
         assert!(matches!(e, Err(PlotError::Path(_))), "{e:?}");
-    }
-
-    /// A trace of the built-in tree, with what its figure needs.
-    struct TraceFixture {
-        robot: Robot,
-        trace: Trace,
-        plan: TracePlan,
-        steps: Vec<TaskStep>,
-        report: TraceReport,
-    }
-
-    impl TraceFixture {
-        fn run(trace: Trace) -> Self {
-            let robot = Robot::ur5();
-            let mut run = trace.run(&robot).expect("the outline plans");
-            let steps: Vec<TaskStep> = run.by_ref().collect();
-            Self {
-                plan: run.plan().clone(),
-                report: run.report(),
-                robot,
-                trace,
-                steps,
-            }
-        }
-
-        fn log(&self) -> TraceLog<'_> {
-            TraceLog {
-                robot: &self.robot,
-                trace: &self.trace,
-                plan: &self.plan,
-                method: self.trace.method.as_str(),
-            }
-        }
-    }
-
-    fn trace_run() -> &'static TraceFixture {
-        static RUN: OnceLock<TraceFixture> = OnceLock::new();
-        RUN.get_or_init(|| TraceFixture::run(Trace::tree(TaskMethod::Ik)))
     }
 
     #[test]
