@@ -1,33 +1,23 @@
 //! End-to-end tests of the `ur5` binary: run it, parse what it prints, compare with the core.
 
-use std::process::{Command, Output, Stdio};
+mod common;
 
+use std::process::{Command, Stdio};
+
+use common::{Program, stderr, stdout};
 use serde_json::Value;
 use ur5_core::nalgebra::{Matrix4, Rotation3, Translation3};
 use ur5_core::{Joints, Pose, Robot, frames, wrap_angle};
 
+/// The `ur5` binary, the subcommand in the arguments.
+const UR5: Program = Program("");
+
 /// A generic, non-singular configuration.
 const Q: [f64; 6] = [0.1, -1.2, 1.4, -1.8, -1.4, 0.3];
 
-fn ur5(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ur5"))
-        .args(args)
-        .stdin(Stdio::null())
-        .output()
-        .expect("the ur5 binary runs")
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8(o.stdout.clone()).expect("stdout is UTF-8")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8(o.stderr.clone()).expect("stderr is UTF-8")
-}
-
 /// Runs, expects exit code `code`, and parses stdout as exactly one JSON value.
 fn json(args: &[&str], code: i32) -> Value {
-    let o = ur5(args);
+    let o = UR5.run(args);
     assert_eq!(
         o.status.code(),
         Some(code),
@@ -279,9 +269,9 @@ fn wrist_singularity_takes_the_preferred_q6() {
 
 #[test]
 fn negative_positional_joints_and_flags_after_them() {
-    let o = ur5(&["fk", "-0.5", "-1.2", "1.4", "-1.8", "-1.57", "-3e-1"]);
+    let o = UR5.run(&["fk", "-0.5", "-1.2", "1.4", "-1.8", "-1.57", "-3e-1"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    let o = ur5(&["fk", "-.5", "-1.2", "1.4", "-1.8", "-1.57", "-3e-1"]);
+    let o = UR5.run(&["fk", "-.5", "-1.2", "1.4", "-1.8", "-1.57", "-3e-1"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let text = stdout(&o);
     assert!(text.contains("position"), "{text}");
@@ -298,7 +288,7 @@ fn negative_positional_joints_and_flags_after_them() {
 
 #[test]
 fn human_ik_output_lists_labelled_solutions() {
-    let o = ur5(&["ik", "--xyz", "-0.3,0.2,0.1", "--rpy", "180,0,-90"]);
+    let o = UR5.run(&["ik", "--xyz", "-0.3,0.2,0.1", "--rpy", "180,0,-90"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let text = stdout(&o);
     assert!(text.starts_with("8 solutions"), "{text}");
@@ -307,7 +297,7 @@ fn human_ik_output_lists_labelled_solutions() {
 
 #[test]
 fn unreachable_pose_exits_1_with_the_reason() {
-    let o = ur5(&["ik", "--xyz", "3,0,0", "--rpy", "0,0,0"]);
+    let o = UR5.run(&["ik", "--xyz", "3,0,0", "--rpy", "0,0,0"]);
     assert_eq!(o.status.code(), Some(1));
     assert!(stdout(&o).starts_with("no solution: "), "{}", stdout(&o));
     assert!(stderr(&o).is_empty());
@@ -329,7 +319,7 @@ fn unreachable_pose_exits_1_with_the_reason() {
 
 /// Bad input: exit 2, nothing on stdout, exactly one line on stderr containing `names`.
 fn bad(args: &[&str], names: &str) {
-    let o = ur5(args);
+    let o = UR5.run(args);
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
     assert!(
@@ -436,7 +426,7 @@ fn bad_top_level_input_exits_2_with_one_line() {
 
 #[test]
 fn help_and_version_exit_0() {
-    let o = ur5(&["--help"]);
+    let o = UR5.run(&["--help"]);
     assert_eq!(o.status.code(), Some(0));
     let text = stdout(&o);
     for word in [
@@ -452,14 +442,14 @@ fn help_and_version_exit_0() {
     // The help states the gripper offset; it must follow the core's constant.
     assert!(text.contains(&frames::GRIPPER_LENGTH.to_string()), "{text}");
     for sub in ["fk", "ik"] {
-        let o = ur5(&[sub, "--help"]);
+        let o = UR5.run(&[sub, "--help"]);
         assert_eq!(o.status.code(), Some(0));
         assert!(stdout(&o).contains("--frame"));
         assert!(stdout(&o).contains("--json"));
     }
-    assert!(stdout(&ur5(&["ik", "--help"])).contains("--q6"));
-    assert!(stdout(&ur5(&["fk", "--help"])).contains("tool0"));
-    let o = ur5(&["--version"]);
+    assert!(stdout(&UR5.run(&["ik", "--help"])).contains("--q6"));
+    assert!(stdout(&UR5.run(&["fk", "--help"])).contains("tool0"));
+    let o = UR5.run(&["--version"]);
     assert_eq!(o.status.code(), Some(0));
     assert!(stdout(&o).starts_with("ur5 "));
 }

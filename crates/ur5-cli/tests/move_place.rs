@@ -1,47 +1,23 @@
 //! End-to-end tests of `ur5 move-place`: run the binary, parse what it prints.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+mod common;
 
+use std::path::Path;
+
+use common::{Program, stderr, stdout};
 use serde_json::Value;
 use ur5_core::task::SEGMENTS;
 
+/// `ur5 move-place`.
+const MOVE_PLACE: Program = Program("move-place");
+
 const METHODS: [&str; 4] = ["ik", "rr", "tj", "dls"];
-
-/// A scratch directory of this test process, where the runs write their logs.
-fn scratch() -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("ur5-move-place-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("a scratch directory");
-    dir
-}
-
-fn ur5_in(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ur5"))
-        .arg("move-place")
-        .args(args)
-        .current_dir(dir)
-        .stdin(Stdio::null())
-        .output()
-        .expect("the ur5 binary runs")
-}
-
-fn ur5(args: &[&str]) -> Output {
-    ur5_in(&scratch(), args)
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8(o.stdout.clone()).expect("stdout is UTF-8")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8(o.stderr.clone()).expect("stderr is UTF-8")
-}
 
 /// Runs with `--json`, expects exit code `code`, and parses stdout as exactly one JSON value.
 fn json(args: &[&str], code: i32) -> (Value, String) {
     let mut all = vec!["--json"];
     all.extend_from_slice(args);
-    let o = ur5(&all);
+    let o = MOVE_PLACE.run(&all);
     assert_eq!(
         o.status.code(),
         Some(code),
@@ -179,7 +155,7 @@ fn overrides_change_the_run() {
 
 #[test]
 fn human_output_lists_the_plan_segments_and_the_error_table() {
-    let o = ur5(&["--method", "rr"]);
+    let o = MOVE_PLACE.run(&["--method", "rr"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(
         stderr(&o).is_empty(),
@@ -210,7 +186,7 @@ fn human_output_lists_the_plan_segments_and_the_error_table() {
 
 #[test]
 fn quiet_prints_only_the_error_table() {
-    let o = ur5(&["--quiet"]);
+    let o = MOVE_PLACE.run(&["--quiet"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let text = stdout(&o);
     let lines: Vec<&str> = text.lines().collect();
@@ -230,7 +206,7 @@ fn quiet_prints_only_the_error_table() {
 
 /// Bad input: exit 2, nothing on stdout, exactly one line on stderr containing `names`.
 fn bad(args: &[&str], names: &str) {
-    let o = ur5(args);
+    let o = MOVE_PLACE.run(args);
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
     assert!(o.stdout.is_empty(), "{args:?}: stdout {}", stdout(&o));
@@ -294,7 +270,7 @@ fn an_abort_exits_1_naming_the_segment_and_still_reports() {
     assert!(number(&v["errors"]["start"], "d_r3") <= 2e-4);
     assert!(v["errors"]["target"].is_null());
 
-    let o = ur5(&task);
+    let o = MOVE_PLACE.run(&task);
     assert_eq!(o.status.code(), Some(1));
     assert_eq!(stderr(&o), err);
     let text = stdout(&o);
@@ -332,15 +308,15 @@ fn running_out_of_steps_exits_1() {
 /// magic at both ends; bad input and a bad path leave no file.
 #[test]
 fn the_log_is_written_whole_or_not_at_all() {
-    let dir = scratch().join("log");
+    let dir = MOVE_PLACE.scratch().join("log");
     std::fs::create_dir_all(&dir).expect("a directory");
-    let o = ur5_in(&dir, &["--method", "ik"]);
+    let o = MOVE_PLACE.run_in(&dir, &["--method", "ik"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let bytes = std::fs::read(dir.join("move-place-ik.mcap")).expect("the default log exists");
     assert!(bytes.starts_with(b"\x89MCAP0\r\n") && bytes.ends_with(b"\x89MCAP0\r\n"));
     assert!(stdout(&o).contains("move-place-ik.mcap"));
     let named = dir.join("run.mcap");
-    let o = ur5_in(
+    let o = MOVE_PLACE.run_in(
         &dir,
         &["--method", "rr", "--out", named.to_str().expect("UTF-8")],
     );
@@ -348,7 +324,7 @@ fn the_log_is_written_whole_or_not_at_all() {
     assert!(named.is_file());
     // Bad input: exit 2 and no file.
     let refused = dir.join("refused.mcap");
-    let o = ur5_in(
+    let o = MOVE_PLACE.run_in(
         &dir,
         &[
             "--start",
@@ -359,7 +335,7 @@ fn the_log_is_written_whole_or_not_at_all() {
     );
     assert_eq!(o.status.code(), Some(2));
     assert!(!refused.exists());
-    let o = ur5_in(&dir, &["--out", "/no/such/dir/run.mcap"]);
+    let o = MOVE_PLACE.run_in(&dir, &["--out", "/no/such/dir/run.mcap"]);
     assert_eq!(o.status.code(), Some(2));
     assert_eq!(stderr(&o).lines().count(), 1, "{}", stderr(&o));
     assert!(stdout(&o).is_empty());
@@ -384,7 +360,7 @@ fn listing(dir: &Path) -> Vec<String> {
 #[test]
 fn the_plot_is_a_png_of_the_expected_size() {
     let dir = tempfile::tempdir().expect("a directory");
-    let o = ur5_in(dir.path(), &["--method", "rr", "--plot", "out.png"]);
+    let o = MOVE_PLACE.run_in(dir.path(), &["--method", "rr", "--plot", "out.png"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(stdout(&o).contains("plot: out.png"), "{}", stdout(&o));
     assert_eq!(listing(dir.path()), ["move-place-rr.mcap", "out.png"]);
@@ -406,7 +382,7 @@ fn the_plot_is_a_png_of_the_expected_size() {
 #[test]
 fn a_plot_in_a_missing_directory_is_refused_before_the_run() {
     let dir = tempfile::tempdir().expect("a directory");
-    let o = ur5_in(dir.path(), &["--plot", "missing/out.png"]);
+    let o = MOVE_PLACE.run_in(dir.path(), &["--plot", "missing/out.png"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(o.stdout.is_empty(), "{}", stdout(&o));
     let err = stderr(&o);
@@ -424,7 +400,7 @@ fn a_plot_in_a_missing_directory_is_refused_before_the_run() {
 fn a_plot_that_cannot_be_written_leaves_no_file_and_the_log() {
     let dir = tempfile::tempdir().expect("a directory");
     std::fs::create_dir(dir.path().join("out.png")).expect("a directory named out.png");
-    let o = ur5_in(dir.path(), &["--method", "ik", "--plot", "out.png"]);
+    let o = MOVE_PLACE.run_in(dir.path(), &["--method", "ik", "--plot", "out.png"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(o.stdout.is_empty(), "{}", stdout(&o));
     let err = stderr(&o);
@@ -440,7 +416,7 @@ fn a_plot_that_cannot_be_written_leaves_no_file_and_the_log() {
 
 #[test]
 fn help_explains_the_plot() {
-    let o = ur5(&["--help"]);
+    let o = MOVE_PLACE.run(&["--help"]);
     let text = stdout(&o);
     assert!(text.contains("--plot <FILE.png>"), "{text}");
     assert!(text.contains("errors against simulated time"), "{text}");

@@ -1,33 +1,16 @@
 //! End-to-end tests of `ur5 sweep`: the JSON shape, the CSV rows, bad input.
 
-use std::path::PathBuf;
-use std::process::{Command, Output, Stdio};
+mod common;
 
+use common::{Program, text};
 use serde_json::Value;
 
-fn scratch() -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("ur5-sweep-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("a scratch directory");
-    dir
-}
-
-fn ur5(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ur5"))
-        .arg("sweep")
-        .args(args)
-        .current_dir(scratch())
-        .stdin(Stdio::null())
-        .output()
-        .expect("the ur5 binary runs")
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8(bytes.to_vec()).expect("UTF-8")
-}
+/// `ur5 sweep`.
+const SWEEP: Program = Program("sweep");
 
 #[test]
 fn json_has_the_documented_shape() {
-    let o = ur5(&["--n", "6", "--seed", "2", "--json"]);
+    let o = SWEEP.run(&["--n", "6", "--seed", "2", "--json"]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
     let v: Value = serde_json::from_str(&text(&o.stdout)).expect("one JSON value");
     assert_eq!(v["n"], 6);
@@ -55,8 +38,8 @@ fn json_has_the_documented_shape() {
 
 #[test]
 fn the_csv_has_a_row_per_pair_and_method() {
-    let path = scratch().join("rows.csv");
-    let o = ur5(&[
+    let path = SWEEP.scratch().join("rows.csv");
+    let o = SWEEP.run(&[
         "--n",
         "5",
         "--methods",
@@ -91,7 +74,7 @@ fn bad_input_exits_2_with_one_line_and_no_output() {
         (vec!["--csv", "no/such/dir/x.csv"], "--csv"),
         (vec!["--home", "nowhere"], "nowhere"),
     ] {
-        let o = ur5(&args);
+        let o = SWEEP.run(&args);
         let err = text(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
         assert!(o.stdout.is_empty(), "{args:?}");

@@ -1,49 +1,29 @@
 //! End-to-end tests of `ur5 trace`: run the binary on the built-in tree and on CSV files,
 //! parse what it prints, check the files it writes and the bad inputs.
 
-use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+mod common;
 
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use common::{Program, text};
 use serde_json::Value;
 
-/// A scratch directory of this test process for the CSV files.
-fn scratch() -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("ur5-trace-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("a scratch directory");
-    dir
-}
-
-fn ur5_in(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ur5"))
-        .arg("trace")
-        .args(args)
-        .current_dir(dir)
-        .stdin(Stdio::null())
-        .output()
-        .expect("the ur5 binary runs")
-}
-
-fn ur5(args: &[&str]) -> Output {
-    ur5_in(&scratch(), args)
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8(bytes.to_vec()).expect("UTF-8")
-}
+/// `ur5 trace`.
+const TRACE: Program = Program("trace");
 
 /// Runs with `--json`, expects success, and parses stdout as one JSON object.
 fn json(args: &[&str]) -> Value {
     let mut all = vec!["--json"];
     all.extend_from_slice(args);
-    let o = ur5(&all);
+    let o = TRACE.run(&all);
     assert_eq!(o.status.code(), Some(0), "{args:?}: {}", text(&o.stderr));
     serde_json::from_str(&text(&o.stdout)).expect("stdout is one JSON value")
 }
 
 /// Writes `contents` to a scratch file and returns its path.
 fn csv(name: &str, contents: &str) -> String {
-    let path = scratch().join(name);
+    let path = TRACE.scratch().join(name);
     std::fs::write(&path, contents).expect("writes");
     path.to_string_lossy().into_owned()
 }
@@ -83,7 +63,7 @@ fn the_tree_is_traced_within_the_goals() {
 
 #[test]
 fn the_human_report_names_the_segments_and_figures() {
-    let o = ur5(&[]);
+    let o = TRACE.run(&[]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
     let out = text(&o.stdout);
     for needle in [
@@ -146,7 +126,7 @@ fn bad_input_exits_2_with_one_line_and_no_output() {
     ];
     for (args, needle) in cases {
         let args: Vec<&str> = args.iter().map(String::as_str).collect();
-        let o = ur5(&args);
+        let o = TRACE.run(&args);
         let err = text(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
         assert!(o.stdout.is_empty(), "{args:?}");
@@ -167,7 +147,7 @@ fn listing(dir: &Path) -> Vec<String> {
 
 /// Bad input in `dir`: exit 2, nothing on stdout, one line on stderr naming `names`.
 fn refused(dir: &Path, args: &[&str], names: &str) {
-    let o = ur5_in(dir, args);
+    let o = TRACE.run_in(dir, args);
     let err = text(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
     assert!(o.stdout.is_empty(), "{args:?}: {}", text(&o.stdout));
@@ -180,7 +160,7 @@ fn refused(dir: &Path, args: &[&str], names: &str) {
 #[test]
 fn the_log_is_a_valid_mcap_with_the_outline() {
     let dir = tempfile::tempdir().expect("a directory");
-    let o = ur5_in(dir.path(), &["--method", "ik"]);
+    let o = TRACE.run_in(dir.path(), &["--method", "ik"]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
     assert!(
         text(&o.stdout).contains("log: trace-ik.mcap"),
@@ -222,7 +202,7 @@ fn the_log_is_a_valid_mcap_with_the_outline() {
     assert_eq!(schemas, expected);
     assert!(paths > 10, "{paths} path updates");
     // --out names it; --json prints only the JSON object.
-    let o = ur5_in(
+    let o = TRACE.run_in(
         dir.path(),
         &["--method", "ik", "--json", "--out", "tree.mcap"],
     );
@@ -257,7 +237,7 @@ fn bad_input_writes_no_file() {
 #[test]
 fn the_plot_is_a_png_of_the_expected_size() {
     let dir = tempfile::tempdir().expect("a directory");
-    let o = ur5_in(dir.path(), &["--method", "ik", "--plot", "tree.png"]);
+    let o = TRACE.run_in(dir.path(), &["--method", "ik", "--plot", "tree.png"]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
     assert!(text(&o.stdout).contains("plot: tree.png"));
     assert_eq!(listing(dir.path()), ["trace-ik.mcap", "tree.png"]);
