@@ -4,10 +4,10 @@
 
 use std::iter::FusedIterator;
 
-use super::joint_move::{commanded_step, whole_ticks};
-use super::{AbortReason, Finish, Outcome, Reference, Settings, Step, StraightLine};
+use super::commanded::{CommandedRun, whole_ticks};
+use super::{AbortReason, Finish, Reference, Settings, Step, StraightLine};
 use crate::se3::validate_pose;
-use crate::{Error, Joints, ManipulabilityTracker, Pose, Result, Robot, check_joints};
+use crate::{Error, Joints, Pose, Result, Robot, check_joints};
 
 /// A straight tool path from fk(q₀) to a goal pose: position along the segment, orientation
 /// along the SO(3) geodesic ([`StraightLine`]), solved by analytic inverse kinematics at every
@@ -59,17 +59,9 @@ pub type CartesianLine = IkFollower<StraightLine>;
 /// outcome are those described at [`CartesianLine`], the straight-line case.
 #[derive(Debug, Clone)]
 pub struct IkFollower<P: Reference> {
-    robot: Robot,
     path: P,
     to: Pose,
-    settings: Settings,
-    ticks: usize,
-    q: Joints,
-    d_so3: f64,
-    d_r3: f64,
-    steps: usize,
-    finish: Option<Finish>,
-    tracker: ManipulabilityTracker,
+    run: CommandedRun,
 }
 
 impl CartesianLine {
@@ -127,18 +119,11 @@ impl<P: Reference> IkFollower<P> {
             });
         }
         let to = validate_pose(&path.pose(end), "path end")?;
+        let ticks = whole_ticks(end / settings.dt);
         Ok(Self {
-            robot,
-            ticks: whole_ticks(end / settings.dt),
             path,
             to,
-            settings,
-            q: *q0,
-            d_so3: 0.0,
-            d_r3: 0.0,
-            steps: 0,
-            finish: None,
-            tracker: ManipulabilityTracker::new(),
+            run: CommandedRun::new(robot, settings, ticks, q0, (0.0, 0.0)),
         })
     }
 
@@ -149,17 +134,17 @@ impl<P: Reference> IkFollower<P> {
 
     /// How the run ended, once the iterator has returned `None`.
     pub fn finish(&self) -> Option<Finish> {
-        self.finish
+        self.run.finish
     }
 
     /// The current joint angles (q₀ before the first step).
     pub fn q(&self) -> &Joints {
-        &self.q
+        &self.run.q
     }
 
     /// The settings in use.
     pub fn settings(&self) -> &Settings {
-        &self.settings
+        &self.run.settings
     }
 
     /// The goal pose, the last sample.
@@ -169,27 +154,12 @@ impl<P: Reference> IkFollower<P> {
 
     /// The number of ticks n of the whole path.
     pub fn ticks(&self) -> usize {
-        self.ticks
+        self.run.ticks
     }
 
     /// The duration n·dt of the whole path (s).
     pub fn duration(&self) -> f64 {
-        self.ticks as f64 * self.settings.dt
-    }
-
-    /// Ends the run with `outcome`; returns `None` for `next` to pass on.
-    fn stop(&mut self, outcome: Outcome) -> Option<Step> {
-        self.finish = Some(Finish {
-            outcome,
-            d_so3: self.d_so3,
-            d_r3: self.d_r3,
-            steps: self.steps,
-        });
-        None
-    }
-
-    fn abort(&mut self, reason: AbortReason) -> Option<Step> {
-        self.stop(Outcome::Aborted { reason })
+        self.run.duration()
     }
 }
 
@@ -197,52 +167,26 @@ impl<P: Reference> Iterator for IkFollower<P> {
     type Item = Step;
 
     fn next(&mut self) -> Option<Step> {
-        if self.finish.is_some() {
-            return None;
-        }
-        if self.steps >= self.ticks {
-            return self.stop(Outcome::Converged);
-        }
-        let s = self.settings;
-        if self.steps >= s.max_steps {
-            return self.stop(Outcome::StepBudget);
-        }
-        let k = self.steps + 1;
-        let t = k as f64 * s.dt;
-        let desired = if k >= self.ticks {
+        let (k, t) = self.run.next_tick()?;
+        let desired = if k >= self.run.ticks {
             self.to
         } else {
             self.path.pose(t)
         };
-        let q = match self.robot.ik_nearest(&desired, &self.q) {
+        let run = &mut self.run;
+        let q = match run.robot.ik_nearest(&desired, &run.q) {
             Ok(Some(solution)) => solution.q,
-            Ok(None) | Err(_) => return self.abort(AbortReason::Unreachable { t }),
+            Ok(None) | Err(_) => return run.abort(AbortReason::Unreachable { t }),
         };
-        let delta = q - self.q;
+        let delta = q - run.q;
         let joint = delta.iamax();
-        if delta[joint].abs() > s.safety.max_joint_speed * s.dt {
-            return self.abort(AbortReason::BranchJump {
+        if delta[joint].abs() > run.settings.safety.max_joint_speed * run.settings.dt {
+            return run.abort(AbortReason::BranchJump {
                 joint: joint + 1,
                 delta: delta[joint],
             });
         }
-        match commanded_step(
-            &self.robot,
-            &s,
-            &mut self.tracker,
-            (&self.q, q),
-            &desired,
-            t,
-        ) {
-            Ok(step) => {
-                self.q = q;
-                self.d_so3 = step.d_so3;
-                self.d_r3 = step.d_r3;
-                self.steps = k;
-                Some(step)
-            }
-            Err(reason) => self.abort(reason),
-        }
+        run.advance(k, q, &desired, t)
     }
 }
 

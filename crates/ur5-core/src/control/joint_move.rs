@@ -3,9 +3,10 @@
 
 use std::iter::FusedIterator;
 
-use super::{AbortReason, Finish, Outcome, Reference, Settings, Step};
+use super::commanded::{CommandedRun, whole_ticks};
+use super::{Finish, Reference, Settings, Step};
 use crate::metrics::pose_distance;
-use crate::{Error, Joints, ManipulabilityTracker, Pose, Result, Robot, Twist, check_joints};
+use crate::{Error, Joints, Pose, Result, Robot, check_joints};
 
 /// Peak of the quintic's velocity ds/dτ = 30τ² − 60τ³ + 30τ⁴, reached at τ = ½.
 pub const QUINTIC_PEAK_VELOCITY: f64 = 15.0 / 8.0;
@@ -15,13 +16,6 @@ pub const QUINTIC_PEAK_VELOCITY: f64 = 15.0 / 8.0;
 pub fn quintic(tau: f64) -> f64 {
     let t = tau.clamp(0.0, 1.0);
     t * t * t * (10.0 + t * (-15.0 + 6.0 * t))
-}
-
-/// The whole number of ticks n ≥ 1 covering `ratio` = duration/dt: ⌈ratio⌉, less a relative
-/// 1e-12 so that a ratio meant to be whole (2 s / 0.008 s = 250.00000000000003) is not
-/// rounded up by one tick. The cast saturates: an absurdly long motion ends on the step budget.
-pub(crate) fn whole_ticks(ratio: f64) -> usize {
-    ((ratio * (1.0 - 1e-12)).ceil() as usize).max(1)
 }
 
 /// A point-to-point move in joint space: q(t) = q₀ + s(t/T)·(q₁ − q₀) with the quintic
@@ -55,18 +49,10 @@ pub(crate) fn whole_ticks(ratio: f64) -> usize {
 /// ```
 #[derive(Debug, Clone)]
 pub struct JointMove {
-    robot: Robot,
     q0: Joints,
     q1: Joints,
     goal: Pose,
-    settings: Settings,
-    ticks: usize,
-    q: Joints,
-    d_so3: f64,
-    d_r3: f64,
-    steps: usize,
-    finish: Option<Finish>,
-    tracker: ManipulabilityTracker,
+    run: CommandedRun,
 }
 
 impl JointMove {
@@ -88,36 +74,28 @@ impl JointMove {
         let shortest = QUINTIC_PEAK_VELOCITY * (q1 - q0).amax() / settings.safety.max_joint_speed;
         let ticks = whole_ticks(shortest.max(dt) / dt);
         let goal = robot.fk(q1);
-        let (d_so3, d_r3) = pose_distance(&robot.fk(q0), &goal);
+        let errors = pose_distance(&robot.fk(q0), &goal);
         Ok(Self {
-            robot,
             q0: *q0,
             q1: *q1,
             goal,
-            settings,
-            ticks,
-            q: *q0,
-            d_so3,
-            d_r3,
-            steps: 0,
-            finish: None,
-            tracker: ManipulabilityTracker::new(),
+            run: CommandedRun::new(robot, settings, ticks, q0, errors),
         })
     }
 
     /// How the run ended, once the iterator has returned `None`.
     pub fn finish(&self) -> Option<Finish> {
-        self.finish
+        self.run.finish
     }
 
     /// The current joint angles (q₀ before the first step).
     pub fn q(&self) -> &Joints {
-        &self.q
+        &self.run.q
     }
 
     /// The settings in use.
     pub fn settings(&self) -> &Settings {
-        &self.settings
+        &self.run.settings
     }
 
     /// The target configuration q₁.
@@ -132,19 +110,19 @@ impl JointMove {
 
     /// The number of ticks n of the whole move.
     pub fn ticks(&self) -> usize {
-        self.ticks
+        self.run.ticks
     }
 
     /// The duration T = n·dt of the whole move (s).
     pub fn duration(&self) -> f64 {
-        self.ticks as f64 * self.settings.dt
+        self.run.duration()
     }
 
     /// The tool path of the move as a [`Reference`]: fk of the move's configuration at time
     /// t, for a Jacobian controller to follow instead of heading straight for the goal pose.
     pub fn tool_path(&self) -> JointPath {
         JointPath {
-            robot: self.robot.clone(),
+            robot: self.run.robot.clone(),
             q0: self.q0,
             q1: self.q1,
             duration: self.duration(),
@@ -153,22 +131,12 @@ impl JointMove {
 
     /// The configuration of tick `k` (0 ≤ k ≤ n): exactly q₁ at k = n.
     fn sample(&self, k: usize) -> Joints {
-        if k >= self.ticks {
+        let n = self.run.ticks;
+        if k >= n {
             self.q1
         } else {
-            self.q0 + (self.q1 - self.q0) * quintic(k as f64 / self.ticks as f64)
+            self.q0 + (self.q1 - self.q0) * quintic(k as f64 / n as f64)
         }
-    }
-
-    /// Ends the run with `outcome`; returns `None` for `next` to pass on.
-    fn stop(&mut self, outcome: Outcome) -> Option<Step> {
-        self.finish = Some(Finish {
-            outcome,
-            d_so3: self.d_so3,
-            d_r3: self.d_r3,
-            steps: self.steps,
-        });
-        None
     }
 }
 
@@ -204,72 +172,10 @@ impl Iterator for JointMove {
     type Item = Step;
 
     fn next(&mut self) -> Option<Step> {
-        if self.finish.is_some() {
-            return None;
-        }
-        if self.steps >= self.ticks {
-            return self.stop(Outcome::Converged);
-        }
-        let s = self.settings;
-        if self.steps >= s.max_steps {
-            return self.stop(Outcome::StepBudget);
-        }
-        let k = self.steps + 1;
+        let (k, t) = self.run.next_tick()?;
         let q = self.sample(k);
-        let t = k as f64 * s.dt;
-        match commanded_step(
-            &self.robot,
-            &s,
-            &mut self.tracker,
-            (&self.q, q),
-            &self.goal,
-            t,
-        ) {
-            Ok(step) => {
-                self.q = q;
-                self.d_so3 = step.d_so3;
-                self.d_r3 = step.d_r3;
-                self.steps = k;
-                Some(step)
-            }
-            Err(reason) => self.stop(Outcome::Aborted { reason }),
-        }
+        self.run.advance(k, q, &self.goal, t)
     }
-}
-
-/// The step of a controller that commands the configuration itself (a joint move, IK along a
-/// path): from `previous` to `q` at time `t`, checked ([`crate::SafetyLimits::checked_kinematics`]),
-/// with the errors to `desired` and the manipulability; why not, if a check fails or a value is
-/// not finite.
-pub(crate) fn commanded_step(
-    robot: &Robot,
-    s: &Settings,
-    tracker: &mut ManipulabilityTracker,
-    (previous, q): (&Joints, Joints),
-    desired: &Pose,
-    t: f64,
-) -> std::result::Result<Step, AbortReason> {
-    let (pose, jacobian) = s.safety.checked_kinematics(robot, &q)?;
-    let xi = Twist::log(&desired.inv_mul(&pose));
-    let (d_so3, d_r3) = pose_distance(&pose, desired);
-    let qd = (q - previous) / s.dt;
-    let finite = xi.to_vector().iter().all(|x| x.is_finite())
-        && qd.iter().all(|x| x.is_finite())
-        && d_so3.is_finite()
-        && d_r3.is_finite();
-    if !finite {
-        return Err(AbortReason::NonFinite);
-    }
-    Ok(Step {
-        t,
-        q,
-        qd,
-        pose,
-        xi,
-        d_so3,
-        d_r3,
-        manipulability: tracker.measure(&jacobian),
-    })
 }
 
 impl FusedIterator for JointMove {}

@@ -16,6 +16,7 @@
 //! | [`DampedLeastSquares`] | q ← q − K·dt·J_bᵀ(J_b J_bᵀ + λ²I)⁻¹ ξ, λ growing near singularities |
 
 mod cartesian_line;
+mod commanded;
 mod damped_least_squares;
 mod joint_move;
 mod reference;
@@ -24,8 +25,8 @@ mod stepper;
 mod transpose_jacobian;
 
 pub use cartesian_line::{CartesianLine, IkFollower};
+pub(crate) use commanded::whole_ticks;
 pub use damped_least_squares::{DampedLeastSquares, DampedLeastSquaresRule, Damping};
-pub(crate) use joint_move::whole_ticks;
 pub use joint_move::{JointMove, JointPath, QUINTIC_PEAK_VELOCITY, quintic};
 pub use reference::{Polyline, Reference, StraightLine};
 pub use resolved_rate::{ResolvedRate, ResolvedRateRule};

@@ -1,0 +1,145 @@
+//! What the controllers that command each tick's configuration themselves ([`JointMove`],
+//! [`IkFollower`]) share: the run of ticks 1 to n, each configuration checked before it is
+//! yielded.
+//!
+//! [`JointMove`]: super::JointMove
+//! [`IkFollower`]: super::IkFollower
+
+use super::{AbortReason, Finish, Outcome, Settings, Step};
+use crate::metrics::pose_distance;
+use crate::{Joints, ManipulabilityTracker, Pose, Robot, Twist};
+
+/// The whole number of ticks n ≥ 1 covering `ratio` = duration/dt: ⌈ratio⌉, less a relative
+/// 1e-12 so that a ratio meant to be whole (2 s / 0.008 s = 250.00000000000003) is not
+/// rounded up by one tick. The cast saturates: an absurdly long motion ends on the step budget.
+pub(crate) fn whole_ticks(ratio: f64) -> usize {
+    ((ratio * (1.0 - 1e-12)).ceil() as usize).max(1)
+}
+
+/// A run of `ticks` commanded ticks: where the arm is, its errors at the last tick, how many
+/// ticks were taken and how the run ended.
+#[derive(Debug, Clone)]
+pub(crate) struct CommandedRun {
+    pub robot: Robot,
+    pub settings: Settings,
+    pub ticks: usize,
+    /// The current joint angles (q₀ before the first tick).
+    pub q: Joints,
+    d_so3: f64,
+    d_r3: f64,
+    steps: usize,
+    pub finish: Option<Finish>,
+    tracker: ManipulabilityTracker,
+}
+
+impl CommandedRun {
+    /// A run from `q0` of `ticks` ticks, with the errors (d_SO3, d_R3) that [`Finish`] reports
+    /// before the first tick.
+    pub fn new(
+        robot: Robot,
+        settings: Settings,
+        ticks: usize,
+        q0: &Joints,
+        (d_so3, d_r3): (f64, f64),
+    ) -> Self {
+        Self {
+            robot,
+            settings,
+            ticks,
+            q: *q0,
+            d_so3,
+            d_r3,
+            steps: 0,
+            finish: None,
+            tracker: ManipulabilityTracker::new(),
+        }
+    }
+
+    /// The duration n·dt of the whole run (s).
+    pub fn duration(&self) -> f64 {
+        self.ticks as f64 * self.settings.dt
+    }
+
+    /// The next tick k and its time k·dt, or `None` once the run has ended: after tick n
+    /// ([`Outcome::Converged`]) or beyond `max_steps` ([`Outcome::StepBudget`]).
+    pub fn next_tick(&mut self) -> Option<(usize, f64)> {
+        if self.finish.is_some() {
+            return None;
+        }
+        if self.steps >= self.ticks {
+            return self.stop(Outcome::Converged);
+        }
+        if self.steps >= self.settings.max_steps {
+            return self.stop(Outcome::StepBudget);
+        }
+        let k = self.steps + 1;
+        Some((k, k as f64 * self.settings.dt))
+    }
+
+    /// Tick k, to `q` at time `t` with its errors to `desired`: the step once
+    /// [`commanded_step`] has checked it, else `None` with the run aborted.
+    pub fn advance(&mut self, k: usize, q: Joints, desired: &Pose, t: f64) -> Option<Step> {
+        let s = &self.settings;
+        match commanded_step(&self.robot, s, &mut self.tracker, (&self.q, q), desired, t) {
+            Ok(step) => {
+                self.q = q;
+                self.d_so3 = step.d_so3;
+                self.d_r3 = step.d_r3;
+                self.steps = k;
+                Some(step)
+            }
+            Err(reason) => self.abort(reason),
+        }
+    }
+
+    /// Ends the run, aborted for `reason`; returns `None` for `next` to pass on.
+    pub fn abort(&mut self, reason: AbortReason) -> Option<Step> {
+        self.stop(Outcome::Aborted { reason })
+    }
+
+    /// Ends the run with `outcome` and the last tick's errors; returns `None`.
+    fn stop<T>(&mut self, outcome: Outcome) -> Option<T> {
+        self.finish = Some(Finish {
+            outcome,
+            d_so3: self.d_so3,
+            d_r3: self.d_r3,
+            steps: self.steps,
+        });
+        None
+    }
+}
+
+/// The step of a controller that commands the configuration itself (a joint move, IK along a
+/// path): from `previous` to `q` at time `t`, checked ([`crate::SafetyLimits::checked_kinematics`]),
+/// with the errors to `desired` and the manipulability; why not, if a check fails or a value is
+/// not finite.
+fn commanded_step(
+    robot: &Robot,
+    s: &Settings,
+    tracker: &mut ManipulabilityTracker,
+    (previous, q): (&Joints, Joints),
+    desired: &Pose,
+    t: f64,
+) -> std::result::Result<Step, AbortReason> {
+    let (pose, jacobian) = s.safety.checked_kinematics(robot, &q)?;
+    let xi = Twist::log(&desired.inv_mul(&pose));
+    let (d_so3, d_r3) = pose_distance(&pose, desired);
+    let qd = (q - previous) / s.dt;
+    let finite = xi.to_vector().iter().all(|x| x.is_finite())
+        && qd.iter().all(|x| x.is_finite())
+        && d_so3.is_finite()
+        && d_r3.is_finite();
+    if !finite {
+        return Err(AbortReason::NonFinite);
+    }
+    Ok(Step {
+        t,
+        q,
+        qd,
+        pose,
+        xi,
+        d_so3,
+        d_r3,
+        manipulability: tracker.measure(&jacobian),
+    })
+}
