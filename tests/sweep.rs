@@ -99,7 +99,11 @@ fn a_stopped_sweep_says_how_far_it_got() {
     );
     match result {
         Err(ur5::Error::Stopped { done, total, unit }) => {
-            assert!((5..100).contains(&done), "{done}");
+            // Each thread finishes the pair it is on when the flag is set.
+            assert!(
+                (5..=5 + rayon::current_num_threads()).contains(&done),
+                "{done}"
+            );
             assert_eq!((total, unit), (1000, "pairs"));
         }
         other => panic!("not stopped: {other:?}"),

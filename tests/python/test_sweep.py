@@ -214,6 +214,7 @@ def test_ctrl_c_stops_a_sweep():
             ur5.sweep(n=20_000)
     finally:
         timer.cancel()
+        timer.join()
     assert time.monotonic() - start < 20.0
 
 

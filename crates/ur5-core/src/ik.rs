@@ -991,6 +991,10 @@ mod tests {
     /// as the portable build of the same code.
     #[test]
     fn dispatched_ik_is_the_portable_ik_bit_for_bit() {
+        #[cfg(target_arch = "x86_64")]
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            eprintln!("no AVX2 on this CPU: Robot::ik is the portable build, compared with itself");
+        }
         let robot = Robot::ur5();
         let (mut eight, mut empty) = (0, 0);
         for pose in poses_of_every_kind() {

@@ -181,8 +181,8 @@ impl Sweep {
     }
 
     /// [`Sweep::run`], stopped early once `stop` is set (from any thread): the pairs not yet
-    /// begun are skipped, those under way finish, and the result is [`Error::Stopped`] with the
-    /// number done.
+    /// begun are skipped, those under way finish, and if any was skipped the result is
+    /// [`Error::Stopped`] with the number done.
     pub fn run_until(
         &self,
         robot: &Robot,

@@ -125,8 +125,8 @@ fn sweep_preset(name: &str) -> PyResult<Preset> {
 // Functions
 
 /// Runs the robustness sweep: the move-and-place task from a random start to a random target,
-/// `n` pairs, each by every method of `methods`, on all cores (without the GIL). Ctrl-C stops it
-/// within about one pair and raises KeyboardInterrupt.
+/// `n` pairs, each by every method of `methods`, on all cores (without the GIL). Called from the
+/// main thread, Ctrl-C stops it within about one pair and raises KeyboardInterrupt.
 ///
 /// Each pair: gripper-down start and target poses with random yaw, 0.3–0.75 m from the base
 /// axis, 0.02–0.25 m above the table, at least 0.2 m apart; pair i depends only on (`seed`, i)
@@ -173,8 +173,8 @@ pub(crate) fn sweep(
 /// How often a running sweep looks for Ctrl-C.
 const SIGNAL_POLL: Duration = Duration::from_millis(50);
 
-/// Runs `sweep` on a worker thread without the GIL. Ctrl-C reaches Python only on this thread,
-/// so it waits for the worker in slices of [`SIGNAL_POLL`] and looks for signals in between; on
+/// Runs `sweep` on a worker thread without the GIL. Ctrl-C reaches Python only on the main
+/// thread, so it waits for the worker in slices of [`SIGNAL_POLL`] and looks for signals in between; on
 /// one (KeyboardInterrupt, or whatever a handler raises) it stops the sweep, waits for the pairs
 /// under way, and raises it.
 fn run_interruptible(py: Python<'_>, sweep: &Sweep) -> PyResult<SweepResult> {
@@ -191,6 +191,9 @@ fn run_interruptible(py: Python<'_>, sweep: &Sweep) -> PyResult<SweepResult> {
             py.detach(|| std::thread::park_timeout(SIGNAL_POLL));
             if let Err(signal) = py.check_signals() {
                 stop.store(true, Ordering::Relaxed);
+                // The pairs under way finish without the GIL; the signal is raised even if
+                // the worker panicked meanwhile.
+                let _ = py.detach(|| worker.join());
                 return Err(signal);
             }
         }

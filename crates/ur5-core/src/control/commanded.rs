@@ -20,15 +20,23 @@ pub(crate) fn whole_ticks(ratio: f64) -> usize {
 /// ticks were taken and how the run ended.
 #[derive(Debug, Clone)]
 pub(crate) struct CommandedRun {
+    /// The arm.
     pub robot: Robot,
+    /// The settings (dt, step budget, safety limits).
     pub settings: Settings,
+    /// The number of ticks n of the whole run.
     pub ticks: usize,
     /// The current joint angles (q₀ before the first tick).
     pub q: Joints,
+    /// d_SO3 of the last tick (or the initial value).
     d_so3: f64,
+    /// d_R3 of the last tick (or the initial value).
     d_r3: f64,
+    /// Ticks taken.
     steps: usize,
+    /// How the run ended, once it has.
     pub finish: Option<Finish>,
+    /// The manipulability measures, tracked from tick to tick.
     tracker: ManipulabilityTracker,
 }
 

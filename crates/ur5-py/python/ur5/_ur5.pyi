@@ -628,8 +628,8 @@ def sweep(
     """Runs move_place over n random start/target pairs by each method, on all cores.
 
     The summary equals `ur5 sweep --json` with the same options. Pair i depends only on
-    (seed, i). Runs without the GIL; Ctrl-C stops it within about one pair and raises
-    KeyboardInterrupt. Bad input raises Ur5Error naming the argument.
+    (seed, i). Runs without the GIL; called from the main thread, Ctrl-C stops it within about
+    one pair and raises KeyboardInterrupt. Bad input raises Ur5Error naming the argument.
     """
 
 def sweep_pair(seed: int, index: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
