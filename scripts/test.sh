@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Runs every test of the project on a fresh machine: formatting, lints, the Rust tests, then
-# the Python binding built into a virtual environment (.venv) and its pytest suite.
+# Runs every test of the project on a fresh machine: formatting, lints, the docs, the Rust
+# tests, then the Python binding built into a virtual environment (.venv) and its pytest suite.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -9,6 +9,9 @@ cargo fmt --all -- --check
 
 echo "== cargo clippy"
 cargo clippy --workspace --all-targets --locked -- -D warnings
+
+echo "== cargo doc (broken links and bad markup fail)"
+RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --locked --quiet
 
 echo "== cargo test"
 cargo test --workspace --locked

@@ -6,6 +6,9 @@
 //! anything is written), **run** (compute, then write to standard output). [`main`] is the one
 //! place where outcomes become exit codes.
 
+// The arguments' doc comments are their `--help` text, where `<METHOD>` is a placeholder.
+#![allow(rustdoc::invalid_html_tags)]
+
 mod control_args;
 mod fk;
 mod ik;

@@ -177,7 +177,7 @@ struct GoalError {
     d_r3: f64,
 }
 
-/// An outcome as text: "converged", "step budget" or "aborted: <reason>".
+/// An outcome as text: "converged", "step budget" or "aborted: " and the reason.
 fn outcome_text(outcome: &ControlOutcome) -> String {
     match outcome {
         ControlOutcome::Converged => "converged".to_owned(),

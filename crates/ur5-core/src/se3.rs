@@ -16,8 +16,8 @@ use crate::{Error, Pose, Result};
 pub const SERIES_ANGLE: f64 = 1e-3;
 
 /// Below this sine of the rotation angle (with cos θ > 0, so θ < 0.01) the logarithm takes
-/// θ/sin θ = asin(s)/s and V⁻¹'s coefficient from their series (see [`asin_over`] and
-/// [`Twist::log`]): a control tick's error rotation, without an arctangent or a division.
+/// θ/sin θ = asin(s)/s and V⁻¹'s coefficient from their series (see [`Twist::log`]): a control
+/// tick's error rotation, without an arctangent or a division.
 pub const LOG_SERIES_SINE: f64 = 1e-2;
 
 /// asin(s)/s = Σ (2n)! / (4ⁿ (n!)² (2n + 1)) s²ⁿ, kept to s¹⁰: for s < [`LOG_SERIES_SINE`] the
