@@ -961,7 +961,11 @@ mod tests {
             } else {
                 std::f64::consts::PI
             };
-            q[2] = if n % 3 == 0 { 0.0 } else { q[2] };
+            q[2] = match n % 3 {
+                0 => 0.0,
+                1 => std::f64::consts::PI,
+                _ => q[2],
+            };
             configurations.push(q);
         }
         configurations.push(Joints::new(0.3, -2.1480205381021324, 1.0, 0.3, 0.8, 0.2));

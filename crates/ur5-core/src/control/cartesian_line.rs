@@ -34,7 +34,8 @@ use crate::{Error, Joints, Pose, Result, Robot, check_joints};
 /// away from singularities. The errors of a step (`xi`, `d_so3`, `d_r3`) are relative to the
 /// line's pose at that tick (rounding-level, about 1e-12 and below), and so are those of the
 /// [`Finish`] (the last yielded tick's, zero before the first). The run ends with
-/// [`Outcome::Converged`](super::Outcome::Converged) after the last sample, or earlier with [`Outcome::Aborted`](super::Outcome::Aborted) or
+/// [`Outcome::Converged`](super::Outcome::Converged) after the last sample, or earlier with
+/// [`Outcome::Aborted`](super::Outcome::Aborted) or
 /// [`Outcome::StepBudget`](super::Outcome::StepBudget) (more than `max_steps` ticks).
 ///
 /// ```

@@ -31,8 +31,9 @@ pub fn quintic(tau: f64) -> f64 {
 /// before it is yielded; the move does **not** stop near singularities (a joint-space move
 /// passes through them harmlessly), it reports the manipulability in each [`Step`]. The errors
 /// of a step (`xi`, `d_so3`, `d_r3`) are relative to the final pose fk(q₁). The run ends with
-/// [`Outcome::Converged`](super::Outcome::Converged) after the last sample, or earlier with [`Outcome::Aborted`](super::Outcome::Aborted) (a sample
-/// failed a check) or [`Outcome::StepBudget`](super::Outcome::StepBudget) (more than `max_steps` ticks).
+/// [`Outcome::Converged`](super::Outcome::Converged) after the last sample, or earlier with
+/// [`Outcome::Aborted`](super::Outcome::Aborted) (a sample failed a check) or
+/// [`Outcome::StepBudget`](super::Outcome::StepBudget) (more than `max_steps` ticks).
 ///
 /// ```
 /// use ur5_core::control::{JointMove, Outcome, Settings};
