@@ -7,11 +7,11 @@ mod common;
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 use proptest::prelude::*;
-use ur5::frames::{gripper_in_tool0, gripper_pose, tool0_goal};
-use ur5::ik::DUPLICATE_TOL;
-use ur5::metrics::pose_distance;
-use ur5::nalgebra::{Vector2, Vector3};
-use ur5::{
+use ur5_core::frames::{gripper_in_tool0, gripper_pose, tool0_goal};
+use ur5_core::ik::DUPLICATE_TOL;
+use ur5_core::metrics::pose_distance;
+use ur5_core::nalgebra::{Vector2, Vector3};
+use ur5_core::{
     Elbow, Error, IkSolution, Joints, Pose, Robot, Shoulder, Unreachable, Wrist, wrap_angle,
 };
 
@@ -117,7 +117,7 @@ proptest! {
     fn gripper_down_goals(x in -0.7..0.7f64, y in -0.7..0.7f64, z in 0.0..0.4f64, yaw in -PI..PI) {
         prop_assume!(Vector2::new(x, y).norm() > 0.25);
         let robot = Robot::ur5();
-        let down = ur5::se3::exp_so3(&Vector3::new(PI, 0.0, 0.0)) * ur5::se3::exp_so3(&Vector3::new(0.0, 0.0, yaw));
+        let down = ur5_core::se3::exp_so3(&Vector3::new(PI, 0.0, 0.0)) * ur5_core::se3::exp_so3(&Vector3::new(0.0, 0.0, yaw));
         let goal = Pose::from_parts(Vector3::new(x, y, z).into(), down);
         let tool = tool0_goal(&goal);
         for s in &robot.ik(&tool, 0.0).unwrap() {
@@ -191,7 +191,7 @@ fn unreachable_poses_give_an_empty_set_and_a_reason() {
     // Tool pointing down with the wrist centre on the joint-1 axis.
     let on_axis = tool0_goal(&Pose::from_parts(
         Vector3::new(0.0, 0.0, 0.3).into(),
-        ur5::se3::exp_so3(&Vector3::new(PI, 0.0, 0.0)),
+        ur5_core::se3::exp_so3(&Vector3::new(PI, 0.0, 0.0)),
     ));
     let on_axis = Pose::from_parts(Vector3::new(0.0, 0.0, 0.4).into(), on_axis.rotation);
     let solutions = robot.ik(&on_axis, 0.0).unwrap();
@@ -230,9 +230,9 @@ fn invalid_input_is_refused() {
         robot.ik(&bad, 0.0),
         Err(Error::NonFinitePose { what: "pose", .. })
     ));
-    let skewed = ur5::nalgebra::Rotation3::from_matrix_unchecked(ur5::nalgebra::Matrix3::new(
-        1.0, 0.1, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0,
-    ));
+    let skewed = ur5_core::nalgebra::Rotation3::from_matrix_unchecked(
+        ur5_core::nalgebra::Matrix3::new(1.0, 0.1, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0),
+    );
     let skewed = Pose::from_parts(Vector3::new(0.3, 0.3, 0.3).into(), skewed);
     assert!(matches!(
         robot.ik(&skewed, 0.0),
@@ -247,7 +247,7 @@ fn invalid_input_is_refused() {
         robot.ik_nearest(&Pose::identity(), &current),
         Err(Error::NonFiniteJoint { joint: 2, .. })
     ));
-    let urdf = Robot::from_urdf_str(ur5::urdf::UR5_URDF, "base_link", "tool0").unwrap();
+    let urdf = Robot::from_urdf_str(ur5_core::urdf::UR5_URDF, "base_link", "tool0").unwrap();
     assert!(matches!(
         urdf.ik(&Pose::identity(), 0.0),
         Err(Error::IkUnavailable { .. })
@@ -271,7 +271,7 @@ fn nearest_keeps_the_current_branch_and_turn() {
     let nearest = robot.ik_nearest(&pose, &turned).unwrap().unwrap();
     assert!((nearest.q - turned).amax() < 1e-9, "{nearest:?}");
     // Limits that admit no variant give none.
-    let tight = [ur5::JointLimit {
+    let tight = [ur5_core::JointLimit {
         lower: 5.0,
         upper: 6.0,
     }; 6];
@@ -281,7 +281,7 @@ fn nearest_keeps_the_current_branch_and_turn() {
 #[test]
 fn reference_policy_follows_its_filter() {
     let robot = Robot::ur5();
-    let down = ur5::se3::exp_so3(&Vector3::new(PI, 0.0, 0.0));
+    let down = ur5_core::se3::exp_so3(&Vector3::new(PI, 0.0, 0.0));
     for (x, y, dropped) in [
         (0.25, -0.1, Wrist::Down),
         (0.4, -0.45, Wrist::Up),
@@ -303,7 +303,7 @@ fn gripper_offset_reproduces_the_gripper_goal() {
     let robot = Robot::ur5();
     let gripper_goal = Pose::from_parts(
         Vector3::new(0.30, -0.45, 0.05).into(),
-        ur5::se3::exp_so3(&Vector3::new(PI, 0.0, 0.0)),
+        ur5_core::se3::exp_so3(&Vector3::new(PI, 0.0, 0.0)),
     );
     let solutions = robot.ik(&tool0_goal(&gripper_goal), 0.0).unwrap();
     assert!(!solutions.is_empty());
@@ -341,8 +341,9 @@ fn nearly_orthonormal_goal_is_solved() {
     let q = Joints::new(0.1, -1.2, 1.4, -1.8, -1.5, 0.3);
     let mut m = robot.fk(&q).to_homogeneous();
     m[(0, 1)] += 1e-8;
-    let rotation =
-        ur5::nalgebra::Rotation3::from_matrix_unchecked(m.fixed_view::<3, 3>(0, 0).into_owned());
+    let rotation = ur5_core::nalgebra::Rotation3::from_matrix_unchecked(
+        m.fixed_view::<3, 3>(0, 0).into_owned(),
+    );
     let pose = Pose::from_parts(robot.fk(&q).translation, rotation);
     let solutions = robot.ik(&pose, q[5]).unwrap();
     assert_eq!(solutions.len(), 8, "{:?}", solutions.unreachable());

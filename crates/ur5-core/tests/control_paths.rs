@@ -7,16 +7,16 @@ mod common;
 use std::f64::consts::PI;
 
 use proptest::prelude::*;
-use ur5::control::{
+use ur5_core::control::{
     AbortReason, CartesianLine, JointMove, Outcome, QUINTIC_PEAK_VELOCITY, Settings, Step, quintic,
 };
-use ur5::metrics::pose_distance;
-use ur5::nalgebra::{Rotation3, Translation3, Vector3};
-use ur5::{ArmPoint, Elbow, Error, Joints, Pose, Robot};
+use ur5_core::metrics::pose_distance;
+use ur5_core::nalgebra::{Rotation3, Translation3, Vector3};
+use ur5_core::{ArmPoint, Elbow, Error, Joints, Pose, Robot};
 
 /// Gripper pointing straight down, Rx(π), at `(x, y, z)`: its tool0 goal.
 fn gripper_down(x: f64, y: f64, z: f64) -> Pose {
-    ur5::frames::tool0_goal(&Pose::from_parts(
+    ur5_core::frames::tool0_goal(&Pose::from_parts(
         Translation3::new(x, y, z),
         Rotation3::from_axis_angle(&Vector3::x_axis(), PI),
     ))
@@ -330,7 +330,7 @@ fn cartesian_line_descends_vertically() {
         let reference = if k + 1 == steps.len() {
             goal
         } else {
-            use ur5::control::Reference;
+            use ur5_core::control::Reference;
             line.line().pose(t)
         };
         let (d_so3, d_r3) = pose_distance(&step.pose, &reference);
@@ -526,7 +526,7 @@ fn cartesian_line_stops_at_the_floor() {
     };
     assert_eq!(point, ArmPoint::Gripper);
     assert!(z < s.safety.floor_margin);
-    let gripper_z = ur5::frames::gripper_pose(&steps.last().expect("steps").pose)
+    let gripper_z = ur5_core::frames::gripper_pose(&steps.last().expect("steps").pose)
         .translation
         .vector
         .z;

@@ -4,8 +4,8 @@
 mod common;
 
 use proptest::prelude::*;
-use ur5::safety::Measure;
-use ur5::{ArmPoint, Joints, Robot, SafetyLimits, Violation};
+use ur5_core::safety::Measure;
+use ur5_core::{ArmPoint, Joints, Robot, SafetyLimits, Violation};
 
 proptest! {
     #![proptest_config(common::config(2_000))]
@@ -14,7 +14,7 @@ proptest! {
     /// the horizontal joint axes, but at the same heights; base_link shares base's z.
     #[test]
     fn floor_heights_agree_with_the_urdf_model(q in common::joints()) {
-        let urdf = Robot::from_urdf_str(ur5::urdf::UR5_URDF, "base_link", "tool0").expect("URDF loads");
+        let urdf = Robot::from_urdf_str(ur5_core::urdf::UR5_URDF, "base_link", "tool0").expect("URDF loads");
         let a = Robot::ur5().floor_heights(&q);
         let b = urdf.floor_heights(&q);
         for ((pa, za), (pb, zb)) in a.iter().zip(b.iter()) {
@@ -27,7 +27,7 @@ proptest! {
     /// separately, for the closed form and the URDF model.
     #[test]
     fn one_pass_kinematics_match_the_separate_ones(q in common::joints()) {
-        let urdf = Robot::from_urdf_str(ur5::urdf::UR5_URDF, "base_link", "tool0").expect("URDF loads");
+        let urdf = Robot::from_urdf_str(ur5_core::urdf::UR5_URDF, "base_link", "tool0").expect("URDF loads");
         for robot in [Robot::ur5(), urdf] {
             let (pose, jacobian, heights) = robot.fk_jacobian_and_floor_heights(&q);
             prop_assert_eq!(pose, robot.fk(&q));
@@ -107,7 +107,7 @@ fn floor_margin_is_respected_at_the_gripper() {
     let tool0 = heights[4].1;
     // Gripper pointing roughly down: the tip is about 0.13 m below the flange.
     assert!(
-        (tool0 - gripper - ur5::frames::GRIPPER_LENGTH).abs() < 0.02,
+        (tool0 - gripper - ur5_core::frames::GRIPPER_LENGTH).abs() < 0.02,
         "{heights:?}"
     );
     let strict = SafetyLimits {

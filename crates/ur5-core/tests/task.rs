@@ -1,13 +1,13 @@
 //! The move-and-place task: every method on the default task, the vertical approaches, the
 //! continuity of the segments, home, the reference preset and the refused plans.
 
-use ur5::control::{Method, Outcome, Settings};
-use ur5::frames::gripper_pose;
-use ur5::task::{
+use ur5_core::control::{Method, Outcome, Settings};
+use ur5_core::frames::gripper_pose;
+use ur5_core::task::{
     GOAL_SEGMENTS, HOME_CLEARANCE, MovePlace, SEGMENTS, TaskMethod, TaskStep, VERTICAL_SEGMENTS,
     gripper_down,
 };
-use ur5::{Error, Robot, SafetyLimits};
+use ur5_core::{Error, Robot, SafetyLimits};
 
 const METHODS: [TaskMethod; 4] = [
     TaskMethod::Ik,
@@ -202,7 +202,7 @@ fn an_abort_ends_the_run_with_its_reason() {
             max_steps: 50,
             ..Settings::precise(Method::ResolvedRate)
         },
-        free_motion: ur5::task::FreeMotion::Direct,
+        free_motion: ur5_core::task::FreeMotion::Direct,
         ..MovePlace::new(TaskMethod::ResolvedRate)
     };
     let mut run = task.run(&robot).unwrap();
@@ -213,7 +213,7 @@ fn an_abort_ends_the_run_with_its_reason() {
     assert!(run.next().is_none());
     // Following the joint move's tool path, the budget comes on top of the path's ticks.
     let along = MovePlace {
-        free_motion: ur5::task::FreeMotion::JointPath,
+        free_motion: ur5_core::task::FreeMotion::JointPath,
         ..task
     };
     let mut run = along.run(&robot).unwrap();

@@ -4,10 +4,10 @@
 mod common;
 
 use proptest::prelude::*;
-use ur5::frames::{base_in_base_link, to_base_link};
-use ur5::se3::adjoint;
-use ur5::urdf::UR5_URDF;
-use ur5::{Error, Robot};
+use ur5_core::frames::{base_in_base_link, to_base_link};
+use ur5_core::se3::adjoint;
+use ur5_core::urdf::UR5_URDF;
+use ur5_core::{Error, Robot};
 
 fn shipped() -> Robot {
     Robot::from_urdf_str(UR5_URDF, "base_link", "tool0").expect("the shipped URDF loads")
@@ -43,7 +43,7 @@ fn urdf_screws_names_and_limits() {
 
 #[test]
 fn urdf_file_loads_and_missing_file_is_named() {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/crates/ur5-core/urdf/ur5.urdf");
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/urdf/ur5.urdf");
     assert_eq!(
         Robot::from_urdf(path, "base_link", "tool0").unwrap(),
         shipped()

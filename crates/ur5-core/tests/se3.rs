@@ -7,9 +7,9 @@ use std::f64::consts::PI;
 
 use approx::assert_relative_eq;
 use proptest::prelude::*;
-use ur5::nalgebra::{Matrix4, Vector3, Vector6};
-use ur5::se3::{adjoint, adjoint_inv, exp_so3, log_so3};
-use ur5::{Pose, Twist};
+use ur5_core::nalgebra::{Matrix4, Vector3, Vector6};
+use ur5_core::se3::{adjoint, adjoint_inv, exp_so3, log_so3};
+use ur5_core::{Pose, Twist};
 
 fn axis() -> impl Strategy<Value = Vector3<f64>> {
     proptest::array::uniform3(-1.0..1.0f64)

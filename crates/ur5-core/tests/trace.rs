@@ -1,14 +1,14 @@
 //! The trace task: the built-in tree traced by every method within its goal, the outline
 //! checks before motion, the CSV form and its bad inputs, and the polyline path.
 
-use ur5::Error;
-use ur5::Robot;
-use ur5::control::{Polyline, Reference};
-use ur5::nalgebra::{Rotation3, Vector3};
-use ur5::task::{OUTLINE_SEGMENT, Outline, Plane, TRACE_SEGMENTS, TaskMethod, Trace, tree};
+use ur5_core::Error;
+use ur5_core::Robot;
+use ur5_core::control::{Polyline, Reference};
+use ur5_core::nalgebra::{Rotation3, Vector3};
+use ur5_core::task::{OUTLINE_SEGMENT, Outline, Plane, TRACE_SEGMENTS, TaskMethod, Trace, tree};
 
 /// Traces the tree by `method`; the report, and the number of steps the iterator yielded.
-fn trace_tree(method: TaskMethod) -> (ur5::task::TraceReport, usize) {
+fn trace_tree(method: TaskMethod) -> (ur5_core::task::TraceReport, usize) {
     let mut run = Trace::tree(method)
         .run(&Robot::ur5())
         .expect("the tree plans");
@@ -53,7 +53,11 @@ fn the_ik_trace_passes_every_corner() {
     let tips: Vec<Vector3<f64>> = run
         .by_ref()
         .filter(|s| s.segment == OUTLINE_SEGMENT)
-        .map(|s| ur5::frames::gripper_pose(&s.step.pose).translation.vector)
+        .map(|s| {
+            ur5_core::frames::gripper_pose(&s.step.pose)
+                .translation
+                .vector
+        })
         .collect();
     // The path is sampled every 0.4 mm: each corner has a tick within half of that.
     for (i, c) in corners.iter().enumerate() {
@@ -168,7 +172,7 @@ fn bad_settings_are_refused() {
         |t| t.settings.gain = -1.0,
         |t| {
             t.orientation = Some(Rotation3::from_matrix_unchecked(
-                ur5::nalgebra::Matrix3::identity() * 2.0,
+                ur5_core::nalgebra::Matrix3::identity() * 2.0,
             ))
         },
     ] {

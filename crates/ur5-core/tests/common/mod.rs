@@ -6,8 +6,8 @@ use std::f64::consts::PI;
 
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
-use ur5::nalgebra::{Matrix4, Vector3};
-use ur5::{Joints, Pose, Twist};
+use ur5_core::nalgebra::{Matrix4, Vector3};
+use ur5_core::{Joints, Pose, Twist};
 
 /// Seeded settings so every run checks the same cases.
 pub fn config(cases: u32) -> Config {
@@ -59,7 +59,7 @@ pub fn max_diff(a: &Matrix4<f64>, b: &Matrix4<f64>) -> f64 {
 pub fn pose(w: [f64; 3], p: [f64; 3]) -> Pose {
     Pose::from_parts(
         Vector3::from(p).into(),
-        ur5::se3::exp_so3(&Vector3::from(w)),
+        ur5_core::se3::exp_so3(&Vector3::from(w)),
     )
 }
 

@@ -9,13 +9,13 @@ use std::f64::consts::PI;
 use proptest::prelude::*;
 use proptest::strategy::ValueTree;
 use proptest::test_runner::TestRunner;
-use ur5::control::{
+use ur5_core::control::{
     AbortReason, DampedLeastSquares, Damping, Method, Outcome, ResolvedRate, Settings, Step,
     StepSize, TransposeJacobian,
 };
-use ur5::frames::tool0_goal;
-use ur5::nalgebra::{Rotation3, Vector3};
-use ur5::{ArmPoint, Elbow, Error, Joints, Pose, Robot, SafetyLimits};
+use ur5_core::frames::tool0_goal;
+use ur5_core::nalgebra::{Rotation3, Vector3};
+use ur5_core::{ArmPoint, Elbow, Error, Joints, Pose, Robot, SafetyLimits};
 
 /// An elbow-up, wrist-down-the-table configuration that IK picks branches near.
 const SEED: [f64; 6] = [0.0, -1.2, 1.4, -1.8, -1.5, 0.0];
@@ -185,7 +185,7 @@ fn dipping_the_elbow_through_the_floor_aborts() {
     #[rustfmt::skip]
     let q0 = Joints::new(0.04308654141217723, -3.2687769345441455, 1.7971116489711922, -0.09913104122194327, -std::f64::consts::FRAC_PI_2, -0.8993985315535067);
     #[rustfmt::skip]
-    let r = ur5::nalgebra::Matrix3::new(-0.4865156794015324, -0.873671845544118, 0.0, -0.873671845544118, 0.4865156794015324, 0.0, 0.0, 0.0, -1.0);
+    let r = ur5_core::nalgebra::Matrix3::new(-0.4865156794015324, -0.873671845544118, 0.0, -0.873671845544118, 0.4865156794015324, 0.0, 0.0, 0.0, -1.0);
     let p = Vector3::new(
         0.09109841605516644,
         -0.5895188603401643,
@@ -452,9 +452,13 @@ fn resolved_rate_follows_a_moving_reference() {
     let seed = Joints::from(SEED);
     let above = gripper_down(0.3, -0.45, 0.15, 0.0);
     let q0 = robot.ik_nearest(&above, &seed).unwrap().unwrap().q;
-    let line =
-        ur5::control::StraightLine::new(&above, &gripper_down(0.3, -0.45, 0.05, 0.0), 0.05, 1.0)
-            .unwrap();
+    let line = ur5_core::control::StraightLine::new(
+        &above,
+        &gripper_down(0.3, -0.45, 0.05, 0.0),
+        0.05,
+        1.0,
+    )
+    .unwrap();
     let settings = Settings {
         gain: 20.0,
         ..Settings::precise(Method::ResolvedRate)

@@ -1,9 +1,9 @@
 //! The robustness sweep: the pairs it draws, the infeasible-pair rule, determinism across
 //! thread counts, and the summary figures.
 
-use ur5::Robot;
-use ur5::sweep::{HEIGHT, MIN_SEPARATION, Pair, Quantiles, RADIUS, Sweep, TaskEnd, pair};
-use ur5::task::{HomeRule, TaskMethod, gripper_down};
+use ur5_core::Robot;
+use ur5_core::sweep::{HEIGHT, MIN_SEPARATION, Pair, Quantiles, RADIUS, Sweep, TaskEnd, pair};
+use ur5_core::task::{HomeRule, TaskMethod, gripper_down};
 
 #[test]
 fn pairs_lie_in_the_sampled_region_pointing_down() {
@@ -15,7 +15,7 @@ fn pairs_lie_in_the_sampled_region_pointing_down() {
             assert!((RADIUS.0..=RADIUS.1).contains(&r), "pair {i}: r = {r}");
             assert!((HEIGHT.0..=HEIGHT.1).contains(&z), "pair {i}: z = {z}");
             // The gripper's z axis points down.
-            let axis = g.rotation * ur5::nalgebra::Vector3::z();
+            let axis = g.rotation * ur5_core::nalgebra::Vector3::z();
             assert!((axis.z + 1.0).abs() < 1e-12, "pair {i}: {axis:?}");
         }
         let apart = (p.start.translation.vector - p.target.translation.vector).norm();
@@ -98,7 +98,7 @@ fn a_stopped_sweep_says_how_far_it_got() {
         &stop,
     );
     match result {
-        Err(ur5::Error::Stopped { done, total, unit }) => {
+        Err(ur5_core::Error::Stopped { done, total, unit }) => {
             // Each thread finishes the pair it is on when the flag is set.
             assert!(
                 (5..=5 + rayon::current_num_threads()).contains(&done),

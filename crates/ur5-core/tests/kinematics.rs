@@ -6,8 +6,8 @@ mod common;
 
 use approx::assert_relative_eq;
 use proptest::prelude::*;
-use ur5::nalgebra::Matrix4;
-use ur5::{FactoredJacobian, Jacobian, Joints, Manipulability, Robot, Twist, UrGeometry};
+use ur5_core::nalgebra::Matrix4;
+use ur5_core::{FactoredJacobian, Jacobian, Joints, Manipulability, Robot, Twist, UrGeometry};
 
 /// Central differences of fk: column i of J_b is (g⁻¹ ∂g/∂qᵢ)^∨, of J_s is (∂g/∂qᵢ g⁻¹)^∨.
 fn finite_difference_jacobians(robot: &Robot, q: &Joints) -> (Jacobian, Jacobian) {
@@ -69,7 +69,7 @@ proptest! {
     #[test]
     fn space_jacobian_is_adjoint_of_body(q in common::joints()) {
         let robot = Robot::ur5();
-        let expected = ur5::se3::adjoint(&robot.fk(&q)) * robot.body_jacobian(&q);
+        let expected = ur5_core::se3::adjoint(&robot.fk(&q)) * robot.body_jacobian(&q);
         prop_assert!((robot.space_jacobian(&q) - expected).amax() <= 1e-12);
     }
 
@@ -138,18 +138,21 @@ fn manipulability_of_zero_jacobian_is_zero() {
 #[test]
 fn check_joints_names_the_bad_joint() {
     let q = Joints::new(0.0, 0.0, f64::INFINITY, 0.0, 0.0, 0.0);
-    let err = ur5::check_joints(&q, "q").unwrap_err();
-    assert!(matches!(err, ur5::Error::NonFiniteJoint { joint: 3, .. }));
+    let err = ur5_core::check_joints(&q, "q").unwrap_err();
+    assert!(matches!(
+        err,
+        ur5_core::Error::NonFiniteJoint { joint: 3, .. }
+    ));
     assert!(err.to_string().contains("joint 3"), "{err}");
-    assert!(ur5::check_joints(&Joints::new(f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0), "q").is_err());
-    assert!(ur5::check_joints(&Joints::zeros(), "q").is_ok());
+    assert!(ur5_core::check_joints(&Joints::new(f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0), "q").is_err());
+    assert!(ur5_core::check_joints(&Joints::zeros(), "q").is_ok());
 }
 
 #[test]
 fn wrap_angle_stays_in_range() {
     use std::f64::consts::PI;
     for x in [-7.0, -PI, -1e-17, 0.0, 1.0, PI, 3.5 * PI, 100.0] {
-        let w = ur5::wrap_angle(x);
+        let w = ur5_core::wrap_angle(x);
         assert!((-PI..=PI).contains(&w), "{x} -> {w}");
         assert_relative_eq!(
             (x - w) / (2.0 * PI),
@@ -165,7 +168,7 @@ fn wrap_angle_stays_in_range() {
 #[test]
 fn manipulability_tracker_matches_the_svd() {
     let robot = Robot::ur5();
-    let mut trackers = [(); 2].map(|_| ur5::ManipulabilityTracker::new());
+    let mut trackers = [(); 2].map(|_| ur5_core::ManipulabilityTracker::new());
     let (a, b) = (
         Joints::new(0.3, -1.2, 1.2, -1.6, -1.5, 0.2),
         Joints::new(-2.0, -0.6, -1.0, 0.5, 0.1, -1.0),
