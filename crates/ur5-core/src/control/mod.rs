@@ -169,6 +169,28 @@ pub enum Outcome {
     StepBudget,
 }
 
+impl Outcome {
+    /// Its kind's short name: `converged`, `aborted`, `step_budget`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Self::Converged => "converged",
+            Self::Aborted { .. } => "aborted",
+            Self::StepBudget => "step_budget",
+        }
+    }
+}
+
+/// One line for people: `converged`, `step budget spent` or `aborted: ` and the reason.
+impl std::fmt::Display for Outcome {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Converged => f.write_str("converged"),
+            Self::StepBudget => f.write_str("step budget spent"),
+            Self::Aborted { reason } => write!(f, "aborted: {reason}"),
+        }
+    }
+}
+
 /// The end of a run: its outcome, the errors at the last configuration, and the step count.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Finish {
