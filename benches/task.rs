@@ -11,7 +11,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use ur5::Robot;
 use ur5::sweep::Sweep;
 use ur5::task::{MovePlace, TaskMethod, TaskStep, Trace};
-use ur5_cli::{RunLog, write_mcap_to};
+use ur5_files::{RunLog, write_mcap_to};
 
 fn move_place(c: &mut Criterion) {
     let robot = Robot::ur5();
@@ -42,7 +42,7 @@ fn run_and_log(robot: &Robot, task: &MovePlace) -> usize {
         plan: run.plan(),
         method: task.method.as_str(),
     };
-    write_mcap_to(Cursor::new(Vec::new()), &log, &steps, run.reports())
+    write_mcap_to(Cursor::new(Vec::new()), &log.view(run.reports()), &steps)
         .expect("the log is written")
         .into_inner()
         .len()

@@ -1,7 +1,9 @@
 """Tests of write_mcap and plot of MovePlaceResult and TraceResult: the files of `ur5 move-place`
-and `ur5 trace --out --plot` from Python."""
+and `ur5 trace --out --plot` from Python. The logs are read back with the protobuf schemas
+embedded in them (mcap-protobuf-support builds the message classes from each file's
+descriptors)."""
 
-import json
+import math
 import os
 import struct
 import sys
@@ -9,20 +11,26 @@ import threading
 
 import pytest
 from mcap.reader import make_reader
+from mcap_protobuf.decoder import DecoderFactory
 
 import ur5
 
-# The channels of the log with their schema names, as the Rust tests of ur5-cli check them.
+# The channels of the log with their schema names, as the Rust tests of ur5-files check them.
 SCHEMAS = {
     "/tf": "foxglove.FrameTransforms",
     "/scene/arm": "foxglove.SceneUpdate",
     "/scene/path": "foxglove.SceneUpdate",
     "/targets": "foxglove.PosesInFrame",
-    "/ur5/state": "ur5.State",
+    "/ur5/state": "state.State",
+    "/joint_states": "foxglove.JointStates",
     "/events": "foxglove.Log",
 }
+# /joint_states names the joints as the robot does.
+JOINTS = ur5.Robot.ur5().joint_names
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 KINDS = ["move_place", "trace"]
+# foxglove.Log levels.
+INFO, WARNING, ERROR = 2, 3, 4
 
 
 @pytest.fixture(scope="module")
@@ -31,9 +39,10 @@ def results():
 
 
 def read_log(path):
-    """The channels by topic and the messages (topic, schema name, decoded data) of an MCAP file."""
+    """The channels by topic and the messages (topic, schema name, log time, decoded message) of
+    an MCAP file, decoded with the schemas in it."""
     with open(path, "rb") as f:
-        reader = make_reader(f)
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
         summary = reader.get_summary()
         assert summary is not None
         channels = {
@@ -41,10 +50,16 @@ def read_log(path):
             for channel in summary.channels.values()
         }
         messages = [
-            (channel.topic, schema.name, message.log_time, json.loads(message.data))
-            for schema, channel, message in reader.iter_messages(log_time_order=False)
+            (channel.topic, schema.name, message.log_time, decoded)
+            for schema, channel, message, decoded in reader.iter_decoded_messages(
+                log_time_order=False
+            )
         ]
     return channels, messages
+
+
+def nanoseconds(stamp):
+    return stamp.seconds * 1_000_000_000 + stamp.nanos
 
 
 def png_size(path):
@@ -57,7 +72,7 @@ def png_size(path):
 
 
 @pytest.mark.parametrize("kind", KINDS)
-def test_write_mcap_has_the_clis_channels_and_json_messages(results, kind, tmp_path):
+def test_write_mcap_has_the_clis_channels_and_protobuf_messages(results, kind, tmp_path):
     result = results[kind]
     path = tmp_path / "run.mcap"
     assert result.write_mcap(path) is None
@@ -65,30 +80,80 @@ def test_write_mcap_has_the_clis_channels_and_json_messages(results, kind, tmp_p
     assert set(channels) == set(SCHEMAS)
     for topic, (schema, channel) in channels.items():
         assert schema.name == SCHEMAS[topic], topic
-        assert schema.encoding == "jsonschema", topic
-        assert json.loads(schema.data)["title"] == SCHEMAS[topic], topic
-        assert channel.message_encoding == "json", topic
+        assert schema.encoding == "protobuf", topic
+        assert channel.message_encoding == "protobuf", topic
     assert {topic for topic, *_ in messages} == set(SCHEMAS)
-    for topic, schema_name, _, data in messages:
+    for topic, schema_name, log_time, message in messages:
         assert schema_name == SCHEMAS[topic]
-        assert isinstance(data, dict), topic
-    states = [data for topic, _, _, data in messages if topic == "/ur5/state"]
+        assert message.DESCRIPTOR.full_name == SCHEMAS[topic], topic
+        # Each message's timestamp is its log time: the simulated time in ns.
+        stamps = [message.timestamp] if hasattr(message, "timestamp") else []
+        stamps += [t.timestamp for t in getattr(message, "transforms", [])]
+        stamps += [e.timestamp for e in getattr(message, "entities", [])]
+        assert stamps, topic
+        assert all(nanoseconds(s) == log_time for s in stamps), topic
+    states = [m for topic, _, _, m in messages if topic == "/ur5/state"]
     assert len(states) == result.steps
-    assert all(state["method"] == result.method for state in states)
-    assert states[-1]["t"] == pytest.approx(result.t[-1])
+    assert all(state.method == result.method for state in states)
+    # Every tick, with the run's times and joints.
+    assert [s.t for s in states] == list(result.t)
+    assert [list(s.q) for s in states] == result.q.tolist()
+    assert states[-1].segment == result.segment[-1]
+    # The joints with the 3D scene, each the state of the tick at its time.
+    joints = [(t, m) for topic, _, t, m in messages if topic == "/joint_states"]
+    assert 10 < len(joints) < result.steps
+    tick = {nanoseconds(s.timestamp): k for k, s in enumerate(states)}
+    assert joints[0][0] == 0  # at home, before the first tick
+    for log_time, m in joints[1:]:
+        assert [j.name for j in m.joints] == JOINTS
+        assert [j.position for j in m.joints] == result.q[tick[log_time]].tolist()
+    assert tick[joints[-1][0]] == result.steps - 1
+    for topic, _, _, m in messages:
+        for t in getattr(m, "transforms", []):
+            q = t.rotation
+            assert math.isclose(q.x**2 + q.y**2 + q.z**2 + q.w**2, 1.0), topic
 
 
-def test_write_mcap_logs_the_goal_frames_of_the_task(results, tmp_path):
-    for kind, frames in [
-        ("move_place", {"above_start", "start", "above_target", "target", "home"}),
-        ("trace", {"approach", "first_point", "last_point", "retreat", "home"}),
+def test_write_mcap_logs_the_goal_frames_and_the_events(results, tmp_path):
+    for kind, frames, segments in [
+        ("move_place", {"above_start", "start", "above_target", "target", "home"}, 7),
+        ("trace", {"approach", "first_point", "last_point", "retreat", "home"}, 5),
     ]:
         path = tmp_path / f"{kind}.mcap"
         results[kind].write_mcap(str(path))
         _, messages = read_log(path)
-        first_tf = next(data for topic, _, _, data in messages if topic == "/tf")
-        children = {t["child_frame_id"] for t in first_tf["transforms"]}
+        first_tf = next(m for topic, _, _, m in messages if topic == "/tf")
+        children = {t.child_frame_id for t in first_tf.transforms}
         assert frames <= children, kind
+        assert {"base", "tool0", "gripper", "wrist_3_link"} <= children, kind
+        targets = [m for topic, _, _, m in messages if topic == "/targets"]
+        assert len(targets) == 1 and len(targets[0].poses) == len(frames)
+        events = [m for topic, _, _, m in messages if topic == "/events"]
+        assert len(events) == 2 * segments, kind
+        assert events[0].message == f"segment 1/{segments} started: home -> " + (
+            "above start" if kind == "move_place" else "approach"
+        )
+        assert events[1].message.startswith(f"segment 1/{segments} converged: "), kind
+        assert {e.level for e in events} == {INFO}, kind
+        assert all(e.name == "ur5" for e in events)
+
+
+def test_the_path_carries_the_desired_outline(results, tmp_path):
+    path = tmp_path / "trace.mcap"
+    results["trace"].write_mcap(path)
+    _, messages = read_log(path)
+    updates = [m for topic, _, _, m in messages if topic == "/scene/path"]
+    assert len(updates) > 10
+    for update in updates:
+        (entity,) = update.entities
+        assert entity.id == "gripper_path" and entity.frame_id == "base"
+        traced, outline = entity.lines
+        # The tree's 25 corners and the first again.
+        assert len(outline.points) == 26
+        assert traced.type == outline.type == 0  # LINE_STRIP
+    tip = results["trace"].tip[-1]
+    end = updates[-1].entities[0].lines[0].points[-1]
+    assert [end.x, end.y, end.z] == pytest.approx(tip.tolist(), abs=1e-9)
 
 
 @pytest.mark.parametrize("kind", KINDS)

@@ -8,7 +8,6 @@ use std::time::Instant;
 
 use clap::Args;
 use serde::Serialize;
-use ur5_cli::{RunLog, write_mcap, write_plot};
 use ur5_core::control::Outcome as ControlOutcome;
 use ur5_core::nalgebra::{Rotation3, Translation3};
 use ur5_core::task::{
@@ -16,6 +15,7 @@ use ur5_core::task::{
     gripper_down,
 };
 use ur5_core::{Pose, Robot};
+use ur5_files::{RunLog, write_mcap, write_plot};
 
 use crate::control_args::{FreeMotionArg, HomeArg, MethodArg, PresetArg, SettingsArgs};
 use crate::{Failure, Outcome, parse};
@@ -359,7 +359,7 @@ fn write_files(
     path: &Path,
     plot_path: Option<&Path>,
 ) -> Result<(), Failure> {
-    write_mcap(path, log, steps, reports)
+    write_mcap(path, &log.view(reports), steps)
         .map_err(|e| Failure::Input(format!("--out {}: {e}", path.display())))?;
     if let Some(plot_path) = plot_path {
         write_plot(plot_path, log, steps, reports)

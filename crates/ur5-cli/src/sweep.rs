@@ -228,7 +228,7 @@ pub fn run(args: &SweepArgs, out: &mut impl Write) -> Result<Outcome, Failure> {
     }
     // The CSV is written before anything is printed: if it fails, stdout stays empty.
     if let Some(path) = &args.csv {
-        ur5_cli::write_whole(path, csv_text(&result).as_bytes())
+        ur5_files::write_whole(path, csv_text(&result).as_bytes())
             .map_err(|e| Failure::Input(format!("--csv {}: {e}", path.display())))?;
     }
     if args.json {

@@ -8,13 +8,13 @@ use std::time::Instant;
 
 use clap::{Args, ValueEnum};
 use serde::Serialize;
-use ur5_cli::{TraceLog, write_trace_mcap, write_trace_plot};
 use ur5_core::Robot;
 use ur5_core::control::Outcome as ControlOutcome;
 use ur5_core::nalgebra::Vector3;
 use ur5_core::task::{
     Outline, Plane, TRACE_SEGMENTS, TREE_ORIGIN, TaskStep, Trace, TraceReport, tree,
 };
+use ur5_files::{TraceLog, write_mcap, write_trace_plot};
 
 use crate::control_args::{MethodArg, SettingsArgs};
 use crate::move_place::checked_path;
@@ -206,7 +206,7 @@ fn write_files(
     path: &Path,
     plot_path: Option<&Path>,
 ) -> Result<(), Failure> {
-    write_trace_mcap(path, log, steps, report)
+    write_mcap(path, &log.view(report), steps)
         .map_err(|e| Failure::Input(format!("--out {}: {e}", path.display())))?;
     if let Some(plot_path) = plot_path {
         write_trace_plot(plot_path, log, steps, report)

@@ -369,10 +369,10 @@ fn the_plot_is_a_png_of_the_expected_size() {
     assert!(bytes.starts_with(b"\x89PNG\r\n\x1a\n"));
     assert_eq!(&bytes[8..16], b"\x00\x00\x00\x0dIHDR");
     let be = |i: usize| u32::from_be_bytes([bytes[i], bytes[i + 1], bytes[i + 2], bytes[i + 3]]);
-    assert_eq!((be(16), be(20)), ur5_cli::PLOT_SIZE);
+    assert_eq!((be(16), be(20)), ur5_files::PLOT_SIZE);
     let image = image::load_from_memory_with_format(&bytes, image::ImageFormat::Png)
         .expect("the PNG decodes");
-    assert_eq!((image.width(), image.height()), ur5_cli::PLOT_SIZE);
+    assert_eq!((image.width(), image.height()), ur5_files::PLOT_SIZE);
     let mcap = std::fs::read(dir.path().join("move-place-rr.mcap")).expect("the log exists");
     assert!(mcap.starts_with(b"\x89MCAP0\r\n") && mcap.ends_with(b"\x89MCAP0\r\n"));
 }

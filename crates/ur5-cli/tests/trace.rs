@@ -7,6 +7,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use common::{Program, text};
+use prost_reflect::{DescriptorPool, DynamicMessage, Value as ProtoValue};
 use serde_json::Value;
 
 /// `ur5 trace`.
@@ -155,8 +156,9 @@ fn refused(dir: &Path, args: &[&str], names: &str) {
     assert!(err.contains(names), "{args:?}: {err}");
 }
 
-/// The default log is trace-<method>.mcap, a valid MCAP file with the log's six channels, whose
-/// `/scene/path` updates hold the traced path and the desired outline as line strips.
+/// The default log is trace-<method>.mcap, a valid MCAP file with the log's seven channels, whose
+/// `/scene/path` updates, decoded with the schema embedded in the file, hold the traced path and
+/// the desired outline as line strips.
 #[test]
 fn the_log_is_a_valid_mcap_with_the_outline() {
     let dir = tempfile::tempdir().expect("a directory");
@@ -175,17 +177,43 @@ fn the_log_is_a_valid_mcap_with_the_outline() {
     for m in mcap::MessageStream::new(&bytes).expect("an MCAP file") {
         let m = m.expect("a message");
         let schema = m.channel.schema.as_ref().expect("a schema");
-        assert_eq!(schema.encoding, "jsonschema");
-        assert_eq!(m.channel.message_encoding, "json");
+        assert_eq!(schema.encoding, "protobuf");
+        assert_eq!(m.channel.message_encoding, "protobuf");
         schemas.insert(m.channel.topic.clone(), schema.name.clone());
-        let v: Value = serde_json::from_slice(&m.data).expect("JSON");
         if m.channel.topic == "/scene/path" {
             paths += 1;
-            let lines = v["entities"][0]["lines"].as_array().expect("lines");
+            let descriptor = DescriptorPool::decode(schema.data.as_ref())
+                .expect("a file descriptor set")
+                .get_message_by_name(&schema.name)
+                .expect("the schema's message");
+            let update = DynamicMessage::decode(descriptor, m.data.as_ref()).expect("decodes");
+            let list = |m: &DynamicMessage, field: &str| -> Vec<ProtoValue> {
+                match m.get_field_by_name(field).as_deref() {
+                    Some(ProtoValue::List(items)) => items.clone(),
+                    other => panic!("{field}: {other:?}"),
+                }
+            };
+            let entities = list(&update, "entities");
+            let Some(ProtoValue::Message(entity)) = entities.first() else {
+                panic!("an entity");
+            };
+            let lines = list(entity, "lines");
             assert_eq!(lines.len(), 2, "the traced path and the outline");
-            assert!(lines.iter().all(|l| l["type"] == 0), "line strips");
+            for line in &lines {
+                let ProtoValue::Message(line) = line else {
+                    panic!("a line");
+                };
+                // LINE_STRIP
+                assert_eq!(
+                    line.get_field_by_name("type").as_deref(),
+                    Some(&ProtoValue::EnumNumber(0))
+                );
+            }
             // The tree's 25 corners and the first again.
-            assert_eq!(lines[1]["points"].as_array().map(Vec::len), Some(26));
+            let ProtoValue::Message(outline) = &lines[1] else {
+                panic!("a line");
+            };
+            assert_eq!(list(outline, "points").len(), 26);
         }
     }
     let expected: BTreeMap<String, String> = [
@@ -193,7 +221,8 @@ fn the_log_is_a_valid_mcap_with_the_outline() {
         ("/scene/arm", "foxglove.SceneUpdate"),
         ("/scene/path", "foxglove.SceneUpdate"),
         ("/targets", "foxglove.PosesInFrame"),
-        ("/ur5/state", "ur5.State"),
+        ("/ur5/state", "state.State"),
+        ("/joint_states", "foxglove.JointStates"),
         ("/events", "foxglove.Log"),
     ]
     .into_iter()
@@ -244,7 +273,7 @@ fn the_plot_is_a_png_of_the_expected_size() {
     let bytes = std::fs::read(dir.path().join("tree.png")).expect("the plot exists");
     let image = image::load_from_memory_with_format(&bytes, image::ImageFormat::Png)
         .expect("the PNG decodes");
-    assert_eq!((image.width(), image.height()), ur5_cli::PLOT_SIZE);
+    assert_eq!((image.width(), image.height()), ur5_files::PLOT_SIZE);
 }
 
 /// A plot that cannot be written after the run (its path is a directory): exit 2, one line

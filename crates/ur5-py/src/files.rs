@@ -1,12 +1,12 @@
 //! The files of a task result, `write_mcap` and `plot` of `MovePlaceResult` and `TraceResult`:
-//! the errors of [`ur5_cli`]'s writers as Python exceptions.
+//! the errors of [`ur5_files`]'s writers as Python exceptions.
 
 use std::io;
 use std::path::Path;
 
 use pyo3::exceptions::{PyFileNotFoundError, PyIsADirectoryError, PyOSError};
 use pyo3::prelude::*;
-use ur5_cli::{LogError, PlotError};
+use ur5_files::{LogError, PlotError};
 
 use crate::error;
 

@@ -8,13 +8,13 @@ use std::path::PathBuf;
 use numpy::{PyArray1, PyArrayDyn};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use ur5_cli::RunLog;
 use ur5_core::control::{Finish, Outcome};
 use ur5_core::task::{
     FreeMotion, GOAL_SEGMENTS, HomeRule, MovePlace, Plan, SEGMENTS, SegmentReport, TaskMethod,
     TaskStep, gripper_down,
 };
 use ur5_core::{Error, Pose, Robot};
+use ur5_files::RunLog;
 
 use crate::control::{
     Options, PyOutcome, max_steps, outcome_text, preset, setting_error, settings_dict,
@@ -559,7 +559,8 @@ impl PyMovePlaceResult {
     /// Writes the run's MCAP log for Foxglove to `path` (str or os.PathLike), as
     /// `ur5 move-place --out` does: the scene, the arm and the gripper path on /tf,
     /// /scene/arm, /scene/path, the goal frames on /targets, the state of each tick on
-    /// /ur5/state and the segment events on /events, JSON messages with foxglove schemas.
+    /// /ur5/state and /joint_states and the segment events on /events, protobuf messages with
+    /// their schemas embedded.
     ///
     /// The file is written whole or not at all (a temporary file beside it, renamed over it),
     /// without the GIL. Raises OSError when the file cannot be written, the subclass of its
@@ -569,7 +570,11 @@ impl PyMovePlaceResult {
     fn write_mcap(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
         py.detach(|| {
             let robot = Robot::ur5();
-            ur5_cli::write_mcap(&path, &self.run_log(&robot), &self.steps, &self.reports)
+            ur5_files::write_mcap(
+                &path,
+                &self.run_log(&robot).view(&self.reports),
+                &self.steps,
+            )
         })
         .map_err(|e| crate::files::log_error(&path, &e))
     }
@@ -582,7 +587,7 @@ impl PyMovePlaceResult {
     fn plot(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
         py.detach(|| {
             let robot = Robot::ur5();
-            ur5_cli::write_plot(&path, &self.run_log(&robot), &self.steps, &self.reports)
+            ur5_files::write_plot(&path, &self.run_log(&robot), &self.steps, &self.reports)
         })
         .map_err(|e| crate::files::plot_error(&path, &e))
     }

@@ -9,13 +9,13 @@ use numpy::{PyArray1, PyArrayDyn};
 use pyo3::exceptions::PyOSError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use ur5_cli::TraceLog;
 use ur5_core::frames::gripper_pose;
 use ur5_core::nalgebra::Vector3;
 use ur5_core::task::{
     Outline, Plane, TRACE_SEGMENTS, TaskStep, Trace, TracePlan, TraceReport, TraceSegment, tree,
 };
 use ur5_core::{Error, Joints, Robot};
+use ur5_files::TraceLog;
 
 use crate::control::{Options, PyOutcome, max_steps, outcome_text, preset, setting_error};
 use crate::task::{failure_text, task_method};
@@ -562,7 +562,8 @@ impl PyTraceResult {
     /// Writes the trace's MCAP log for Foxglove to `path` (str or os.PathLike), as
     /// `ur5 trace --out` does: the scene, the arm and the gripper path with the desired outline
     /// on /tf, /scene/arm, /scene/path, the goal frames on /targets, the state of each tick on
-    /// /ur5/state and the segment events on /events, JSON messages with foxglove schemas.
+    /// /ur5/state and /joint_states and the segment events on /events, protobuf messages with
+    /// their schemas embedded.
     ///
     /// The file is written whole or not at all (a temporary file beside it, renamed over it),
     /// without the GIL. Raises OSError when the file cannot be written, the subclass of its
@@ -572,7 +573,11 @@ impl PyTraceResult {
     fn write_mcap(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
         py.detach(|| {
             let robot = Robot::ur5();
-            ur5_cli::write_trace_mcap(&path, &self.trace_log(&robot), &self.steps, &self.report)
+            ur5_files::write_mcap(
+                &path,
+                &self.trace_log(&robot).view(&self.report),
+                &self.steps,
+            )
         })
         .map_err(|e| crate::files::log_error(&path, &e))
     }
@@ -585,7 +590,7 @@ impl PyTraceResult {
     fn plot(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
         py.detach(|| {
             let robot = Robot::ur5();
-            ur5_cli::write_trace_plot(&path, &self.trace_log(&robot), &self.steps, &self.report)
+            ur5_files::write_trace_plot(&path, &self.trace_log(&robot), &self.steps, &self.report)
         })
         .map_err(|e| crate::files::plot_error(&path, &e))
     }

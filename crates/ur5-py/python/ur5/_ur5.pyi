@@ -532,8 +532,8 @@ class MovePlaceResult:
     def write_mcap(self, path: Union[str, os.PathLike[str]]) -> None:
         """Writes the MCAP log of `ur5 move-place --out` to path, whole or not at all.
 
-        Topics /tf, /scene/arm, /scene/path, /targets, /ur5/state, /events (JSON messages,
-        foxglove schemas). Runs without the GIL. Raises OSError, the subclass of its errno with
+        Topics /tf, /scene/arm, /scene/path, /targets, /ur5/state, /joint_states, /events
+        (protobuf messages, their schemas embedded). Runs without the GIL. Raises OSError, the subclass of its errno with
         filename set (FileNotFoundError for a missing directory, PermissionError,
         IsADirectoryError for a path naming no file), leaving path as it was.
         """
@@ -732,8 +732,8 @@ class TraceResult:
     def write_mcap(self, path: Union[str, os.PathLike[str]]) -> None:
         """Writes the MCAP log of `ur5 trace --out` to path, whole or not at all.
 
-        Topics /tf, /scene/arm, /scene/path, /targets, /ur5/state, /events (JSON messages,
-        foxglove schemas), the desired outline in /scene/path. Runs without the GIL. Raises
+        Topics /tf, /scene/arm, /scene/path, /targets, /ur5/state, /joint_states, /events
+        (protobuf messages, their schemas embedded), the desired outline in /scene/path. Runs without the GIL. Raises
         OSError, the subclass of its errno with filename set (FileNotFoundError for a missing
         directory, PermissionError, IsADirectoryError for a path naming no file), leaving path
         as it was.

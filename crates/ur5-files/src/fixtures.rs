@@ -8,7 +8,7 @@ use ur5_core::task::{
     MovePlace, Plan, SegmentReport, TaskMethod, TaskStep, Trace, TracePlan, TraceReport,
 };
 
-use crate::{RunLog, TraceLog};
+use crate::{RunLog, RunView, TraceLog};
 
 /// A move-and-place run, with what its log and figure need.
 pub(crate) struct MovePlaceRun {
@@ -42,6 +42,11 @@ impl MovePlaceRun {
             plan: &self.plan,
             method: self.task.method.as_str(),
         }
+    }
+
+    /// What the log and the figure show.
+    pub fn view(&self) -> RunView<'_> {
+        self.log().view(&self.reports)
     }
 }
 
@@ -77,6 +82,11 @@ impl TraceRun {
             plan: &self.plan,
             method: self.trace.method.as_str(),
         }
+    }
+
+    /// What the log and the figure show.
+    pub fn view(&self) -> RunView<'_> {
+        self.log().view(&self.report)
     }
 }
 

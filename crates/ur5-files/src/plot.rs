@@ -43,7 +43,6 @@ use ur5_core::task::{OUTLINE_SEGMENT, Plane, SegmentReport, TaskStep, TraceRepor
 use ur5_core::{Joints, Pose};
 
 use crate::atomic;
-use crate::log::outcome_level;
 use crate::run::{RunLog, RunView, TraceLog};
 
 /// Width and height of the figure (pixels).
@@ -255,7 +254,7 @@ fn title(view: &RunView, steps: &[TaskStep], more: &str) -> String {
             "segment {} ({}) {}",
             r.segment + 1,
             view.segments.get(r.segment).copied().unwrap_or("unknown"),
-            outcome_level(&r.finish.outcome).1
+            r.finish.outcome
         ),
         None if view.outcomes.len() == n => "every segment converged".to_owned(),
         None => format!("{} of {n} segments converged", view.outcomes.len()),
@@ -1015,7 +1014,7 @@ mod tests {
         assert_eq!(moments[1].q, last.step.q);
         let title = title(&view, &run.steps, "");
         assert!(
-            title.ends_with("segment 1 (home -> above start) ran out of steps"),
+            title.ends_with("segment 1 (home -> above start) step budget spent"),
             "{title}"
         );
         let png = write_plot_to(Vec::new(), &run.log(), &run.steps, &run.reports).expect("drawn");

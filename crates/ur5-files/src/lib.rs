@@ -1,0 +1,20 @@
+//! The files of a `ur5 move-place` or `ur5 trace` run, for the `ur5` command and the Python
+//! binding alike: the MCAP log for Foxglove ([`log`], written through the Foxglove SDK), the PNG
+//! figure ([`plot`]), both from the run's [`RunView`], and any other file written whole or not
+//! at all ([`write_whole`]). Nothing here parses arguments or prints.
+
+#![deny(missing_docs)]
+
+mod atomic;
+#[cfg(test)]
+mod fixtures;
+pub mod log;
+pub mod plot;
+pub mod run;
+
+pub use atomic::write_whole;
+pub use log::{LogError, write_mcap, write_mcap_to};
+pub use plot::{
+    PLOT_SIZE, PlotError, write_plot, write_plot_to, write_trace_plot, write_trace_plot_to,
+};
+pub use run::{RunLog, RunView, SegmentOutcome, TraceLog};
