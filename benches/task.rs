@@ -8,9 +8,11 @@
 use std::io::Cursor;
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use ur5::Choice;
 use ur5::Robot;
+use ur5::control::Method;
 use ur5::sweep::Sweep;
-use ur5::task::{MovePlace, TaskMethod, TaskStep, Trace};
+use ur5::task::{MovePlace, TaskStep, Trace};
 use ur5_cli::{RunLog, write_mcap_to};
 
 fn move_place(c: &mut Criterion) {
@@ -18,13 +20,13 @@ fn move_place(c: &mut Criterion) {
     let mut group = c.benchmark_group("move_place");
     group.sample_size(20);
     for method in [
-        TaskMethod::Ik,
-        TaskMethod::ResolvedRate,
-        TaskMethod::TransposeJacobian,
-        TaskMethod::DampedLeastSquares,
+        Method::Ik,
+        Method::ResolvedRate,
+        Method::TransposeJacobian,
+        Method::DampedLeastSquares,
     ] {
         let task = MovePlace::new(method);
-        group.bench_function(method.as_str(), |b| {
+        group.bench_function(method.name(), |b| {
             b.iter(|| task.run(&robot).expect("the default task plans").count())
         });
     }
@@ -40,7 +42,7 @@ fn run_and_log(robot: &Robot, task: &MovePlace) -> usize {
         robot,
         task,
         plan: run.plan(),
-        method: task.method.as_str(),
+        method: task.method.name(),
     };
     write_mcap_to(Cursor::new(Vec::new()), &log, &steps, run.reports())
         .expect("the log is written")
@@ -52,8 +54,8 @@ fn log(c: &mut Criterion) {
     let robot = Robot::ur5();
     let mut group = c.benchmark_group("log");
     group.sample_size(10);
-    let task = MovePlace::new(TaskMethod::ResolvedRate);
-    group.bench_function(task.method.as_str(), |b| {
+    let task = MovePlace::new(Method::ResolvedRate);
+    group.bench_function(task.method.name(), |b| {
         b.iter(|| run_and_log(&robot, &task))
     });
     group.finish();
@@ -63,7 +65,7 @@ fn trace(c: &mut Criterion) {
     let robot = Robot::ur5();
     let mut group = c.benchmark_group("trace");
     group.sample_size(20);
-    let task = Trace::tree(TaskMethod::ResolvedRate);
+    let task = Trace::tree(Method::ResolvedRate);
     group.bench_function("rr", |b| {
         b.iter(|| task.run(&robot).expect("the tree plans").count())
     });

@@ -139,10 +139,10 @@ def test_presets_and_options_reach_the_settings():
         "singularity_threshold": 0.003,
         "floor_margin": 0.01,
     }
-    reference = ur5.TransposeJacobian(ROBOT, Q0, GOAL, preset="reference").settings
-    assert reference["gain"] == 0.4 and reference["position_tolerance"] == 0.05
-    assert reference["rotation_tolerance"] == pytest.approx(math.radians(5))
-    assert reference["max_steps"] == 200000
+    course = ur5.TransposeJacobian(ROBOT, Q0, GOAL, preset="course").settings
+    assert course["gain"] == 0.4 and course["position_tolerance"] == 0.05
+    assert course["rotation_tolerance"] == pytest.approx(math.radians(5))
+    assert course["max_steps"] == 200000
     assert ur5.TransposeJacobian(ROBOT, Q0, GOAL).settings["gain"] == 40.0
     custom = ur5.DampedLeastSquares(
         ROBOT, Q0, GOAL, gain=3.0, dt=0.004, rotation_tolerance=0.01, max_steps=7, floor_margin=-1.0
@@ -177,7 +177,7 @@ def test_step_budget():
     assert len(list(rr)) == 5
     assert rr.outcome.kind == "step_budget" and not rr.outcome.converged
     assert rr.outcome.reason is None and rr.outcome.details == {}
-    assert rr.outcome.message == "step budget"
+    assert rr.outcome.message == "step budget spent"
     assert rr.outcome.d_r3 > 0.01
 
 
@@ -296,7 +296,7 @@ BAD_INPUTS = {
     "max joint speed": (lambda: _rr(max_joint_speed=0.0), "max_joint_speed:"),
     "singularity threshold": (lambda: _rr(singularity_threshold=-0.1), "singularity_threshold:"),
     "floor margin": (lambda: _rr(floor_margin=np.nan), "floor_margin: got NaN"),
-    "preset": (lambda: _rr(preset="fast"), "preset: expected 'precise' or 'reference'"),
+    "preset": (lambda: _rr(preset="fast"), "preset: expected 'precise' or 'course'"),
     "step": (lambda: ur5.TransposeJacobian(ROBOT, Q0, GOAL, step="buss"), "step:"),
     "damping band": (
         lambda: ur5.DampedLeastSquares(ROBOT, Q0, GOAL, damping_band=0.0),

@@ -126,9 +126,9 @@ def test_segment_reports():
     assert result.min_manipulability == min(s.min_manipulability for s in result.segments)
 
 
-def test_reference_preset_and_options():
-    result = ur5.move_place(method="rr", preset="reference")
-    assert result.converged and result.preset == "reference"
+def test_course_preset_and_options():
+    result = ur5.move_place(method="rr", preset="course")
+    assert result.converged and result.preset == "course"
     assert result.settings["gain"] == 0.2 and result.settings["position_tolerance"] == 0.02
     for error in result.errors.values():
         assert error["d_so3"] <= 0.0247

@@ -40,7 +40,7 @@ TASK_KEYS = {
     "message",
 }
 # The course project's settings: failures of every kind on a few pairs.
-HARD = dict(preset="reference", home="average", free_motion="direct")
+HARD = dict(preset="course", home="average", free_motion="direct")
 
 
 @pytest.fixture(scope="module")
@@ -107,7 +107,7 @@ def test_summary_has_the_keys_and_types_of_the_cli_json(request, which):
     assert result.summary["n"] == 30
 
 
-def test_the_precise_defaults_succeed_and_the_reference_settings_fail_sometimes(default, hard):
+def test_the_precise_defaults_succeed_and_the_course_settings_fail_sometimes(default, hard):
     for m in default.summary["methods"].values():
         assert m["success_rate"] == 1.0 and m["aborts"] == {}
         assert m["d_r3"]["max"] < 2e-3
@@ -232,7 +232,7 @@ def cli():
         (dict(n=3, methods=("ik", "dls")), ["--n", "3", "--methods", "ik,dls"]),
         (
             dict(n=3, seed=3, methods=("tj", "ik"), **HARD),
-            ["--n", "3", "--seed", "3", "--methods", "tj,ik", "--preset", "reference"]
+            ["--n", "3", "--seed", "3", "--methods", "tj,ik", "--preset", "course"]
             + ["--home", "average", "--free-motion", "direct"],
         ),
     ],
@@ -265,7 +265,7 @@ BAD_SWEEPS = {
     "methods unknown": (dict(n=1, methods=("rr", "pid")), "methods[1]: expected 'ik', 'rr'"),
     "methods not str": (dict(n=1, methods=[1]), "methods[0]: expected 'ik', 'rr'"),
     "methods repeated": (dict(n=1, methods=("tj", "rr", "tj")), "methods[2]: 'tj' is given twice"),
-    "preset": (dict(n=1, preset="exact"), "preset: expected 'precise' or 'reference'"),
+    "preset": (dict(n=1, preset="exact"), "preset: expected 'precise' or 'course'"),
     "home": (dict(n=1, home="top"), "home: expected 'average', 'upright' or 'best'"),
     "free motion": (dict(n=1, free_motion="straight"), "free_motion: expected 'joint-path'"),
 }

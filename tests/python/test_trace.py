@@ -155,8 +155,8 @@ def test_placement_options():
 
 
 def test_options_reach_the_task():
-    result = ur5.trace(method="dls", speed=0.1, approach_distance=0.08, preset="reference", gain=3)
-    assert result.converged and result.preset == "reference"
+    result = ur5.trace(method="dls", speed=0.1, approach_distance=0.08, preset="course", gain=3)
+    assert result.converged and result.preset == "course"
     s = result.settings
     assert (s["speed"], s["approach_distance"], s["gain"]) == (0.1, 0.08, 3.0)
     assert result.sim_time < ur5.trace(method="dls").sim_time

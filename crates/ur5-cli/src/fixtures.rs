@@ -3,10 +3,9 @@
 
 use std::sync::OnceLock;
 
-use ur5_core::Robot;
-use ur5_core::task::{
-    MovePlace, Plan, SegmentReport, TaskMethod, TaskStep, Trace, TracePlan, TraceReport,
-};
+use ur5_core::control::Method;
+use ur5_core::task::{MovePlace, Plan, SegmentReport, TaskStep, Trace, TracePlan, TraceReport};
+use ur5_core::{Choice, Robot};
 
 use crate::{RunLog, TraceLog};
 
@@ -40,7 +39,7 @@ impl MovePlaceRun {
             robot: &self.robot,
             task: &self.task,
             plan: &self.plan,
-            method: self.task.method.as_str(),
+            method: self.task.method.name(),
         }
     }
 }
@@ -75,7 +74,7 @@ impl TraceRun {
             robot: &self.robot,
             trace: &self.trace,
             plan: &self.plan,
-            method: self.trace.method.as_str(),
+            method: self.trace.method.name(),
         }
     }
 }
@@ -83,11 +82,11 @@ impl TraceRun {
 /// The default resolved-rate move-and-place task.
 pub(crate) fn default_run() -> &'static MovePlaceRun {
     static RUN: OnceLock<MovePlaceRun> = OnceLock::new();
-    RUN.get_or_init(|| MovePlaceRun::run(MovePlace::new(TaskMethod::ResolvedRate)))
+    RUN.get_or_init(|| MovePlaceRun::run(MovePlace::new(Method::ResolvedRate)))
 }
 
 /// The built-in tree traced by analytic IK.
 pub(crate) fn trace_run() -> &'static TraceRun {
     static RUN: OnceLock<TraceRun> = OnceLock::new();
-    RUN.get_or_init(|| TraceRun::run(Trace::tree(TaskMethod::Ik)))
+    RUN.get_or_init(|| TraceRun::run(Trace::tree(Method::Ik)))
 }

@@ -4,9 +4,11 @@ use std::io::Write;
 
 use clap::Args;
 use serde::Serialize;
-use ur5_core::{Jacobian, Joints, Manipulability, Pose, Robot, check_joints, frames};
+use ur5_core::frames::Frame;
+use ur5_core::{Choice, Jacobian, Joints, Manipulability, Pose, Robot, check_joints, frames};
 
-use crate::{FrameArg, Outcome, parse};
+use crate::choice::choice_of;
+use crate::{Outcome, parse};
 
 /// Arguments of `ur5 fk`.
 #[derive(Debug, Args)]
@@ -15,8 +17,8 @@ use crate::{FrameArg, Outcome, parse};
 )]
 pub struct FkArgs {
     /// The frame whose pose is printed: the flange or the gripper's tool centre point.
-    #[arg(long, value_enum, default_value_t = FrameArg::Tool0)]
-    frame: FrameArg,
+    #[arg(long, default_value_t = Frame::Tool0, value_parser = choice_of(&Frame::TIPS))]
+    frame: Frame,
     /// Print one JSON object {frame, q, pose (4×4, rows), body_jacobian, space_jacobian (6×6,
     /// rows (v, ω): linear first), manipulability {sigma_min, inverse_condition, det}}.
     /// The Jacobians and manipulability are those of tool0 whatever the frame.
@@ -35,7 +37,7 @@ pub struct FkArgs {
 
 /// A validated `fk` request.
 struct Request {
-    frame: FrameArg,
+    frame: Frame,
     json: bool,
     q: Joints,
 }
@@ -100,12 +102,13 @@ fn compute(robot: &Robot, request: &Request) -> Report {
     let (tool0, body) = robot.fk_and_body_jacobian(q);
     let space = robot.space_jacobian(q);
     let pose = match request.frame {
-        FrameArg::Tool0 => tool0,
-        FrameArg::Gripper => frames::gripper_pose(&tool0),
+        Frame::Gripper => frames::gripper_pose(&tool0),
+        // --frame offers only Frame::TIPS.
+        _ => tool0,
     };
     let m = Manipulability::of(&body);
     Report {
-        frame: request.frame.as_str(),
+        frame: request.frame.name(),
         q: std::array::from_fn(|i| q[i]),
         pose: matrix_rows(&pose),
         body_jacobian: jacobian_rows(&body),

@@ -4,10 +4,12 @@ use std::io::Write;
 
 use clap::Args;
 use serde::Serialize;
+use ur5_core::frames::Frame;
 use ur5_core::nalgebra::{Matrix4, Rotation3, Translation3};
-use ur5_core::{IkSolutions, Pose, Robot, frames, se3};
+use ur5_core::{Choice, IkSolutions, Pose, Robot, frames, se3};
 
-use crate::{Failure, FrameArg, Outcome, parse};
+use crate::choice::choice_of;
+use crate::{Failure, Outcome, parse};
 
 /// Arguments of `ur5 ik`.
 #[derive(Debug, Args)]
@@ -23,8 +25,8 @@ Examples:
 pub struct IkArgs {
     /// The frame the goal pose is for: the flange, or the gripper's tool centre point (then the
     /// flange goal is goal · gripper_in_tool0⁻¹).
-    #[arg(long, value_enum, default_value_t = FrameArg::Tool0)]
-    frame: FrameArg,
+    #[arg(long, default_value_t = Frame::Tool0, value_parser = choice_of(&Frame::TIPS))]
+    frame: Frame,
     /// Print one JSON object {frame, solutions: [{q, shoulder, elbow, wrist}, …]}; with no
     /// solution, "solutions": [] and "unreachable": the reason.
     #[arg(long)]
@@ -63,7 +65,7 @@ pub struct IkArgs {
 
 /// A validated `ik` request.
 struct Request {
-    frame: FrameArg,
+    frame: Frame,
     json: bool,
     /// The goal of tool0 in base.
     tool0_goal: Pose,
@@ -115,8 +117,9 @@ impl IkArgs {
             }
         };
         let tool0_goal = match self.frame {
-            FrameArg::Tool0 => goal,
-            FrameArg::Gripper => frames::tool0_goal(&goal),
+            Frame::Gripper => frames::tool0_goal(&goal),
+            // --frame offers only Frame::TIPS.
+            _ => goal,
         };
         let q6_preferred = parse::finite(&self.q6, "--q6")?;
         Ok(Request {
@@ -147,10 +150,10 @@ pub fn run(args: &IkArgs, out: &mut impl Write) -> Result<Outcome, Failure> {
 }
 
 /// The report of a set of solutions.
-fn report(frame: FrameArg, solutions: &IkSolutions) -> Report {
+fn report(frame: Frame, solutions: &IkSolutions) -> Report {
     let unreachable = solutions.is_empty().then(|| reason(solutions));
     Report {
-        frame: frame.as_str(),
+        frame: frame.name(),
         solutions: solutions
             .iter()
             .map(|s| SolutionReport {

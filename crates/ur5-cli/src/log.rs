@@ -1454,9 +1454,10 @@ mod tests {
     use std::io::Cursor;
 
     use serde_json::json;
+    use ur5_core::control::Method;
     use ur5_core::control::{AbortReason, Finish};
     use ur5_core::nalgebra::{Quaternion, Translation3};
-    use ur5_core::task::{MovePlace, OUTLINE_SEGMENT, SEGMENTS, TRACE_SEGMENTS, TaskMethod};
+    use ur5_core::task::{MovePlace, OUTLINE_SEGMENT, SEGMENTS, TRACE_SEGMENTS};
 
     use super::*;
     use crate::fixtures::{MovePlaceRun, TraceRun, default_run, trace_run};
@@ -2036,7 +2037,7 @@ mod tests {
 
     #[test]
     fn a_run_that_stops_early_is_logged_up_to_where_it_stopped() {
-        let mut task = MovePlace::new(TaskMethod::ResolvedRate);
+        let mut task = MovePlace::new(Method::ResolvedRate);
         task.settings.max_steps = 50;
         let run = MovePlaceRun::run(task);
         assert_eq!(run.reports.len(), 1);

@@ -9,6 +9,7 @@
 // The arguments' doc comments are their `--help` text, where `<METHOD>` is a placeholder.
 #![allow(rustdoc::invalid_html_tags)]
 
+mod choice;
 mod control_args;
 mod fk;
 mod ik;
@@ -21,7 +22,7 @@ use std::ffi::OsString;
 use std::io::{self, Write};
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand, ValueEnum};
+use clap::{Parser, Subcommand};
 
 /// Exit codes, shown at the end of `ur5 --help`.
 const EXIT_CODES: &str = "\
@@ -62,25 +63,6 @@ enum Command {
     Trace(trace::TraceArgs),
     /// Sweep: the move-and-place task over many random pairs, success rates per method.
     Sweep(sweep::SweepArgs),
-}
-
-/// The frame a pose refers to (`--frame`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum FrameArg {
-    /// The flange (DH frame 6).
-    Tool0,
-    /// The gripper's tool centre point: tool0 · (Rz(−π/2), 0.1303 m along z).
-    Gripper,
-}
-
-impl FrameArg {
-    /// The name used on the command line and in JSON output.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Self::Tool0 => "tool0",
-            Self::Gripper => "gripper",
-        }
-    }
 }
 
 /// How a run that was not stopped by an error ended.

@@ -9,15 +9,16 @@ use std::time::Instant;
 use clap::Args;
 use serde::Serialize;
 use ur5_cli::{RunLog, write_mcap, write_plot};
-use ur5_core::control::Outcome as ControlOutcome;
+use ur5_core::control::{Method, Preset};
 use ur5_core::nalgebra::{Rotation3, Translation3};
 use ur5_core::task::{
-    GOAL_SEGMENTS, MovePlace, MovePlaceRun, Plan, SEGMENTS, SegmentReport, TaskMethod, TaskStep,
-    gripper_down,
+    FreeMotion, GoalError, HomeRule, MovePlace, MovePlaceRun, MovePlaceSummary, Plan, SEGMENTS,
+    SegmentReport, TaskStep, gripper_down,
 };
-use ur5_core::{Pose, Robot};
+use ur5_core::{Choice, Pose, Robot};
 
-use crate::control_args::{FreeMotionArg, HomeArg, MethodArg, PresetArg, SettingsArgs};
+use crate::choice::choice;
+use crate::control_args::SettingsArgs;
 use crate::{Failure, Outcome, parse};
 
 /// Arguments of `ur5 move-place`.
@@ -29,13 +30,13 @@ below the floor margin, no safe home; found before any motion, nothing is printe
 
 Examples:
   ur5 move-place
-  ur5 move-place --method rr --preset reference --json
+  ur5 move-place --method rr --preset course --json
   ur5 move-place --start 0.35,-0.3,0.1 --target -0.3,-0.45,0.05,180,0,45 --quiet")]
 pub struct MovePlaceArgs {
     /// How the arm is driven: analytic IK (joint moves and IK along the vertical lines),
     /// resolved rate, transpose Jacobian or damped least squares.
-    #[arg(long, value_enum, default_value_t = MethodArg::Tj)]
-    method: MethodArg,
+    #[arg(long, default_value_t = Method::TransposeJacobian, value_parser = choice::<Method>())]
+    method: Method,
     /// The gripper's pose at the start, in base: X,Y,Z in metres (pointing straight down), or
     /// X,Y,Z,ROLL,PITCH,YAW with the angles in degrees, R = Rz(yaw)·Ry(pitch)·Rx(roll).
     #[arg(
@@ -64,13 +65,13 @@ pub struct MovePlaceArgs {
     /// How home is chosen: the course project's average of the above-pose configurations
     /// lifted by joints 2 and 3, an upright posture facing the goals, or the safest of five
     /// candidates.
-    #[arg(long, value_enum, default_value_t = HomeArg::Average)]
-    home: HomeArg,
+    #[arg(long, default_value_t = HomeRule::Average, value_parser = choice::<HomeRule>())]
+    home: HomeRule,
     /// How rr, tj and dls move between configurations: along the joint move's tool path (the
     /// arm keeps its branch and the joint move's clearances), or straight for the next pose as
     /// the course project did (which may run into singularities).
-    #[arg(long, value_enum, default_value_t = FreeMotionArg::JointPath)]
-    free_motion: FreeMotionArg,
+    #[arg(long, default_value_t = FreeMotion::JointPath, value_parser = choice::<FreeMotion>())]
+    free_motion: FreeMotion,
     /// The controller settings.
     #[command(flatten)]
     settings: SettingsArgs,
@@ -97,7 +98,7 @@ pub struct MovePlaceArgs {
 /// A validated `move-place` request.
 struct Request {
     task: MovePlace,
-    preset: PresetArg,
+    preset: Preset,
     json: bool,
     quiet: bool,
 }
@@ -118,14 +119,14 @@ fn gripper_goal(text: &str, what: &str) -> Result<Pose, Failure> {
 impl MovePlaceArgs {
     /// Checks the arguments and builds the task (not yet planned).
     fn validate(&self) -> Result<Request, Failure> {
-        let method = self.method.task_method();
+        let method = self.method;
         let settings = self.settings.settings(method)?;
         let task = MovePlace {
             start: gripper_goal(&self.start, "--start")?,
             target: gripper_goal(&self.target, "--target")?,
             approach_height: parse::positive(&self.approach_height, "--approach-height")?,
-            home: self.home.rule(),
-            free_motion: self.free_motion.motion(),
+            home: self.home,
+            free_motion: self.free_motion,
             settings,
             ..MovePlace::new(method)
         };
@@ -138,10 +139,10 @@ impl MovePlaceArgs {
     }
 }
 
-/// The answer of `move-place` (also its JSON form).
+/// The answer of `move-place` in JSON: the core's summary and the compute time.
 #[derive(Serialize)]
 struct Report {
-    method: &'static str,
+    method: String,
     converged: bool,
     segments: Vec<SegmentLine>,
     errors: GoalErrors,
@@ -166,117 +167,53 @@ struct SegmentLine {
 /// The gripper errors at the ends of the goal segments.
 #[derive(Serialize)]
 struct GoalErrors {
-    start: Option<GoalError>,
-    target: Option<GoalError>,
+    start: Option<GoalErrorJson>,
+    target: Option<GoalErrorJson>,
 }
 
 /// d_SO(3) and d_R3 of the gripper to its goal.
-#[derive(Serialize, Clone, Copy)]
-struct GoalError {
+#[derive(Serialize)]
+struct GoalErrorJson {
     d_so3: f64,
     d_r3: f64,
 }
 
-/// An outcome as text: "converged", "step budget" or "aborted: " and the reason.
-fn outcome_text(outcome: &ControlOutcome) -> String {
-    match outcome {
-        ControlOutcome::Converged => "converged".to_owned(),
-        ControlOutcome::StepBudget => "step budget".to_owned(),
-        ControlOutcome::Aborted { reason } => format!("aborted: {reason}"),
+impl From<GoalError> for GoalErrorJson {
+    fn from(e: GoalError) -> Self {
+        Self {
+            d_so3: e.d_so3,
+            d_r3: e.d_r3,
+        }
     }
 }
 
-/// The run's figures from its segment reports.
-fn report(
-    method: TaskMethod,
-    converged: bool,
-    reports: &[SegmentReport],
-    compute_time: f64,
-) -> Report {
-    let error_at = |segment: usize| {
-        reports
-            .iter()
-            .find(|r| r.segment == segment)
-            .map(|r| GoalError {
-                d_so3: r.gripper_error.0,
-                d_r3: r.gripper_error.1,
-            })
-    };
-    let max_vertical_deviation = reports
-        .iter()
-        .filter_map(|r| r.max_vertical_deviation)
-        .reduce(f64::max);
-    let min_manipulability = reports
-        .iter()
-        .map(|r| r.min_manipulability)
-        .filter(|m| m.is_finite())
-        .reduce(f64::min);
-    Report {
-        method: method.as_str(),
-        converged,
-        segments: reports
-            .iter()
-            .map(|r| SegmentLine {
-                name: SEGMENTS[r.segment],
-                steps: r.finish.steps,
-                sim_time: r.sim_time,
-                outcome: outcome_text(&r.finish.outcome),
-            })
-            .collect(),
-        errors: GoalErrors {
-            start: error_at(GOAL_SEGMENTS[0]),
-            target: error_at(GOAL_SEGMENTS[1]),
-        },
-        max_vertical_deviation,
-        min_manipulability,
-        steps: reports.iter().map(|r| r.finish.steps).sum(),
-        sim_time: reports.iter().map(|r| r.sim_time).sum(),
-        compute_time,
-    }
-}
-
-/// Why the run did not finish, in one line naming the segment; `None` if it converged.
-fn stop_message(
-    reports: &[SegmentReport],
-    converged: bool,
-    start_error: Option<&(usize, ur5_core::Error)>,
-) -> Option<String> {
-    if converged {
-        return None;
-    }
-    let name = |segment: usize| {
-        format!(
-            "segment {} of {} ({})",
-            segment + 1,
-            SEGMENTS.len(),
-            SEGMENTS[segment]
-        )
-    };
-    Some(
-        match reports
-            .iter()
-            .find(|r| r.finish.outcome != ControlOutcome::Converged)
-        {
-            Some(r) => match r.finish.outcome {
-                ControlOutcome::Aborted { reason } => {
-                    format!("{} aborted: {reason}", name(r.segment))
-                }
-                _ => format!(
-                    "{} ran out of steps after {} steps",
-                    name(r.segment),
-                    r.finish.steps
-                ),
+impl Report {
+    /// The JSON form of `summary`.
+    fn new(summary: &MovePlaceSummary, compute_time: f64) -> Self {
+        Self {
+            method: summary.method.to_string(),
+            converged: summary.converged,
+            segments: summary
+                .segments
+                .iter()
+                .map(|e| SegmentLine {
+                    name: SEGMENTS[e.segment],
+                    steps: e.finish.steps,
+                    sim_time: e.sim_time,
+                    outcome: e.finish.outcome.to_string(),
+                })
+                .collect(),
+            errors: GoalErrors {
+                start: summary.errors.start.map(Into::into),
+                target: summary.errors.target.map(Into::into),
             },
-            // Every segment run converged, but the next one could not be started.
-            None => match start_error {
-                Some((segment, e)) => format!("{} could not be started: {e}", name(*segment)),
-                None => format!(
-                    "{} could not be started",
-                    name(reports.len().min(SEGMENTS.len() - 1))
-                ),
-            },
-        },
-    )
+            max_vertical_deviation: summary.max_vertical_deviation,
+            min_manipulability: summary.min_manipulability,
+            steps: summary.steps,
+            sim_time: summary.sim_time,
+            compute_time,
+        }
+    }
 }
 
 /// Segment names on standard error as the segments start, overwriting one line, when standard
@@ -328,9 +265,10 @@ fn drive(run: &mut MovePlaceRun, progress: &Progress) -> Vec<TaskStep> {
 
 /// The log file: `--out`, or `move-place-<method>.mcap`.
 fn log_path(args: &MovePlaceArgs) -> Result<PathBuf, Failure> {
-    let path = args.out.clone().unwrap_or_else(|| {
-        format!("move-place-{}.mcap", args.method.task_method().as_str()).into()
-    });
+    let path = args
+        .out
+        .clone()
+        .unwrap_or_else(|| format!("move-place-{}.mcap", args.method).into());
     checked_path(path, "--out")
 }
 
@@ -388,18 +326,17 @@ pub fn run(args: &MovePlaceArgs, out: &mut impl Write) -> Result<Outcome, Failur
         robot: &robot,
         task: &request.task,
         plan: &plan,
-        method: request.task.method.as_str(),
+        method: request.task.method.name(),
     };
     write_files(&log, &steps, run.reports(), &path, plot_path.as_deref())?;
-    let converged = run.converged();
-    let report = report(request.task.method, converged, run.reports(), compute_time);
+    let summary = run.summary();
     if request.json {
-        serde_json::to_writer(&mut *out, &report)?;
+        serde_json::to_writer(&mut *out, &Report::new(&summary, compute_time))?;
         writeln!(out)?;
     } else if request.quiet {
-        write_errors(&report.errors, out)?;
+        write!(out, "{}", summary.errors)?;
     } else {
-        write_human(&request, &plan, &report, out)?;
+        write_human(&request, &plan, &summary, compute_time, out)?;
         writeln!(
             out,
             "log: {} (open it in Foxglove or Lichtblick)",
@@ -409,12 +346,10 @@ pub fn run(args: &MovePlaceArgs, out: &mut impl Write) -> Result<Outcome, Failur
             writeln!(out, "plot: {}", plot_path.display())?;
         }
     }
-    Ok(
-        match stop_message(run.reports(), converged, run.start_error()) {
-            None => Outcome::Done,
-            Some(message) => Outcome::Stopped(message),
-        },
-    )
+    Ok(match summary.stopped {
+        None => Outcome::Done,
+        Some(message) => Outcome::Stopped(message),
+    })
 }
 
 /// `x` with `decimals` decimals, without the sign of a value that rounds to zero.
@@ -445,7 +380,8 @@ fn pose_text(pose: &Pose) -> String {
 fn write_human(
     request: &Request,
     plan: &Plan,
-    report: &Report,
+    summary: &MovePlaceSummary,
+    compute_time: f64,
     out: &mut impl Write,
 ) -> io::Result<()> {
     let task = &request.task;
@@ -453,8 +389,8 @@ fn write_human(
     writeln!(
         out,
         "move-place with {}, {} preset: K = {} /s, dt = {} s, tolerances {} m and {}°, max joint speed {} rad/s",
-        report.method,
-        request.preset.as_str(),
+        summary.method,
+        request.preset,
         s.gain,
         s.dt,
         s.position_tolerance,
@@ -473,21 +409,9 @@ fn write_human(
     writeln!(out, "home (rad):  {}", home.join(" "))?;
     writeln!(out)?;
     writeln!(out, "segments:")?;
-    for (i, name) in SEGMENTS.iter().enumerate() {
-        match report.segments.get(i) {
-            Some(line) => writeln!(
-                out,
-                "  {}  {name:<27}  {:>6} steps  {:>8.3} s  {}",
-                i + 1,
-                line.steps,
-                line.sim_time,
-                line.outcome
-            )?,
-            None => writeln!(out, "  {}  {name:<27}  not run", i + 1)?,
-        }
-    }
+    write!(out, "{}", summary.segment_table())?;
     writeln!(out)?;
-    write_errors(&report.errors, out)?;
+    write!(out, "{}", summary.errors)?;
     writeln!(out)?;
     let or_none = |x: Option<f64>, unit: &str| match x {
         Some(x) => format!("{x:.4e}{unit}"),
@@ -496,63 +420,25 @@ fn write_human(
     writeln!(
         out,
         "max vertical deviation:  {}",
-        or_none(report.max_vertical_deviation, " m")
+        or_none(summary.max_vertical_deviation, " m")
     )?;
     writeln!(
         out,
         "min manipulability:      {}",
-        or_none(report.min_manipulability, "")
+        or_none(summary.min_manipulability, "")
     )?;
     writeln!(
         out,
         "total: {} steps, {:.3} s simulated, {:.1} ms compute",
-        report.steps,
-        report.sim_time,
-        report.compute_time * 1e3
+        summary.steps,
+        summary.sim_time,
+        compute_time * 1e3
     )
-}
-
-/// The error table of the course project: the gripper errors at the start (gst_1) and at the
-/// target (gst_2).
-fn write_errors(errors: &GoalErrors, out: &mut impl Write) -> io::Result<()> {
-    writeln!(out, "            d_SO(3)      d_R3 (m)")?;
-    for (label, error, goal) in [
-        ("gst_1", errors.start, "(start)"),
-        ("gst_2", errors.target, "(target)"),
-    ] {
-        match error {
-            Some(e) => {
-                let (rot, pos) = (format!("{:.4e}", e.d_so3), format!("{:.4e}", e.d_r3));
-                writeln!(out, "  {label}     {rot:<13}{pos:<13}{goal}")?;
-            }
-            None => writeln!(out, "  {label}     {:<13}{:<13}{goal}", "-", "-")?,
-        }
-    }
-    Ok(())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn error_table_has_the_course_layout() {
-        let errors = GoalErrors {
-            start: Some(GoalError {
-                d_so3: 1.2345e-4,
-                d_r3: 9.87e-5,
-            }),
-            target: None,
-        };
-        let mut out = Vec::new();
-        write_errors(&errors, &mut out).ok();
-        assert_eq!(
-            String::from_utf8(out).unwrap_or_default(),
-            "            d_SO(3)      d_R3 (m)\n  \
-             gst_1     1.2345e-4    9.8700e-5    (start)\n  \
-             gst_2     -            -            (target)\n"
-        );
-    }
 
     #[test]
     fn no_negative_zero() {

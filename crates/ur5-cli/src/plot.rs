@@ -345,10 +345,7 @@ fn draw_plane(
     let mut caption = if trace.outline.is_planar() {
         format!(
             "Plane {} from ({:.3}, {:.3}, {:.3}) m",
-            plane.as_str(),
-            origin.x,
-            origin.y,
-            origin.z
+            plane, origin.x, origin.y, origin.z
         )
     } else {
         "The outline in base, seen along y".to_owned()
@@ -933,14 +930,15 @@ fn draw_error(
 mod tests {
     use std::io::Cursor;
 
-    use ur5_core::task::{MovePlace, TaskMethod};
+    use ur5_core::control::Method;
+    use ur5_core::task::MovePlace;
 
     use super::*;
     use crate::fixtures::{MovePlaceRun, default_run, trace_run};
 
     /// A run that spends the first segment's step budget.
     fn stopped_run() -> MovePlaceRun {
-        let mut task = MovePlace::new(TaskMethod::ResolvedRate);
+        let mut task = MovePlace::new(Method::ResolvedRate);
         task.settings.max_steps = 50;
         MovePlaceRun::run(task)
     }
@@ -1042,7 +1040,7 @@ mod tests {
     #[test]
     fn the_path_is_thinned_and_ends_at_the_last_step() {
         // Transpose-Jacobian control takes the most steps of the methods.
-        let run = MovePlaceRun::run(MovePlace::new(TaskMethod::TransposeJacobian));
+        let run = MovePlaceRun::run(MovePlace::new(Method::TransposeJacobian));
         assert!(run.steps.len() > PATH_POINTS);
         let path = gripper_path(&run.steps);
         assert!(path.len() <= PATH_POINTS + 1 && path.len() > PATH_POINTS / 2);

@@ -189,7 +189,7 @@ impl<'a> TraceLog<'a> {
                 ("dt", trace.settings.dt.to_string()),
                 ("points", trace.outline.len().to_string()),
                 ("closed", trace.closed.to_string()),
-                ("plane", trace.plane.as_str().to_owned()),
+                ("plane", trace.plane.to_string()),
                 ("scale", trace.scale.to_string()),
                 ("speed", trace.speed.to_string()),
                 ("max_deviation", report.max_deviation.to_string()),

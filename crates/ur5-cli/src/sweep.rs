@@ -9,13 +9,14 @@ use std::time::Instant;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::{Map, Value, json};
-use ur5_core::Robot;
+use ur5_core::control::{Method, Preset};
 use ur5_core::sweep::{
-    HEIGHT, MIN_SEPARATION, MethodSummary, Preset, Quantiles, RADIUS, Sweep, SweepResult, TaskEnd,
+    HEIGHT, MIN_SEPARATION, MethodSummary, Quantiles, RADIUS, Sweep, SweepResult, TaskEnd,
 };
-use ur5_core::task::TaskMethod;
+use ur5_core::task::{FreeMotion, HomeRule};
+use ur5_core::{Choice, Robot};
 
-use crate::control_args::{FreeMotionArg, HomeArg, PresetArg};
+use crate::choice::choice;
 use crate::{Failure, Outcome};
 
 /// Arguments of `ur5 sweep`.
@@ -44,16 +45,16 @@ pub struct SweepArgs {
     #[arg(long, value_name = "SEED", default_value = "1")]
     seed: String,
     /// The controller settings of every method.
-    #[arg(long, value_enum, default_value_t = PresetArg::Precise)]
-    preset: PresetArg,
+    #[arg(long, default_value_t = Preset::Precise, value_parser = choice::<Preset>())]
+    preset: Preset,
     /// How each task chooses home: the course project's average, an upright posture facing
     /// the goals, or the safest of five candidates.
-    #[arg(long, value_enum, default_value_t = HomeArg::Best)]
-    home: HomeArg,
+    #[arg(long, default_value_t = HomeRule::Best, value_parser = choice::<HomeRule>())]
+    home: HomeRule,
     /// How rr, tj and dls move between configurations: along the joint move's tool path, or
     /// straight for the next pose as the course project did.
-    #[arg(long, value_enum, default_value_t = FreeMotionArg::JointPath)]
-    free_motion: FreeMotionArg,
+    #[arg(long, default_value_t = FreeMotion::JointPath, value_parser = choice::<FreeMotion>())]
+    free_motion: FreeMotion,
     /// Write one row per task and method to this CSV file (whole or not at all).
     #[arg(long, value_name = "FILE.csv")]
     csv: Option<PathBuf>,
@@ -69,17 +70,12 @@ impl SweepArgs {
     fn validate(&self) -> Result<Sweep, Failure> {
         let mut methods = Vec::new();
         for name in self.methods.split(',').map(str::trim) {
-            let method = match name {
-                "ik" => TaskMethod::Ik,
-                "rr" => TaskMethod::ResolvedRate,
-                "tj" => TaskMethod::TransposeJacobian,
-                "dls" => TaskMethod::DampedLeastSquares,
-                _ => {
-                    return Err(Failure::Input(format!(
-                        "--methods: `{name}` is not one of ik, rr, tj, dls"
-                    )));
-                }
-            };
+            let method = Method::from_name(name).map_err(|_| {
+                Failure::Input(format!(
+                    "--methods: expected {}, got '{name}'",
+                    Method::listed()
+                ))
+            })?;
             if methods.contains(&method) {
                 return Err(Failure::Input(format!(
                     "--methods: `{name}` is given twice"
@@ -110,12 +106,9 @@ impl SweepArgs {
             n,
             seed,
             methods,
-            preset: match self.preset {
-                PresetArg::Precise => Preset::Precise,
-                PresetArg::Reference => Preset::Reference,
-            },
-            home: self.home.rule(),
-            free_motion: self.free_motion.motion(),
+            preset: self.preset,
+            home: self.home,
+            free_motion: self.free_motion,
         })
     }
 }
@@ -147,15 +140,15 @@ fn result_json(result: &SweepResult) -> Value {
     let sweep = &result.sweep;
     let mut methods = Map::new();
     for m in result.summaries() {
-        methods.insert(m.method.as_str().to_owned(), method_json(&m));
+        methods.insert(m.method.name().to_owned(), method_json(&m));
     }
     json!({
         "n": sweep.n,
         "feasible": result.feasible(),
         "seed": sweep.seed,
-        "preset": sweep.preset.as_str(),
-        "home": sweep.home.as_str(),
-        "free_motion": sweep.free_motion.as_str(),
+        "preset": sweep.preset.name(),
+        "home": sweep.home.name(),
+        "free_motion": sweep.free_motion.name(),
         "methods": methods,
     })
 }
@@ -170,7 +163,7 @@ fn csv_text(result: &SweepResult) -> String {
         match pair {
             None => {
                 for m in &result.sweep.methods {
-                    text.push_str(&format!("{index},{},infeasible,,,,,,,\n", m.as_str()));
+                    text.push_str(&format!("{index},{},infeasible,,,,,,,\n", m.name()));
                 }
             }
             Some(tasks) => {
@@ -183,7 +176,7 @@ fn csv_text(result: &SweepResult) -> String {
                     let [start, target] = t.errors;
                     text.push_str(&format!(
                         "{index},{},{outcome},{},{},{},{},{},{},{}\n",
-                        t.method.as_str(),
+                        t.method.name(),
                         cell(start.map(|e| e.0)),
                         cell(start.map(|e| e.1)),
                         cell(target.map(|e| e.0)),
@@ -264,9 +257,9 @@ fn write_human(result: &SweepResult, wall: f64, out: &mut impl Write) -> std::io
         s.n,
         s.seed,
         result.feasible(),
-        s.preset.as_str(),
-        s.home.as_str(),
-        s.free_motion.as_str()
+        s.preset.name(),
+        s.home.name(),
+        s.free_motion.name()
     )?;
     writeln!(
         out,
@@ -279,24 +272,8 @@ fn write_human(result: &SweepResult, wall: f64, out: &mut impl Write) -> std::io
         tasks as f64 / wall.max(1e-9)
     )?;
     for m in result.summaries() {
-        let aborts = if m.aborts.is_empty() {
-            "none".to_owned()
-        } else {
-            m.aborts
-                .iter()
-                .map(|(k, v)| format!("{k} {v}"))
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
         writeln!(out)?;
-        writeln!(
-            out,
-            "{}: {:.1} % ({} of {}); failures: {aborts}",
-            m.method.as_str(),
-            100.0 * m.success_rate,
-            m.successes,
-            m.tasks
-        )?;
+        writeln!(out, "{m}")?;
         writeln!(out, "  median / p95 / max")?;
         writeln!(out, "  d_R3 (mm)       {}", triple(&m.d_r3, 1e3, 4))?;
         writeln!(out, "  d_SO3           {}", triple(&m.d_so3, 1.0, 6))?;

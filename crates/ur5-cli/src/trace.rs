@@ -9,14 +9,13 @@ use std::time::Instant;
 use clap::{Args, ValueEnum};
 use serde::Serialize;
 use ur5_cli::{TraceLog, write_trace_mcap, write_trace_plot};
-use ur5_core::Robot;
-use ur5_core::control::Outcome as ControlOutcome;
+use ur5_core::control::Method;
 use ur5_core::nalgebra::Vector3;
-use ur5_core::task::{
-    Outline, Plane, TRACE_SEGMENTS, TREE_ORIGIN, TaskStep, Trace, TraceReport, tree,
-};
+use ur5_core::task::{Outline, Plane, TREE_ORIGIN, TaskStep, Trace, TraceReport, tree};
+use ur5_core::{Choice, Robot};
 
-use crate::control_args::{MethodArg, SettingsArgs};
+use crate::choice::choice;
+use crate::control_args::SettingsArgs;
 use crate::move_place::checked_path;
 use crate::{Failure, Outcome, parse};
 
@@ -47,8 +46,8 @@ pub struct TraceArgs {
     closed: bool,
     /// The drawing plane of a 2D outline: xz and yz are vertical (drawing y is up), xy is the
     /// table. The gripper points into the plane, away from the base.
-    #[arg(long, value_enum, default_value_t = PlaneArg::Xz)]
-    plane: PlaneArg,
+    #[arg(long, default_value_t = Plane::Xz, value_parser = choice::<Plane>())]
+    plane: Plane,
     /// Where the drawing's (0, 0) goes, in base (m).
     #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
     origin: Option<String>,
@@ -62,8 +61,8 @@ pub struct TraceArgs {
     scale: String,
     /// How the arm is driven: analytic IK at every sample, resolved rate, damped least squares
     /// or transpose Jacobian.
-    #[arg(long, value_enum, default_value_t = MethodArg::Rr)]
-    method: MethodArg,
+    #[arg(long, default_value_t = Method::ResolvedRate, value_parser = choice::<Method>())]
+    method: Method,
     /// Tool speed along the outline (m/s). Default 0.05, 0.005 for tj (which lags a moving
     /// reference).
     #[arg(long, value_name = "M_PER_S", allow_hyphen_values = true)]
@@ -94,31 +93,10 @@ enum ShapeArg {
     Tree,
 }
 
-/// The drawing plane (`--plane`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-enum PlaneArg {
-    /// Vertical, facing along base y.
-    Xz,
-    /// Vertical, facing along base x.
-    Yz,
-    /// Horizontal.
-    Xy,
-}
-
-impl PlaneArg {
-    fn plane(self) -> Plane {
-        match self {
-            Self::Xz => Plane::Xz,
-            Self::Yz => Plane::Yz,
-            Self::Xy => Plane::Xy,
-        }
-    }
-}
-
 impl TraceArgs {
     /// Reads the outline and builds the task (not yet planned).
     fn validate(&self) -> Result<(Trace, String), Failure> {
-        let method = self.method.task_method();
+        let method = self.method;
         let (outline, closed, name) = match &self.path {
             Some(path) => {
                 let text = std::fs::read_to_string(path).map_err(|e| {
@@ -139,7 +117,7 @@ impl TraceArgs {
             None => Trace::default_speed(method),
         };
         let trace = Trace {
-            plane: self.plane.plane(),
+            plane: self.plane,
             origin,
             scale: parse::positive(&self.scale, "--scale")?,
             speed,
@@ -161,40 +139,6 @@ struct Figures {
     max_deviation: f64,
     rms_deviation: f64,
     max_rot_error: f64,
-}
-
-/// Why the run did not finish, naming the segment; `None` if it converged.
-fn stop_message(
-    report: &TraceReport,
-    start_error: Option<&(usize, ur5_core::Error)>,
-) -> Option<String> {
-    if report.converged {
-        return None;
-    }
-    let name = |s: usize| {
-        format!(
-            "segment {} of {} ({})",
-            s + 1,
-            TRACE_SEGMENTS.len(),
-            TRACE_SEGMENTS[s]
-        )
-    };
-    let stopped = report
-        .segments
-        .iter()
-        .find(|s| s.finish.outcome != ControlOutcome::Converged);
-    Some(match (stopped, start_error) {
-        (Some(s), _) => match s.finish.outcome {
-            ControlOutcome::Aborted { reason } => format!("{} aborted: {reason}", name(s.segment)),
-            _ => format!(
-                "{} ran out of steps after {} steps",
-                name(s.segment),
-                s.finish.steps
-            ),
-        },
-        (None, Some((segment, e))) => format!("{} could not be started: {e}", name(*segment)),
-        (None, None) => "the run stopped early".to_owned(),
-    })
 }
 
 /// Writes the log to `path`, then the plot if asked, before anything is printed: if either
@@ -221,7 +165,7 @@ pub fn run(args: &TraceArgs, out: &mut impl Write) -> Result<Outcome, Failure> {
     let path = checked_path(
         args.out
             .clone()
-            .unwrap_or_else(|| format!("trace-{}.mcap", trace.method.as_str()).into()),
+            .unwrap_or_else(|| format!("trace-{}.mcap", trace.method).into()),
         "--out",
     )?;
     let plot_path = args
@@ -240,11 +184,11 @@ pub fn run(args: &TraceArgs, out: &mut impl Write) -> Result<Outcome, Failure> {
         robot: &robot,
         trace: &trace,
         plan: run.plan(),
-        method: trace.method.as_str(),
+        method: trace.method.name(),
     };
     write_files(&log, &steps, &report, &path, plot_path.as_deref())?;
     let figures = Figures {
-        method: trace.method.as_str(),
+        method: trace.method.name(),
         converged: report.converged,
         points: trace.outline.len(),
         steps: report.steps,
@@ -267,7 +211,7 @@ pub fn run(args: &TraceArgs, out: &mut impl Write) -> Result<Outcome, Failure> {
             writeln!(out, "plot: {}", plot_path.display())?;
         }
     }
-    Ok(match stop_message(&report, run.start_error()) {
+    Ok(match report.stopped {
         None => Outcome::Done,
         Some(message) => Outcome::Stopped(message),
     })
@@ -287,26 +231,15 @@ fn write_human(
         "trace {name}: {} points ({}), plane {} at ({:.3}, {:.3}, {:.3}) m, scale {}, method {}, {} m/s",
         trace.outline.len(),
         if trace.closed { "closed" } else { "open" },
-        trace.plane.as_str(),
+        trace.plane,
         o.x,
         o.y,
         o.z,
         trace.scale,
-        trace.method.as_str(),
+        trace.method,
         trace.speed
     )?;
-    for s in &report.segments {
-        let outcome = match s.finish.outcome {
-            ControlOutcome::Converged => "converged".to_owned(),
-            ControlOutcome::StepBudget => "step budget".to_owned(),
-            ControlOutcome::Aborted { reason } => format!("aborted: {reason}"),
-        };
-        writeln!(
-            out,
-            "  {:<26} {:>6} steps {:>8.3} s  {outcome}",
-            TRACE_SEGMENTS[s.segment], s.finish.steps, s.sim_time
-        )?;
-    }
+    write!(out, "{}", report.segment_table())?;
     writeln!(
         out,
         "outline: max deviation {:.4} mm, rms {:.4} mm, max rotation error {:.4}°",

@@ -97,10 +97,10 @@ fn the_default_method_is_tj() {
 }
 
 #[test]
-fn the_reference_preset_converges_within_the_course_tolerances() {
+fn the_course_preset_converges_within_the_course_tolerances() {
     // rr: 2 cm and 1°; tj: 5 cm and 5°.
     for (method, max_r3, max_so3) in [("rr", 0.02, d_so3_of(1.0)), ("tj", 0.05, d_so3_of(5.0))] {
-        let (v, _) = json(&["--method", method, "--preset", "reference"], 0);
+        let (v, _) = json(&["--method", method, "--preset", "course"], 0);
         for (d_so3, d_r3) in converged(&v, method) {
             assert!(d_r3 <= max_r3, "{method}: d_R3 {d_r3}");
             assert!(d_so3 <= max_so3, "{method}: d_SO3 {d_so3}");
@@ -298,7 +298,7 @@ fn running_out_of_steps_exits_1() {
         "{err}"
     );
     assert_eq!(v["converged"], false);
-    assert_eq!(v["segments"][0]["outcome"], "step budget");
+    assert_eq!(v["segments"][0]["outcome"], "step budget spent");
     assert_eq!(v["segments"].as_array().map(Vec::len), Some(1));
     assert!(v["errors"]["start"].is_null() && v["errors"]["target"].is_null());
     assert!(v["max_vertical_deviation"].is_null());

@@ -156,6 +156,16 @@ pub enum Error {
         /// What the items are, e.g. `"pairs"`.
         unit: &'static str,
     },
+    /// A word is not one of the values of a named choice ([`crate::Choice`]).
+    #[error("{what}: expected {expected}, got '{got}'")]
+    UnknownChoice {
+        /// The choice, e.g. `"method"`.
+        what: &'static str,
+        /// The word given.
+        got: String,
+        /// The words allowed, quoted: `'ik', 'rr', 'tj' or 'dls'`.
+        expected: String,
+    },
     /// Analytic inverse kinematics needs a robot with the UR geometry.
     #[error(
         "inverse kinematics: model `{model}` has no UR geometry (build it with `Robot::ur5()`)"

@@ -21,6 +21,37 @@ pub enum Frame {
     Gripper,
 }
 
+impl Frame {
+    /// The frames a pose of the arm's end can be asked in: the flange and the gripper.
+    pub const TIPS: [Self; 2] = [Self::Tool0, Self::Gripper];
+}
+
+impl crate::Choice for Frame {
+    const WHAT: &'static str = "frame";
+    const ALL: &'static [Self] = &[Self::Base, Self::BaseLink, Self::Tool0, Self::Gripper];
+
+    fn name(self) -> &'static str {
+        match self {
+            Self::Base => "base",
+            Self::BaseLink => "base_link",
+            Self::Tool0 => "tool0",
+            Self::Gripper => "gripper",
+        }
+    }
+
+    fn describe(self) -> &'static str {
+        match self {
+            Self::Base => "the UR controller's base frame (DH frame 0, z up)",
+            Self::BaseLink => "the base frame of ROS URDFs: base turned by pi about z",
+            Self::Tool0 => "the flange (DH frame 6)",
+            Self::Gripper => {
+                "the gripper's tool centre point: tool0 * (Rz(-pi/2), 0.1303 m along z)"
+            }
+        }
+    }
+}
+crate::choice::choice_words!(Frame);
+
 /// Distance from the flange to the gripper's tool centre point along tool0's z axis, metres.
 pub const GRIPPER_LENGTH: f64 = 0.1303;
 

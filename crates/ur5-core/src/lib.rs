@@ -28,6 +28,7 @@
 
 pub use nalgebra;
 
+mod choice;
 pub mod control;
 pub mod error;
 pub mod frames;
@@ -45,6 +46,7 @@ mod trig;
 pub mod ur;
 pub mod urdf;
 
+pub use choice::Choice;
 pub use error::{Error, Result};
 pub use frames::Frame;
 pub use ik::{Branch, Elbow, IkSolution, IkSolutions, Shoulder, Unreachable, Wrist};

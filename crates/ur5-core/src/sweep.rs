@@ -15,8 +15,8 @@ use rand::{RngExt, SeedableRng};
 use rand_xorshift::XorShiftRng;
 use rayon::prelude::*;
 
-use crate::control::{Outcome, Settings};
-use crate::task::{FreeMotion, GOAL_SEGMENTS, HomeRule, MovePlace, TaskMethod, gripper_down};
+use crate::control::{Method, Outcome, Preset, Settings};
+use crate::task::{FreeMotion, GOAL_SEGMENTS, HomeRule, MovePlace, gripper_down};
 use crate::{Error, Pose, Result, Robot};
 
 /// Smallest and largest distance of a goal from the base axis (m).
@@ -28,34 +28,6 @@ pub const HEIGHT: (f64, f64) = (0.02, 0.25);
 /// Smallest distance between the start and the target (m).
 pub const MIN_SEPARATION: f64 = 0.2;
 
-/// The controller settings a sweep uses for every method.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
-pub enum Preset {
-    /// [`Settings::precise`].
-    #[default]
-    Precise,
-    /// [`Settings::reference`], the course project's.
-    Reference,
-}
-
-impl Preset {
-    /// The settings of `method` in this preset.
-    pub fn settings(&self, method: TaskMethod) -> Settings {
-        match self {
-            Self::Precise => Settings::precise(method.control_method()),
-            Self::Reference => Settings::reference(method.control_method()),
-        }
-    }
-
-    /// Its name on the command line: `precise`, `reference`.
-    pub fn as_str(&self) -> &'static str {
-        match self {
-            Self::Precise => "precise",
-            Self::Reference => "reference",
-        }
-    }
-}
-
 /// What a sweep runs.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sweep {
@@ -64,7 +36,7 @@ pub struct Sweep {
     /// The seed of the pairs.
     pub seed: u64,
     /// The methods, each run on every feasible pair.
-    pub methods: Vec<TaskMethod>,
+    pub methods: Vec<Method>,
     /// The controller settings.
     pub preset: Preset,
     /// How each task chooses home.
@@ -81,10 +53,10 @@ impl Default for Sweep {
             n: 1000,
             seed: 1,
             methods: vec![
-                TaskMethod::Ik,
-                TaskMethod::ResolvedRate,
-                TaskMethod::TransposeJacobian,
-                TaskMethod::DampedLeastSquares,
+                Method::Ik,
+                Method::ResolvedRate,
+                Method::TransposeJacobian,
+                Method::DampedLeastSquares,
             ],
             preset: Preset::Precise,
             home: HomeRule::Best,
@@ -149,7 +121,7 @@ pub struct TaskResult {
     /// The pair's index.
     pub index: usize,
     /// The method.
-    pub method: TaskMethod,
+    pub method: Method,
     /// How it ended.
     pub end: TaskEnd,
     /// Gripper errors (d_SO3, d_R3) at the start and the target, where reached.
@@ -233,13 +205,13 @@ impl Sweep {
         let task = |method| MovePlace {
             start,
             target,
-            settings: self.preset.settings(method),
+            settings: Settings::preset(self.preset, method),
             home: self.home,
             free_motion: self.free_motion,
             ..MovePlace::new(method)
         };
         // The goals' IK does not depend on the method or the home rule.
-        task(TaskMethod::Ik).goal_configurations(robot).ok()?;
+        task(Method::Ik).goal_configurations(robot).ok()?;
         Some(
             self.methods
                 .iter()
@@ -324,7 +296,7 @@ impl Quantiles {
 #[derive(Debug, Clone, PartialEq)]
 pub struct MethodSummary {
     /// The method.
-    pub method: TaskMethod,
+    pub method: Method,
     /// Tasks run (the feasible pairs).
     pub tasks: usize,
     /// Tasks in which every segment converged.
@@ -346,6 +318,29 @@ pub struct MethodSummary {
     pub max_vertical_deviation: f64,
 }
 
+/// One line: `rr: 99.5 % (199 of 200); failures: singular 1` (or `failures: none`).
+impl std::fmt::Display for MethodSummary {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{}: {:.1} % ({} of {}); failures: ",
+            self.method,
+            100.0 * self.success_rate,
+            self.successes,
+            self.tasks
+        )?;
+        if self.aborts.is_empty() {
+            return f.write_str("none");
+        }
+        let failures: Vec<String> = self
+            .aborts
+            .iter()
+            .map(|(k, v)| format!("{k} {v}"))
+            .collect();
+        f.write_str(&failures.join(", "))
+    }
+}
+
 impl SweepResult {
     /// The number of feasible pairs.
     pub fn feasible(&self) -> usize {
@@ -353,7 +348,7 @@ impl SweepResult {
     }
 
     /// Every task of `method`, in pair order.
-    pub fn tasks(&self, method: TaskMethod) -> impl Iterator<Item = &TaskResult> {
+    pub fn tasks(&self, method: Method) -> impl Iterator<Item = &TaskResult> {
         self.pairs
             .iter()
             .flatten()
@@ -370,7 +365,7 @@ impl SweepResult {
             .collect()
     }
 
-    fn summary(&self, method: TaskMethod) -> MethodSummary {
+    fn summary(&self, method: Method) -> MethodSummary {
         let tasks: Vec<&TaskResult> = self.tasks(method).collect();
         let ok: Vec<&&TaskResult> = tasks
             .iter()

@@ -10,8 +10,8 @@ use proptest::prelude::*;
 use proptest::strategy::ValueTree;
 use proptest::test_runner::TestRunner;
 use ur5_core::control::{
-    AbortReason, DampedLeastSquares, Damping, Method, Outcome, ResolvedRate, Settings, Step,
-    StepSize, TransposeJacobian,
+    AbortReason, Controller, DampedLeastSquares, Damping, Method, Outcome, ResolvedRate, Settings,
+    Step, StepSize, TransposeJacobian,
 };
 use ur5_core::frames::tool0_goal;
 use ur5_core::nalgebra::{Rotation3, Vector3};
@@ -263,10 +263,10 @@ fn damped_least_squares_slows_down_instead_of_aborting() {
 
 #[test]
 fn presets_hold_the_documented_numbers() {
-    let rr = Settings::reference(Method::ResolvedRate);
+    let rr = Settings::course(Method::ResolvedRate);
     assert_eq!((rr.gain, rr.position_tolerance), (0.2, 0.02));
     assert!((rr.rotation_tolerance - 1f64.to_radians()).abs() < 1e-15);
-    let tj = Settings::reference(Method::TransposeJacobian);
+    let tj = Settings::course(Method::TransposeJacobian);
     assert_eq!((tj.gain, tj.position_tolerance), (0.4, 0.05));
     assert!((tj.rotation_tolerance - 5f64.to_radians()).abs() < 1e-15);
     let precise = Settings::precise(Method::ResolvedRate);
@@ -406,33 +406,21 @@ fn precise_gains_meet_the_step_budgets_on_the_default_task() {
         };
         let mut q = home;
         for (i, goal) in goals.iter().enumerate() {
-            let finish = match method {
+            let mut c: Box<dyn Controller> = match method {
                 Method::ResolvedRate => {
-                    let mut c = ResolvedRate::new(robot.clone(), &q, *goal, settings).unwrap();
-                    q = c.by_ref().last().map_or(q, |s| s.q);
-                    c.finish()
+                    Box::new(ResolvedRate::new(robot.clone(), &q, *goal, settings).unwrap())
                 }
-                Method::DampedLeastSquares => {
-                    let mut c = DampedLeastSquares::new(
-                        robot.clone(),
-                        &q,
-                        *goal,
-                        settings,
-                        Damping::default(),
-                    )
-                    .unwrap();
-                    q = c.by_ref().last().map_or(q, |s| s.q);
-                    c.finish()
-                }
-                Method::TransposeJacobian => {
-                    let mut c =
-                        TransposeJacobian::new(robot.clone(), &q, *goal, settings, StepSize::Fixed)
-                            .unwrap();
-                    q = c.by_ref().last().map_or(q, |s| s.q);
-                    c.finish()
-                }
-            }
-            .unwrap();
+                Method::DampedLeastSquares => Box::new(
+                    DampedLeastSquares::new(robot.clone(), &q, *goal, settings, Damping::default())
+                        .unwrap(),
+                ),
+                _ => Box::new(
+                    TransposeJacobian::new(robot.clone(), &q, *goal, settings, StepSize::Fixed)
+                        .unwrap(),
+                ),
+            };
+            q = c.by_ref().last().map_or(q, |s| s.q);
+            let finish = c.finish().unwrap();
             eprintln!("{method:?} segment {i}: {finish:?}");
             assert_eq!(finish.outcome, Outcome::Converged, "{method:?} segment {i}");
             assert!(

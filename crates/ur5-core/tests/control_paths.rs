@@ -8,7 +8,8 @@ use std::f64::consts::PI;
 
 use proptest::prelude::*;
 use ur5_core::control::{
-    AbortReason, CartesianLine, JointMove, Outcome, QUINTIC_PEAK_VELOCITY, Settings, Step, quintic,
+    AbortReason, CartesianLine, Controller, JointMove, Outcome, QUINTIC_PEAK_VELOCITY, Settings,
+    Step, quintic,
 };
 use ur5_core::metrics::pose_distance;
 use ur5_core::nalgebra::{Rotation3, Translation3, Vector3};

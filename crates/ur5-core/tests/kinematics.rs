@@ -120,13 +120,35 @@ fn manipulability_vanishes_at_each_singularity() {
             m.sigma_min < 1e-9 && m.inverse_condition < 1e-9,
             "{q:?}: {m:?}"
         );
-        assert_eq!(
-            m.smallest(),
-            m.sigma_min.min(m.inverse_condition).min(m.det)
-        );
+        assert!(m.smallest() < 1e-9, "{q:?}: {m:?}");
     }
     let m = robot.manipulability(&Joints::new(0.3, -1.0, 1.2, -0.5, 1.0, 0.2));
     assert!(m.smallest() > 1e-3, "{m:?}");
+}
+
+/// Away from singularities the three measures match an independent computation: the singular
+/// values as square roots of the eigenvalues of J_bᵀJ_b, the determinant from an LU
+/// factorisation; the smallest measure is one of the three and below the other two.
+#[test]
+fn manipulability_measures_match_the_eigenvalues_of_jt_j() {
+    let robot = Robot::ur5();
+    for q in [
+        Joints::new(0.3, -1.0, 1.2, -0.5, 1.0, 0.2),
+        Joints::new(-1.1, -2.0, 0.4, 0.9, -2.2, 3.0),
+        Joints::new(2.5, -0.3, -1.9, -1.2, 0.7, -0.4),
+    ] {
+        let j = robot.body_jacobian(&q);
+        let eigen = (j.transpose() * j).symmetric_eigen().eigenvalues;
+        let (low, high) = (eigen.min().sqrt(), eigen.max().sqrt());
+        let det = j.lu().determinant().abs();
+        let m = robot.manipulability(&q);
+        assert_relative_eq!(m.sigma_min, low, max_relative = 1e-9);
+        assert_relative_eq!(m.inverse_condition, low / high, max_relative = 1e-9);
+        assert_relative_eq!(m.det, det, max_relative = 1e-9);
+        let measures = [m.sigma_min, m.inverse_condition, m.det];
+        assert!(measures.contains(&m.smallest()), "{m:?}");
+        assert!(measures.iter().all(|&x| m.smallest() <= x), "{m:?}");
+    }
 }
 
 #[test]

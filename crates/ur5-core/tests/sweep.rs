@@ -2,8 +2,9 @@
 //! thread counts, and the summary figures.
 
 use ur5_core::Robot;
+use ur5_core::control::Method;
 use ur5_core::sweep::{HEIGHT, MIN_SEPARATION, Pair, Quantiles, RADIUS, Sweep, TaskEnd, pair};
-use ur5_core::task::{HomeRule, TaskMethod, gripper_down};
+use ur5_core::task::{HomeRule, gripper_down};
 
 #[test]
 fn pairs_lie_in_the_sampled_region_pointing_down() {
@@ -84,7 +85,7 @@ fn a_stopped_sweep_says_how_far_it_got() {
     let robot = Robot::ur5();
     let sweep = Sweep {
         n: 1000,
-        methods: vec![TaskMethod::Ik],
+        methods: vec![Method::Ik],
         ..Sweep::default()
     };
     let stop = std::sync::atomic::AtomicBool::new(false);
@@ -115,7 +116,7 @@ fn the_summary_counts_every_task() {
     let robot = Robot::ur5();
     let sweep = Sweep {
         n: 24,
-        methods: vec![TaskMethod::Ik, TaskMethod::ResolvedRate],
+        methods: vec![Method::Ik, Method::ResolvedRate],
         ..Sweep::default()
     };
     let calls = std::sync::atomic::AtomicUsize::new(0);

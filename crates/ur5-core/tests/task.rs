@@ -4,16 +4,15 @@
 use ur5_core::control::{Method, Outcome, Settings};
 use ur5_core::frames::gripper_pose;
 use ur5_core::task::{
-    GOAL_SEGMENTS, HOME_CLEARANCE, MovePlace, SEGMENTS, TaskMethod, TaskStep, VERTICAL_SEGMENTS,
-    gripper_down,
+    GOAL_SEGMENTS, HOME_CLEARANCE, MovePlace, SEGMENTS, TaskStep, VERTICAL_SEGMENTS, gripper_down,
 };
 use ur5_core::{Error, Robot, SafetyLimits};
 
-const METHODS: [TaskMethod; 4] = [
-    TaskMethod::Ik,
-    TaskMethod::ResolvedRate,
-    TaskMethod::TransposeJacobian,
-    TaskMethod::DampedLeastSquares,
+const METHODS: [Method; 4] = [
+    Method::Ik,
+    Method::ResolvedRate,
+    Method::TransposeJacobian,
+    Method::DampedLeastSquares,
 ];
 
 #[test]
@@ -38,7 +37,7 @@ fn every_method_completes_the_default_task() {
         }
         // Errors at the start and the target, for the gripper.
         let tolerance = match method {
-            TaskMethod::TransposeJacobian => 2e-3,
+            Method::TransposeJacobian => 2e-3,
             _ => 2e-4,
         };
         for i in GOAL_SEGMENTS {
@@ -50,7 +49,7 @@ fn every_method_completes_the_default_task() {
             );
         }
         // Strictly vertical approaches: 0.1 mm for ik, rr and dls, 1 mm for transpose-Jacobian.
-        let deviation_goal = if method == TaskMethod::TransposeJacobian {
+        let deviation_goal = if method == Method::TransposeJacobian {
             1e-3
         } else {
             1e-4
@@ -63,7 +62,7 @@ fn every_method_completes_the_default_task() {
                 SEGMENTS[i]
             );
         }
-        if method == TaskMethod::Ik {
+        if method == Method::Ik {
             assert!(
                 run.reports()
                     .iter()
@@ -74,8 +73,8 @@ fn every_method_completes_the_default_task() {
             steps
                 .iter()
                 .all(|s| s.step.manipulability.smallest() >= 0.003
-                    || method == TaskMethod::DampedLeastSquares
-                    || method == TaskMethod::Ik)
+                    || method == Method::DampedLeastSquares
+                    || method == Method::Ik)
         );
     }
 }
@@ -114,16 +113,16 @@ fn home_is_high_safe_and_shared_by_every_method() {
 fn reference_preset_lands_within_the_course_tolerances() {
     let robot = Robot::ur5();
     for (method, control, position, rotation) in [
-        (TaskMethod::ResolvedRate, Method::ResolvedRate, 0.02, 0.0247),
+        (Method::ResolvedRate, Method::ResolvedRate, 0.02, 0.0247),
         (
-            TaskMethod::TransposeJacobian,
+            Method::TransposeJacobian,
             Method::TransposeJacobian,
             0.05,
             0.1233,
         ),
     ] {
         let task = MovePlace {
-            settings: Settings::reference(control),
+            settings: Settings::course(control),
             ..MovePlace::new(method)
         };
         let mut run = task.run(&robot).unwrap();
@@ -145,7 +144,7 @@ fn impossible_tasks_are_refused_before_any_motion() {
     let robot = Robot::ur5();
     let far = MovePlace {
         start: gripper_down(3.0, 0.0, 0.05, 0.0),
-        ..MovePlace::new(TaskMethod::ResolvedRate)
+        ..MovePlace::new(Method::ResolvedRate)
     };
     let err = far.plan(&robot).unwrap_err();
     assert!(
@@ -154,7 +153,7 @@ fn impossible_tasks_are_refused_before_any_motion() {
     );
     let below = MovePlace {
         target: gripper_down(-0.3, -0.45, -0.2, 0.0),
-        ..MovePlace::new(TaskMethod::Ik)
+        ..MovePlace::new(Method::Ik)
     };
     let err = below.run(&robot).err().expect("refused");
     assert!(
@@ -163,7 +162,7 @@ fn impossible_tasks_are_refused_before_any_motion() {
     );
     let flat = MovePlace {
         approach_height: 0.0,
-        ..MovePlace::new(TaskMethod::Ik)
+        ..MovePlace::new(Method::Ik)
     };
     assert!(matches!(
         flat.plan(&robot),
@@ -174,7 +173,7 @@ fn impossible_tasks_are_refused_before_any_motion() {
     ));
     let nan = MovePlace {
         start: gripper_down(f64::NAN, 0.0, 0.05, 0.0),
-        ..MovePlace::new(TaskMethod::Ik)
+        ..MovePlace::new(Method::Ik)
     };
     assert!(matches!(
         nan.plan(&robot),
@@ -185,7 +184,7 @@ fn impossible_tasks_are_refused_before_any_motion() {
             gain: -1.0,
             ..Settings::default()
         },
-        ..MovePlace::new(TaskMethod::ResolvedRate)
+        ..MovePlace::new(Method::ResolvedRate)
     };
     assert!(matches!(
         bad_gain.plan(&robot),
@@ -203,7 +202,7 @@ fn an_abort_ends_the_run_with_its_reason() {
             ..Settings::precise(Method::ResolvedRate)
         },
         free_motion: ur5_core::task::FreeMotion::Direct,
-        ..MovePlace::new(TaskMethod::ResolvedRate)
+        ..MovePlace::new(Method::ResolvedRate)
     };
     let mut run = task.run(&robot).unwrap();
     assert_eq!(run.by_ref().count(), 50);

@@ -3,12 +3,13 @@
 
 use ur5_core::Error;
 use ur5_core::Robot;
+use ur5_core::control::Method;
 use ur5_core::control::{Polyline, Reference};
 use ur5_core::nalgebra::{Rotation3, Vector3};
-use ur5_core::task::{OUTLINE_SEGMENT, Outline, Plane, TRACE_SEGMENTS, TaskMethod, Trace, tree};
+use ur5_core::task::{OUTLINE_SEGMENT, Outline, Plane, TRACE_SEGMENTS, Trace, tree};
 
 /// Traces the tree by `method`; the report, and the number of steps the iterator yielded.
-fn trace_tree(method: TaskMethod) -> (ur5_core::task::TraceReport, usize) {
+fn trace_tree(method: Method) -> (ur5_core::task::TraceReport, usize) {
     let mut run = Trace::tree(method)
         .run(&Robot::ur5())
         .expect("the tree plans");
@@ -19,11 +20,11 @@ fn trace_tree(method: TaskMethod) -> (ur5_core::task::TraceReport, usize) {
 #[test]
 fn every_method_traces_the_tree_within_its_goal() {
     for (method, goal) in [
-        (TaskMethod::Ik, 0.5e-3),
-        (TaskMethod::ResolvedRate, 0.5e-3),
-        (TaskMethod::DampedLeastSquares, 0.5e-3),
+        (Method::Ik, 0.5e-3),
+        (Method::ResolvedRate, 0.5e-3),
+        (Method::DampedLeastSquares, 0.5e-3),
         // Transpose-Jacobian control at its slower default speed (Trace::default_speed).
-        (TaskMethod::TransposeJacobian, 2e-3),
+        (Method::TransposeJacobian, 2e-3),
     ] {
         let (report, steps) = trace_tree(method);
         assert!(report.converged, "{method:?}: {:?}", report.segments);
@@ -46,7 +47,7 @@ fn every_method_traces_the_tree_within_its_goal() {
 
 #[test]
 fn the_ik_trace_passes_every_corner() {
-    let trace = Trace::tree(TaskMethod::Ik);
+    let trace = Trace::tree(Method::Ik);
     let robot = Robot::ur5();
     let mut run = trace.run(&robot).expect("plans");
     let corners = trace.gripper_corners();
@@ -138,7 +139,7 @@ fn bad_csv_is_refused_with_its_line() {
 #[test]
 fn an_outline_out_of_reach_is_refused_before_any_motion_with_its_points() {
     let robot = Robot::ur5();
-    let mut trace = Trace::tree(TaskMethod::ResolvedRate);
+    let mut trace = Trace::tree(Method::ResolvedRate);
     trace.scale = 4.0;
     match trace.plan(&robot) {
         Err(e) => {
@@ -154,7 +155,7 @@ fn an_outline_out_of_reach_is_refused_before_any_motion_with_its_points() {
     }
     assert!(trace.run(&robot).is_err());
     // Below the floor.
-    let mut low = Trace::tree(TaskMethod::Ik);
+    let mut low = Trace::tree(Method::Ik);
     low.origin.z = -0.1;
     assert!(matches!(
         low.plan(&robot),
@@ -176,7 +177,7 @@ fn bad_settings_are_refused() {
             ))
         },
     ] {
-        let mut t = Trace::tree(TaskMethod::Ik);
+        let mut t = Trace::tree(Method::Ik);
         change(&mut t);
         assert!(t.plan(&robot).is_err());
     }
@@ -196,7 +197,7 @@ fn planes_place_the_drawing_axes() {
         assert!((placed[1] - second).norm() < 1e-15, "{plane:?}");
         let [u, v, n] = plane.axes();
         assert!((u.cross(&v) - n).norm() < 1e-15 || (u.cross(&v) + n).norm() < 1e-15);
-        assert_eq!(plane.as_str().parse::<Plane>().ok(), Some(plane));
+        assert_eq!(plane.to_string().parse::<Plane>().ok(), Some(plane));
     }
     assert!("zz".parse::<Plane>().is_err());
 }

@@ -1,17 +1,17 @@
 //! The controllers as Python iterators of `Step`s, each ending with an `Outcome`.
 //!
 //! Options are keyword-only; `None` keeps the value of the preset (`Settings::precise` or
-//! `Settings::reference` of the controller's method). A setting out of range raises `Ur5Error`
+//! `Settings::course` of the controller's method). A setting out of range raises `Ur5Error`
 //! whose message starts with the keyword (`gain: got -1, it must be finite and positive`).
 
 use numpy::{PyArray1, PyArrayDyn};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use ur5_core::control::{
-    AbortReason, CartesianLine, DampedLeastSquares, Damping, Finish, JointMove, Method, Outcome,
-    ResolvedRate, Settings, Step, StepSize, TransposeJacobian,
+    AbortReason, CartesianLine, Controller, DampedLeastSquares, Damping, Finish, JointMove, Method,
+    Outcome, Overrides, ResolvedRate, Settings, Step, StepSize, TransposeJacobian,
 };
-use ur5_core::{Error, Robot};
+use ur5_core::{Choice, Error, Robot};
 
 use crate::{PyRobot, core_error, error, joints, pose, pose_array};
 
@@ -45,15 +45,19 @@ pub(crate) fn number(x: f64) -> String {
     }
 }
 
+/// The value of the named choice `T` whose word is `word`, the keyword argument `keyword`.
+pub(crate) fn choice<T: Choice>(word: &str, keyword: &str) -> PyResult<T> {
+    T::from_name(word).map_err(|e| match e {
+        Error::UnknownChoice { got, expected, .. } => {
+            error(format!("{keyword}: expected {expected}, got '{got}'"))
+        }
+        other => core_error(other),
+    })
+}
+
 /// The settings preset named `name` for `method`.
 pub(crate) fn preset(name: &str, method: Method) -> PyResult<Settings> {
-    match name {
-        "precise" => Ok(Settings::precise(method)),
-        "reference" => Ok(Settings::reference(method)),
-        _ => Err(error(format!(
-            "preset: expected 'precise' or 'reference', got '{name}'"
-        ))),
-    }
+    Ok(Settings::preset(choice(name, "preset")?, method))
 }
 
 /// `max_steps` as given: a positive integer.
@@ -71,44 +75,9 @@ pub(crate) fn max_steps(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<usize
     }
 }
 
-/// The keyword options that override single values of a preset; `None` keeps the preset's.
-#[derive(Debug, Clone, Copy, Default)]
-pub(crate) struct Options {
-    pub(crate) gain: Option<f64>,
-    pub(crate) dt: Option<f64>,
-    pub(crate) position_tolerance: Option<f64>,
-    pub(crate) rotation_tolerance: Option<f64>,
-    pub(crate) max_steps: Option<usize>,
-    pub(crate) max_joint_speed: Option<f64>,
-    pub(crate) singularity_threshold: Option<f64>,
-    pub(crate) floor_margin: Option<f64>,
-}
-
-impl Options {
-    /// `base` with the options given, validated.
-    pub(crate) fn apply(&self, base: Settings) -> PyResult<Settings> {
-        let mut s = base;
-        let set = |field: &mut f64, value: Option<f64>| {
-            if let Some(v) = value {
-                *field = v;
-            }
-        };
-        set(&mut s.gain, self.gain);
-        set(&mut s.dt, self.dt);
-        set(&mut s.position_tolerance, self.position_tolerance);
-        set(&mut s.rotation_tolerance, self.rotation_tolerance);
-        set(&mut s.safety.max_joint_speed, self.max_joint_speed);
-        set(
-            &mut s.safety.singularity_threshold,
-            self.singularity_threshold,
-        );
-        set(&mut s.safety.floor_margin, self.floor_margin);
-        if let Some(n) = self.max_steps {
-            s.max_steps = n;
-        }
-        s.validate().map_err(setting_error)?;
-        Ok(s)
-    }
+/// `base` with the keyword options given, validated; a setting out of range names its keyword.
+pub(crate) fn apply(overrides: &Overrides, base: Settings) -> PyResult<Settings> {
+    overrides.apply(base).map_err(setting_error)
 }
 
 /// The settings as a dict of the keyword names (rotation tolerance in radians).
@@ -256,15 +225,6 @@ fn reason_parts<'py>(
     Ok((name, details))
 }
 
-/// An outcome as text: "converged", "step budget" or "aborted: <reason>" (as the CLI prints it).
-pub(crate) fn outcome_text(outcome: &Outcome) -> String {
-    match outcome {
-        Outcome::Converged => "converged".to_owned(),
-        Outcome::StepBudget => "step budget".to_owned(),
-        Outcome::Aborted { reason } => format!("aborted: {reason}"),
-    }
-}
-
 /// How a controller (or a segment of the task) ended.
 ///
 /// Attributes: `kind` ("converged", "aborted" or "step_budget"), `reason` (for "aborted" the
@@ -285,11 +245,7 @@ impl PyOutcome {
     /// "converged", "aborted" or "step_budget".
     #[getter]
     fn kind(&self) -> &'static str {
-        match self.inner.outcome {
-            Outcome::Converged => "converged",
-            Outcome::Aborted { .. } => "aborted",
-            Outcome::StepBudget => "step_budget",
-        }
+        self.inner.outcome.kind()
     }
 
     /// Why the run aborted ("singular", "floor", "joint_limit", "branch_jump", "unreachable",
@@ -311,10 +267,11 @@ impl PyOutcome {
         }
     }
 
-    /// The outcome in words: "converged", "step budget" or "aborted: <reason with numbers>".
+    /// The outcome in words: "converged", "step budget spent" or "aborted: <reason with
+    /// numbers>".
     #[getter]
     fn message(&self) -> String {
-        outcome_text(&self.inner.outcome)
+        self.inner.outcome.to_string()
     }
 
     /// Whether the run converged.
@@ -374,7 +331,7 @@ fn jacobian_settings(
     floor_margin: Option<f64>,
 ) -> PyResult<Settings> {
     let base = preset(preset_name, method)?;
-    Options {
+    let overrides = Overrides {
         gain,
         dt,
         position_tolerance,
@@ -383,8 +340,8 @@ fn jacobian_settings(
         max_joint_speed,
         singularity_threshold,
         floor_margin,
-    }
-    .apply(base)
+    };
+    apply(&overrides, base)
 }
 
 /// The options of the path controllers (joint moves, Cartesian lines) over `Settings::default()`.
@@ -394,14 +351,14 @@ fn path_settings(
     max_joint_speed: Option<f64>,
     floor_margin: Option<f64>,
 ) -> PyResult<Settings> {
-    Options {
+    let overrides = Overrides {
         dt,
         max_steps: max_steps(max_steps_obj)?,
         max_joint_speed,
         floor_margin,
-        ..Options::default()
-    }
-    .apply(Settings::default())
+        ..Overrides::default()
+    };
+    apply(&overrides, Settings::default())
 }
 
 /// A class wrapping one controller type of the core, with the iterator protocol and the
@@ -447,7 +404,7 @@ macro_rules! controller {
 
             fn __repr__(&self) -> String {
                 let state = match self.inner.finish() {
-                    Some(f) => outcome_text(&f.outcome),
+                    Some(f) => f.outcome.to_string(),
                     None => "running".to_owned(),
                 };
                 format!("{}({state})", $name)
@@ -463,9 +420,9 @@ controller!(
     ///
     /// `robot`: a Robot; `q0`: the start (6,); `goal`: the tool0 pose (4, 4) in base. Keyword
     /// options (None keeps the preset's value): `preset` ("precise": K = 2 /s, 0.1 mm and
-    /// 0.01°; "reference": K = 0.2 /s, 2 cm and 1°), `gain` K (1/s), `dt` (s, 0.008),
+    /// 0.01°; "course": K = 0.2 /s, 2 cm and 1°), `gain` K (1/s), `dt` (s, 0.008),
     /// `position_tolerance` (m), `rotation_tolerance` (rad, on the error angle ‖ω‖), `max_steps`
-    /// (20000 precise, 200000 reference), `max_joint_speed` (rad/s, 1), `singularity_threshold`
+    /// (20000 precise, 200000 course), `max_joint_speed` (rad/s, 1), `singularity_threshold`
     /// (on the smallest manipulability measure, 0.003), `floor_margin` (m, 0.01).
     ///
     /// The iteration ends when both tolerances are met (`outcome.kind == "converged"`), before a
@@ -524,7 +481,7 @@ controller!(
     /// before it is yielded.
     ///
     /// Arguments and options as ResolvedRate, with this method's presets ("precise": K = 40 /s,
-    /// 1 mm and 0.1°; "reference": K = 0.4 /s, 5 cm and 5°).
+    /// 1 mm and 0.1°; "course": K = 0.4 /s, 5 cm and 5°).
     PyTransposeJacobian, "TransposeJacobian", TransposeJacobian, {
         #[new]
         #[pyo3(signature = (

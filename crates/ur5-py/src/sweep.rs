@@ -10,12 +10,11 @@ use std::time::Duration;
 use numpy::PyArrayDyn;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyList, PyString};
-use ur5_core::Robot;
-use ur5_core::sweep::{MethodSummary, Preset, Quantiles, Sweep, SweepResult, TaskEnd, TaskResult};
-use ur5_core::task::TaskMethod;
+use ur5_core::control::Method;
+use ur5_core::sweep::{MethodSummary, Quantiles, Sweep, SweepResult, TaskEnd, TaskResult};
+use ur5_core::{Choice, Robot};
 
-use crate::control::setting_error;
-use crate::task::{free_motion, home_rule};
+use crate::control::{choice, setting_error};
 use crate::{error, pose_array};
 
 // ---------------------------------------------------------------------------------------------
@@ -57,16 +56,8 @@ fn seed(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<u64> {
     whole(obj, what, &format!("from 0 to {}", u64::MAX))
 }
 
-/// The short name of each method, as in `ur5 sweep --methods`.
-const METHOD_NAMES: [(&str, TaskMethod); 4] = [
-    ("ik", TaskMethod::Ik),
-    ("rr", TaskMethod::ResolvedRate),
-    ("tj", TaskMethod::TransposeJacobian),
-    ("dls", TaskMethod::DampedLeastSquares),
-];
-
 /// `methods` as given: a non-empty sequence of distinct method names.
-fn methods(obj: &Bound<'_, PyAny>) -> PyResult<Vec<TaskMethod>> {
+fn methods(obj: &Bound<'_, PyAny>) -> PyResult<Vec<Method>> {
     if obj.is_instance_of::<PyString>() {
         return Err(error(format!(
             "methods: expected a sequence of method names such as (\"ik\", \"rr\"), got the str {}",
@@ -84,22 +75,21 @@ fn methods(obj: &Bound<'_, PyAny>) -> PyResult<Vec<TaskMethod>> {
     let mut methods = Vec::new();
     for (i, item) in items.enumerate() {
         let item = item?;
-        let method = item.extract::<String>().ok().and_then(|name| {
-            METHOD_NAMES
-                .iter()
-                .find(|(n, _)| *n == name)
-                .map(|&(_, m)| m)
-        });
+        let method = item
+            .extract::<String>()
+            .ok()
+            .and_then(|name| Method::from_name(&name).ok());
         let Some(method) = method else {
             return Err(error(format!(
-                "methods[{i}]: expected 'ik', 'rr', 'tj' or 'dls', got {}",
+                "methods[{i}]: expected {}, got {}",
+                Method::listed(),
                 item.repr()?
             )));
         };
         if methods.contains(&method) {
             return Err(error(format!(
                 "methods[{i}]: '{}' is given twice",
-                method.as_str()
+                method.name()
             )));
         }
         methods.push(method);
@@ -108,17 +98,6 @@ fn methods(obj: &Bound<'_, PyAny>) -> PyResult<Vec<TaskMethod>> {
         return Err(error("methods: expected at least one method, got none"));
     }
     Ok(methods)
-}
-
-/// The sweep preset from its name.
-fn sweep_preset(name: &str) -> PyResult<Preset> {
-    match name {
-        "precise" => Ok(Preset::Precise),
-        "reference" => Ok(Preset::Reference),
-        _ => Err(error(format!(
-            "preset: expected 'precise' or 'reference', got '{name}'"
-        ))),
-    }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -135,7 +114,7 @@ fn sweep_preset(name: &str) -> PyResult<Preset> {
 ///
 /// Keyword options (the defaults of `ur5 sweep`): `n` (int ≥ 1, 1000), `seed` (int from 0 to
 /// 2**64 − 1, 1), `methods` (a non-empty sequence of distinct names among "ik", "rr", "tj",
-/// "dls"; all four), `preset` ("precise" or "reference", the controller settings of every
+/// "dls"; all four), `preset` ("precise" or "course", the controller settings of every
 /// method), `home` ("average", "upright" or "best", how each task chooses home; "best") and
 /// `free_motion` ("joint-path" or "direct", how "rr", "tj" and "dls" move between
 /// configurations; "joint-path"). Bad input raises Ur5Error naming the argument.
@@ -162,9 +141,9 @@ pub(crate) fn sweep(
         n: n.map_or(Ok(defaults.n), pair_count)?,
         seed: seed.map_or(Ok(defaults.seed), |s| self::seed(s, "seed"))?,
         methods: methods.map_or(Ok(defaults.methods), self::methods)?,
-        preset: sweep_preset(preset)?,
-        home: home_rule(home)?,
-        free_motion: self::free_motion(free_motion)?,
+        preset: choice(preset, "preset")?,
+        home: choice(home, "home")?,
+        free_motion: choice(free_motion, "free_motion")?,
     };
     let result = run_interruptible(py, &sweep)?;
     Ok(PySweepResult { inner: result })
@@ -283,7 +262,7 @@ fn outcome(t: &TaskResult) -> &'static str {
 fn task_dict<'py>(py: Python<'py>, t: &TaskResult) -> PyResult<Bound<'py, PyDict>> {
     let dict = PyDict::new(py);
     dict.set_item("index", t.index)?;
-    dict.set_item("method", t.method.as_str())?;
+    dict.set_item("method", t.method.name())?;
     dict.set_item("outcome", outcome(t))?;
     for (k, goal) in ["start", "target"].into_iter().enumerate() {
         let error = t.errors[k];
@@ -311,12 +290,12 @@ impl PySweepResult {
         dict.set_item("n", s.n)?;
         dict.set_item("feasible", self.inner.feasible())?;
         dict.set_item("seed", s.seed)?;
-        dict.set_item("preset", s.preset.as_str())?;
-        dict.set_item("home", s.home.as_str())?;
-        dict.set_item("free_motion", s.free_motion.as_str())?;
+        dict.set_item("preset", s.preset.name())?;
+        dict.set_item("home", s.home.name())?;
+        dict.set_item("free_motion", s.free_motion.name())?;
         let methods = PyDict::new(py);
         for m in self.inner.summaries() {
-            methods.set_item(m.method.as_str(), method_dict(py, &m)?)?;
+            methods.set_item(m.method.name(), method_dict(py, &m)?)?;
         }
         dict.set_item("methods", methods)?;
         Ok(dict)
@@ -359,12 +338,7 @@ impl PySweepResult {
     /// The methods run, in order.
     #[getter]
     fn methods(&self) -> Vec<&'static str> {
-        self.inner
-            .sweep
-            .methods
-            .iter()
-            .map(TaskMethod::as_str)
-            .collect()
+        self.inner.sweep.methods.iter().map(|m| m.name()).collect()
     }
 
     /// Every task of the feasible pairs, in pair order and then in the order of `methods`: a
@@ -389,28 +363,12 @@ impl PySweepResult {
             s.n,
             s.seed,
             self.inner.feasible(),
-            s.preset.as_str(),
-            s.home.as_str(),
-            s.free_motion.as_str()
+            s.preset.name(),
+            s.home.name(),
+            s.free_motion.name()
         );
         for m in self.inner.summaries() {
-            let failures = if m.aborts.is_empty() {
-                "none".to_owned()
-            } else {
-                m.aborts
-                    .iter()
-                    .map(|(k, v)| format!("{k} {v}"))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            };
-            let _ = write!(
-                out,
-                "\n  {}: {:.1} % ({} of {}); failures: {failures}",
-                m.method.as_str(),
-                100.0 * m.success_rate,
-                m.successes,
-                m.tasks
-            );
+            let _ = write!(out, "\n  {m}");
         }
         out
     }

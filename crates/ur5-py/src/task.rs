@@ -2,60 +2,20 @@
 //! `MovePlaceResult` with the trajectory as arrays, the segment reports and the error table of
 //! `ur5 move-place`, built from the same defaults as the CLI.
 
-use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use numpy::{PyArray1, PyArrayDyn};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use ur5_cli::RunLog;
-use ur5_core::control::{Finish, Outcome};
+use ur5_core::control::{Method, Overrides, Preset, Settings};
 use ur5_core::task::{
-    FreeMotion, GOAL_SEGMENTS, HomeRule, MovePlace, Plan, SEGMENTS, SegmentReport, TaskMethod,
-    TaskStep, gripper_down,
+    GoalError, MovePlace, MovePlaceSummary, Plan, SEGMENTS, SegmentReport, TaskStep, gripper_down,
 };
-use ur5_core::{Error, Pose, Robot};
+use ur5_core::{Choice, Error, Pose, Robot};
 
-use crate::control::{
-    Options, PyOutcome, max_steps, outcome_text, preset, setting_error, settings_dict,
-};
+use crate::control::{PyOutcome, apply, choice, max_steps, setting_error, settings_dict};
 use crate::{array, error, pose, read, wrong_shape};
-
-/// The task method from its short name.
-pub(crate) fn task_method(name: &str) -> PyResult<TaskMethod> {
-    match name {
-        "ik" => Ok(TaskMethod::Ik),
-        "rr" => Ok(TaskMethod::ResolvedRate),
-        "tj" => Ok(TaskMethod::TransposeJacobian),
-        "dls" => Ok(TaskMethod::DampedLeastSquares),
-        _ => Err(error(format!(
-            "method: expected 'ik', 'rr', 'tj' or 'dls', got '{name}'"
-        ))),
-    }
-}
-
-/// The home rule from its name, the argument `home`.
-pub(crate) fn home_rule(name: &str) -> PyResult<HomeRule> {
-    match name {
-        "average" => Ok(HomeRule::Average),
-        "upright" => Ok(HomeRule::Upright),
-        "best" => Ok(HomeRule::Best),
-        _ => Err(error(format!(
-            "home: expected 'average', 'upright' or 'best', got '{name}'"
-        ))),
-    }
-}
-
-/// The free motion from its name, the argument `free_motion`.
-pub(crate) fn free_motion(name: &str) -> PyResult<FreeMotion> {
-    match name {
-        "joint-path" => Ok(FreeMotion::JointPath),
-        "direct" => Ok(FreeMotion::Direct),
-        _ => Err(error(format!(
-            "free_motion: expected 'joint-path' or 'direct', got '{name}'"
-        ))),
-    }
-}
 
 /// A gripper goal: a pose (4, 4), or a position (3,) with the gripper pointing straight down.
 fn gripper_goal(obj: &Bound<'_, PyAny>, what: &'static str) -> PyResult<Pose> {
@@ -97,7 +57,7 @@ fn task_error(e: Error) -> PyErr {
 /// (resolved rate), "tj" (transpose Jacobian) or "dls" (damped least squares).
 ///
 /// Keyword options (the CLI's defaults; None keeps the preset's value): `preset` ("precise" or
-/// "reference", of the method's controller, resolved-rate's for "ik"), `gain`, `dt`,
+/// "course", of the method's controller, resolved-rate's for "ik"), `gain`, `dt`,
 /// `position_tolerance` (m), `rotation_tolerance` (rad), `max_steps` (per segment),
 /// `max_joint_speed`, `singularity_threshold`, `floor_margin` as for the controllers,
 /// `approach_height` (m, 0.10) and `line_speed` (tool speed on the vertical lines, m/s; None:
@@ -136,19 +96,14 @@ pub(crate) fn move_place(
     home: &str,
     free_motion: &str,
 ) -> PyResult<PyMovePlaceResult> {
-    let task_method = task_method(method)?;
-    let home_rule = home_rule(home)?;
-    let free_motion = self::free_motion(free_motion)?;
-    let defaults = MovePlace::new(task_method);
+    let method: Method = choice(method, "method")?;
+    let home = choice(home, "home")?;
+    let free_motion = choice(free_motion, "free_motion")?;
+    let defaults = MovePlace::new(method);
     let start = start.map_or(Ok(defaults.start), |s| gripper_goal(s, "start"))?;
     let target = target.map_or(Ok(defaults.target), |t| gripper_goal(t, "target"))?;
-    let base = self::preset(preset, task_method.control_method())?;
-    let preset_name = if preset == "precise" {
-        "precise"
-    } else {
-        "reference"
-    };
-    let settings = Options {
+    let preset: Preset = choice(preset, "preset")?;
+    let overrides = Overrides {
         gain,
         dt,
         position_tolerance,
@@ -157,16 +112,16 @@ pub(crate) fn move_place(
         max_joint_speed,
         singularity_threshold,
         floor_margin,
-    }
-    .apply(base)?;
+    };
+    let settings = apply(&overrides, Settings::preset(preset, method))?;
     let task = MovePlace {
         start,
         target,
         approach_height,
         line_speed: line_speed.unwrap_or(defaults.line_speed),
-        method: task_method,
+        method,
         settings,
-        home: home_rule,
+        home,
         free_motion,
     };
     let robot = Robot::ur5();
@@ -174,14 +129,13 @@ pub(crate) fn move_place(
         let mut run = task.run(&robot)?;
         let steps: Vec<TaskStep> = run.by_ref().collect();
         Ok(PyMovePlaceResult {
-            preset: preset_name,
+            preset,
             task,
             home: run.plan().home,
             plan: *run.plan(),
             steps,
             reports: run.reports().to_vec(),
-            start_error: run.start_error().cloned(),
-            converged: run.converged(),
+            summary: run.summary(),
         })
     });
     ran.map_err(task_error)
@@ -203,10 +157,10 @@ pub(crate) struct PySegmentReport {
     inner: SegmentReport,
 }
 
-fn error_dict<'py>(py: Python<'py>, (d_so3, d_r3): (f64, f64)) -> PyResult<Bound<'py, PyDict>> {
+fn error_dict<'py>(py: Python<'py>, e: GoalError) -> PyResult<Bound<'py, PyDict>> {
     let dict = PyDict::new(py);
-    dict.set_item("d_so3", d_so3)?;
-    dict.set_item("d_r3", d_r3)?;
+    dict.set_item("d_so3", e.d_so3)?;
+    dict.set_item("d_r3", e.d_r3)?;
     Ok(dict)
 }
 
@@ -247,7 +201,8 @@ impl PySegmentReport {
     /// {"d_so3", "d_r3"} of the gripper to the segment's gripper goal at its end.
     #[getter]
     fn gripper_error<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        error_dict(py, self.inner.gripper_error)
+        let (d_so3, d_r3) = self.inner.gripper_error;
+        error_dict(py, GoalError { d_so3, d_r3 })
     }
 
     /// For a vertical segment, the largest horizontal distance of the gripper from the vertical
@@ -270,7 +225,7 @@ impl PySegmentReport {
             SEGMENTS[self.inner.segment],
             self.inner.finish.steps,
             self.inner.sim_time,
-            outcome_text(&self.inner.finish.outcome)
+            self.inner.finish.outcome
         )
     }
 }
@@ -293,25 +248,16 @@ impl PySegmentReport {
 /// `plot(path)` write the log and the figure of `ur5 move-place --out --plot`.
 #[pyclass(frozen, name = "MovePlaceResult", module = "ur5")]
 pub(crate) struct PyMovePlaceResult {
-    preset: &'static str,
+    preset: Preset,
     task: MovePlace,
     home: ur5_core::Joints,
     plan: Plan,
     steps: Vec<TaskStep>,
     reports: Vec<SegmentReport>,
-    start_error: Option<(usize, Error)>,
-    converged: bool,
+    summary: MovePlaceSummary,
 }
 
 impl PyMovePlaceResult {
-    /// The gripper errors at the end of goal segment `k` (0: start, 1: target), if it ran.
-    fn goal_error(&self, k: usize) -> Option<(f64, f64)> {
-        self.reports
-            .iter()
-            .find(|r| r.segment == GOAL_SEGMENTS[k])
-            .map(|r| r.gripper_error)
-    }
-
     fn column<'py>(
         &self,
         py: Python<'py>,
@@ -324,93 +270,15 @@ impl PyMovePlaceResult {
         )
     }
 
-    fn failure_text(&self) -> Option<String> {
-        if self.converged {
-            return None;
-        }
-        let ended: Vec<(usize, Finish)> =
-            self.reports.iter().map(|r| (r.segment, r.finish)).collect();
-        Some(failure_text(&SEGMENTS, &ended, self.start_error.as_ref()))
-    }
-
-    fn sim_time_total(&self) -> f64 {
-        self.reports.iter().map(|r| r.sim_time).sum()
-    }
-
     /// What the log and the figure show besides the steps, of `robot` (the UR5 that ran).
     fn run_log<'a>(&'a self, robot: &'a Robot) -> RunLog<'a> {
         RunLog {
             robot,
             task: &self.task,
             plan: &self.plan,
-            method: self.task.method.as_str(),
+            method: self.task.method.name(),
         }
     }
-
-    fn max_deviation(&self) -> Option<f64> {
-        self.reports
-            .iter()
-            .filter_map(|r| r.max_vertical_deviation)
-            .reduce(f64::max)
-    }
-
-    fn min_measure(&self) -> Option<f64> {
-        self.reports
-            .iter()
-            .map(|r| r.min_manipulability)
-            .filter(|m| m.is_finite())
-            .reduce(f64::min)
-    }
-}
-
-/// Why a task run that did not converge stopped, naming the segment ("segment 2 of 7 (above
-/// start -> start) aborted: …"): the first segment that did not converge, else the segment that
-/// could not be started. `names` are the task's segment names, `ended` the segments that ran.
-pub(crate) fn failure_text(
-    names: &[&str],
-    ended: &[(usize, Finish)],
-    start_error: Option<&(usize, Error)>,
-) -> String {
-    let name = |segment: usize| {
-        format!(
-            "segment {} of {} ({})",
-            segment + 1,
-            names.len(),
-            names[segment]
-        )
-    };
-    let stopped = ended.iter().find(|(_, f)| f.outcome != Outcome::Converged);
-    match stopped {
-        Some((segment, f)) => match f.outcome {
-            Outcome::Aborted { reason } => format!("{} aborted: {reason}", name(*segment)),
-            _ => format!(
-                "{} ran out of steps after {} steps",
-                name(*segment),
-                f.steps
-            ),
-        },
-        None => match start_error {
-            Some((segment, e)) => format!("{} could not be started: {e}", name(*segment)),
-            None => format!(
-                "{} could not be started",
-                name(ended.len().min(names.len() - 1))
-            ),
-        },
-    }
-}
-
-/// The error table of `ur5 move-place`: the gripper errors at the start (gst_1) and at the target
-/// (gst_2).
-fn error_table(start: Option<(f64, f64)>, target: Option<(f64, f64)>) -> String {
-    let mut out = String::from("            d_SO(3)      d_R3 (m)\n");
-    for (label, error, goal) in [("gst_1", start, "(start)"), ("gst_2", target, "(target)")] {
-        let (rot, pos) = match error {
-            Some((d_so3, d_r3)) => (format!("{d_so3:.4e}"), format!("{d_r3:.4e}")),
-            None => ("-".to_owned(), "-".to_owned()),
-        };
-        let _ = writeln!(out, "  {label}     {rot:<13}{pos:<13}{goal}");
-    }
-    out
 }
 
 #[pymethods]
@@ -460,8 +328,9 @@ impl PyMovePlaceResult {
     #[getter]
     fn errors<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let dict = PyDict::new(py);
-        for (k, key) in ["start", "target"].into_iter().enumerate() {
-            match self.goal_error(k) {
+        let errors = &self.summary.errors;
+        for (key, error) in [("start", errors.start), ("target", errors.target)] {
+            match error {
                 Some(e) => dict.set_item(key, error_dict(py, e)?)?,
                 None => dict.set_item(key, py.None())?,
             }
@@ -481,38 +350,38 @@ impl PyMovePlaceResult {
     /// Whether all seven segments converged.
     #[getter]
     fn converged(&self) -> bool {
-        self.converged
+        self.summary.converged
     }
 
     /// Why the run stopped early, naming the segment ("segment 2 of 7 (above start -> start)
     /// aborted: …"); None when it converged.
     #[getter]
     fn failure(&self) -> Option<String> {
-        self.failure_text()
+        self.summary.stopped.clone()
     }
 
     /// The method: "ik", "rr", "tj" or "dls".
     #[getter]
     fn method(&self) -> &'static str {
-        self.task.method.as_str()
+        self.task.method.name()
     }
 
-    /// The preset the settings started from: "precise" or "reference".
+    /// The preset the settings started from: "precise" or "course".
     #[getter]
     fn preset(&self) -> &'static str {
-        self.preset
+        self.preset.name()
     }
 
     /// How home was chosen: "average", "upright" or "best" (the option `home`).
     #[getter]
     fn home_rule(&self) -> &'static str {
-        self.task.home.as_str()
+        self.task.home.name()
     }
 
     /// How the Jacobian methods moved between configurations: "joint-path" or "direct".
     #[getter]
     fn free_motion(&self) -> &'static str {
-        self.task.free_motion.as_str()
+        self.task.free_motion.name()
     }
 
     /// The controller settings in use (a fresh dict of the keyword names, rotation tolerance in
@@ -540,20 +409,20 @@ impl PyMovePlaceResult {
     /// Total simulated time (s).
     #[getter]
     fn sim_time(&self) -> f64 {
-        self.sim_time_total()
+        self.summary.sim_time
     }
 
     /// The largest horizontal distance of the gripper from the vertical lines over the vertical
     /// segments that ran (m), or None.
     #[getter]
     fn max_vertical_deviation(&self) -> Option<f64> {
-        self.max_deviation()
+        self.summary.max_vertical_deviation
     }
 
     /// The smallest manipulability measure over the run, or None without steps.
     #[getter]
     fn min_manipulability(&self) -> Option<f64> {
-        self.min_measure()
+        self.summary.min_manipulability
     }
 
     /// Writes the run's MCAP log for Foxglove to `path` (str or os.PathLike), as
@@ -592,52 +461,24 @@ impl PyMovePlaceResult {
     }
 
     fn __repr__(&self) -> String {
-        let converged = if self.converged { "True" } else { "False" };
+        let summary = &self.summary;
+        let converged = if summary.converged { "True" } else { "False" };
         let mut out = format!(
             "MovePlaceResult(method='{}', preset='{}', converged={converged}, steps={}, \
-             sim_time={:.3}, home='{}', free_motion='{}')\n",
-            self.task.method.as_str(),
+             sim_time={:.3}, home='{}', free_motion='{}')\nsegments:\n{}\n{}",
+            self.task.method,
             self.preset,
             self.steps.len(),
-            self.sim_time_total(),
-            self.task.home.as_str(),
-            self.task.free_motion.as_str()
+            summary.sim_time,
+            self.task.home,
+            self.task.free_motion,
+            summary.segment_table(),
+            summary.errors
         );
-        out.push_str("segments:\n");
-        for (i, name) in SEGMENTS.iter().enumerate() {
-            let _ = match self.reports.iter().find(|r| r.segment == i) {
-                Some(r) => writeln!(
-                    out,
-                    "  {}  {name:<27}  {:>6} steps  {:>8.3} s  {}",
-                    i + 1,
-                    r.finish.steps,
-                    r.sim_time,
-                    outcome_text(&r.finish.outcome)
-                ),
-                None => writeln!(out, "  {}  {name:<27}  not run", i + 1),
-            };
-        }
-        out.push('\n');
-        out.push_str(&error_table(self.goal_error(0), self.goal_error(1)));
-        if let Some(failure) = self.failure_text() {
-            let _ = write!(out, "\nstopped: {failure}\n");
+        if let Some(stopped) = &summary.stopped {
+            out.push_str(&format!("\nstopped: {stopped}\n"));
         }
         out.pop();
         out
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn error_table_has_the_cli_layout() {
-        assert_eq!(
-            error_table(Some((1.2345e-4, 9.87e-5)), None),
-            "            d_SO(3)      d_R3 (m)\n  \
-             gst_1     1.2345e-4    9.8700e-5    (start)\n  \
-             gst_2     -            -            (target)\n"
-        );
     }
 }

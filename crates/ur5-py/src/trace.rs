@@ -10,15 +10,15 @@ use pyo3::exceptions::PyOSError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use ur5_cli::TraceLog;
+use ur5_core::control::{Method, Overrides, Preset, Settings};
 use ur5_core::frames::gripper_pose;
 use ur5_core::nalgebra::Vector3;
 use ur5_core::task::{
-    Outline, Plane, TRACE_SEGMENTS, TaskStep, Trace, TracePlan, TraceReport, TraceSegment, tree,
+    Outline, Plane, SegmentEnd, TRACE_SEGMENTS, TaskStep, Trace, TracePlan, TraceReport, tree,
 };
-use ur5_core::{Error, Joints, Robot};
+use ur5_core::{Choice, Error, Joints, Robot};
 
-use crate::control::{Options, PyOutcome, max_steps, outcome_text, preset, setting_error};
-use crate::task::{failure_text, task_method};
+use crate::control::{PyOutcome, apply, choice, max_steps, setting_error};
 use crate::{array, error, read, vector3, wrong_shape};
 
 /// Where the outline came from: the argument named in errors.
@@ -124,12 +124,6 @@ fn outline(
     }
 }
 
-/// The drawing plane from its name.
-fn plane(name: &str) -> PyResult<Plane> {
-    name.parse()
-        .map_err(|_| error(format!("plane: expected 'xz', 'yz' or 'xy', got '{name}'")))
-}
-
 /// A core error of planning or starting the trace, prefixed with the arguments at fault: the
 /// outline's source (with the placement for a planar outline) for points that cannot be traced
 /// or no safe home, `approach_distance` for an unsafe approach or retreat pose.
@@ -205,17 +199,12 @@ pub(crate) fn trace(
     singularity_threshold: Option<f64>,
     floor_margin: Option<f64>,
 ) -> PyResult<PyTraceResult> {
-    let task_method = task_method(method)?;
-    let plane = self::plane(plane)?;
+    let method: Method = choice(method, "method")?;
+    let plane: Plane = choice(plane, "plane")?;
     let origin = origin.map(|o| vector3(o, "origin")).transpose()?;
     let (outline, source) = self::outline(shape, path, points)?;
-    let base = self::preset(preset, task_method.control_method())?;
-    let preset_name = if preset == "precise" {
-        "precise"
-    } else {
-        "reference"
-    };
-    let settings = Options {
+    let preset: Preset = choice(preset, "preset")?;
+    let overrides = Overrides {
         gain,
         dt,
         position_tolerance,
@@ -224,11 +213,11 @@ pub(crate) fn trace(
         max_joint_speed,
         singularity_threshold,
         floor_margin,
-    }
-    .apply(base)?;
+    };
+    let settings = apply(&overrides, Settings::preset(preset, method))?;
     let planar = outline.is_planar();
     let closed = closed.unwrap_or(source == Source::Shape);
-    let mut task = Trace::new(outline, closed, task_method);
+    let mut task = Trace::new(outline, closed, method);
     task.plane = plane;
     if let Some(origin) = origin {
         task.origin = origin;
@@ -245,13 +234,12 @@ pub(crate) fn trace(
         let steps: Vec<TaskStep> = run.by_ref().collect();
         let corners = task.outline.place(task.plane, &task.origin, task.scale);
         Ok(PyTraceResult {
-            preset: preset_name,
+            preset,
             home: run.plan().home,
             plan: run.plan().clone(),
             corners,
             steps,
             report: run.report(),
-            start_error: run.start_error().cloned(),
             task,
         })
     });
@@ -276,7 +264,7 @@ pub(crate) fn tree_outline(py: Python<'_>) -> PyResult<Bound<'_, PyArrayDyn<f64>
 /// tool0's to the segment's tool0 goal), `steps`, `sim_time` (simulated seconds).
 #[pyclass(frozen, name = "TraceSegment", module = "ur5")]
 pub(crate) struct PyTraceSegment {
-    inner: TraceSegment,
+    inner: SegmentEnd,
 }
 
 #[pymethods]
@@ -320,7 +308,7 @@ impl PyTraceSegment {
             TRACE_SEGMENTS[self.inner.segment],
             self.inner.finish.steps,
             self.inner.sim_time,
-            outcome_text(&self.inner.finish.outcome)
+            self.inner.finish.outcome
         )
     }
 }
@@ -341,14 +329,13 @@ impl PyTraceSegment {
 /// and `plot(path)` write the log and the figure of `ur5 trace --out --plot`.
 #[pyclass(frozen, name = "TraceResult", module = "ur5")]
 pub(crate) struct PyTraceResult {
-    preset: &'static str,
+    preset: Preset,
     task: Trace,
     home: Joints,
     plan: TracePlan,
     corners: Vec<Vector3<f64>>,
     steps: Vec<TaskStep>,
     report: TraceReport,
-    start_error: Option<(usize, Error)>,
 }
 
 impl PyTraceResult {
@@ -358,25 +345,8 @@ impl PyTraceResult {
             robot,
             trace: &self.task,
             plan: &self.plan,
-            method: self.task.method.as_str(),
+            method: self.task.method.name(),
         }
-    }
-
-    fn failure_text(&self) -> Option<String> {
-        if self.report.converged {
-            return None;
-        }
-        let ended: Vec<_> = self
-            .report
-            .segments
-            .iter()
-            .map(|s| (s.segment, s.finish))
-            .collect();
-        Some(failure_text(
-            &TRACE_SEGMENTS,
-            &ended,
-            self.start_error.as_ref(),
-        ))
     }
 }
 
@@ -461,7 +431,7 @@ impl PyTraceResult {
     /// None when it converged.
     #[getter]
     fn failure(&self) -> Option<String> {
-        self.failure_text()
+        self.report.stopped.clone()
     }
 
     /// The largest distance of the gripper tip from the outline over the outline segment (m).
@@ -487,13 +457,13 @@ impl PyTraceResult {
     /// The method: "ik", "rr", "tj" or "dls".
     #[getter]
     fn method(&self) -> &'static str {
-        self.task.method.as_str()
+        self.task.method.name()
     }
 
-    /// The preset the settings started from: "precise" or "reference".
+    /// The preset the settings started from: "precise" or "course".
     #[getter]
     fn preset(&self) -> &'static str {
-        self.preset
+        self.preset.name()
     }
 
     /// The controller settings in use (a fresh dict of the keyword names, rotation tolerance in
@@ -510,7 +480,7 @@ impl PyTraceResult {
     /// The drawing plane: "xz", "yz" or "xy" (unused for base-frame points).
     #[getter]
     fn plane(&self) -> &'static str {
-        self.task.plane.as_str()
+        self.task.plane.name()
     }
 
     /// Whether the outline was closed (the last point joined back to the first).
@@ -548,7 +518,7 @@ impl PyTraceResult {
     /// (metres and radians).
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let dict = PyDict::new(py);
-        dict.set_item("method", self.task.method.as_str())?;
+        dict.set_item("method", self.task.method.name())?;
         dict.set_item("converged", self.report.converged)?;
         dict.set_item("points", self.task.outline.len())?;
         dict.set_item("steps", self.report.steps)?;
@@ -600,26 +570,13 @@ impl PyTraceResult {
         let mut out = format!(
             "TraceResult(method='{}', preset='{}', converged={converged}, points={}, steps={}, \
              sim_time={:.3})\n",
-            self.task.method.as_str(),
+            self.task.method,
             self.preset,
             self.task.outline.len(),
             r.steps,
             r.sim_time
         );
-        out.push_str("segments:\n");
-        for (i, name) in TRACE_SEGMENTS.iter().enumerate() {
-            let _ = match r.segments.iter().find(|s| s.segment == i) {
-                Some(s) => writeln!(
-                    out,
-                    "  {}  {name:<23}  {:>6} steps  {:>8.3} s  {}",
-                    i + 1,
-                    s.finish.steps,
-                    s.sim_time,
-                    outcome_text(&s.finish.outcome)
-                ),
-                None => writeln!(out, "  {}  {name:<23}  not run", i + 1),
-            };
-        }
+        let _ = write!(out, "segments:\n{}", r.segment_table());
         let _ = writeln!(
             out,
             "\nmax_deviation {}, rms_deviation {}, max_rot_error {:.4e} rad",
@@ -627,7 +584,7 @@ impl PyTraceResult {
             mm(r.rms_deviation),
             r.max_rot_error
         );
-        if let Some(failure) = self.failure_text() {
+        if let Some(failure) = &r.stopped {
             let _ = write!(out, "\nstopped: {failure}\n");
         }
         out.pop();

@@ -5,7 +5,7 @@
 use std::iter::FusedIterator;
 
 use super::commanded::{CommandedRun, whole_ticks};
-use super::{AbortReason, Finish, Reference, Settings, Step, StraightLine};
+use super::{AbortReason, Controller, Finish, Reference, Settings, Step, StraightLine};
 use crate::se3::validate_pose;
 use crate::{Error, Joints, Pose, Result, Robot, check_joints};
 
@@ -39,7 +39,7 @@ use crate::{Error, Joints, Pose, Result, Robot, check_joints};
 /// [`Outcome::StepBudget`](super::Outcome::StepBudget) (more than `max_steps` ticks).
 ///
 /// ```
-/// use ur5_core::control::{CartesianLine, Outcome, Settings};
+/// use ur5_core::control::{CartesianLine, Controller, Outcome, Settings};
 /// use ur5_core::{Joints, Pose, Robot};
 ///
 /// let robot = Robot::ur5();
@@ -133,11 +133,6 @@ impl<P: Reference> IkFollower<P> {
         &self.path
     }
 
-    /// How the run ended, once the iterator has returned `None`.
-    pub fn finish(&self) -> Option<Finish> {
-        self.run.finish
-    }
-
     /// The current joint angles (q₀ before the first step).
     pub fn q(&self) -> &Joints {
         &self.run.q
@@ -192,3 +187,9 @@ impl<P: Reference> Iterator for IkFollower<P> {
 }
 
 impl<P: Reference> FusedIterator for IkFollower<P> {}
+
+impl<P: Reference> Controller for IkFollower<P> {
+    fn finish(&self) -> Option<Finish> {
+        self.run.finish
+    }
+}

@@ -4,7 +4,7 @@
 use std::iter::FusedIterator;
 
 use super::commanded::{CommandedRun, whole_ticks};
-use super::{Finish, Reference, Settings, Step};
+use super::{Controller, Finish, Reference, Settings, Step};
 use crate::metrics::pose_distance;
 use crate::{Error, Joints, Pose, Result, Robot, check_joints};
 
@@ -36,7 +36,7 @@ pub fn quintic(tau: f64) -> f64 {
 /// [`Outcome::StepBudget`](super::Outcome::StepBudget) (more than `max_steps` ticks).
 ///
 /// ```
-/// use ur5_core::control::{JointMove, Outcome, Settings};
+/// use ur5_core::control::{Controller, JointMove, Outcome, Settings};
 /// use ur5_core::{Joints, Robot};
 ///
 /// let robot = Robot::ur5();
@@ -82,11 +82,6 @@ impl JointMove {
             goal,
             run: CommandedRun::new(robot, settings, ticks, q0, errors),
         })
-    }
-
-    /// How the run ended, once the iterator has returned `None`.
-    pub fn finish(&self) -> Option<Finish> {
-        self.run.finish
     }
 
     /// The current joint angles (q₀ before the first step).
@@ -180,6 +175,12 @@ impl Iterator for JointMove {
 }
 
 impl FusedIterator for JointMove {}
+
+impl Controller for JointMove {
+    fn finish(&self) -> Option<Finish> {
+        self.run.finish
+    }
+}
 
 #[cfg(test)]
 mod tests {

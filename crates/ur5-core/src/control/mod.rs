@@ -191,6 +191,28 @@ impl std::fmt::Display for Outcome {
     }
 }
 
+/// A controller: an iterator of control ticks that says, once it has stopped, how it ended.
+///
+/// Every controller of this module implements it; a task chains its segments through it.
+///
+/// ```
+/// use ur5_core::control::{Controller, JointMove, Outcome, Settings};
+/// use ur5_core::{Joints, Robot};
+///
+/// let q0 = Joints::new(0.3, -1.2, 1.2, -1.6, -1.5, 0.2);
+/// let q1 = Joints::new(0.5, -1.0, 1.0, -1.5, -1.4, 0.4);
+/// let mut c: Box<dyn Controller> =
+///     Box::new(JointMove::new(Robot::ur5(), &q0, &q1, Settings::default()).unwrap());
+/// assert!(c.finish().is_none());
+/// let last = c.by_ref().last().unwrap();
+/// assert_eq!(last.q, q1);
+/// assert_eq!(c.finish().unwrap().outcome, Outcome::Converged);
+/// ```
+pub trait Controller: Iterator<Item = Step> + Send {
+    /// How the run ended, once the iterator has returned `None`; `None` before.
+    fn finish(&self) -> Option<Finish>;
+}
+
 /// The end of a run: its outcome, the errors at the last configuration, and the step count.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Finish {
@@ -223,15 +245,130 @@ pub struct Settings {
     pub safety: SafetyLimits,
 }
 
-/// Which controller a preset is for.
+/// How the arm is driven: the controller of a run, and whose settings a preset gives.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Method {
+    /// Analytic inverse kinematics: joint moves between IK solutions ([`JointMove`]), IK at
+    /// every tick along Cartesian lines ([`CartesianLine`], [`IkFollower`]); its settings are
+    /// resolved-rate's.
+    Ik,
     /// [`ResolvedRate`].
     ResolvedRate,
     /// [`TransposeJacobian`].
     TransposeJacobian,
     /// [`DampedLeastSquares`].
     DampedLeastSquares,
+}
+
+impl crate::Choice for Method {
+    const WHAT: &'static str = "method";
+    const ALL: &'static [Self] = &[
+        Self::Ik,
+        Self::ResolvedRate,
+        Self::TransposeJacobian,
+        Self::DampedLeastSquares,
+    ];
+
+    fn name(self) -> &'static str {
+        match self {
+            Self::Ik => "ik",
+            Self::ResolvedRate => "rr",
+            Self::TransposeJacobian => "tj",
+            Self::DampedLeastSquares => "dls",
+        }
+    }
+
+    fn describe(self) -> &'static str {
+        match self {
+            Self::Ik => "analytic inverse kinematics (joint moves, IK at every tick along lines)",
+            Self::ResolvedRate => "resolved rate, q <- q - K dt J_b^-1 xi",
+            Self::TransposeJacobian => "transpose Jacobian, q <- q - K dt J_b^T xi",
+            Self::DampedLeastSquares => "damped least squares, J_b^T (J_b J_b^T + lambda^2 I)^-1",
+        }
+    }
+}
+crate::choice::choice_words!(Method);
+
+/// A named set of controller settings ([`Settings::preset`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Preset {
+    /// [`Settings::precise`]: tight tolerances.
+    #[default]
+    Precise,
+    /// [`Settings::course`]: the course project's gains and tolerances.
+    Course,
+}
+
+impl crate::Choice for Preset {
+    const WHAT: &'static str = "preset";
+    const ALL: &'static [Self] = &[Self::Precise, Self::Course];
+
+    fn name(self) -> &'static str {
+        match self {
+            Self::Precise => "precise",
+            Self::Course => "course",
+        }
+    }
+
+    fn describe(self) -> &'static str {
+        match self {
+            Self::Precise => {
+                "tight tolerances (rr, dls, ik: 0.1 mm and 0.01 deg; tj: 1 mm and 0.1 deg)"
+            }
+            Self::Course => {
+                "the course project's (rr, dls, ik: K = 0.2, 2 cm and 1 deg; tj: K = 0.4, 5 cm and 5 deg)"
+            }
+        }
+    }
+}
+crate::choice::choice_words!(Preset);
+
+/// Single settings that replace a preset's values; `None` keeps the preset's.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Overrides {
+    /// Gain K (1/s).
+    pub gain: Option<f64>,
+    /// Control period dt (s).
+    pub dt: Option<f64>,
+    /// Position tolerance (m).
+    pub position_tolerance: Option<f64>,
+    /// Rotation tolerance (rad).
+    pub rotation_tolerance: Option<f64>,
+    /// Step budget.
+    pub max_steps: Option<usize>,
+    /// Joint-speed limit (rad/s).
+    pub max_joint_speed: Option<f64>,
+    /// Singularity threshold.
+    pub singularity_threshold: Option<f64>,
+    /// Floor margin (m).
+    pub floor_margin: Option<f64>,
+}
+
+impl Overrides {
+    /// `base` with every given value replaced, validated ([`Settings::validate`]).
+    pub fn apply(&self, base: Settings) -> Result<Settings> {
+        let mut s = base;
+        let set = |slot: &mut f64, value: Option<f64>| {
+            if let Some(v) = value {
+                *slot = v;
+            }
+        };
+        set(&mut s.gain, self.gain);
+        set(&mut s.dt, self.dt);
+        set(&mut s.position_tolerance, self.position_tolerance);
+        set(&mut s.rotation_tolerance, self.rotation_tolerance);
+        set(&mut s.safety.max_joint_speed, self.max_joint_speed);
+        set(
+            &mut s.safety.singularity_threshold,
+            self.singularity_threshold,
+        );
+        set(&mut s.safety.floor_margin, self.floor_margin);
+        if let Some(n) = self.max_steps {
+            s.max_steps = n;
+        }
+        s.validate()?;
+        Ok(s)
+    }
 }
 
 impl Default for Settings {
@@ -241,11 +378,20 @@ impl Default for Settings {
 }
 
 impl Settings {
+    /// The settings of `method` in `preset`.
+    pub fn preset(preset: Preset, method: Method) -> Self {
+        match preset {
+            Preset::Precise => Self::precise(method),
+            Preset::Course => Self::course(method),
+        }
+    }
+
     /// The course project's settings: resolved-rate K = 0.2 stopping at 2 cm and 1°,
-    /// transpose-Jacobian K = 0.4 stopping at 5 cm and 5° (damped least squares as resolved-rate).
-    pub fn reference(method: Method) -> Self {
+    /// transpose-Jacobian K = 0.4 stopping at 5 cm and 5° (damped least squares and analytic IK
+    /// as resolved-rate).
+    pub fn course(method: Method) -> Self {
         let (gain, position_tolerance, degrees) = match method {
-            Method::ResolvedRate | Method::DampedLeastSquares => (0.2, 0.02, 1.0),
+            Method::Ik | Method::ResolvedRate | Method::DampedLeastSquares => (0.2, 0.02, 1.0),
             Method::TransposeJacobian => (0.4, 0.05, 5.0),
         };
         Self {
@@ -258,8 +404,8 @@ impl Settings {
         }
     }
 
-    /// Tight tolerances: resolved-rate and damped least squares stop at 0.1 mm and 0.01°,
-    /// transpose-Jacobian at 1 mm and 0.1°.
+    /// Tight tolerances: resolved-rate, damped least squares and analytic IK stop at 0.1 mm and
+    /// 0.01°, transpose-Jacobian at 1 mm and 0.1°.
     ///
     /// Gains: with the error decaying as (1 − K·dt)ⁿ, K = 2 /s takes a 0.5 m error to 0.1 mm in
     /// ln(5000)/(K·dt) ≈ 530 ticks (rr, dls), on top of the ticks the 1 rad/s joint-speed limit
@@ -267,7 +413,7 @@ impl Settings {
     /// σ_min of a UR5 over the table is around 0.1, so K = 40 /s.
     pub fn precise(method: Method) -> Self {
         let (gain, position_tolerance, degrees) = match method {
-            Method::ResolvedRate | Method::DampedLeastSquares => (2.0, 1e-4, 0.01),
+            Method::Ik | Method::ResolvedRate | Method::DampedLeastSquares => (2.0, 1e-4, 0.01),
             Method::TransposeJacobian => (40.0, 1e-3, 0.1),
         };
         Self {

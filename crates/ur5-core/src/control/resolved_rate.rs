@@ -33,7 +33,7 @@ impl Rule for ResolvedRateRule {
 /// Resolved-rate control (inverse body Jacobian) towards a goal or a moving reference.
 ///
 /// ```
-/// use ur5_core::control::{ResolvedRate, Settings, Outcome};
+/// use ur5_core::control::{Controller, Outcome, ResolvedRate, Settings};
 /// use ur5_core::{Joints, Robot};
 ///
 /// let robot = Robot::ur5();

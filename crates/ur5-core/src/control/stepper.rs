@@ -5,7 +5,7 @@ use std::iter::FusedIterator;
 
 use nalgebra::Vector6;
 
-use super::{AbortReason, Finish, Outcome, Reference, Settings, Step};
+use super::{AbortReason, Controller, Finish, Outcome, Reference, Settings, Step};
 use crate::metrics::pose_distance;
 use crate::se3::adjoint;
 use crate::{
@@ -145,11 +145,6 @@ impl<R: Rule> JacobianController<R> {
         })
     }
 
-    /// How the run ended, once the iterator has returned `None`.
-    pub fn finish(&self) -> Option<Finish> {
-        self.finish
-    }
-
     /// The current joint angles.
     pub fn q(&self) -> &Joints {
         &self.state.q
@@ -254,3 +249,9 @@ impl<R: Rule> Iterator for JacobianController<R> {
 }
 
 impl<R: Rule> FusedIterator for JacobianController<R> {}
+
+impl<R: Rule + Send> Controller for JacobianController<R> {
+    fn finish(&self) -> Option<Finish> {
+        self.finish
+    }
+}

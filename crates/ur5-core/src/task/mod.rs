@@ -7,6 +7,7 @@
 
 mod move_place;
 mod outline;
+mod summary;
 mod trace;
 
 pub use move_place::{
@@ -14,15 +15,18 @@ pub use move_place::{
     SegmentReport, UPRIGHT_POSTURE, VERTICAL_SEGMENTS, gripper_down, upright_home,
 };
 pub use outline::{Outline, Plane, tree};
+pub use summary::{
+    ErrorTable, GoalError, MovePlaceSummary, SegmentEnd, SegmentTable, stop_message,
+};
 pub use trace::{
     APPROACH_DISTANCE, CHECK_SPACING, OUTLINE_SEGMENT, TRACE_SEGMENTS, TRACE_SPEED, TREE_ORIGIN,
-    Trace, TracePlan, TraceReport, TraceRun, TraceSegment,
+    Trace, TracePlan, TraceReport, TraceRun,
 };
 
 use crate::control::{
-    CartesianLine, DampedLeastSquares, Damping, Finish, IkFollower, JointMove, Method, Outcome,
-    Polyline, Reference, ResolvedRate, Settings, Step, StepSize, StraightLine, TransposeJacobian,
-    whole_ticks,
+    CartesianLine, Controller, DampedLeastSquares, Damping, Finish, IkFollower, JointMove, Method,
+    Outcome, Polyline, Reference, ResolvedRate, Settings, Step, StepSize, StraightLine,
+    TransposeJacobian, whole_ticks,
 };
 use crate::{Error, Joints, Pose, Result, Robot, wrap_angle};
 
@@ -40,49 +44,27 @@ pub enum FreeMotion {
     Direct,
 }
 
-impl FreeMotion {
-    /// Its name on the command line: `joint-path`, `direct`.
-    pub fn as_str(&self) -> &'static str {
+impl crate::Choice for FreeMotion {
+    const WHAT: &'static str = "free motion";
+    const ALL: &'static [Self] = &[Self::JointPath, Self::Direct];
+
+    fn name(self) -> &'static str {
         match self {
             Self::JointPath => "joint-path",
             Self::Direct => "direct",
         }
     }
-}
 
-/// How the task drives the arm.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum TaskMethod {
-    /// Analytic IK: joint moves between IK solutions, Cartesian lines for the vertical segments.
-    Ik,
-    /// Resolved-rate control.
-    ResolvedRate,
-    /// Transpose-Jacobian control.
-    TransposeJacobian,
-    /// Damped least squares.
-    DampedLeastSquares,
-}
-
-impl TaskMethod {
-    /// The short name used on the command line: `ik`, `rr`, `tj`, `dls`.
-    pub fn as_str(&self) -> &'static str {
+    fn describe(self) -> &'static str {
         match self {
-            Self::Ik => "ik",
-            Self::ResolvedRate => "rr",
-            Self::TransposeJacobian => "tj",
-            Self::DampedLeastSquares => "dls",
-        }
-    }
-
-    /// The controller whose settings preset applies (resolved-rate's for `ik`).
-    pub fn control_method(&self) -> Method {
-        match self {
-            Self::Ik | Self::ResolvedRate => Method::ResolvedRate,
-            Self::TransposeJacobian => Method::TransposeJacobian,
-            Self::DampedLeastSquares => Method::DampedLeastSquares,
+            Self::JointPath => {
+                "along the joint move's tool path (keeps the branch and its clearances)"
+            }
+            Self::Direct => "straight for the next pose, as the course project did",
         }
     }
 }
+crate::choice::choice_words!(FreeMotion);
 
 /// One tick of the task: the segment it belongs to and the controller's step (time from the
 /// start of the task).
@@ -117,38 +99,7 @@ pub(crate) enum Motion {
 }
 
 /// The controller of one segment.
-pub(crate) enum Segment {
-    Joint(JointMove),
-    Line(CartesianLine),
-    Path(IkFollower<Polyline>),
-    Rr(ResolvedRate),
-    Tj(TransposeJacobian),
-    Dls(DampedLeastSquares),
-}
-
-impl Segment {
-    pub(crate) fn next(&mut self) -> Option<Step> {
-        match self {
-            Self::Joint(c) => c.next(),
-            Self::Line(c) => c.next(),
-            Self::Path(c) => c.next(),
-            Self::Rr(c) => c.next(),
-            Self::Tj(c) => c.next(),
-            Self::Dls(c) => c.next(),
-        }
-    }
-
-    pub(crate) fn finish(&self) -> Option<Finish> {
-        match self {
-            Self::Joint(c) => c.finish(),
-            Self::Line(c) => c.finish(),
-            Self::Path(c) => c.finish(),
-            Self::Rr(c) => c.finish(),
-            Self::Tj(c) => c.finish(),
-            Self::Dls(c) => c.finish(),
-        }
-    }
-}
+type Segment = Box<dyn Controller>;
 
 /// The controller that drives `motion` from `q` by `method`. Lines and paths are moving
 /// references for the Jacobian methods (transpose-Jacobian with Buss's adaptive step on them),
@@ -156,7 +107,7 @@ impl Segment {
 /// second, in rad per m).
 pub(crate) fn start_segment(
     robot: &Robot,
-    method: TaskMethod,
+    method: Method,
     settings: &Settings,
     q: &Joints,
     motion: &Motion,
@@ -167,20 +118,20 @@ pub(crate) fn start_segment(
             let q1 = nearest_turn(target, q, &robot);
             let joint_move = JointMove::new(robot.clone(), q, &q1, s)?;
             match method {
-                TaskMethod::Ik => Segment::Joint(joint_move),
+                Method::Ik => Box::new(joint_move),
                 _ => moving(robot, method, s, q, joint_move.tool_path())?,
             }
         }
         Motion::Direct(target, goal) => match method {
-            TaskMethod::Ik => {
+            Method::Ik => {
                 let q1 = nearest_turn(target, q, &robot);
-                Segment::Joint(JointMove::new(robot, q, &q1, s)?)
+                Box::new(JointMove::new(robot, q, &q1, s)?)
             }
-            TaskMethod::ResolvedRate => Segment::Rr(ResolvedRate::new(robot, q, *goal, s)?),
-            TaskMethod::TransposeJacobian => {
-                Segment::Tj(TransposeJacobian::new(robot, q, *goal, s, StepSize::Fixed)?)
+            Method::ResolvedRate => Box::new(ResolvedRate::new(robot, q, *goal, s)?),
+            Method::TransposeJacobian => {
+                Box::new(TransposeJacobian::new(robot, q, *goal, s, StepSize::Fixed)?)
             }
-            TaskMethod::DampedLeastSquares => Segment::Dls(DampedLeastSquares::new(
+            Method::DampedLeastSquares => Box::new(DampedLeastSquares::new(
                 robot,
                 q,
                 *goal,
@@ -189,9 +140,9 @@ pub(crate) fn start_segment(
             )?),
         },
         Motion::Line { from, to, speed } => match method {
-            TaskMethod::Ik => {
+            Method::Ik => {
                 let speed = followable_speed(&robot, q, to, *speed, &s);
-                Segment::Line(CartesianLine::new(robot, q, to, speed, 10.0 * speed, s)?)
+                Box::new(CartesianLine::new(robot, q, to, speed, 10.0 * speed, s)?)
             }
             _ => {
                 let line = StraightLine::new(from, to, *speed, 10.0 * speed)?;
@@ -199,9 +150,9 @@ pub(crate) fn start_segment(
             }
         },
         Motion::Path(path) => match method {
-            TaskMethod::Ik => {
+            Method::Ik => {
                 let retimed = retimed(path, s.dt)?;
-                Segment::Path(IkFollower::follow(robot, q, retimed, s)?)
+                Box::new(IkFollower::follow(robot, q, retimed, s)?)
             }
             _ => moving(robot, method, s, q, path.clone())?,
         },
@@ -275,23 +226,21 @@ fn joint_speed(
 /// A Jacobian controller following a moving reference.
 fn moving(
     robot: Robot,
-    method: TaskMethod,
+    method: Method,
     s: Settings,
     q: &Joints,
     reference: impl Reference + 'static,
 ) -> Result<Segment> {
     Ok(match method {
-        TaskMethod::Ik | TaskMethod::ResolvedRate => {
-            Segment::Rr(ResolvedRate::new(robot, q, reference, s)?)
-        }
-        TaskMethod::TransposeJacobian => Segment::Tj(TransposeJacobian::new(
+        Method::Ik | Method::ResolvedRate => Box::new(ResolvedRate::new(robot, q, reference, s)?),
+        Method::TransposeJacobian => Box::new(TransposeJacobian::new(
             robot,
             q,
             reference,
             s,
             StepSize::Adaptive,
         )?),
-        TaskMethod::DampedLeastSquares => Segment::Dls(DampedLeastSquares::new(
+        Method::DampedLeastSquares => Box::new(DampedLeastSquares::new(
             robot,
             q,
             reference,
@@ -410,7 +359,7 @@ pub(crate) fn next_step(run: &mut impl TaskRun) -> Option<TaskStep> {
 /// The segments of a task run one after the other, each from where the last one ended.
 pub(crate) struct Runner {
     robot: Robot,
-    method: TaskMethod,
+    method: Method,
     settings: Settings,
     motions: Vec<Motion>,
     segment: usize,
@@ -425,7 +374,7 @@ impl Runner {
     /// Starts the first of `motions` at `q0`.
     pub(crate) fn new(
         robot: &Robot,
-        method: TaskMethod,
+        method: Method,
         settings: &Settings,
         q0: &Joints,
         motions: Vec<Motion>,

@@ -9,9 +9,10 @@
 
 use nalgebra::{Rotation3, Vector3};
 
+use super::summary::{MovePlaceSummary, SegmentEnd};
 use super::{
-    FreeMotion, HOME_LIFT, Motion, Runner, TaskMethod, TaskRun, TaskStep, lifted_home,
-    lifted_home_by, next_step,
+    FreeMotion, HOME_LIFT, Method, Motion, Runner, TaskRun, TaskStep, lifted_home, lifted_home_by,
+    next_step,
 };
 use crate::control::{Finish, Outcome, Settings, Step};
 use crate::frames::{gripper_pose, tool0_goal};
@@ -63,7 +64,7 @@ pub struct MovePlace {
     /// Tool speed along the vertical lines (m/s).
     pub line_speed: f64,
     /// How the arm is driven.
-    pub method: TaskMethod,
+    pub method: Method,
     /// Controller settings (gain, dt, tolerances, safety limits).
     pub settings: Settings,
     /// How home is chosen.
@@ -87,16 +88,29 @@ pub enum HomeRule {
     Best,
 }
 
-impl HomeRule {
-    /// Its name on the command line: `average`, `upright`, `best`.
-    pub fn as_str(&self) -> &'static str {
+impl crate::Choice for HomeRule {
+    const WHAT: &'static str = "home";
+    const ALL: &'static [Self] = &[Self::Average, Self::Upright, Self::Best];
+
+    fn name(self) -> &'static str {
         match self {
             Self::Average => "average",
             Self::Upright => "upright",
             Self::Best => "best",
         }
     }
+
+    fn describe(self) -> &'static str {
+        match self {
+            Self::Average => {
+                "the course project's: the above-pose configurations averaged, then lifted"
+            }
+            Self::Upright => "an upright posture facing the goals",
+            Self::Best => "the safest of five candidates",
+        }
+    }
 }
+crate::choice::choice_words!(HomeRule);
 
 /// The upright posture (rad): upper arm vertical, forearm 45° above horizontal, tool pointing
 /// down; q₂ = −π/2, q₃ = ±π/4 and q₅ = ±π/2 with the signs of the goals' branch (so that the way
@@ -125,22 +139,22 @@ impl MovePlace {
     /// The default tool speed on the vertical lines (m/s): 0.05, and 0.02 for transpose-Jacobian
     /// control, which lags a moving reference sideways in proportion to its speed (2.1 mm at
     /// 0.05 m/s, 0.85 mm at 0.02 m/s on the default task) and must stay within 1 mm of the line.
-    pub fn default_line_speed(method: TaskMethod) -> f64 {
+    pub fn default_line_speed(method: Method) -> f64 {
         match method {
-            TaskMethod::TransposeJacobian => 0.02,
+            Method::TransposeJacobian => 0.02,
             _ => 0.05,
         }
     }
 
     /// The default task driven by `method` with its precise preset.
-    pub fn new(method: TaskMethod) -> Self {
+    pub fn new(method: Method) -> Self {
         Self {
             start: gripper_down(0.30, -0.45, 0.05, 0.0),
             target: gripper_down(-0.30, -0.45, 0.05, 0.0),
             approach_height: 0.10,
             line_speed: Self::default_line_speed(method),
             method,
-            settings: Settings::precise(method.control_method()),
+            settings: Settings::precise(method),
             home: HomeRule::Average,
             free_motion: FreeMotion::JointPath,
         }
@@ -331,6 +345,7 @@ impl MovePlace {
         )?;
         Ok(MovePlaceRun {
             robot: robot.clone(),
+            method: self.method,
             plan,
             runner,
             reports: Vec::with_capacity(SEGMENTS.len()),
@@ -385,10 +400,22 @@ pub struct SegmentReport {
     pub min_manipulability: f64,
 }
 
+impl SegmentReport {
+    /// Its segment, outcome and time.
+    pub fn end(&self) -> SegmentEnd {
+        SegmentEnd {
+            segment: self.segment,
+            finish: self.finish,
+            sim_time: self.sim_time,
+        }
+    }
+}
+
 /// The running task: an iterator of [`TaskStep`]s over the seven segments, stopping after the
 /// last one or at the first segment that does not converge.
 pub struct MovePlaceRun {
     robot: Robot,
+    method: Method,
     plan: Plan,
     runner: Runner,
     reports: Vec<SegmentReport>,
@@ -411,6 +438,11 @@ impl MovePlaceRun {
     /// controller refused the configuration reached, e.g. a target beyond the joint limits).
     pub fn start_error(&self) -> Option<&(usize, Error)> {
         self.runner.start_error()
+    }
+
+    /// The run's figures so far (the whole run's once the iterator has ended).
+    pub fn summary(&self) -> MovePlaceSummary {
+        MovePlaceSummary::new(self.method, &self.reports, self.start_error())
     }
 
     /// Whether every segment converged (meaningful once the iterator has ended).

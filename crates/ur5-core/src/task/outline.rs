@@ -26,32 +26,29 @@ impl Plane {
             Self::Xy => [Vector3::x(), Vector3::y(), Vector3::z()],
         }
     }
+}
 
-    /// Its name on the command line: `xz`, `yz`, `xy`.
-    pub fn as_str(&self) -> &'static str {
+impl crate::Choice for Plane {
+    const WHAT: &'static str = "plane";
+    const ALL: &'static [Self] = &[Self::Xz, Self::Yz, Self::Xy];
+
+    fn name(self) -> &'static str {
         match self {
             Self::Xz => "xz",
             Self::Yz => "yz",
             Self::Xy => "xy",
         }
     }
-}
 
-impl std::str::FromStr for Plane {
-    type Err = Error;
-
-    fn from_str(s: &str) -> Result<Self> {
-        match s {
-            "xz" => Ok(Self::Xz),
-            "yz" => Ok(Self::Yz),
-            "xy" => Ok(Self::Xy),
-            _ => Err(Error::Outline {
-                line: None,
-                problem: format!("plane `{s}` is not one of xz, yz, xy"),
-            }),
+    fn describe(self) -> &'static str {
+        match self {
+            Self::Xz => "vertical, facing along base y",
+            Self::Yz => "vertical, facing along base x",
+            Self::Xy => "horizontal",
         }
     }
 }
+crate::choice::choice_words!(Plane);
 
 /// An outline: at least two finite points, either in a drawing plane (x, y in metres, placed
 /// in the base frame by [`Outline::place`]) or already in the base frame (x, y, z).

@@ -12,8 +12,9 @@
 use nalgebra::{Rotation3, Vector3};
 
 use super::outline::{Outline, Plane, tree};
-use super::{Motion, Runner, TaskMethod, TaskRun, TaskStep, lifted_home, next_step};
-use crate::control::{Finish, Outcome, Polyline, Settings, Step};
+use super::summary::{SegmentEnd, SegmentTable, stop_message};
+use super::{Method, Motion, Runner, TaskRun, TaskStep, lifted_home, next_step};
+use crate::control::{Finish, Polyline, Settings, Step};
 use crate::frames::{gripper_pose, tool0_goal};
 use crate::ik::Elbow;
 use crate::se3::{log_so3, validate_pose};
@@ -65,7 +66,7 @@ pub struct Trace {
     /// Distance of the approach and retreat poses from the first and last points (m).
     pub approach_distance: f64,
     /// How the arm is driven.
-    pub method: TaskMethod,
+    pub method: Method,
     /// Controller settings.
     pub settings: Settings,
 }
@@ -73,13 +74,13 @@ pub struct Trace {
 impl Trace {
     /// The built-in tree ([`tree`]), closed, at [`TREE_ORIGIN`] in the `xz` plane, traced by
     /// `method` with its precise preset.
-    pub fn tree(method: TaskMethod) -> Self {
+    pub fn tree(method: Method) -> Self {
         Self::new(tree(), true, method)
     }
 
     /// `outline` with the default placement ([`TREE_ORIGIN`], `xz`, scale 1), speed and
     /// approach distance, traced by `method` with its precise preset.
-    pub fn new(outline: Outline, closed: bool, method: TaskMethod) -> Self {
+    pub fn new(outline: Outline, closed: bool, method: Method) -> Self {
         Self {
             outline,
             closed,
@@ -90,7 +91,7 @@ impl Trace {
             speed: Self::default_speed(method),
             approach_distance: APPROACH_DISTANCE,
             method,
-            settings: Settings::precise(method.control_method()),
+            settings: Settings::precise(method),
         }
     }
 
@@ -98,9 +99,9 @@ impl Trace {
     /// whose lag behind a moving reference turns sideways where J Jᵀ is uneven (about 12 mm
     /// off the tree's outline at 0.05 m/s, 3.7 mm at 0.02 m/s, 2.1 mm at 0.01 m/s, 1.3 mm at
     /// 5 mm/s).
-    pub fn default_speed(method: TaskMethod) -> f64 {
+    pub fn default_speed(method: Method) -> f64 {
         match method {
-            TaskMethod::TransposeJacobian => 0.005,
+            Method::TransposeJacobian => 0.005,
             _ => TRACE_SPEED,
         }
     }
@@ -406,22 +407,11 @@ pub struct TracePlan {
     pub goals: [Pose; 5],
 }
 
-/// How one segment of a trace ended.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TraceSegment {
-    /// Segment index into [`TRACE_SEGMENTS`].
-    pub segment: usize,
-    /// The controller's finish.
-    pub finish: Finish,
-    /// Simulated time it took (s).
-    pub sim_time: f64,
-}
-
 /// The figures of merit of a trace run, taken over the outline segment.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TraceReport {
     /// How each segment ended, in order.
-    pub segments: Vec<TraceSegment>,
+    pub segments: Vec<SegmentEnd>,
     /// Whether every segment converged.
     pub converged: bool,
     /// The largest distance of the gripper tip from the outline (m).
@@ -434,6 +424,8 @@ pub struct TraceReport {
     pub steps: usize,
     /// Simulated time of the whole run (s).
     pub sim_time: f64,
+    /// Why the run stopped early ([`stop_message`]); `None` if it converged.
+    pub stopped: Option<String>,
 }
 
 /// The running trace: an iterator of [`TaskStep`]s over the five segments, stopping after the
@@ -441,7 +433,7 @@ pub struct TraceReport {
 pub struct TraceRun {
     plan: TracePlan,
     runner: Runner,
-    segments: Vec<TraceSegment>,
+    segments: Vec<SegmentEnd>,
     max_deviation: f64,
     sum_squared: f64,
     samples: usize,
@@ -463,13 +455,10 @@ impl TraceRun {
 
     /// The figures of merit so far (final once the iterator has ended).
     pub fn report(&self) -> TraceReport {
+        let stopped = stop_message(&TRACE_SEGMENTS, &self.segments, self.start_error());
         TraceReport {
             segments: self.segments.clone(),
-            converged: self.segments.len() == TRACE_SEGMENTS.len()
-                && self
-                    .segments
-                    .iter()
-                    .all(|s| s.finish.outcome == Outcome::Converged),
+            converged: stopped.is_none(),
             max_deviation: self.max_deviation,
             rms_deviation: if self.samples > 0 {
                 (self.sum_squared / self.samples as f64).sqrt()
@@ -479,6 +468,17 @@ impl TraceRun {
             max_rot_error: self.max_rot_error,
             steps: self.steps,
             sim_time: self.sim_time,
+            stopped,
+        }
+    }
+}
+
+impl TraceReport {
+    /// The segment lines.
+    pub fn segment_table(&self) -> SegmentTable<'_> {
+        SegmentTable {
+            names: &TRACE_SEGMENTS,
+            ended: &self.segments,
         }
     }
 }
@@ -504,7 +504,7 @@ impl TaskRun for TraceRun {
     }
 
     fn close(&mut self, segment: usize, finish: Finish, sim_time: f64) {
-        self.segments.push(TraceSegment {
+        self.segments.push(SegmentEnd {
             segment,
             finish,
             sim_time,

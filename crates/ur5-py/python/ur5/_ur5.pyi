@@ -236,7 +236,7 @@ class Outcome:
         """The numbers of the abort reason ({} when the run did not abort)."""
     @property
     def message(self) -> str:
-        """The outcome in words: "converged", "step budget" or "aborted: <reason>"."""
+        """The outcome in words: "converged", "step budget spent" or "aborted: <reason>"."""
     @property
     def converged(self) -> bool:
         """Whether the run converged."""
@@ -255,7 +255,7 @@ class ResolvedRate:
     """Resolved-rate control towards a fixed tool0 goal: q <- q - K dt J_b^-1 xi per tick.
 
     Options left None take the preset's value: "precise" (K = 2 /s, 0.1 mm, 0.01 deg,
-    20000 steps) or "reference" (K = 0.2 /s, 2 cm, 1 deg, 200000 steps); dt 0.008 s,
+    20000 steps) or "course" (K = 0.2 /s, 2 cm, 1 deg, 200000 steps); dt 0.008 s,
     max_joint_speed 1 rad/s, singularity_threshold 0.003, floor_margin 0.01 m.
     rotation_tolerance is in radians.
     """
@@ -266,7 +266,7 @@ class ResolvedRate:
         q0: ArrayLike,
         goal: ArrayLike,
         *,
-        preset: Literal["precise", "reference"] = "precise",
+        preset: Literal["precise", "course"] = "precise",
         gain: Optional[float] = None,
         dt: Optional[float] = None,
         position_tolerance: Optional[float] = None,
@@ -293,7 +293,7 @@ class TransposeJacobian:
     """Transpose-Jacobian control towards a fixed tool0 goal: q <- q - alpha J_b^T xi per tick.
 
     step="fixed": alpha = K dt; step="adaptive": Buss's alpha = <xi, J J^T xi> / |J J^T xi|^2.
-    Presets: "precise" (K = 40 /s, 1 mm, 0.1 deg) or "reference" (K = 0.4 /s, 5 cm, 5 deg);
+    Presets: "precise" (K = 40 /s, 1 mm, 0.1 deg) or "course" (K = 0.4 /s, 5 cm, 5 deg);
     the other options as ResolvedRate.
     """
 
@@ -304,7 +304,7 @@ class TransposeJacobian:
         goal: ArrayLike,
         *,
         step: Literal["fixed", "adaptive"] = "fixed",
-        preset: Literal["precise", "reference"] = "precise",
+        preset: Literal["precise", "course"] = "precise",
         gain: Optional[float] = None,
         dt: Optional[float] = None,
         position_tolerance: Optional[float] = None,
@@ -341,7 +341,7 @@ class DampedLeastSquares:
         q0: ArrayLike,
         goal: ArrayLike,
         *,
-        preset: Literal["precise", "reference"] = "precise",
+        preset: Literal["precise", "course"] = "precise",
         gain: Optional[float] = None,
         dt: Optional[float] = None,
         position_tolerance: Optional[float] = None,
@@ -502,7 +502,7 @@ class MovePlaceResult:
     def method(self) -> Literal["ik", "rr", "tj", "dls"]:
         """The method."""
     @property
-    def preset(self) -> Literal["precise", "reference"]:
+    def preset(self) -> Literal["precise", "course"]:
         """The preset the settings started from."""
     @property
     def home_rule(self) -> Literal["average", "upright", "best"]:
@@ -548,7 +548,7 @@ def move_place(
     target: Optional[ArrayLike] = None,
     method: Literal["ik", "rr", "tj", "dls"] = "tj",
     *,
-    preset: Literal["precise", "reference"] = "precise",
+    preset: Literal["precise", "course"] = "precise",
     gain: Optional[float] = None,
     dt: Optional[float] = None,
     position_tolerance: Optional[float] = None,
@@ -621,7 +621,7 @@ def sweep(
     n: int = 1000,
     seed: int = 1,
     methods: Sequence[_Method] = ("ik", "rr", "tj", "dls"),
-    preset: Literal["precise", "reference"] = "precise",
+    preset: Literal["precise", "course"] = "precise",
     home: Literal["average", "upright", "best"] = "best",
     free_motion: Literal["joint-path", "direct"] = "joint-path",
 ) -> SweepResult:
@@ -699,7 +699,7 @@ class TraceResult:
     def method(self) -> Literal["ik", "rr", "tj", "dls"]:
         """The method."""
     @property
-    def preset(self) -> Literal["precise", "reference"]:
+    def preset(self) -> Literal["precise", "course"]:
         """The preset the settings started from."""
     @property
     def settings(self) -> dict[str, float]:
@@ -756,7 +756,7 @@ def trace(
     method: Literal["ik", "rr", "tj", "dls"] = "rr",
     speed: Optional[float] = None,
     approach_distance: float = 0.05,
-    preset: Literal["precise", "reference"] = "precise",
+    preset: Literal["precise", "course"] = "precise",
     gain: Optional[float] = None,
     dt: Optional[float] = None,
     position_tolerance: Optional[float] = None,
