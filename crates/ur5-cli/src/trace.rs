@@ -11,7 +11,9 @@ use serde::Serialize;
 use ur5_cli::{TraceLog, write_trace_mcap, write_trace_plot};
 use ur5_core::control::Method;
 use ur5_core::nalgebra::Vector3;
-use ur5_core::task::{Outline, Plane, TREE_ORIGIN, TaskStep, Trace, TraceReport, tree};
+use ur5_core::task::{
+    MAX_OUTLINE_BYTES, Outline, Plane, TREE_ORIGIN, TaskStep, Trace, TraceReport, tree,
+};
 use ur5_core::{Choice, Robot};
 
 use crate::choice::choice;
@@ -99,7 +101,7 @@ impl TraceArgs {
         let method = self.method;
         let (outline, closed, name) = match &self.path {
             Some(path) => {
-                let text = std::fs::read_to_string(path).map_err(|e| {
+                let text = read_outline_text(path).map_err(|e| {
                     Failure::Input(format!("--path {}: cannot read it: {e}", path.display()))
                 })?;
                 let outline = Outline::from_csv_str(&text)
@@ -126,6 +128,18 @@ impl TraceArgs {
         };
         Ok((trace, name))
     }
+}
+
+/// The text of an outline file, reading at most one byte beyond [`MAX_OUTLINE_BYTES`] (so that
+/// `/dev/zero` or a huge file is refused by the parser, not read until memory runs out).
+fn read_outline_text(path: &Path) -> std::io::Result<String> {
+    use std::io::Read;
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)?
+        .take(MAX_OUTLINE_BYTES as u64 + 1)
+        .read_to_end(&mut bytes)?;
+    String::from_utf8(bytes)
+        .map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidData, e.utf8_error()))
 }
 
 /// The answer of `trace` in JSON.

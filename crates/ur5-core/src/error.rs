@@ -156,6 +156,22 @@ pub enum Error {
         /// What the items are, e.g. `"pairs"`.
         unit: &'static str,
     },
+    /// A task would take more ticks than [`crate::control::Settings::max_task_steps`].
+    #[error(
+        "the task would take about {ticks:.3e} ticks, more than max task steps = {cap}: {segment} alone takes {segment_ticks:.3e} at {cause}"
+    )]
+    TooManySteps {
+        /// The estimate for the whole task.
+        ticks: f64,
+        /// The cap.
+        cap: usize,
+        /// The longest segment.
+        segment: &'static str,
+        /// Its estimate.
+        segment_ticks: f64,
+        /// The settings that make it long, e.g. `"dt = 0.008 s and max joint speed = 1e-5 rad/s"`.
+        cause: String,
+    },
     /// A word is not one of the values of a named choice ([`crate::Choice`]).
     #[error("{what}: expected {expected}, got '{got}'")]
     UnknownChoice {

@@ -1,5 +1,5 @@
 //! The move-and-place task: every method on the default task, the vertical approaches, the
-//! continuity of the segments, home, the reference preset and the refused plans.
+//! continuity of the segments, home, the course preset and the refused plans.
 
 use ur5_core::control::{Method, Outcome, Settings};
 use ur5_core::frames::gripper_pose;
@@ -218,4 +218,59 @@ fn an_abort_ends_the_run_with_its_reason() {
     let mut run = along.run(&robot).unwrap();
     let first = run.by_ref().take_while(|s| s.segment == 0).count();
     assert!(first > 50, "{first}");
+}
+
+/// Regression: a crawling joint-speed limit or a tiny dt grew the run until memory ran out.
+/// Such a task is refused before any motion, naming the segment and the settings.
+#[test]
+fn a_task_longer_than_its_tick_cap_is_refused_before_it_starts() {
+    let robot = Robot::ur5();
+    let slow = |speed: f64, dt: f64| {
+        let mut task = MovePlace::new(Method::ResolvedRate);
+        task.settings.safety.max_joint_speed = speed;
+        task.settings.dt = dt;
+        task.run(&robot).err()
+    };
+    for (speed, dt, cause) in [
+        (1e-5, 0.008, "max joint speed = 0.00001"),
+        (1.0, 1e-7, "dt = 0.0000001"),
+    ] {
+        match slow(speed, dt) {
+            Some(e @ Error::TooManySteps { .. }) => {
+                let text = e.to_string();
+                assert!(text.contains(cause) && text.contains("1000000"), "{text}");
+            }
+            other => panic!("speed {speed}, dt {dt}: {other:?}"),
+        }
+    }
+    // A dt beyond any controller's is refused by the settings, naming dt.
+    match slow(1.0, 1e9) {
+        Some(Error::InvalidSetting { name, .. }) => assert_eq!(name, "dt"),
+        other => panic!("{other:?}"),
+    }
+    // The default task fits well within the cap.
+    assert!(slow(1.0, 0.008).is_none());
+}
+
+/// A run that reaches `max_task_steps` stops there with a spent step budget: resolved rate's
+/// run is longer than the estimate (each segment ends with the error's decay), so a cap at the
+/// estimate passes the plan and stops the run.
+#[test]
+fn a_run_stops_at_its_task_tick_cap() {
+    let robot = Robot::ur5();
+    let mut task = MovePlace::new(Method::ResolvedRate);
+    let whole = task.run(&robot).unwrap().count();
+    task.settings.max_task_steps = 1;
+    let Err(Error::TooManySteps { ticks, .. }) = task.run(&robot) else {
+        panic!("a cap of one tick is refused");
+    };
+    task.settings.max_task_steps = ticks.ceil() as usize;
+    assert!(task.settings.max_task_steps < whole, "{ticks} of {whole}");
+    let mut run = task.run(&robot).unwrap();
+    let steps = run.by_ref().count();
+    assert_eq!(steps, task.settings.max_task_steps);
+    assert!(!run.converged());
+    let last = run.reports().last().unwrap();
+    assert_eq!(last.finish.outcome, Outcome::StepBudget);
+    assert!(run.summary().stopped.is_some());
 }

@@ -228,3 +228,47 @@ fn a_polyline_runs_its_edges_at_its_speed() {
     nan[1].y = f64::NAN;
     assert!(Polyline::new(nan, Rotation3::identity(), 0.1).is_err());
 }
+
+/// Regression: a UTF-8 byte-order mark made line 1 "not a number".
+#[test]
+fn a_byte_order_mark_is_skipped() {
+    let plain = Outline::from_csv_str("0,0\n0.1,0\n0.1,0.1\n");
+    let marked = Outline::from_csv_str("\u{feff}0,0\n0.1,0\n0.1,0.1\n");
+    assert!(plain.is_ok());
+    assert_eq!(marked, plain);
+}
+
+/// Regression: an outline had no size cap (`--path /dev/zero` read until memory ran out).
+#[test]
+fn outlines_beyond_the_caps_are_refused() {
+    use ur5_core::task::{MAX_OUTLINE_BYTES, MAX_OUTLINE_POINTS};
+    let many = "0,0\n".repeat(MAX_OUTLINE_POINTS + 1);
+    let e = Outline::from_csv_str(&many).err().map(|e| e.to_string());
+    assert!(
+        e.as_deref().unwrap_or("").contains("at most 100000"),
+        "{e:?}"
+    );
+    let at_cap = "0,0\n".repeat(MAX_OUTLINE_POINTS);
+    assert_eq!(
+        Outline::from_csv_str(&at_cap).map(|o| o.len()).ok(),
+        Some(MAX_OUTLINE_POINTS)
+    );
+    let huge = "#".repeat(MAX_OUTLINE_BYTES + 1);
+    let e = Outline::from_csv_str(&huge).err().map(|e| e.to_string());
+    assert!(e.as_deref().unwrap_or("").contains("over 8 MiB"), "{e:?}");
+    let points: Vec<[f64; 2]> = (0..=MAX_OUTLINE_POINTS).map(|i| [i as f64, 0.0]).collect();
+    assert!(Outline::planar(&points).is_err());
+}
+
+/// Regression: `trace --speed 1e-6` grew until memory ran out; it is refused before any motion.
+#[test]
+fn a_crawling_trace_is_refused_before_it_starts() {
+    let mut trace = Trace::tree(Method::ResolvedRate);
+    trace.speed = 1e-6;
+    match trace.run(&Robot::ur5()).err() {
+        Some(e @ Error::TooManySteps { .. }) => {
+            assert!(e.to_string().contains("tool speed = 0.000001 m/s"), "{e}")
+        }
+        other => panic!("{other:?}"),
+    }
+}

@@ -14,7 +14,8 @@ use ur5_core::control::{Method, Overrides, Preset, Settings};
 use ur5_core::frames::gripper_pose;
 use ur5_core::nalgebra::Vector3;
 use ur5_core::task::{
-    Outline, Plane, SegmentEnd, TRACE_SEGMENTS, TaskStep, Trace, TracePlan, TraceReport, tree,
+    MAX_OUTLINE_BYTES, Outline, Plane, SegmentEnd, TRACE_SEGMENTS, TaskStep, Trace, TracePlan,
+    TraceReport, tree,
 };
 use ur5_core::{Choice, Error, Joints, Robot};
 
@@ -53,7 +54,16 @@ fn outline_problem(e: &Error) -> String {
 /// raises Ur5Error naming the file and the line.
 fn outline_from_file(path: &Path) -> PyResult<Outline> {
     let shown = path.display();
-    let text = match std::fs::read(path) {
+    let read = || -> std::io::Result<Vec<u8>> {
+        use std::io::Read;
+        let mut bytes = Vec::new();
+        // One byte beyond the cap, so that a huge file (or /dev/zero) is refused, not read whole.
+        std::fs::File::open(path)?
+            .take(MAX_OUTLINE_BYTES as u64 + 1)
+            .read_to_end(&mut bytes)?;
+        Ok(bytes)
+    };
+    let text = match read() {
         Ok(bytes) => String::from_utf8(bytes)
             .map_err(|e| error(format!("path: {shown}: not UTF-8 text ({e})")))?,
         Err(e) => {

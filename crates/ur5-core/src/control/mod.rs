@@ -241,9 +241,23 @@ pub struct Settings {
     /// controller following a moving reference gets these on top of the ticks the reference
     /// takes (its end time over dt).
     pub max_steps: usize,
+    /// Largest number of ticks of a whole task, every segment together ([`MAX_TASK_STEPS`] by
+    /// default): a task whose motion is estimated to take more is refused before it starts
+    /// ([`Error::TooManySteps`]), and a run that reaches it stops with [`Outcome::StepBudget`],
+    /// so that what a run keeps stays bounded.
+    pub max_task_steps: usize,
     /// Singularity threshold, floor margin and joint-speed limit.
     pub safety: SafetyLimits,
 }
+
+/// The default [`Settings::max_task_steps`]: 1,000,000 ticks, 2.2 hours of motion at 8 ms (the
+/// default move-and-place takes 3,309, the tree traced by transpose Jacobian about 17,000), and
+/// about 300 MB of kept steps.
+pub const MAX_TASK_STEPS: usize = 1_000_000;
+
+/// The largest control period accepted (s): 1 s, far beyond any arm controller's (the UR
+/// controllers run at 125 or 500 Hz).
+pub const MAX_DT: f64 = 1.0;
 
 /// How the arm is driven: the controller of a run, and whose settings a preset gives.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -334,8 +348,10 @@ pub struct Overrides {
     pub position_tolerance: Option<f64>,
     /// Rotation tolerance (rad).
     pub rotation_tolerance: Option<f64>,
-    /// Step budget.
+    /// Step budget of a controller.
     pub max_steps: Option<usize>,
+    /// Step budget of a whole task.
+    pub max_task_steps: Option<usize>,
     /// Joint-speed limit (rad/s).
     pub max_joint_speed: Option<f64>,
     /// Singularity threshold.
@@ -365,6 +381,9 @@ impl Overrides {
         set(&mut s.safety.floor_margin, self.floor_margin);
         if let Some(n) = self.max_steps {
             s.max_steps = n;
+        }
+        if let Some(n) = self.max_task_steps {
+            s.max_task_steps = n;
         }
         s.validate()?;
         Ok(s)
@@ -400,6 +419,7 @@ impl Settings {
             position_tolerance,
             rotation_tolerance: f64::to_radians(degrees),
             max_steps: 200_000,
+            max_task_steps: MAX_TASK_STEPS,
             safety: SafetyLimits::default(),
         }
     }
@@ -422,12 +442,13 @@ impl Settings {
             position_tolerance,
             rotation_tolerance: f64::to_radians(degrees),
             max_steps: 20_000,
+            max_task_steps: MAX_TASK_STEPS,
             safety: SafetyLimits::default(),
         }
     }
 
-    /// Refuses a setting out of range: gain, dt and tolerances must be finite and positive, the
-    /// step budget positive, the speed limit finite and positive, the singularity threshold and
+    /// Refuses a setting out of range: gain, dt and tolerances must be finite and positive (dt at
+    /// most [`MAX_DT`]), the step budgets positive, the speed limit finite and positive, the singularity threshold and
     /// floor margin finite (the margin may be negative to allow going below z = 0).
     pub fn validate(&self) -> Result<()> {
         crate::error::check_positive(&[
@@ -447,6 +468,13 @@ impl Settings {
                 "finite and not negative",
             ),
             ("floor margin", margin, margin.is_finite(), "finite"),
+            ("dt", self.dt, self.dt <= MAX_DT, "at most 1 s"),
+            (
+                "max task steps",
+                self.max_task_steps as f64,
+                self.max_task_steps > 0,
+                "positive",
+            ),
             (
                 "max steps",
                 self.max_steps as f64,

@@ -14,7 +14,7 @@ pub use move_place::{
     GOAL_SEGMENTS, HOME_CLEARANCE, HomeRule, MovePlace, MovePlaceRun, Plan, SEGMENTS,
     SegmentReport, UPRIGHT_POSTURE, VERTICAL_SEGMENTS, gripper_down, upright_home,
 };
-pub use outline::{Outline, Plane, tree};
+pub use outline::{MAX_OUTLINE_BYTES, MAX_OUTLINE_POINTS, Outline, Plane, tree};
 pub use summary::{
     ErrorTable, GoalError, MovePlaceSummary, SegmentEnd, SegmentTable, stop_message,
 };
@@ -25,8 +25,8 @@ pub use trace::{
 
 use crate::control::{
     CartesianLine, Controller, DampedLeastSquares, Damping, Finish, IkFollower, JointMove, Method,
-    Outcome, Polyline, Reference, ResolvedRate, Settings, Step, StepSize, StraightLine,
-    TransposeJacobian, whole_ticks,
+    Outcome, Polyline, QUINTIC_PEAK_VELOCITY, Reference, ResolvedRate, Settings, Step, StepSize,
+    StraightLine, TransposeJacobian, whole_ticks,
 };
 use crate::{Error, Joints, Pose, Result, Robot, wrap_angle};
 
@@ -356,6 +356,70 @@ pub(crate) fn next_step(run: &mut impl TaskRun) -> Option<TaskStep> {
     }
 }
 
+/// The ticks `motion` takes from `q` at the least, and why (the settings it depends on), by
+/// the timing its controller uses: a joint move's QUINTIC_PEAK_VELOCITY·max|Δq|/v_max, a
+/// line's or path's duration at its speed, over dt. A fixed goal of a Jacobian method is
+/// counted as the joint move to its configuration.
+fn estimated_ticks(robot: &Robot, s: &Settings, q: &Joints, motion: &Motion) -> (f64, String) {
+    let dt = s.dt;
+    match motion {
+        Motion::Configuration(target) | Motion::Direct(target, _) => {
+            let turn = (nearest_turn(target, q, robot) - q).amax();
+            let v = s.safety.max_joint_speed;
+            let ticks = QUINTIC_PEAK_VELOCITY * turn / v / dt;
+            (
+                ticks,
+                format!("dt = {dt} s and max joint speed = {v} rad/s"),
+            )
+        }
+        Motion::Line { from, to, speed } => {
+            let duration = StraightLine::new(from, to, *speed, 10.0 * speed)
+                .map_or(f64::INFINITY, |line| line.duration());
+            (
+                duration / dt,
+                format!("dt = {dt} s and tool speed = {speed} m/s"),
+            )
+        }
+        Motion::Path(path) => (
+            path.end_time() / dt,
+            format!("dt = {dt} s and tool speed = {} m/s", path.speed()),
+        ),
+    }
+}
+
+/// Refuses `motions` from `q0` when they would take more than `settings.max_task_steps` ticks,
+/// naming the longest segment; the arm is taken to reach each configuration it is sent to.
+fn check_length(
+    robot: &Robot,
+    settings: &Settings,
+    q0: &Joints,
+    motions: &[Motion],
+    names: &'static [&'static str],
+) -> Result<()> {
+    let (mut q, mut total, mut longest) = (*q0, 0.0, (0.0, 0, String::new()));
+    for (i, motion) in motions.iter().enumerate() {
+        let (ticks, cause) = estimated_ticks(robot, settings, &q, motion);
+        total += ticks;
+        if ticks >= longest.0 {
+            longest = (ticks, i, cause);
+        }
+        if let Motion::Configuration(target) | Motion::Direct(target, _) = motion {
+            q = nearest_turn(target, &q, robot);
+        }
+    }
+    let cap = settings.max_task_steps;
+    if total <= cap as f64 {
+        return Ok(());
+    }
+    Err(Error::TooManySteps {
+        ticks: total,
+        cap,
+        segment: names.get(longest.1).copied().unwrap_or("a segment"),
+        segment_ticks: longest.0,
+        cause: longest.2,
+    })
+}
+
 /// The segments of a task run one after the other, each from where the last one ended.
 pub(crate) struct Runner {
     robot: Robot,
@@ -368,17 +432,24 @@ pub(crate) struct Runner {
     t: f64,
     segment_start: f64,
     start_error: Option<(usize, Error)>,
+    /// Ticks yielded, over every segment.
+    steps: usize,
+    /// The last step, whose errors a segment stopped by the task's budget ends with.
+    last: Option<Step>,
 }
 
 impl Runner {
-    /// Starts the first of `motions` at `q0`.
+    /// Starts the first of `motions` (the segments `names`) at `q0`, after checking that they
+    /// fit in `settings.max_task_steps`.
     pub(crate) fn new(
         robot: &Robot,
         method: Method,
         settings: &Settings,
         q0: &Joints,
         motions: Vec<Motion>,
+        names: &'static [&'static str],
     ) -> Result<Self> {
+        check_length(robot, settings, q0, &motions, names)?;
         let first = match motions.first() {
             Some(m) => start_segment(robot, method, settings, q0, m)?,
             None => {
@@ -398,6 +469,8 @@ impl Runner {
             t: 0.0,
             segment_start: 0.0,
             start_error: None,
+            steps: 0,
+            last: None,
         })
     }
 
@@ -414,21 +487,28 @@ impl Runner {
     /// The next tick, or the end of a segment; `None` once the run is over.
     pub(crate) fn next(&mut self) -> Option<Event> {
         let current = self.current.as_mut()?;
-        if let Some(mut step) = current.next() {
+        let within_budget = self.steps < self.settings.max_task_steps;
+        if let Some(mut step) = current.next().filter(|_| within_budget) {
             step.t += self.segment_start;
             self.q = step.q;
             self.t = step.t;
+            self.steps += 1;
+            self.last = Some(step);
             return Some(Event::Step(TaskStep {
                 segment: self.segment,
                 step,
             }));
         }
-        let finish = current.finish().unwrap_or(Finish {
+        let spent = Finish {
             outcome: Outcome::StepBudget,
-            d_so3: f64::NAN,
-            d_r3: f64::NAN,
+            d_so3: self.last.map_or(f64::NAN, |s| s.d_so3),
+            d_r3: self.last.map_or(f64::NAN, |s| s.d_r3),
             steps: 0,
-        });
+        };
+        let finish = match current.finish() {
+            Some(f) if within_budget => f,
+            _ => spent,
+        };
         let end = Event::End {
             segment: self.segment,
             finish,

@@ -342,6 +342,7 @@ impl MovePlace {
             &self.settings,
             &plan.home,
             self.motions(&plan),
+            &SEGMENTS,
         )?;
         Ok(MovePlaceRun {
             robot: robot.clone(),

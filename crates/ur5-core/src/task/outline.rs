@@ -58,6 +58,14 @@ pub struct Outline {
     planar: bool,
 }
 
+/// The most points an outline may have: 100,000 (a tree has 25; at the default 2 mm check
+/// spacing a million points would take minutes to plan).
+pub const MAX_OUTLINE_POINTS: usize = 100_000;
+
+/// The largest CSV text of an outline (bytes): 8 MiB, room for [`MAX_OUTLINE_POINTS`] points of
+/// full-precision coordinates with comments. Readers of files stop reading beyond it.
+pub const MAX_OUTLINE_BYTES: usize = 8 << 20;
+
 impl Outline {
     /// An outline in a drawing plane from its (x, y) points.
     pub fn planar(points: &[[f64; 2]]) -> Result<Self> {
@@ -88,13 +96,28 @@ impl Outline {
                 problem: format!("{} point(s), an outline needs at least two", points.len()),
             });
         }
+        if points.len() > MAX_OUTLINE_POINTS {
+            return Err(too_many_points(points.len()));
+        }
         Ok(Self { points, planar })
     }
 
     /// Reads an outline from CSV text: one point per line, `x,y` in the drawing plane or
     /// `x,y,z` in the base frame (metres), every line the same kind; `#` starts a comment and
-    /// blank lines are skipped. Errors name the 1-based line.
+    /// blank lines are skipped; a UTF-8 byte-order mark at the start is skipped too. Errors name
+    /// the 1-based line; a text over [`MAX_OUTLINE_BYTES`] or with more than
+    /// [`MAX_OUTLINE_POINTS`] points is refused.
     pub fn from_csv_str(text: &str) -> Result<Self> {
+        if text.len() > MAX_OUTLINE_BYTES {
+            return Err(Error::Outline {
+                line: None,
+                problem: format!(
+                    "the text is over {} MiB, the largest outline accepted",
+                    MAX_OUTLINE_BYTES >> 20
+                ),
+            });
+        }
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let mut points = Vec::new();
         let mut arity = None;
         for (n, raw) in text.lines().enumerate() {
@@ -125,6 +148,9 @@ impl Outline {
                     )));
                 }
                 _ => arity = Some(values.len()),
+            }
+            if points.len() == MAX_OUTLINE_POINTS {
+                return Err(too_many_points(MAX_OUTLINE_POINTS + 1));
             }
             points.push(Vector3::new(
                 values[0],
@@ -231,5 +257,13 @@ pub fn tree() -> Outline {
             .map(|p| Vector3::new(p[0], p[1], 0.0))
             .collect(),
         planar: true,
+    }
+}
+
+/// The error of an outline with `count` points, over [`MAX_OUTLINE_POINTS`].
+fn too_many_points(count: usize) -> Error {
+    Error::Outline {
+        line: None,
+        problem: format!("{count} points or more, at most {MAX_OUTLINE_POINTS} are accepted"),
     }
 }

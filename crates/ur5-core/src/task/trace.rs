@@ -372,7 +372,14 @@ impl Trace {
             },
             Motion::Configuration(plan.home),
         ];
-        let runner = Runner::new(robot, self.method, &self.settings, &plan.home, motions)?;
+        let runner = Runner::new(
+            robot,
+            self.method,
+            &self.settings,
+            &plan.home,
+            motions,
+            &TRACE_SEGMENTS,
+        )?;
         Ok(TraceRun {
             plan,
             runner,
