@@ -319,10 +319,10 @@ def test_ik_nearest_and_reference(robot):
     nearest = robot.ik_nearest(pose, shifted)
     assert nearest is not None
     np.testing.assert_allclose(nearest.q, shifted, rtol=0, atol=1e-8)
-    reference = robot.ik_reference(pose)
-    assert reference is not None
-    assert (reference.elbow, reference.shoulder) == ("up", "right")
-    assert reference in robot.ik(pose)
+    course = robot.ik_course(pose)
+    assert course is not None
+    assert (course.elbow, course.shoulder) == ("up", "right")
+    assert course in robot.ik(pose)
 
 
 @pytest.mark.parametrize("n", [9, 600])  # 600 poses run on all cores
@@ -345,7 +345,7 @@ def test_ik_unreachable(robot):
     reason = robot.ik_reason(UNREACHABLE)
     assert isinstance(reason, str) and reason
     assert robot.ik_nearest(UNREACHABLE, Q_GENERIC) is None
-    assert robot.ik_reference(UNREACHABLE) is None
+    assert robot.ik_course(UNREACHABLE) is None
     # Wrist centre on the base axis.
     on_axis = np.eye(4)
     on_axis[2, 3] = 0.5
@@ -512,7 +512,7 @@ BAD_INPUTS = {
     "ik last row": (lambda: _robot.ik(BAD_LAST_ROW), "pose"),
     "ik q6_preferred nan": (lambda: _robot.ik(np.eye(4), q6_preferred=np.nan), "q6_preferred"),
     "ik_reason bad": (lambda: _robot.ik_reason(BAD_ROTATION), "pose"),
-    "ik_reference bad": (lambda: _robot.ik_reference(np.zeros((4, 4))), "pose"),
+    "ik_course bad": (lambda: _robot.ik_course(np.zeros((4, 4))), "pose"),
     "ik_nearest bad pose": (lambda: _robot.ik_nearest(BAD_ROTATION, np.zeros(6)), "pose"),
     "ik_nearest current inf": (
         lambda: _robot.ik_nearest(np.eye(4), [0, 0, np.inf, 0, 0, 0]),

@@ -201,18 +201,66 @@ fn unreachable_poses_give_an_empty_set_and_a_reason() {
     assert!(reason.to_string().contains("base axis"), "{reason}");
 }
 
+/// Every solution's forward kinematics (the product of exponentials) is within 1e-9 of `pose`
+/// in both metrics.
+fn assert_exact(robot: &Robot, pose: &Pose, solutions: &ur5_core::IkSolutions) {
+    for s in solutions {
+        assert!(s.q.iter().all(|x| x.is_finite()), "{s:?}");
+        let (d_so3, d_r3) = pose_distance(&robot.fk_poe(&s.q), pose);
+        assert!(d_so3 <= 1e-9 && d_r3 <= 1e-9, "{s:?}: {d_so3:e} {d_r3:e}");
+    }
+}
+
 #[test]
 fn boundary_poses_give_finite_answers() {
     let robot = Robot::ur5();
-    // Arm stretched (q3 = 0), wrist centre exactly d4 from the base axis, and both at once.
+    // Arm stretched (q3 = 0), wrist centre exactly d4 from the base axis, and both at once;
+    // the second with the wrist singular too.
     for q in [
         Joints::new(0.3, -0.4, 0.0, 0.5, 1.0, 0.2),
         Joints::new(0.3, -0.4, 0.0, -0.4, 0.0, 0.2),
         Joints::new(0.0, -FRAC_PI_2, 0.0, -FRAC_PI_2, 0.0, 0.0),
     ] {
-        let solutions = robot.ik(&robot.fk(&q), q[5]).unwrap();
-        for s in &solutions {
-            assert!(s.q.iter().all(|x| x.is_finite()), "{s:?}");
+        let pose = robot.fk(&q);
+        for preferred in [q[5], 0.0, 2.0] {
+            let solutions = robot.ik(&pose, preferred).unwrap();
+            assert!(!solutions.is_empty(), "{q:?}, q6 preferred {preferred}");
+            assert_exact(&robot, &pose, &solutions);
+        }
+    }
+}
+
+/// Regression: at the wrist singularity q₆ took the preferred value, which fixes q₂₃₄ and so
+/// wrist 1; for fk(0.3, −0.4, 0, −0.4, 0, 0.2) with q₆ preferred 0 wrist 1 then lay out of reach
+/// on every branch and no solution came back. Now q₆ moves where that brings wrist 1 into reach
+/// (step 6 of the `ik` module docs): every pose of a configuration gets an exact solution at
+/// every distance from the singularity, and near it (but not at it) no fewer than 1e-5 away.
+#[test]
+fn every_configuration_is_solved_near_the_wrist_singularity() {
+    use rand::{RngExt, SeedableRng};
+    let robot = Robot::ur5();
+    let mut rng = rand_xorshift::XorShiftRng::seed_from_u64(5);
+    let levels = [0.0, 1e-13, 1e-11, 1e-9, 1e-7, 1e-5];
+    for _ in 0..10_000 {
+        let mut q = Joints::from_fn(|_, _| rng.random_range(-PI..PI));
+        let mut counts = [0usize; 11];
+        // q5 = 0, 1e-13, −1e-13, 1e-11, −1e-11, …, 1e-5 (at 9), −1e-5 (at 10).
+        for (n, q5) in levels.iter().flat_map(|&l| [l, -l]).skip(1).enumerate() {
+            q[4] = q5;
+            let pose = robot.fk(&q);
+            let solutions = robot.ik(&pose, 0.0).unwrap();
+            assert!(
+                !solutions.is_empty(),
+                "{q:?}: {:?}",
+                solutions.unreachable()
+            );
+            assert_exact(&robot, &pose, &solutions);
+            counts[n] = solutions.len();
+        }
+        // Near the singularity but not at it (|sin q5| above WRIST_SINGULAR_TOL: ±1e-9, ±1e-7),
+        // no fewer solutions than 1e-5 away on the same side.
+        for n in 5..9 {
+            assert!(counts[n] >= counts[9 + (n + 1) % 2], "{q:?}: {counts:?}");
         }
     }
 }
@@ -278,22 +326,39 @@ fn nearest_keeps_the_current_branch_and_turn() {
     assert_eq!(robot.ik(&pose, 0.0).unwrap().nearest(&q, &tight), None);
 }
 
+/// The course project's filter read off the arm itself: the first solution whose elbow lies
+/// above the shoulder–wrist line, whose shoulder offset points right of the reach, and whose
+/// wrist 3 lies outside wrist 2 where the wrist centre is within 0.3 m of the base axis (inside
+/// beyond), all from the joint positions of `frames`.
 #[test]
-fn reference_policy_follows_its_filter() {
+fn course_policy_follows_its_filter() {
     let robot = Robot::ur5();
     let down = ur5_core::se3::exp_so3(&Vector3::new(PI, 0.0, 0.0));
-    for (x, y, dropped) in [
-        (0.25, -0.1, Wrist::Down),
-        (0.4, -0.45, Wrist::Up),
-        (-0.3, -0.45, Wrist::Up),
-    ] {
-        let goal = tool0_goal(&Pose::from_parts(Vector3::new(x, y, 0.1).into(), down));
+    let (mut near, mut far) = (0, 0);
+    for n in 0..400 {
+        let (angle, radius) = (n as f64 * 0.37, 0.152 + 0.5 * (n % 20) as f64 / 20.0);
+        let at = Vector3::new(
+            radius * angle.cos(),
+            radius * angle.sin(),
+            0.05 + 0.01 * (n % 7) as f64,
+        );
+        let goal = tool0_goal(&Pose::from_parts(at.into(), down));
         let solutions = robot.ik(&goal, 0.0).unwrap();
-        let chosen: IkSolution = solutions.reference().unwrap();
-        assert_eq!(chosen.branch.elbow, Elbow::Up);
-        assert_eq!(chosen.branch.shoulder, Shoulder::Right);
-        assert_ne!(chosen.branch.wrist, dropped);
+        let kept = |s: &&IkSolution| {
+            let wrist_centre = robot.frames(&s.q)[4].translation.vector;
+            let (shoulder, elbow, wrist) = labels_from_geometry(&robot, &s.q, 1e-6)
+                .expect("gripper-down goals off the boundaries");
+            let wrist_out = wrist == Wrist::Up;
+            let wanted_out = wrist_centre.xy().norm() < 0.3;
+            elbow == Elbow::Up && shoulder == Shoulder::Right && wrist_out == wanted_out
+        };
+        let expected = solutions.iter().find(kept).copied();
+        assert_eq!(solutions.course(), expected, "{at:?}");
+        if expected.is_some() {
+            if radius < 0.3 { near += 1 } else { far += 1 }
+        }
     }
+    assert!(near > 50 && far > 150, "{near} {far}");
 }
 
 /// DESIGN: a gripper goal becomes a tool0 goal by right-multiplying with the inverse offset, and

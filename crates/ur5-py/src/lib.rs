@@ -505,18 +505,18 @@ impl PyRobot {
         Ok(nearest.map(|inner| PyIkSolution { inner }))
     }
 
-    /// The reference project's choice among the solutions of `pose`: elbow up, shoulder right,
+    /// The course project's choice among the solutions of `pose`: elbow up, shoulder right,
     /// and wrist down within 0.3 m of the base axis (horizontal distance of the goal), wrist
     /// up beyond. None when that branch has no solution.
     #[pyo3(signature = (pose, *, q6_preferred = 0.0))]
-    fn ik_reference(
+    fn ik_course(
         &self,
         pose: &Bound<'_, PyAny>,
         q6_preferred: f64,
     ) -> PyResult<Option<PyIkSolution>> {
         Ok(self
             .ik_core(pose, q6_preferred)?
-            .reference()
+            .course()
             .map(|inner| PyIkSolution { inner }))
     }
 

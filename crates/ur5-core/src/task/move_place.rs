@@ -163,7 +163,7 @@ pub struct Plan {
 
 impl MovePlace {
     /// Validates the inputs and plans the task: IK of the four goal poses on one branch (the
-    /// reference selection where it is safe, else the safe elbow-up solution nearest the other
+    /// course selection where it is safe, else the safe elbow-up solution nearest the other
     /// goals), and home = the wrapped mean of the above-pose configurations with joint 2 turned
     /// by [`HOME_LIFT`](super::HOME_LIFT) (the direction that raises the tool) and joint 3 back by half of it.
     /// Refuses a goal that is unreachable or below the floor margin, and a home that is not at
@@ -250,7 +250,7 @@ impl MovePlace {
             }
             solutions.push(s);
         }
-        // The branch of the reference selection at above start, if it is safe at every goal.
+        // The branch of the course selection at above start, if it is safe at every goal.
         let safe_on = |branch| -> Option<[Joints; 4]> {
             let mut out = [Joints::zeros(); 4];
             for (i, s) in solutions.iter().enumerate() {
@@ -260,14 +260,14 @@ impl MovePlace {
             }
             Some(out)
         };
-        let reference = solutions[0].reference().and_then(|s| safe_on(s.branch));
+        let course = solutions[0].course().and_then(|s| safe_on(s.branch));
         let fallback = || {
             solutions[0]
                 .iter()
                 .filter(|s| s.branch.elbow == Elbow::Up)
                 .find_map(|s| safe_on(s.branch))
         };
-        reference.or_else(fallback).ok_or_else(|| Error::Unplannable {
+        course.or_else(fallback).ok_or_else(|| Error::Unplannable {
             reason: "no elbow-up branch reaches all four poses above the floor and clear of singularities".into(),
         })
     }

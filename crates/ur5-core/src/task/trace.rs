@@ -200,7 +200,7 @@ impl Trace {
     }
 
     /// One IK configuration per corner, all on one branch clear of the floor and of
-    /// singularities: the reference selection at the first corner if it works everywhere, else
+    /// singularities: the course selection at the first corner if it works everywhere, else
     /// the first elbow-up branch that does.
     fn branch(
         &self,
@@ -240,7 +240,7 @@ impl Trace {
             (bad, out)
         };
         let mut candidates: Vec<_> = solutions[0]
-            .reference()
+            .course()
             .map(|s| s.branch)
             .into_iter()
             .collect();

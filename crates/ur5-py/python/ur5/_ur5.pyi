@@ -131,10 +131,10 @@ class Robot:
         """Why ik(pose) lacks some or all branches, or None."""
     def ik_nearest(self, pose: ArrayLike, current: ArrayLike) -> Optional[IkSolution]:
         """The solution nearest to current within the joint limits, or None."""
-    def ik_reference(
+    def ik_course(
         self, pose: ArrayLike, *, q6_preferred: float = 0.0
     ) -> Optional[IkSolution]:
-        """The reference project's selection among the solutions, or None."""
+        """The course project's selection among the solutions, or None."""
     def ik_batch(
         self, poses: ArrayLike, *, q6_preferred: float = 0.0
     ) -> list[list[IkSolution]]:
