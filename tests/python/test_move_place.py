@@ -260,3 +260,25 @@ def test_runs_from_threads_agree():
         thread.join()
     for method, result in zip(METHODS, results):
         np.testing.assert_array_equal(result.q, ur5.move_place(method=method).q)
+
+
+def test_a_crawling_task_is_refused_before_it_starts():
+    # Regression: these grew the run until memory ran out.
+    with pytest.raises(ur5.Ur5Error, match="more than max task steps = 1000000"):
+        ur5.move_place(max_joint_speed=1e-6, max_steps=100)
+    with pytest.raises(ur5.Ur5Error, match="tool speed = 0.000001 m/s"):
+        ur5.trace(speed=1e-6)
+    with pytest.raises(ur5.Ur5Error, match="^max_task_steps: got 0, it must be positive"):
+        ur5.move_place(max_task_steps=0)
+
+
+def test_a_run_stops_at_its_task_tick_cap():
+    whole = ur5.move_place(method="rr").steps
+    with pytest.raises(ur5.Ur5Error) as info:
+        ur5.move_place(method="rr", max_task_steps=1)
+    estimate = float(str(info.value).split("about ")[1].split(" ticks")[0])
+    cap = math.ceil(estimate)
+    assert cap < whole
+    result = ur5.move_place(method="rr", max_task_steps=cap)
+    assert result.steps == cap and not result.converged
+    assert result.segments[-1].outcome.kind == "step_budget"

@@ -62,14 +62,19 @@ pub(crate) fn preset(name: &str, method: Method) -> PyResult<Settings> {
 
 /// `max_steps` as given: a positive integer.
 pub(crate) fn max_steps(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<usize>> {
+    step_count(obj, "max_steps")
+}
+
+/// A step budget as given, the keyword argument `keyword`: a positive integer.
+pub(crate) fn step_count(obj: Option<&Bound<'_, PyAny>>, keyword: &str) -> PyResult<Option<usize>> {
     let Some(obj) = obj else {
         return Ok(None);
     };
     match obj.extract::<i64>() {
         Ok(n) if n > 0 => Ok(Some(usize::try_from(n).unwrap_or(usize::MAX))),
-        Ok(n) => Err(error(format!("max_steps: got {n}, it must be positive"))),
+        Ok(n) => Err(error(format!("{keyword}: got {n}, it must be positive"))),
         Err(_) => Err(error(format!(
-            "max_steps: expected a positive integer (at most 2**63 - 1), got {}",
+            "{keyword}: expected a positive integer (at most 2**63 - 1), got {}",
             obj.repr()?
         ))),
     }
@@ -337,6 +342,7 @@ fn jacobian_settings(
         position_tolerance,
         rotation_tolerance,
         max_steps: max_steps(max_steps_obj)?,
+        max_task_steps: None,
         max_joint_speed,
         singularity_threshold,
         floor_margin,

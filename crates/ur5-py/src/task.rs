@@ -14,7 +14,9 @@ use ur5_core::task::{
 };
 use ur5_core::{Choice, Error, Pose, Robot};
 
-use crate::control::{PyOutcome, apply, choice, max_steps, setting_error, settings_dict};
+use crate::control::{
+    PyOutcome, apply, choice, max_steps, setting_error, settings_dict, step_count,
+};
 use crate::{array, error, pose, read, wrong_shape};
 
 /// A gripper goal: a pose (4, 4), or a position (3,) with the gripper pointing straight down.
@@ -58,7 +60,7 @@ fn task_error(e: Error) -> PyErr {
 ///
 /// Keyword options (the CLI's defaults; None keeps the preset's value): `preset` ("precise" or
 /// "course", of the method's controller, resolved-rate's for "ik"), `gain`, `dt`,
-/// `position_tolerance` (m), `rotation_tolerance` (rad), `max_steps` (per segment),
+/// `position_tolerance` (m), `rotation_tolerance` (rad), `max_steps` (per segment), `max_task_steps` (the whole task, 1,000,000: a task estimated longer is refused before it starts, a run stops there),
 /// `max_joint_speed`, `singularity_threshold`, `floor_margin` as for the controllers,
 /// `approach_height` (m, 0.10) and `line_speed` (tool speed on the vertical lines, m/s; None:
 /// 0.02 for "tj", 0.05 otherwise), `home` (how home is chosen: "average", the course
@@ -72,7 +74,7 @@ fn task_error(e: Error) -> PyErr {
 #[pyfunction]
 #[pyo3(signature = (
     start = None, target = None, method = "tj", *, preset = "precise", gain = None, dt = None,
-    position_tolerance = None, rotation_tolerance = None, max_steps = None,
+    position_tolerance = None, rotation_tolerance = None, max_steps = None, max_task_steps = None,
     max_joint_speed = None, singularity_threshold = None, floor_margin = None,
     approach_height = 0.10, line_speed = None, home = "average", free_motion = "joint-path"
 ))]
@@ -88,6 +90,7 @@ pub(crate) fn move_place(
     position_tolerance: Option<f64>,
     rotation_tolerance: Option<f64>,
     max_steps: Option<&Bound<'_, PyAny>>,
+    max_task_steps: Option<&Bound<'_, PyAny>>,
     max_joint_speed: Option<f64>,
     singularity_threshold: Option<f64>,
     floor_margin: Option<f64>,
@@ -109,6 +112,7 @@ pub(crate) fn move_place(
         position_tolerance,
         rotation_tolerance,
         max_steps: self::max_steps(max_steps)?,
+        max_task_steps: step_count(max_task_steps, "max_task_steps")?,
         max_joint_speed,
         singularity_threshold,
         floor_margin,

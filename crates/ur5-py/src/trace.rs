@@ -19,7 +19,7 @@ use ur5_core::task::{
 };
 use ur5_core::{Choice, Error, Joints, Robot};
 
-use crate::control::{PyOutcome, apply, choice, max_steps, setting_error};
+use crate::control::{PyOutcome, apply, choice, max_steps, setting_error, step_count};
 use crate::{array, error, read, vector3, wrong_shape};
 
 /// Where the outline came from: the argument named in errors.
@@ -184,7 +184,7 @@ fn trace_error(e: Error, source: Source, planar: bool) -> PyErr {
     path = None, *, shape = None, points = None, closed = None, plane = "xz", origin = None,
     scale = 1.0, method = "rr", speed = None, approach_distance = 0.05, preset = "precise",
     gain = None, dt = None, position_tolerance = None, rotation_tolerance = None,
-    max_steps = None, max_joint_speed = None, singularity_threshold = None, floor_margin = None
+    max_steps = None, max_task_steps = None, max_joint_speed = None, singularity_threshold = None, floor_margin = None
 ))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn trace(
@@ -205,6 +205,7 @@ pub(crate) fn trace(
     position_tolerance: Option<f64>,
     rotation_tolerance: Option<f64>,
     max_steps: Option<&Bound<'_, PyAny>>,
+    max_task_steps: Option<&Bound<'_, PyAny>>,
     max_joint_speed: Option<f64>,
     singularity_threshold: Option<f64>,
     floor_margin: Option<f64>,
@@ -220,6 +221,7 @@ pub(crate) fn trace(
         position_tolerance,
         rotation_tolerance,
         max_steps: self::max_steps(max_steps)?,
+        max_task_steps: step_count(max_task_steps, "max_task_steps")?,
         max_joint_speed,
         singularity_threshold,
         floor_margin,

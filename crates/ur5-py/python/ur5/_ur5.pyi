@@ -554,6 +554,7 @@ def move_place(
     position_tolerance: Optional[float] = None,
     rotation_tolerance: Optional[float] = None,
     max_steps: Optional[int] = None,
+    max_task_steps: Optional[int] = None,
     max_joint_speed: Optional[float] = None,
     singularity_threshold: Optional[float] = None,
     floor_margin: Optional[float] = None,
@@ -568,8 +569,10 @@ def move_place(
     (0.30, -0.45, 0.05) and (-0.30, -0.45, 0.05) m. home: "average" (the course project's
     lifted mean of the above-pose configurations), "upright" (facing the goals) or "best" (the
     safest of five candidates). free_motion: "joint-path" (rr, tj and dls follow the joint
-    move's tool path between configurations) or "direct" (straight for the next pose). Planning
-    errors raise Ur5Error; a run that stops on the way returns with converged False.
+    move's tool path between configurations) or "direct" (straight for the next pose).
+    max_task_steps (default 1,000,000) bounds the ticks of the whole task: a task estimated to
+    take more raises Ur5Error before any motion, a run that reaches it stops. Planning errors
+    raise Ur5Error; a run that stops on the way returns with converged False.
     """
 
 # ----------------------------------------------------------------------------------------------
@@ -762,6 +765,7 @@ def trace(
     position_tolerance: Optional[float] = None,
     rotation_tolerance: Optional[float] = None,
     max_steps: Optional[int] = None,
+    max_task_steps: Optional[int] = None,
     max_joint_speed: Optional[float] = None,
     singularity_threshold: Optional[float] = None,
     floor_margin: Optional[float] = None,
