@@ -386,6 +386,33 @@ def test_urdf_model_is_ur5_turned_about_z(robot, urdf_robot, tmp_path):
         np.testing.assert_allclose(model.fk(qs), rz(math.pi) @ robot.fk(qs), atol=1e-12)
 
 
+def test_regression_deep_urdf_crashed_python(tmp_path):
+    # The XML parser recurses once per level: 20,000 levels overflowed its stack (SIGSEGV).
+    deep = "<a>" * 20000 + "</a>" * 20000
+    with pytest.raises(ur5.Ur5Error, match=r"^xml: URDF: line 1: elements nest deeper than 64"):
+        ur5.Robot.from_urdf_str(deep)
+    path = tmp_path / "deep.urdf"
+    path.write_text("<a>" * 40000 + "</a>" * 40000)
+    assert path.stat().st_size == 280000
+    with pytest.raises(ur5.Ur5Error, match=r"^path: URDF: line 1: elements nest deeper"):
+        ur5.Robot.from_urdf(path)
+    # One level more than the limit, one element per line: named by the line that opens it.
+    with pytest.raises(ur5.Ur5Error, match=r"^xml: URDF: line 65: "):
+        ur5.Robot.from_urdf_str("<a>\n" * 65 + "</a>" * 65)
+
+
+def test_urdf_size_limit(tmp_path):
+    limit = 8 << 20
+    padded = ur5.UR5_URDF + " " * (limit + 1 - len(ur5.UR5_URDF))
+    with pytest.raises(ur5.Ur5Error, match=r"^xml: URDF: the document is larger than 8 MiB"):
+        ur5.Robot.from_urdf_str(padded)
+    assert ur5.Robot.from_urdf_str(padded[:limit]).joint_names == ur5.Robot.ur5().joint_names
+    path = tmp_path / "large.urdf"
+    path.write_text(padded)
+    with pytest.raises(ur5.Ur5Error, match=r"^path: URDF: the document is larger than 8 MiB"):
+        ur5.Robot.from_urdf(path)
+
+
 def test_urdf_model_has_no_ik(urdf_robot):
     with pytest.raises(ur5.Ur5Error, match="inverse kinematics: model `ur5` has no UR geometry"):
         urdf_robot.ik(np.eye(4))

@@ -61,6 +61,20 @@ pub enum Error {
         /// What the parser reported.
         message: String,
     },
+    /// A URDF document is larger than [`crate::urdf::MAX_URDF_BYTES`].
+    #[error("URDF: the document is larger than {} MiB ({limit} bytes), the most accepted", limit >> 20)]
+    UrdfTooLarge {
+        /// The limit, bytes.
+        limit: usize,
+    },
+    /// A URDF document nests elements deeper than [`crate::urdf::MAX_URDF_DEPTH`].
+    #[error("URDF: line {line}: elements nest deeper than {limit} levels, the most accepted")]
+    UrdfTooDeep {
+        /// The 1-based line of the first element too deep.
+        line: usize,
+        /// The limit, levels.
+        limit: usize,
+    },
     /// A link named as base or tip does not exist in the URDF.
     #[error("URDF: no link named `{link}`")]
     UnknownLink {

@@ -5,7 +5,11 @@
 //! origins up to joint i at q = 0 (URDF's rpy is Rz(yaw)·Ry(pitch)·Rx(roll)), joint i's screw
 //! is ξᵢ = (−ωᵢ × oᵢ, ωᵢ) with ωᵢ = R_g · axis and oᵢ = p_g, its link frame at q = 0 is g, and
 //! g_st(0) is the product up to the tip.
+//!
+//! A document is checked against [`MAX_URDF_BYTES`] and [`MAX_URDF_DEPTH`] before it reaches the
+//! XML parser, which recurses once per nesting level: a deep document would overflow the stack.
 
+use std::io::Read;
 use std::path::Path;
 
 use nalgebra::{Rotation3, Translation3, Vector3};
@@ -16,18 +20,42 @@ use crate::{Error, Pose, Result, Robot, Twist};
 /// The project's UR5 URDF (ROS `base_link` convention), written from the published DH values.
 pub const UR5_URDF: &str = include_str!("../urdf/ur5.urdf");
 
+/// The largest URDF document accepted (bytes): 8 MiB, hundreds of times a robot description
+/// with inline geometry. A file is read no further than this.
+pub const MAX_URDF_BYTES: usize = 8 << 20;
+
+/// The deepest nesting of XML elements accepted in a URDF document: 64 levels. URDF itself nests
+/// about five deep (`robot` > `link` > `visual` > `geometry` > `mesh`); the limit keeps the
+/// parser's recursion far from the end of any thread's stack.
+pub const MAX_URDF_DEPTH: usize = 64;
+
 impl Robot {
     /// Loads the chain from `base_link` to `tip_link` of the URDF file at `path`.
+    ///
+    /// The file is read up to [`MAX_URDF_BYTES`]; one that is larger, not UTF-8 or unreadable is
+    /// refused, as is anything [`Robot::from_urdf_str`] refuses.
     pub fn from_urdf(path: impl AsRef<Path>, base_link: &str, tip_link: &str) -> Result<Self> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| Error::UrdfParse {
+        let cannot_read = |e: &dyn std::fmt::Display| Error::UrdfParse {
             message: format!("cannot read {}: {e}", path.display()),
-        })?;
+        };
+        let mut bytes = Vec::new();
+        // One byte beyond the cap, so that a huge file (or /dev/zero) is refused, not read whole.
+        std::fs::File::open(path)
+            .and_then(|f| f.take(MAX_URDF_BYTES as u64 + 1).read_to_end(&mut bytes))
+            .map_err(|e| cannot_read(&e))?;
+        check_size(bytes.len())?;
+        let text = String::from_utf8(bytes).map_err(|e| cannot_read(&e))?;
         Self::from_urdf_str(&text, base_link, tip_link)
     }
 
     /// Loads the chain from `base_link` to `tip_link` of a URDF document.
+    ///
+    /// A document over [`MAX_URDF_BYTES`] or nesting elements deeper than [`MAX_URDF_DEPTH`] is
+    /// refused before it is parsed ([`Error::UrdfTooLarge`], [`Error::UrdfTooDeep`]).
     pub fn from_urdf_str(xml: &str, base_link: &str, tip_link: &str) -> Result<Self> {
+        check_size(xml.len())?;
+        check_depth(xml)?;
         let urdf = urdf_rs::read_from_string(xml).map_err(|e| Error::UrdfParse {
             message: e.to_string(),
         })?;
@@ -85,6 +113,81 @@ impl Robot {
             ur: None,
         })
     }
+}
+
+/// Refuses a document of `bytes` bytes when over [`MAX_URDF_BYTES`].
+fn check_size(bytes: usize) -> Result<()> {
+    if bytes > MAX_URDF_BYTES {
+        return Err(Error::UrdfTooLarge {
+            limit: MAX_URDF_BYTES,
+        });
+    }
+    Ok(())
+}
+
+/// Refuses a document whose elements nest deeper than [`MAX_URDF_DEPTH`], naming the line of
+/// the first element too deep. A plain scan without recursion: tags (with `>` inside quoted
+/// attribute values), empty-element tags, comments, CDATA sections, processing instructions and
+/// declarations. Malformed text is left for the parser to refuse.
+fn check_depth(xml: &str) -> Result<()> {
+    let bytes = xml.as_bytes();
+    let find = |from: usize, what: &str| {
+        xml.get(from..)
+            .and_then(|rest| rest.find(what))
+            .map_or(bytes.len(), |i| from + i + what.len())
+    };
+    let mut depth = 0usize;
+    let mut i = 0;
+    while let Some(offset) = bytes[i..].iter().position(|&b| b == b'<') {
+        let start = i + offset;
+        let rest = &bytes[start..];
+        i = if rest.starts_with(b"<!--") {
+            find(start + 4, "-->")
+        } else if rest.starts_with(b"<![CDATA[") {
+            find(start + 9, "]]>")
+        } else if rest.starts_with(b"<?") {
+            find(start + 2, "?>")
+        } else if rest.starts_with(b"<!") {
+            // A declaration, `[…]` holding the internal subset of a DOCTYPE.
+            let mut brackets = 0usize;
+            let end = rest.iter().enumerate().skip(2).find(|&(_, &b)| {
+                match b {
+                    b'[' => brackets += 1,
+                    b']' => brackets = brackets.saturating_sub(1),
+                    b'>' => return brackets == 0,
+                    _ => {}
+                }
+                false
+            });
+            end.map_or(bytes.len(), |(j, _)| start + j + 1)
+        } else if rest.starts_with(b"</") {
+            depth = depth.saturating_sub(1);
+            find(start + 2, ">")
+        } else {
+            let mut quote = None;
+            let end = rest.iter().enumerate().skip(1).find(|&(_, &b)| {
+                match (quote, b) {
+                    (None, b'"' | b'\'') => quote = Some(b),
+                    (Some(q), _) if q == b => quote = None,
+                    (None, b'>') => return true,
+                    _ => {}
+                }
+                false
+            });
+            let Some((j, _)) = end else { break };
+            if rest[j - 1] != b'/' {
+                depth += 1;
+                if depth > MAX_URDF_DEPTH {
+                    return Err(Error::UrdfTooDeep {
+                        line: xml[..start].matches('\n').count() + 1,
+                        limit: MAX_URDF_DEPTH,
+                    });
+                }
+            }
+            start + j + 1
+        };
+    }
+    Ok(())
 }
 
 /// The joints from `base` to `tip`, in that order.

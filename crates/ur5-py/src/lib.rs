@@ -338,8 +338,9 @@ impl PyRobot {
     /// Loads the chain from `base_link` to `tip_link` of the URDF file at `path` (str or
     /// os.PathLike). Joints must be revolute, continuous or fixed, six of them moving.
     ///
-    /// Raises Ur5Error when the file cannot be read or parsed or the chain is unusable; the
-    /// message starts with `path:` (or `base_link:` / `tip_link:` for a link the file lacks).
+    /// Raises Ur5Error when the file cannot be read or parsed, is over 8 MiB or nests elements
+    /// deeper than 64 levels, or the chain is unusable; the message starts with `path:` (or
+    /// `base_link:` / `tip_link:` for a link the file lacks).
     #[staticmethod]
     #[pyo3(signature = (path, base_link = "base_link", tip_link = "tool0"))]
     fn from_urdf(path: PathBuf, base_link: &str, tip_link: &str) -> PyResult<Self> {
@@ -351,8 +352,9 @@ impl PyRobot {
     /// Loads the chain from `base_link` to `tip_link` of a URDF document given as text
     /// (e.g. `ur5.UR5_URDF`).
     ///
-    /// Raises Ur5Error when the text cannot be parsed or the chain is unusable; the message
-    /// starts with `xml:` (or `base_link:` / `tip_link:` for a link the document lacks).
+    /// Raises Ur5Error when the text cannot be parsed, is over 8 MiB or nests elements deeper
+    /// than 64 levels, or the chain is unusable; the message starts with `xml:` (or
+    /// `base_link:` / `tip_link:` for a link the document lacks).
     #[staticmethod]
     #[pyo3(signature = (xml, base_link = "base_link", tip_link = "tool0"))]
     fn from_urdf_str(xml: &str, base_link: &str, tip_link: &str) -> PyResult<Self> {
