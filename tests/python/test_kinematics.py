@@ -386,6 +386,19 @@ def test_urdf_model_is_ur5_turned_about_z(robot, urdf_robot, tmp_path):
         np.testing.assert_allclose(model.fk(qs), rz(math.pi) @ robot.fk(qs), atol=1e-12)
 
 
+def test_regression_urdf_chain_from_base_was_refused(robot, tmp_path):
+    # `base` hangs off `base_link`: the chain runs up that fixed joint, then down to tool0, and
+    # is the DH arm in the controller's base frame.
+    path = tmp_path / "ur5.urdf"
+    path.write_text(ur5.UR5_URDF)
+    model = ur5.Robot.from_urdf(path, "base", "tool0")
+    reverse = ur5.Robot.from_urdf_str(ur5.UR5_URDF, "tool0", "base")
+    assert reverse.joint_names == robot.joint_names[::-1]
+    for q in random_q(10, 410):
+        np.testing.assert_allclose(model.fk(q), fk_dh(q), atol=1e-12)
+        np.testing.assert_allclose(reverse.fk(q[::-1]), inv(fk_dh(q)), atol=1e-12)
+
+
 def test_regression_deep_urdf_crashed_python(tmp_path):
     # The XML parser recurses once per level: 20,000 levels overflowed its stack (SIGSEGV).
     deep = "<a>" * 20000 + "</a>" * 20000

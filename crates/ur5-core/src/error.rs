@@ -81,8 +81,8 @@ pub enum Error {
         /// The missing link name.
         link: String,
     },
-    /// The tip link is not a descendant of the base link.
-    #[error("URDF: no chain of joints leads from `{base}` to `{tip}`")]
+    /// No chain of joints joins the base and tip links: they lie in separate trees.
+    #[error("URDF: no chain of joints leads from `{base}` to `{tip}`, they lie in separate trees")]
     NoChain {
         /// Base link name.
         base: String,

@@ -1,10 +1,15 @@
-//! Robot models from URDF (with urdf-rs): any serial chain of six revolute joints.
+//! Robot models from URDF (with urdf-rs): any chain of six revolute joints between two links.
 //!
-//! The chain is walked from the tip link up to the base link through each link's parent joint;
-//! fixed joints are folded into the neighbouring transforms. With g the product of the joint
-//! origins up to joint i at q = 0 (URDF's rpy is Rz(yaw)·Ry(pitch)·Rx(roll)), joint i's screw
-//! is ξᵢ = (−ωᵢ × oᵢ, ωᵢ) with ωᵢ = R_g · axis and oᵢ = p_g, its link frame at q = 0 is g, and
-//! g_st(0) is the product up to the tip.
+//! The chain runs between any two links of the tree: up from the base link to the nearest link
+//! that both descend from, then down to the tip link. Fixed joints are folded into the
+//! neighbouring transforms. A joint of origin O and axis a moves its child by
+//! g_parent_child(θ) = O · e^(â θ) (URDF's rpy is Rz(yaw)·Ry(pitch)·Rx(roll)); walked down, it
+//! is that, walked up it is the inverse e^(−â θ) · O⁻¹. With g the product of the transforms
+//! walked before joint i at q = 0, joint i's screw is ξᵢ = (−ωᵢ × oᵢ, ωᵢ) through oᵢ = p_g with
+//! ωᵢ = R_g · a walked down and ωᵢ = −R_g · a walked up (after O when down, before O⁻¹ when up),
+//! so qᵢ stays the URDF joint value, its limits unchanged. Joint i's link frame at q = 0 is the
+//! frame of the link it leads to (g after O, or after O⁻¹), and g_st(0) is the product up to
+//! the tip.
 //!
 //! A document is checked against [`MAX_URDF_BYTES`] and [`MAX_URDF_DEPTH`] before it reaches the
 //! XML parser, which recurses once per nesting level: a deep document would overflow the stack.
@@ -30,7 +35,8 @@ pub const MAX_URDF_BYTES: usize = 8 << 20;
 pub const MAX_URDF_DEPTH: usize = 64;
 
 impl Robot {
-    /// Loads the chain from `base_link` to `tip_link` of the URDF file at `path`.
+    /// Loads the chain from `base_link` to `tip_link` of the URDF file at `path`: any two links
+    /// of one tree (see the [module docs](self) for joints walked upward).
     ///
     /// The file is read up to [`MAX_URDF_BYTES`]; one that is larger, not UTF-8 or unreadable is
     /// refused, as is anything [`Robot::from_urdf_str`] refuses.
@@ -49,7 +55,8 @@ impl Robot {
         Self::from_urdf_str(&text, base_link, tip_link)
     }
 
-    /// Loads the chain from `base_link` to `tip_link` of a URDF document.
+    /// Loads the chain from `base_link` to `tip_link` of a URDF document: any two links of one
+    /// tree, e.g. `base` to `tool0` of [`UR5_URDF`] (up the fixed joint to `base_link`, then down).
     ///
     /// A document over [`MAX_URDF_BYTES`] or nesting elements deeper than [`MAX_URDF_DEPTH`] is
     /// refused before it is parsed ([`Error::UrdfTooLarge`], [`Error::UrdfTooDeep`]).
@@ -65,10 +72,18 @@ impl Robot {
         let mut link_home = Vec::with_capacity(6);
         let mut limits = Vec::with_capacity(6);
         let mut names = Vec::with_capacity(6);
-        for joint in chain {
-            g *= origin(joint)?;
+        for (joint, upward) in chain {
+            let origin = origin(joint)?;
+            if !upward {
+                g *= origin;
+            }
             let limit = match joint.joint_type {
-                urdf_rs::JointType::Fixed => continue,
+                urdf_rs::JointType::Fixed => {
+                    if upward {
+                        g *= origin.inverse();
+                    }
+                    continue;
+                }
                 urdf_rs::JointType::Revolute => revolute_limit(joint)?,
                 urdf_rs::JointType::Continuous => JointLimit {
                     lower: f64::NEG_INFINITY,
@@ -89,10 +104,14 @@ impl Robot {
                     format!("axis {:?}, it must be finite and non-zero", axis.as_slice()),
                 ));
             }
+            let sign = if upward { -1.0 } else { 1.0 };
             screws.push(Twist::revolute(
-                g.rotation * (axis / norm),
+                g.rotation * (axis * (sign / norm)),
                 g.translation.vector,
             ));
+            if upward {
+                g *= origin.inverse();
+            }
             link_home.push(g);
             limits.push(limit);
             names.push(joint.name.clone());
@@ -190,8 +209,14 @@ fn check_depth(xml: &str) -> Result<()> {
     Ok(())
 }
 
-/// The joints from `base` to `tip`, in that order.
-fn chain<'a>(urdf: &'a urdf_rs::Robot, base: &str, tip: &str) -> Result<Vec<&'a urdf_rs::Joint>> {
+/// The joints from `base` to `tip`, in that order, each with whether it is walked upward (from
+/// its child to its parent): those from `base` up to the nearest link both descend from, then
+/// those from there down to `tip`.
+fn chain<'a>(
+    urdf: &'a urdf_rs::Robot,
+    base: &str,
+    tip: &str,
+) -> Result<Vec<(&'a urdf_rs::Joint, bool)>> {
     for link in [base, tip] {
         let known = urdf.links.iter().any(|l| l.name == link)
             || urdf
@@ -214,26 +239,45 @@ fn chain<'a>(urdf: &'a urdf_rs::Robot, base: &str, tip: &str) -> Result<Vec<&'a 
             });
         }
     }
-    let mut joints = Vec::new();
-    let mut link = tip;
-    while link != base {
-        let Some(joint) = parent_joint.get(link) else {
-            return Err(Error::NoChain {
-                base: base.into(),
-                tip: tip.into(),
-            });
-        };
-        if joints.len() > urdf.joints.len() {
-            return Err(Error::NotSerial {
-                link: link.into(),
-                problem: "lies on a loop of joints",
-            });
+    // The joints from a link up to the root of its tree, nearest first.
+    let to_root = |start: &str| -> Result<Vec<&'a urdf_rs::Joint>> {
+        let mut joints = Vec::new();
+        let mut next = parent_joint.get(start).copied();
+        while let Some(joint) = next {
+            if joints.len() == urdf.joints.len() {
+                return Err(Error::NotSerial {
+                    link: joint.child.link.clone(),
+                    problem: "lies on a loop of joints",
+                });
+            }
+            joints.push(joint);
+            next = parent_joint.get(joint.parent.link.as_str()).copied();
         }
-        joints.push(*joint);
-        link = joint.parent.link.as_str();
+        Ok(joints)
+    };
+    let (up, down) = (to_root(base)?, to_root(tip)?);
+    let base_root = up.last().map_or(base, |j| j.parent.link.as_str());
+    let tip_root = down.last().map_or(tip, |j| j.parent.link.as_str());
+    if base_root != tip_root {
+        return Err(Error::NoChain {
+            base: base.into(),
+            tip: tip.into(),
+        });
     }
-    joints.reverse();
-    Ok(joints)
+    // Both lists end in the same joints, from the common ancestor up to the root: drop those.
+    let shared = up
+        .iter()
+        .rev()
+        .zip(down.iter().rev())
+        .take_while(|(a, b)| std::ptr::eq(**a, **b))
+        .count();
+    let up = &up[..up.len() - shared];
+    let down = &down[..down.len() - shared];
+    Ok(up
+        .iter()
+        .map(|&j| (j, true))
+        .chain(down.iter().rev().map(|&j| (j, false)))
+        .collect())
 }
 
 /// A joint's origin transform, refused when not finite.

@@ -5,9 +5,11 @@ mod common;
 
 use proptest::prelude::*;
 use ur5_core::frames::{base_in_base_link, to_base_link};
+use ur5_core::nalgebra::{Isometry3, Matrix4, Translation3, Unit, UnitQuaternion, Vector3};
+use ur5_core::robot::UR5_JOINT_NAMES;
 use ur5_core::se3::adjoint;
 use ur5_core::urdf::{MAX_URDF_BYTES, MAX_URDF_DEPTH, UR5_URDF};
-use ur5_core::{Error, Robot};
+use ur5_core::{Error, Joints, Robot};
 
 fn shipped() -> Robot {
     Robot::from_urdf_str(UR5_URDF, "base_link", "tool0").expect("the shipped URDF loads")
@@ -15,6 +17,62 @@ fn shipped() -> Robot {
 
 proptest! {
     #![proptest_config(common::config(2_000))]
+
+    /// Regression: the chain from `base` to `tool0` was refused ("no chain of joints leads from
+    /// `base` to `tool0`") because `base` hangs off `base_link`. Walked up the fixed joint to
+    /// `base_link` and down to `tool0`, it is the DH arm in the UR controller's base frame.
+    #[test]
+    fn regression_urdf_chain_from_base_was_refused(q in common::joints_full_range()) {
+        let robot = Robot::from_urdf_str(UR5_URDF, "base", "tool0").unwrap();
+        prop_assert!(common::max_diff(&robot.fk(&q).to_homogeneous(), &common::fk_dh(&q)) <= 1e-12);
+        prop_assert_eq!(robot.joint_names(), &UR5_JOINT_NAMES.map(String::from));
+    }
+
+    /// Moving joints walked upward: the chain from `tool0` to `base` is the inverse of the arm,
+    /// its joints in reverse order.
+    #[test]
+    fn urdf_chain_walked_up_through_moving_joints_is_the_inverse(q in common::joints_full_range()) {
+        let robot = Robot::from_urdf_str(UR5_URDF, "tool0", "base").unwrap();
+        let reversed = Joints::from_iterator(q.iter().rev().copied());
+        let inverse = common::fk_dh(&q).try_inverse().unwrap();
+        prop_assert!(common::max_diff(&robot.fk(&reversed).to_homogeneous(), &inverse) <= 1e-12);
+        let mut names = UR5_JOINT_NAMES.map(String::from);
+        names.reverse();
+        prop_assert_eq!(robot.joint_names(), &names);
+        // The link frames follow the chain: the last is `base_link` (the link the shoulder pan
+        // joint leads to walked up), the fixed joint to `base` after it.
+        let frames = robot.frames(&reversed);
+        let expected = (robot.fk(&reversed) * base_in_base_link().inverse()).to_homogeneous();
+        prop_assert!(common::max_diff(&frames[5].to_homogeneous(), &expected) <= 1e-12);
+    }
+
+    /// Between two branches of a tree, up three joints (one fixed) and down four, against the
+    /// chain product written out here: each joint's O · e^(âθ), inverted where walked upward.
+    #[test]
+    fn urdf_chain_between_branches_is_the_chain_product(q in common::joints_full_range()) {
+        let robot = Robot::from_urdf_str(&branching_tree(), "c", "g").unwrap();
+        let names: Vec<&str> = robot.joint_names().iter().map(String::as_str).collect();
+        prop_assert_eq!(names, ["j2", "j1", "j4", "j5", "j6", "j7"]);
+        let joint = |k: usize, theta: f64| {
+            let (xyz, rpy, axis) = BRANCHES[k];
+            let origin = Isometry3::from_parts(
+                Translation3::new(xyz[0], xyz[1], xyz[2]),
+                UnitQuaternion::from_euler_angles(rpy[0], rpy[1], rpy[2]),
+            );
+            let axis = Unit::new_normalize(Vector3::from(axis));
+            (origin * UnitQuaternion::from_axis_angle(&axis, theta)).to_homogeneous()
+        };
+        let inverse = |m: Matrix4<f64>| m.try_inverse().unwrap();
+        // j3 (fixed) up, j2 up, j1 up, then j4, j5, j6, j7 down.
+        let expected = inverse(joint(2, 0.0))
+            * inverse(joint(1, q[0]))
+            * inverse(joint(0, q[1]))
+            * joint(3, q[2])
+            * joint(4, q[3])
+            * joint(5, q[4])
+            * joint(6, q[5]);
+        prop_assert!(common::max_diff(&robot.fk(&q).to_homogeneous(), &expected) <= 1e-12);
+    }
 
     /// fk_urdf(q) = g_base_link_base · fk_dh(q): the same arm, its base turned by π about z.
     #[test]
@@ -26,6 +84,54 @@ proptest! {
         prop_assert!((urdf.space_jacobian(&q) - ad * built_in.space_jacobian(&q)).amax() <= 1e-12);
         prop_assert!((urdf.body_jacobian(&q) - built_in.body_jacobian(&q)).amax() <= 1e-12);
     }
+}
+
+/// Joints j1…j7 of [`branching_tree`]: origin xyz, origin rpy, axis (not normalised).
+const BRANCHES: [([f64; 3], [f64; 3], [f64; 3]); 7] = [
+    ([0.1, -0.2, 0.3], [0.3, -0.2, 1.1], [0.0, 0.0, 2.0]),
+    ([0.0, 0.25, 0.1], [-1.2, 0.4, 0.0], [1.0, 1.0, 0.0]),
+    ([0.05, 0.0, -0.1], [0.0, 1.5, -0.7], [0.0, 0.0, 1.0]),
+    ([-0.3, 0.1, 0.2], [0.9, 0.0, 0.2], [0.0, 1.0, 0.0]),
+    ([0.0, 0.0, 0.4], [0.0, -0.6, 2.5], [1.0, -2.0, 0.5]),
+    ([0.2, 0.2, 0.0], [2.0, 0.1, -0.3], [0.0, 0.0, -1.0]),
+    ([0.0, -0.1, 0.05], [-0.4, 0.8, 0.6], [3.0, 0.0, 1.0]),
+];
+
+/// A tree rooted at `r` with two branches, r → a → b → c (j1, j2 revolute, j3 fixed) and
+/// r → d → e → f → g (j4…j7 continuous), listed out of order.
+fn branching_tree() -> String {
+    let links = [
+        ("r", "a", "revolute"),
+        ("a", "b", "revolute"),
+        ("b", "c", "fixed"),
+        ("r", "d", "continuous"),
+        ("d", "e", "continuous"),
+        ("e", "f", "continuous"),
+        ("f", "g", "continuous"),
+    ];
+    let mut joints: Vec<String> = links
+        .iter()
+        .zip(BRANCHES)
+        .enumerate()
+        .map(|(k, ((parent, child, kind), (xyz, rpy, axis)))| {
+            let v = |x: [f64; 3]| format!("{} {} {}", x[0], x[1], x[2]);
+            format!(
+                r#"<joint name="j{}" type="{kind}"><parent link="{parent}"/><child link="{child}"/>
+                <origin xyz="{}" rpy="{}"/><axis xyz="{}"/>
+                <limit lower="-7" upper="7" effort="1" velocity="1"/></joint>"#,
+                k + 1,
+                v(xyz),
+                v(rpy),
+                v(axis)
+            )
+        })
+        .collect();
+    joints.reverse();
+    let links: String = ["r", "a", "b", "c", "d", "e", "f", "g"]
+        .iter()
+        .map(|l| format!(r#"<link name="{l}"/>"#))
+        .collect();
+    format!(r#"<robot name="tree">{links}{}</robot>"#, joints.concat())
 }
 
 #[test]
@@ -93,11 +199,13 @@ fn bad_urdfs_are_refused_with_the_bad_part_named() {
             "nowhere",
         ),
         (
-            UR5_URDF.into(),
-            "tool0",
-            "base_link",
+            r#"<robot name="t"><link name="a"/><link name="b"/><link name="c"/>
+            <joint name="j" type="fixed"><parent link="a"/><child link="b"/></joint></robot>"#
+                .into(),
+            "b",
+            "c",
             |e| matches!(e, Error::NoChain { .. }),
-            "tool0",
+            "separate trees",
         ),
         (
             UR5_URDF.into(),

@@ -336,7 +336,9 @@ impl PyRobot {
     }
 
     /// Loads the chain from `base_link` to `tip_link` of the URDF file at `path` (str or
-    /// os.PathLike). Joints must be revolute, continuous or fixed, six of them moving.
+    /// os.PathLike): any two links of one tree, e.g. `base` to `tool0` (up from `base` to
+    /// `base_link`, then down; a joint walked upward turns the other way, its q the URDF joint
+    /// value). Joints must be revolute, continuous or fixed, six of them moving.
     ///
     /// Raises Ur5Error when the file cannot be read or parsed, is over 8 MiB or nests elements
     /// deeper than 64 levels, or the chain is unusable; the message starts with `path:` (or
@@ -350,7 +352,7 @@ impl PyRobot {
     }
 
     /// Loads the chain from `base_link` to `tip_link` of a URDF document given as text
-    /// (e.g. `ur5.UR5_URDF`).
+    /// (e.g. `ur5.UR5_URDF`): any two links of one tree, as `from_urdf`.
     ///
     /// Raises Ur5Error when the text cannot be parsed, is over 8 MiB or nests elements deeper
     /// than 64 levels, or the chain is unusable; the message starts with `xml:` (or

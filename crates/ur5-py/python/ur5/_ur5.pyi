@@ -98,14 +98,16 @@ class Robot:
         base_link: str = "base_link",
         tip_link: str = "tool0",
     ) -> Robot:
-        """The chain from base_link to tip_link of the URDF file at path."""
+        """The chain from base_link to tip_link (any two links of one tree) of the URDF file at
+        path."""
     @staticmethod
     def from_urdf_str(
         xml: str,
         base_link: str = "base_link",
         tip_link: str = "tool0",
     ) -> Robot:
-        """The chain from base_link to tip_link of a URDF document."""
+        """The chain from base_link to tip_link (any two links of one tree) of a URDF
+        document."""
     @property
     def name(self) -> str:
         """The model's name."""
