@@ -6,7 +6,9 @@ differences of it. Twists are (v, w), linear part first.
 """
 
 import doctest
+import errno
 import math
+import re
 import threading
 
 import numpy as np
@@ -571,8 +573,6 @@ BAD_INPUTS = {
     "gripper_pose": (lambda: ur5.gripper_pose(np.eye(3)), "tool0_pose"),
     "to_base_link": (lambda: ur5.to_base_link(BAD_LAST_ROW), "pose"),
     "from_base_link": (lambda: ur5.from_base_link([[1.0]]), "pose"),
-    "urdf missing file": (lambda: ur5.Robot.from_urdf("/nonexistent/ur5.urdf"), "path: URDF: cannot read /nonexistent/ur5.urdf"),
-    "urdf directory": (lambda: ur5.Robot.from_urdf("/"), "path: URDF: cannot read /"),
     "urdf not xml": (lambda: ur5.Robot.from_urdf_str("not a urdf"), "xml: URDF"),
     "urdf empty": (lambda: ur5.Robot.from_urdf_str(""), "xml: URDF"),
     "urdf no robot": (lambda: ur5.Robot.from_urdf_str("<robot name='x'/>"), "base_link: URDF: no link named `base_link`"),
@@ -585,6 +585,73 @@ BAD_INPUTS = {
         "xml: URDF: the chain from `base_link` to `forearm_link`",
     ),
 }
+
+
+# Arrays whose dtype is not one of real numbers, each as an array and (where NumPy makes one of
+# them) as a list: a cast to float64 would drop an imaginary part or turn a date into a number.
+NOT_REAL = {
+    "complex": np.zeros(6, dtype=complex),
+    "complex64": np.ones(6, dtype=np.complex64),
+    "complex list": [1j, 0, 0, 0, 0, 0],
+    "datetime": np.zeros(6, dtype="datetime64[s]"),
+    "timedelta": np.zeros(6, dtype="timedelta64[ms]"),
+    "object": np.zeros(6, dtype=object),
+    "object list": [0.0, None, 0, 0, 0, 0],
+    "str": np.array(["0"] * 6),
+    "str list": ["0"] * 6,
+    "bytes": np.array([b"0"] * 6),
+    "record": np.zeros(6, dtype=[("x", "f8")]),
+}
+
+
+@pytest.mark.parametrize("value", NOT_REAL.values(), ids=NOT_REAL.keys())
+def test_regression_complex_and_datetime_arrays_were_accepted(robot, value):
+    # They were cast to float64, the imaginary part dropped with only a NumPy warning.
+    dtype = np.asarray(value).dtype
+    assert dtype.kind not in "biuf"
+    expected = rf"expected real numbers, got an array of dtype {re.escape(str(dtype))}$"
+    batch = np.stack([np.asarray(value)] * 2)
+    pose = np.zeros((4, 4), dtype=dtype)
+    for call, argument in [
+        (lambda: robot.fk(value), "q"),
+        (lambda: robot.fk(batch), "q"),
+        (lambda: robot.body_jacobian(value), "q"),
+        (lambda: robot.ik_nearest(np.eye(4), value), "current"),
+        (lambda: robot.ik(pose), "pose"),
+        (lambda: robot.ik_batch(pose[None]), "poses"),
+        (lambda: ur5.d_r3(np.asarray(value)[:3], [0, 0, 0]), "r"),
+        (lambda: ur5.d_so3(np.eye(3), pose[:3, :3]), "Rd"),
+    ]:
+        with pytest.raises(ur5.Ur5Error, match=f"^{argument}: {expected}"):
+            call()
+
+
+def test_real_dtypes_are_still_accepted(robot):
+    q = np.array([0.1, -0.5, 1.0, 0.2, 0.3, -0.4])
+    for dtype in [np.float16, np.float32, np.float64, np.longdouble]:
+        np.testing.assert_array_equal(robot.fk(q.astype(dtype)), robot.fk(q.astype(dtype).astype(float)))
+    for dtype in [np.int8, np.uint16, np.int64, bool]:
+        np.testing.assert_array_equal(robot.fk(np.ones(6, dtype=dtype)), robot.fk(np.ones(6)))
+    np.testing.assert_array_equal(robot.fk([1, 0, True, 0.0, 0, 0]), robot.fk([1.0, 0, 1, 0, 0, 0]))
+
+
+def test_regression_urdf_file_faults_were_value_errors(tmp_path):
+    missing = tmp_path / "missing.urdf"
+    with pytest.raises(FileNotFoundError) as info:
+        ur5.Robot.from_urdf(missing)
+    assert info.value.filename == str(missing)
+    assert info.value.errno == errno.ENOENT
+    assert not isinstance(info.value, ur5.Ur5Error)
+    with pytest.raises(IsADirectoryError) as info:
+        ur5.Robot.from_urdf(tmp_path)
+    assert info.value.filename == str(tmp_path)
+    assert info.value.errno == errno.EISDIR
+    assert not isinstance(info.value, ur5.Ur5Error)
+    # Not text: Ur5Error naming the file.
+    binary = tmp_path / "binary.urdf"
+    binary.write_bytes(b"\xff\xfe<robot/>")
+    with pytest.raises(ur5.Ur5Error, match=rf"^path: URDF: {re.escape(str(binary))}: not UTF-8"):
+        ur5.Robot.from_urdf(binary)
 
 
 @pytest.mark.parametrize("call, prefix", BAD_INPUTS.values(), ids=BAD_INPUTS.keys())

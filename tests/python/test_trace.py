@@ -232,7 +232,7 @@ TRACE_ERRORS = {
         lambda: ur5.trace(points=[0.0, 0.1]),
         "points: expected shape (N, 2) or (N, 3), got (2,)",
     ),
-    "points type": (lambda: ur5.trace(points="abc"), "points: cannot be read"),
+    "points type": (lambda: ur5.trace(points="abc"), "points: expected real numbers, got an array of dtype <U3"),
     "origin": (lambda: ur5.trace(origin=[0, -0.45]), "origin: expected shape (3,), got (2,)"),
     "origin nan": (lambda: ur5.trace(origin=[0, np.nan, 0.1]), "origin: entry 1 is NaN"),
     "negative speed": (lambda: ur5.trace(speed=-0.05), "speed: got -0.05, it must be finite"),

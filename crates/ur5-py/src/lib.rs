@@ -1,8 +1,8 @@
 //! Python binding of [`ur5_core`]: the extension module `ur5._ur5`, re-exported by the Python
 //! package `ur5` (see `python/ur5/__init__.py` and the stubs `python/ur5/_ur5.pyi`).
 //!
-//! Arrays come in as anything NumPy can turn into float64 (lists, other dtypes, strided views)
-//! and go out as fresh float64 arrays. Every invalid input raises `ur5.Ur5Error` (a
+//! Arrays come in as real numbers in anything NumPy reads as an array (lists, boolean, integer
+//! and float dtypes, strided views; other dtypes are refused) and go out as fresh float64 arrays. Every invalid input raises `ur5.Ur5Error` (a
 //! `ValueError`) whose message starts with the argument's name; batched calls name the row
 //! (`q[3]: …`) and run without the GIL.
 
@@ -13,18 +13,20 @@ mod task;
 mod trace;
 
 use std::borrow::Cow;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use numpy::ndarray::{Array, ArrayView, IxDyn};
 use numpy::{
-    AllowTypeChange, PyArray1, PyArrayDyn, PyArrayLikeDyn, PyArrayMethods, PyUntypedArrayMethods,
+    AllowTypeChange, PyArray1, PyArrayDescrMethods, PyArrayDyn, PyArrayLikeDyn, PyArrayMethods,
+    PyUntypedArray, PyUntypedArrayMethods,
 };
 use pyo3::create_exception;
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rayon::prelude::*;
 use ur5_core::nalgebra::{Matrix3, Matrix4, Vector3};
+use ur5_core::urdf::MAX_URDF_BYTES;
 use ur5_core::{Error, IkSolution, IkSolutions, Joints, Pose, Robot, check_joints, frames, se3};
 
 create_exception!(
@@ -69,13 +71,45 @@ fn urdf_error(e: Error, document: &str, base_link: &str, tip_link: &str) -> PyEr
     error(format!("{argument}: {e}"))
 }
 
+/// The OSError of a failed read of `path`: the subclass of its errno (FileNotFoundError,
+/// IsADirectoryError, PermissionError, …) with `filename` set, or the error's own without one.
+fn read_error(path: &Path, e: std::io::Error) -> PyErr {
+    let strerror = e.to_string();
+    let strerror = match strerror.find(" (os error") {
+        Some(i) => strerror[..i].to_owned(),
+        None => strerror,
+    };
+    match e.raw_os_error() {
+        // OSError(errno, strerror, filename) picks the subclass of the errno.
+        Some(errno) => PyOSError::new_err((errno, strerror, path.to_string_lossy().into_owned())),
+        None => PyErr::from(e),
+    }
+}
+
+/// The bytes of the file at `path`, at most `cap + 1` of them, so that a huge file (or
+/// /dev/zero) is refused by its reader, not read whole. A failed read raises [`read_error`].
+fn read_capped(path: &Path, cap: usize) -> PyResult<Vec<u8>> {
+    use std::io::Read;
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .and_then(|f| f.take(cap as u64 + 1).read_to_end(&mut bytes))
+        .map_err(|e| read_error(path, e))?;
+    Ok(bytes)
+}
+
 // ---------------------------------------------------------------------------------------------
 // Input
 
+/// The NumPy dtype kinds of real numbers: boolean, signed and unsigned integer, floating point.
+/// Complex numbers (whose imaginary part a cast to float64 drops), datetimes, timedeltas,
+/// objects, strings, bytes and structured records are refused.
+const REAL_KINDS: &[u8] = b"biuf";
+
 /// Calls `f` with the shape and the entries (in C order) of an array-like argument, converted
 /// to float64. A C-contiguous, aligned float64 NumPy array is copied straight from its buffer
-/// (owned); anything else (lists, other dtypes, strided views) is converted by NumPy first
-/// (borrowed when NumPy's result is contiguous).
+/// (owned); anything else (lists, other real dtypes, strided views) is converted by NumPy first
+/// (borrowed when NumPy's result is contiguous). An argument whose dtype (as NumPy reads it) is
+/// not one of real numbers raises Ur5Error naming the argument and the dtype.
 fn read_with<R>(
     obj: &Bound<'_, PyAny>,
     what: &str,
@@ -89,6 +123,28 @@ fn read_with<R>(
     {
         return f(array.shape(), Cow::Owned(data));
     }
+    let unreadable = |e: PyErr| {
+        error(format!(
+            "{what}: cannot be read as an array of floats ({e})"
+        ))
+    };
+    // NumPy's own reading first, so that a list of complex numbers is refused as an array of
+    // them would be.
+    let converted;
+    let obj = match obj.cast::<PyUntypedArray>() {
+        Ok(array) => array.clone(),
+        Err(_) => {
+            converted = numpy_asarray(obj).map_err(unreadable)?;
+            converted.clone()
+        }
+    };
+    let dtype = obj.dtype();
+    if !REAL_KINDS.contains(&dtype.kind()) {
+        return Err(error(format!(
+            "{what}: expected real numbers, got an array of dtype {}",
+            dtype.str().map_or_else(|_| "?".into(), |s| s.to_string())
+        )));
+    }
     let array: PyArrayLikeDyn<'_, f64, AllowTypeChange> = obj.extract().map_err(|e: PyErr| {
         error(format!(
             "{what}: cannot be read as an array of floats ({e})"
@@ -100,6 +156,12 @@ fn read_with<R>(
         // `iter` walks the logical (C) order whatever the strides.
         None => f(view.shape(), Cow::Owned(view.iter().copied().collect())),
     }
+}
+
+/// `numpy.asarray(obj)`: the array NumPy reads from an array-like object, dtype as found.
+fn numpy_asarray<'py>(obj: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyUntypedArray>> {
+    let asarray = obj.py().import("numpy")?.getattr("asarray")?;
+    Ok(asarray.call1((obj,))?.cast_into::<PyUntypedArray>()?)
 }
 
 /// The shape and the entries (in C order) of an array-like argument, converted to float64.
@@ -340,15 +402,30 @@ impl PyRobot {
     /// `base_link`, then down; a joint walked upward turns the other way, its q the URDF joint
     /// value). Joints must be revolute, continuous or fixed, six of them moving.
     ///
-    /// Raises Ur5Error when the file cannot be read or parsed, is over 8 MiB or nests elements
-    /// deeper than 64 levels, or the chain is unusable; the message starts with `path:` (or
-    /// `base_link:` / `tip_link:` for a link the file lacks).
+    /// Raises the OSError of its errno when the file cannot be read, with `filename` set
+    /// (FileNotFoundError when missing, IsADirectoryError for a directory); Ur5Error when it is
+    /// not UTF-8 text, cannot be parsed, is over 8 MiB or nests elements deeper than 64 levels,
+    /// or the chain is unusable; the message starts with `path:` (or `base_link:` /
+    /// `tip_link:` for a link the file lacks).
     #[staticmethod]
     #[pyo3(signature = (path, base_link = "base_link", tip_link = "tool0"))]
     fn from_urdf(path: PathBuf, base_link: &str, tip_link: &str) -> PyResult<Self> {
-        Robot::from_urdf(path, base_link, tip_link)
+        let fault = |e| urdf_error(e, "path", base_link, tip_link);
+        let bytes = read_capped(&path, MAX_URDF_BYTES)?;
+        if bytes.len() > MAX_URDF_BYTES {
+            return Err(fault(Error::UrdfTooLarge {
+                limit: MAX_URDF_BYTES,
+            }));
+        }
+        let text = String::from_utf8(bytes).map_err(|e| {
+            error(format!(
+                "path: URDF: {}: not UTF-8 text ({e})",
+                path.display()
+            ))
+        })?;
+        Robot::from_urdf_str(&text, base_link, tip_link)
             .map(|inner| Self { inner })
-            .map_err(|e| urdf_error(e, "path", base_link, tip_link))
+            .map_err(fault)
     }
 
     /// Loads the chain from `base_link` to `tip_link` of a URDF document given as text

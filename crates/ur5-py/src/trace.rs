@@ -6,7 +6,6 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use numpy::{PyArray1, PyArrayDyn};
-use pyo3::exceptions::PyOSError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use ur5_cli::TraceLog;
@@ -20,7 +19,7 @@ use ur5_core::task::{
 use ur5_core::{Choice, Error, Joints, Robot};
 
 use crate::control::{PyOutcome, apply, choice, max_steps, setting_error, step_count};
-use crate::{array, error, read, vector3, wrong_shape};
+use crate::{array, error, read, read_capped, vector3, wrong_shape};
 
 /// Where the outline came from: the argument named in errors.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -54,33 +53,9 @@ fn outline_problem(e: &Error) -> String {
 /// raises Ur5Error naming the file and the line.
 fn outline_from_file(path: &Path) -> PyResult<Outline> {
     let shown = path.display();
-    let read = || -> std::io::Result<Vec<u8>> {
-        use std::io::Read;
-        let mut bytes = Vec::new();
-        // One byte beyond the cap, so that a huge file (or /dev/zero) is refused, not read whole.
-        std::fs::File::open(path)?
-            .take(MAX_OUTLINE_BYTES as u64 + 1)
-            .read_to_end(&mut bytes)?;
-        Ok(bytes)
-    };
-    let text = match read() {
-        Ok(bytes) => String::from_utf8(bytes)
-            .map_err(|e| error(format!("path: {shown}: not UTF-8 text ({e})")))?,
-        Err(e) => {
-            let strerror = e.to_string();
-            let strerror = match strerror.find(" (os error") {
-                Some(i) => strerror[..i].to_owned(),
-                None => strerror,
-            };
-            return Err(match e.raw_os_error() {
-                // OSError(errno, strerror, filename) picks the subclass of the errno.
-                Some(errno) => {
-                    PyOSError::new_err((errno, strerror, path.to_string_lossy().into_owned()))
-                }
-                None => PyErr::from(e),
-            });
-        }
-    };
+    let bytes = read_capped(path, MAX_OUTLINE_BYTES)?;
+    let text = String::from_utf8(bytes)
+        .map_err(|e| error(format!("path: {shown}: not UTF-8 text ({e})")))?;
     Outline::from_csv_str(&text)
         .map_err(|e| error(format!("path: {shown}: {}", outline_problem(&e))))
 }

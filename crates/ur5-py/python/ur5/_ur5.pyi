@@ -1,8 +1,10 @@
 """Type stubs of the extension module ur5._ur5 (the Rust binding of ur5-core).
 
 Conventions: metres and radians; poses are 4x4 homogeneous matrices; twists and Jacobian
-columns are (v, w), linear part first. Array arguments accept anything NumPy converts to
-float64 (lists, other dtypes, strided views); array results are fresh float64 arrays.
+columns are (v, w), linear part first. Array arguments accept real numbers in anything NumPy
+reads as an array (lists, boolean, integer and float dtypes, strided views); complex, datetime,
+timedelta, object, string, bytes and structured arrays raise Ur5Error naming the argument.
+Array results are fresh float64 arrays.
 """
 
 import os
