@@ -282,6 +282,9 @@ _rr = lambda **kw: ur5.ResolvedRate(ROBOT, Q0, GOAL, **kw)  # noqa: E731
 
 BAD_INPUTS = {
     "negative gain": (lambda: _rr(gain=-1.0), "gain: got -1, it must be finite and positive"),
+    # Regression: every digit of the number was printed (about 300 of them).
+    "huge gain": (lambda: _rr(gain=-1e308), "gain: got -1e+308, it must be finite and positive"),
+    "tiny dt": (lambda: _rr(dt=-1e-300), "dt: got -1e-300, it must be"),
     "zero gain": (lambda: ur5.TransposeJacobian(ROBOT, Q0, GOAL, gain=0.0), "gain:"),
     "nan gain": (lambda: ur5.DampedLeastSquares(ROBOT, Q0, GOAL, gain=np.nan), "gain: got NaN"),
     "zero dt": (lambda: _rr(dt=0.0), "dt: got 0"),

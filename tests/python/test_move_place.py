@@ -266,7 +266,7 @@ def test_a_crawling_task_is_refused_before_it_starts():
     # Regression: these grew the run until memory ran out.
     with pytest.raises(ur5.Ur5Error, match="more than max task steps = 1000000"):
         ur5.move_place(max_joint_speed=1e-6, max_steps=100)
-    with pytest.raises(ur5.Ur5Error, match="tool speed = 0.000001 m/s"):
+    with pytest.raises(ur5.Ur5Error, match="tool speed = 1e-06 m/s"):
         ur5.trace(speed=1e-6)
     with pytest.raises(ur5.Ur5Error, match="^max_task_steps: got 0, it must be positive"):
         ur5.move_place(max_task_steps=0)

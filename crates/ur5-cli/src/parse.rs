@@ -4,6 +4,7 @@
 //! it can be shown as it is.
 
 use crate::Failure;
+use ur5_core::error::short;
 
 /// One number; `what` names it in the error. Any value `f64` parses (including `nan`, `inf`)
 /// is accepted, finiteness is checked separately.
@@ -19,7 +20,10 @@ pub fn finite(text: &str, what: &str) -> Result<f64, Failure> {
     if x.is_finite() {
         Ok(x)
     } else {
-        Err(Failure::Input(format!("{what}: {x} is not finite")))
+        Err(Failure::Input(format!(
+            "{what}: {} is not finite",
+            short(x)
+        )))
     }
 }
 
@@ -29,7 +33,10 @@ pub fn positive(text: &str, what: &str) -> Result<f64, Failure> {
     if x > 0.0 {
         Ok(x)
     } else {
-        Err(Failure::Input(format!("{what}: {x} is not positive")))
+        Err(Failure::Input(format!(
+            "{what}: {} is not positive",
+            short(x)
+        )))
     }
 }
 

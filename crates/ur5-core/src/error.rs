@@ -11,7 +11,7 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 #[non_exhaustive]
 pub enum Error {
     /// A joint value is NaN or infinite.
-    #[error("{what}: joint {joint} is {value}, joint values must be finite")]
+    #[error("{what}: joint {joint} is {}, joint values must be finite", short(*value))]
     NonFiniteJoint {
         /// The argument, e.g. `"q"`.
         what: &'static str,
@@ -21,7 +21,7 @@ pub enum Error {
         value: f64,
     },
     /// A pose entry is NaN or infinite.
-    #[error("{what}: entry ({row}, {col}) is {value}, pose entries must be finite")]
+    #[error("{what}: entry ({row}, {col}) is {}, pose entries must be finite", short(*value))]
     NonFinitePose {
         /// The argument, e.g. `"pose"`.
         what: &'static str,
@@ -128,7 +128,7 @@ pub enum Error {
         count: usize,
     },
     /// A controller or task setting is out of its range.
-    #[error("{name} is {value}, it must be {requirement}")]
+    #[error("{name} is {}, it must be {requirement}", short(*value))]
     InvalidSetting {
         /// The setting, e.g. `"gain"`.
         name: &'static str,
@@ -206,6 +206,43 @@ pub enum Error {
     },
 }
 
+/// The most significant digits [`short`] shows.
+pub const SHORT_DIGITS: usize = 6;
+
+/// A number for a message, like C's `%g`: at most [`SHORT_DIGITS`] significant digits, trailing
+/// zeros dropped, in exponent notation when the exponent is below −4 or at least
+/// [`SHORT_DIGITS`]: `0.1`, `123457`, `1.23457e+06`, `1e-300`, `NaN`, `inf`.
+///
+/// Rust's `{}` prints every digit of an `f64` (`1e308` as 309 digits); messages use this.
+pub fn short(x: f64) -> String {
+    if !x.is_finite() || x == 0.0 {
+        return format!("{x}");
+    }
+    // Rounded to the digits first, so that 999999.5 becomes 1e+06 as it does in C.
+    let scientific = format!("{x:.*e}", SHORT_DIGITS - 1);
+    let Some((mantissa, exponent)) = scientific.split_once('e') else {
+        return scientific;
+    };
+    let exponent: i32 = exponent.parse().unwrap_or(0);
+    let trim = |digits: &str| -> String {
+        if digits.contains('.') {
+            digits
+                .trim_end_matches('0')
+                .trim_end_matches('.')
+                .to_owned()
+        } else {
+            digits.to_owned()
+        }
+    };
+    if exponent < -4 || exponent >= SHORT_DIGITS as i32 {
+        let sign = if exponent < 0 { '-' } else { '+' };
+        format!("{}e{sign}{:02}", trim(mantissa), exponent.abs())
+    } else {
+        let decimals = (SHORT_DIGITS as i32 - 1 - exponent) as usize;
+        trim(&format!("{x:.decimals$}"))
+    }
+}
+
 /// "1, 2, 5": the numbers separated by commas.
 fn list(points: &[usize]) -> String {
     points
@@ -225,5 +262,83 @@ pub fn check_positive(settings: &[(&'static str, f64)]) -> Result<()> {
             requirement: "finite and positive",
         }),
         None => Ok(()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// The significant digits of a number's text: its mantissa without sign, point or leading
+    /// and trailing zeros.
+    fn significant(text: &str) -> usize {
+        let mantissa = text.split(['e', 'E']).next().unwrap_or_default();
+        let digits: String = mantissa.chars().filter(char::is_ascii_digit).collect();
+        digits.trim_start_matches('0').trim_end_matches('0').len()
+    }
+
+    proptest! {
+        /// short(x) parses back to x within half a unit of its sixth digit, in at most six
+        /// significant digits and 13 characters (`-1.23457e+100`), outside the subnormals.
+        #[test]
+        fn short_keeps_six_significant_digits(mantissa in -10.0f64..10.0, exponent in -300i32..309) {
+            let x = mantissa * 10f64.powi(exponent);
+            prop_assume!(x.is_finite() && x != 0.0);
+            let text = short(x);
+            let back: f64 = text.parse().unwrap();
+            prop_assert!((back - x).abs() <= 5e-6 * x.abs(), "{x} -> {text}");
+            prop_assert!(significant(&text) <= SHORT_DIGITS, "{x} -> {text}");
+            prop_assert!(text.len() <= 13, "{x} -> {text}");
+        }
+    }
+
+    /// Regression: `--approach-height 1e-300` and `--gain 1e308` printed about 300 digits in
+    /// the message of an invalid setting, Rust's `{}` showing every digit of an f64.
+    #[test]
+    fn regression_messages_printed_every_digit_of_extreme_numbers() {
+        for value in [
+            1e-300,
+            1e308,
+            -1e308,
+            f64::MIN_POSITIVE,
+            5e-324,
+            123456789.0,
+        ] {
+            let e = Error::InvalidSetting {
+                name: "gain",
+                value,
+                requirement: "at most 10",
+            };
+            let message = e.to_string();
+            assert!(message.len() < 50, "{message}");
+            let shown: f64 = message["gain is ".len()..]
+                .split(',')
+                .next()
+                .unwrap()
+                .parse()
+                .unwrap();
+            assert!((shown - value).abs() <= 5e-6 * value.abs(), "{message}");
+        }
+        let joint = Error::NonFiniteJoint {
+            what: "q",
+            joint: 2,
+            value: f64::NAN,
+        };
+        assert_eq!(short(f64::NAN), format!("{}", f64::NAN));
+        assert!(joint.to_string().contains(&format!("is {}", f64::NAN)));
+    }
+
+    /// Plain notation between 1e-4 and 1e6, as `%g`: the exponent decides, after rounding.
+    #[test]
+    fn short_switches_notation_where_printf_g_does() {
+        for k in -6i32..9 {
+            let x = 1.5 * 10f64.powi(k);
+            let text = short(x);
+            assert_eq!(text.contains('e'), !(-4..6).contains(&k), "{x} -> {text}");
+        }
+        // 999999.5 rounds to a seventh digit, so to 1e+06 in exponent notation.
+        assert!(short(999_999.5).contains('e'));
+        assert!(!short(999_999.4).contains('e'));
     }
 }

@@ -68,10 +68,14 @@ const AT: [f64; 11] = [
 /// π/4 − [`FRAC_PI_4`].
 const PIO4_LO: f64 = 3.061616997868383e-17;
 
-/// (sin xᵢ, cos xᵢ) of every element, for |xᵢ| ≤ [`SIN_COS_MAX`].
+/// (sin xᵢ, cos xᵢ) of every element, for |xᵢ| ≤ [`SIN_COS_MAX`]; a NaN (the lane of a branch
+/// already found unreachable) gives NaN.
 #[inline(always)]
 pub fn sin_cos<const N: usize>(x: &[f64; N]) -> ([f64; N], [f64; N]) {
-    debug_assert!(x.iter().all(|v| v.abs() <= SIN_COS_MAX), "{x:?}");
+    debug_assert!(
+        x.iter().all(|v| v.is_nan() || v.abs() <= SIN_COS_MAX),
+        "{x:?}"
+    );
     let mut s = [0.0; N];
     let mut c = [0.0; N];
     for i in 0..N {

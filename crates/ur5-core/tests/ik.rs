@@ -414,3 +414,33 @@ fn nearly_orthonormal_goal_is_solved() {
     assert_eq!(solutions.len(), 8, "{:?}", solutions.unreachable());
     assert!(solutions.iter().any(|s| same_joints(&s.q, &q, 1e-7)));
 }
+
+/// Regression: a pose at 1e308 m said "wrist 1 is NaN m from the shoulder"; it is out of reach,
+/// too far to measure, and the message says so with the arm's reach (a task adds "out of
+/// reach"). A far but measurable pose keeps its distance.
+#[test]
+fn regression_far_pose_said_wrist_1_is_nan_m_away() {
+    let robot = Robot::ur5();
+    for x in [1e308, -1e308, f64::MAX] {
+        let pose = Pose::from_parts(Vector3::new(x, 0.0, 0.0).into(), Default::default());
+        let solutions = robot.ik(&pose, 0.0).unwrap();
+        assert!(solutions.is_empty());
+        let reason = solutions.unreachable().expect("a reason").to_string();
+        assert!(
+            reason.starts_with("wrist 1 is too far from the shoulder"),
+            "{reason}"
+        );
+        assert!(
+            !reason.contains("NaN") && !reason.contains("inf"),
+            "{reason}"
+        );
+    }
+    let pose = Pose::from_parts(Vector3::new(5.0, 0.0, 0.0).into(), Default::default());
+    let reason = robot
+        .ik(&pose, 0.0)
+        .unwrap()
+        .unreachable()
+        .unwrap()
+        .to_string();
+    assert!(reason.starts_with("wrist 1 is "), "{reason}");
+}

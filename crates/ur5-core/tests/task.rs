@@ -232,8 +232,8 @@ fn a_task_longer_than_its_tick_cap_is_refused_before_it_starts() {
         task.run(&robot).err()
     };
     for (speed, dt, cause) in [
-        (1e-5, 0.008, "max joint speed = 0.00001"),
-        (1.0, 1e-7, "dt = 0.0000001"),
+        (1e-5, 0.008, "max joint speed = 1e-05"),
+        (1.0, 1e-7, "dt = 1e-07"),
     ] {
         match slow(speed, dt) {
             Some(e @ Error::TooManySteps { .. }) => {

@@ -267,7 +267,7 @@ fn a_crawling_trace_is_refused_before_it_starts() {
     trace.speed = 1e-6;
     match trace.run(&Robot::ur5()).err() {
         Some(e @ Error::TooManySteps { .. }) => {
-            assert!(e.to_string().contains("tool speed = 0.000001 m/s"), "{e}")
+            assert!(e.to_string().contains("tool speed = 1e-06 m/s"), "{e}")
         }
         other => panic!("{other:?}"),
     }

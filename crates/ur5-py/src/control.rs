@@ -35,14 +35,9 @@ pub(crate) fn setting_error(e: Error) -> PyErr {
     }
 }
 
-/// A number for a message: plain, or in exponent notation when very large or small.
+/// A number for a message: [`ur5_core::error::short`], at most six significant digits.
 pub(crate) fn number(x: f64) -> String {
-    let a = x.abs();
-    if a.is_finite() && a != 0.0 && !(1e-4..1e16).contains(&a) {
-        format!("{x:e}")
-    } else {
-        format!("{x}")
-    }
+    ur5_core::error::short(x)
 }
 
 /// The value of the named choice `T` whose word is `word`, the keyword argument `keyword`.

@@ -204,6 +204,11 @@ impl std::fmt::Display for Unreachable {
                 f,
                 "the wrist centre is {distance:.4} m from the base axis, at least {min:.4} m is needed"
             ),
+            // Beyond what f64 can measure (a pose at 1e308 m): nothing to show but the reach.
+            Self::ElbowOutOfReach { distance, min, max } if !distance.is_finite() => write!(
+                f,
+                "wrist 1 is too far from the shoulder to measure, the arm reaches {min:.4} to {max:.4} m"
+            ),
             Self::ElbowOutOfReach { distance, min, max } => write!(
                 f,
                 "wrist 1 is {distance:.4} m from the shoulder, the arm reaches {min:.4} to {max:.4} m"
@@ -220,7 +225,7 @@ impl Unreachable {
     /// [`Unreachable::ElbowOutOfReach`] for wrist 1 at (x, y) in the arm plane of `ur`.
     fn elbow_out_of_reach(ur: &UrGeometry, x: f64, y: f64) -> Self {
         Self::ElbowOutOfReach {
-            distance: (x * x + y * y).sqrt(),
+            distance: x.hypot(y),
             min: (ur.a2.abs() - ur.a3.abs()).abs(),
             max: ur.a2.abs() + ur.a3.abs(),
         }

@@ -28,6 +28,7 @@ use crate::control::{
     Outcome, Polyline, QUINTIC_PEAK_VELOCITY, Reference, ResolvedRate, Settings, Step, StepSize,
     StraightLine, TransposeJacobian, whole_ticks,
 };
+use crate::error::short;
 use crate::{Error, Joints, Pose, Result, Robot, wrap_angle};
 
 /// How the Jacobian methods move between the configurations of a task (the segments that are
@@ -369,7 +370,11 @@ fn estimated_ticks(robot: &Robot, s: &Settings, q: &Joints, motion: &Motion) -> 
             let ticks = QUINTIC_PEAK_VELOCITY * turn / v / dt;
             (
                 ticks,
-                format!("dt = {dt} s and max joint speed = {v} rad/s"),
+                format!(
+                    "dt = {} s and max joint speed = {} rad/s",
+                    short(dt),
+                    short(v)
+                ),
             )
         }
         Motion::Line { from, to, speed } => {
@@ -377,12 +382,20 @@ fn estimated_ticks(robot: &Robot, s: &Settings, q: &Joints, motion: &Motion) -> 
                 .map_or(f64::INFINITY, |line| line.duration());
             (
                 duration / dt,
-                format!("dt = {dt} s and tool speed = {speed} m/s"),
+                format!(
+                    "dt = {} s and tool speed = {} m/s",
+                    short(dt),
+                    short(*speed)
+                ),
             )
         }
         Motion::Path(path) => (
             path.end_time() / dt,
-            format!("dt = {dt} s and tool speed = {} m/s", path.speed()),
+            format!(
+                "dt = {} s and tool speed = {} m/s",
+                short(dt),
+                short(path.speed())
+            ),
         ),
     }
 }
