@@ -158,7 +158,9 @@ pub enum Error {
     },
     /// A task would take more ticks than [`crate::control::Settings::max_task_steps`].
     #[error(
-        "the task would take about {ticks:.3e} ticks, more than max task steps = {cap}: {segment} alone takes {segment_ticks:.3e} at {cause}"
+        "the task would take about {} ticks, more than max task steps = {cap}: {segment} alone takes {} at {cause}",
+        ticks_text(*.ticks),
+        ticks_text(*.segment_ticks)
     )]
     TooManySteps {
         /// The estimate for the whole task.
@@ -190,6 +192,16 @@ pub enum Error {
         /// Model name.
         model: String,
     },
+}
+
+/// A number of ticks for a message: rounded up to a whole number, in exponent notation beyond
+/// 10¹² (a crawling setting can ask for 10³⁰⁰).
+fn ticks_text(ticks: f64) -> String {
+    if ticks < 1e12 {
+        format!("{}", ticks.ceil())
+    } else {
+        format!("{ticks:.3e}")
+    }
 }
 
 /// "1, 2, 5": the numbers separated by commas.
