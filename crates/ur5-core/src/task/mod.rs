@@ -340,6 +340,9 @@ pub(crate) trait TaskRun {
 
 /// The next step of `run`, its figures told of every step and segment end on the way; `None`
 /// once the run is over.
+// Inlined into each task's `next`: as a call of its own it costs a sweep 1.3 % more
+// instructions (BENCHMARKS.md, `move_place`).
+#[inline(always)]
 pub(crate) fn next_step(run: &mut impl TaskRun) -> Option<TaskStep> {
     loop {
         match run.runner().next()? {
@@ -434,8 +437,9 @@ pub(crate) struct Runner {
     start_error: Option<(usize, Error)>,
     /// Ticks yielded, over every segment.
     steps: usize,
-    /// The last step, whose errors a segment stopped by the task's budget ends with.
-    last: Option<Step>,
+    /// The errors (d_SO3, d_R3) of the last step, which a segment stopped by the task's
+    /// budget ends with.
+    last_errors: (f64, f64),
 }
 
 impl Runner {
@@ -470,7 +474,7 @@ impl Runner {
             segment_start: 0.0,
             start_error: None,
             steps: 0,
-            last: None,
+            last_errors: (f64::NAN, f64::NAN),
         })
     }
 
@@ -493,7 +497,7 @@ impl Runner {
             self.q = step.q;
             self.t = step.t;
             self.steps += 1;
-            self.last = Some(step);
+            self.last_errors = (step.d_so3, step.d_r3);
             return Some(Event::Step(TaskStep {
                 segment: self.segment,
                 step,
@@ -501,8 +505,8 @@ impl Runner {
         }
         let spent = Finish {
             outcome: Outcome::StepBudget,
-            d_so3: self.last.map_or(f64::NAN, |s| s.d_so3),
-            d_r3: self.last.map_or(f64::NAN, |s| s.d_r3),
+            d_so3: self.last_errors.0,
+            d_r3: self.last_errors.1,
             steps: 0,
         };
         let finish = match current.finish() {
