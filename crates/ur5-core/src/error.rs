@@ -61,14 +61,28 @@ pub enum Error {
         /// What the parser reported.
         message: String,
     },
+    /// A URDF document is larger than [`crate::urdf::MAX_URDF_BYTES`].
+    #[error("URDF: the document is larger than {} MiB ({limit} bytes), the most accepted", limit >> 20)]
+    UrdfTooLarge {
+        /// The limit, bytes.
+        limit: usize,
+    },
+    /// A URDF document nests elements deeper than [`crate::urdf::MAX_URDF_DEPTH`].
+    #[error("URDF: line {line}: elements nest deeper than {limit} levels, the most accepted")]
+    UrdfTooDeep {
+        /// The 1-based line of the first element too deep.
+        line: usize,
+        /// The limit, levels.
+        limit: usize,
+    },
     /// A link named as base or tip does not exist in the URDF.
     #[error("URDF: no link named `{link}`")]
     UnknownLink {
         /// The missing link name.
         link: String,
     },
-    /// The tip link is not a descendant of the base link.
-    #[error("URDF: no chain of joints leads from `{base}` to `{tip}`")]
+    /// No chain of joints joins the base and tip links: they lie in separate trees.
+    #[error("URDF: no chain of joints leads from `{base}` to `{tip}`, they lie in separate trees")]
     NoChain {
         /// Base link name.
         base: String,
