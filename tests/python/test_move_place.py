@@ -126,9 +126,9 @@ def test_segment_reports():
     assert result.min_manipulability == min(s.min_manipulability for s in result.segments)
 
 
-def test_reference_preset_and_options():
-    result = ur5.move_place(method="rr", preset="reference")
-    assert result.converged and result.preset == "reference"
+def test_course_preset_and_options():
+    result = ur5.move_place(method="rr", preset="course")
+    assert result.converged and result.preset == "course"
     assert result.settings["gain"] == 0.2 and result.settings["position_tolerance"] == 0.02
     for error in result.errors.values():
         assert error["d_so3"] <= 0.0247
@@ -260,3 +260,25 @@ def test_runs_from_threads_agree():
         thread.join()
     for method, result in zip(METHODS, results):
         np.testing.assert_array_equal(result.q, ur5.move_place(method=method).q)
+
+
+def test_a_crawling_task_is_refused_before_it_starts():
+    # Regression: these grew the run until memory ran out.
+    with pytest.raises(ur5.Ur5Error, match="more than max task steps = 1000000"):
+        ur5.move_place(max_joint_speed=1e-6, max_steps=100)
+    with pytest.raises(ur5.Ur5Error, match="tool speed = 1e-06 m/s"):
+        ur5.trace(speed=1e-6)
+    with pytest.raises(ur5.Ur5Error, match="^max_task_steps: got 0, it must be positive"):
+        ur5.move_place(max_task_steps=0)
+
+
+def test_a_run_stops_at_its_task_tick_cap():
+    whole = ur5.move_place(method="rr").steps
+    with pytest.raises(ur5.Ur5Error) as info:
+        ur5.move_place(method="rr", max_task_steps=1)
+    estimate = float(str(info.value).split("about ")[1].split(" ticks")[0])
+    cap = math.ceil(estimate)
+    assert cap < whole
+    result = ur5.move_place(method="rr", max_task_steps=cap)
+    assert result.steps == cap and not result.converged
+    assert result.segments[-1].outcome.kind == "step_budget"

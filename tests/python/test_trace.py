@@ -155,8 +155,8 @@ def test_placement_options():
 
 
 def test_options_reach_the_task():
-    result = ur5.trace(method="dls", speed=0.1, approach_distance=0.08, preset="reference", gain=3)
-    assert result.converged and result.preset == "reference"
+    result = ur5.trace(method="dls", speed=0.1, approach_distance=0.08, preset="course", gain=3)
+    assert result.converged and result.preset == "course"
     s = result.settings
     assert (s["speed"], s["approach_distance"], s["gain"]) == (0.1, 0.08, 3.0)
     assert result.sim_time < ur5.trace(method="dls").sim_time
@@ -232,7 +232,7 @@ TRACE_ERRORS = {
         lambda: ur5.trace(points=[0.0, 0.1]),
         "points: expected shape (N, 2) or (N, 3), got (2,)",
     ),
-    "points type": (lambda: ur5.trace(points="abc"), "points: cannot be read"),
+    "points type": (lambda: ur5.trace(points="abc"), "points: expected real numbers, got an array of dtype <U3"),
     "origin": (lambda: ur5.trace(origin=[0, -0.45]), "origin: expected shape (3,), got (2,)"),
     "origin nan": (lambda: ur5.trace(origin=[0, np.nan, 0.1]), "origin: entry 1 is NaN"),
     "negative speed": (lambda: ur5.trace(speed=-0.05), "speed: got -0.05, it must be finite"),

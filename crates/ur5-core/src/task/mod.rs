@@ -7,23 +7,28 @@
 
 mod move_place;
 mod outline;
+mod summary;
 mod trace;
 
 pub use move_place::{
     GOAL_SEGMENTS, HOME_CLEARANCE, HomeRule, MovePlace, MovePlaceRun, Plan, SEGMENTS,
     SegmentReport, UPRIGHT_POSTURE, VERTICAL_SEGMENTS, gripper_down, upright_home,
 };
-pub use outline::{Outline, Plane, tree};
+pub use outline::{MAX_OUTLINE_BYTES, MAX_OUTLINE_POINTS, Outline, Plane, tree};
+pub use summary::{
+    ErrorTable, GoalError, MovePlaceSummary, SegmentEnd, SegmentTable, stop_message,
+};
 pub use trace::{
     APPROACH_DISTANCE, CHECK_SPACING, OUTLINE_SEGMENT, TRACE_SEGMENTS, TRACE_SPEED, TREE_ORIGIN,
-    Trace, TracePlan, TraceReport, TraceRun, TraceSegment,
+    Trace, TracePlan, TraceReport, TraceRun,
 };
 
 use crate::control::{
-    CartesianLine, DampedLeastSquares, Damping, Finish, IkFollower, JointMove, Method, Outcome,
-    Polyline, Reference, ResolvedRate, Settings, Step, StepSize, StraightLine, TransposeJacobian,
-    whole_ticks,
+    CartesianLine, Controller, DampedLeastSquares, Damping, Finish, IkFollower, JointMove, Method,
+    Outcome, Polyline, QUINTIC_PEAK_VELOCITY, Reference, ResolvedRate, Settings, Step, StepSize,
+    StraightLine, TransposeJacobian, whole_ticks,
 };
+use crate::error::short;
 use crate::{Error, Joints, Pose, Result, Robot, wrap_angle};
 
 /// How the Jacobian methods move between the configurations of a task (the segments that are
@@ -40,49 +45,27 @@ pub enum FreeMotion {
     Direct,
 }
 
-impl FreeMotion {
-    /// Its name on the command line: `joint-path`, `direct`.
-    pub fn as_str(&self) -> &'static str {
+impl crate::Choice for FreeMotion {
+    const WHAT: &'static str = "free motion";
+    const ALL: &'static [Self] = &[Self::JointPath, Self::Direct];
+
+    fn name(self) -> &'static str {
         match self {
             Self::JointPath => "joint-path",
             Self::Direct => "direct",
         }
     }
-}
 
-/// How the task drives the arm.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum TaskMethod {
-    /// Analytic IK: joint moves between IK solutions, Cartesian lines for the vertical segments.
-    Ik,
-    /// Resolved-rate control.
-    ResolvedRate,
-    /// Transpose-Jacobian control.
-    TransposeJacobian,
-    /// Damped least squares.
-    DampedLeastSquares,
-}
-
-impl TaskMethod {
-    /// The short name used on the command line: `ik`, `rr`, `tj`, `dls`.
-    pub fn as_str(&self) -> &'static str {
+    fn describe(self) -> &'static str {
         match self {
-            Self::Ik => "ik",
-            Self::ResolvedRate => "rr",
-            Self::TransposeJacobian => "tj",
-            Self::DampedLeastSquares => "dls",
-        }
-    }
-
-    /// The controller whose settings preset applies (resolved-rate's for `ik`).
-    pub fn control_method(&self) -> Method {
-        match self {
-            Self::Ik | Self::ResolvedRate => Method::ResolvedRate,
-            Self::TransposeJacobian => Method::TransposeJacobian,
-            Self::DampedLeastSquares => Method::DampedLeastSquares,
+            Self::JointPath => {
+                "along the joint move's tool path (keeps the branch and its clearances)"
+            }
+            Self::Direct => "straight for the next pose, as the course project did",
         }
     }
 }
+crate::choice::choice_words!(FreeMotion);
 
 /// One tick of the task: the segment it belongs to and the controller's step (time from the
 /// start of the task).
@@ -117,38 +100,7 @@ pub(crate) enum Motion {
 }
 
 /// The controller of one segment.
-pub(crate) enum Segment {
-    Joint(JointMove),
-    Line(CartesianLine),
-    Path(IkFollower<Polyline>),
-    Rr(ResolvedRate),
-    Tj(TransposeJacobian),
-    Dls(DampedLeastSquares),
-}
-
-impl Segment {
-    pub(crate) fn next(&mut self) -> Option<Step> {
-        match self {
-            Self::Joint(c) => c.next(),
-            Self::Line(c) => c.next(),
-            Self::Path(c) => c.next(),
-            Self::Rr(c) => c.next(),
-            Self::Tj(c) => c.next(),
-            Self::Dls(c) => c.next(),
-        }
-    }
-
-    pub(crate) fn finish(&self) -> Option<Finish> {
-        match self {
-            Self::Joint(c) => c.finish(),
-            Self::Line(c) => c.finish(),
-            Self::Path(c) => c.finish(),
-            Self::Rr(c) => c.finish(),
-            Self::Tj(c) => c.finish(),
-            Self::Dls(c) => c.finish(),
-        }
-    }
-}
+type Segment = Box<dyn Controller>;
 
 /// The controller that drives `motion` from `q` by `method`. Lines and paths are moving
 /// references for the Jacobian methods (transpose-Jacobian with Buss's adaptive step on them),
@@ -156,7 +108,7 @@ impl Segment {
 /// second, in rad per m).
 pub(crate) fn start_segment(
     robot: &Robot,
-    method: TaskMethod,
+    method: Method,
     settings: &Settings,
     q: &Joints,
     motion: &Motion,
@@ -167,20 +119,20 @@ pub(crate) fn start_segment(
             let q1 = nearest_turn(target, q, &robot);
             let joint_move = JointMove::new(robot.clone(), q, &q1, s)?;
             match method {
-                TaskMethod::Ik => Segment::Joint(joint_move),
+                Method::Ik => Box::new(joint_move),
                 _ => moving(robot, method, s, q, joint_move.tool_path())?,
             }
         }
         Motion::Direct(target, goal) => match method {
-            TaskMethod::Ik => {
+            Method::Ik => {
                 let q1 = nearest_turn(target, q, &robot);
-                Segment::Joint(JointMove::new(robot, q, &q1, s)?)
+                Box::new(JointMove::new(robot, q, &q1, s)?)
             }
-            TaskMethod::ResolvedRate => Segment::Rr(ResolvedRate::new(robot, q, *goal, s)?),
-            TaskMethod::TransposeJacobian => {
-                Segment::Tj(TransposeJacobian::new(robot, q, *goal, s, StepSize::Fixed)?)
+            Method::ResolvedRate => Box::new(ResolvedRate::new(robot, q, *goal, s)?),
+            Method::TransposeJacobian => {
+                Box::new(TransposeJacobian::new(robot, q, *goal, s, StepSize::Fixed)?)
             }
-            TaskMethod::DampedLeastSquares => Segment::Dls(DampedLeastSquares::new(
+            Method::DampedLeastSquares => Box::new(DampedLeastSquares::new(
                 robot,
                 q,
                 *goal,
@@ -189,9 +141,9 @@ pub(crate) fn start_segment(
             )?),
         },
         Motion::Line { from, to, speed } => match method {
-            TaskMethod::Ik => {
+            Method::Ik => {
                 let speed = followable_speed(&robot, q, to, *speed, &s);
-                Segment::Line(CartesianLine::new(robot, q, to, speed, 10.0 * speed, s)?)
+                Box::new(CartesianLine::new(robot, q, to, speed, 10.0 * speed, s)?)
             }
             _ => {
                 let line = StraightLine::new(from, to, *speed, 10.0 * speed)?;
@@ -199,9 +151,9 @@ pub(crate) fn start_segment(
             }
         },
         Motion::Path(path) => match method {
-            TaskMethod::Ik => {
+            Method::Ik => {
                 let retimed = retimed(path, s.dt)?;
-                Segment::Path(IkFollower::follow(robot, q, retimed, s)?)
+                Box::new(IkFollower::follow(robot, q, retimed, s)?)
             }
             _ => moving(robot, method, s, q, path.clone())?,
         },
@@ -275,23 +227,21 @@ fn joint_speed(
 /// A Jacobian controller following a moving reference.
 fn moving(
     robot: Robot,
-    method: TaskMethod,
+    method: Method,
     s: Settings,
     q: &Joints,
     reference: impl Reference + 'static,
 ) -> Result<Segment> {
     Ok(match method {
-        TaskMethod::Ik | TaskMethod::ResolvedRate => {
-            Segment::Rr(ResolvedRate::new(robot, q, reference, s)?)
-        }
-        TaskMethod::TransposeJacobian => Segment::Tj(TransposeJacobian::new(
+        Method::Ik | Method::ResolvedRate => Box::new(ResolvedRate::new(robot, q, reference, s)?),
+        Method::TransposeJacobian => Box::new(TransposeJacobian::new(
             robot,
             q,
             reference,
             s,
             StepSize::Adaptive,
         )?),
-        TaskMethod::DampedLeastSquares => Segment::Dls(DampedLeastSquares::new(
+        Method::DampedLeastSquares => Box::new(DampedLeastSquares::new(
             robot,
             q,
             reference,
@@ -391,6 +341,9 @@ pub(crate) trait TaskRun {
 
 /// The next step of `run`, its figures told of every step and segment end on the way; `None`
 /// once the run is over.
+// Inlined into each task's `next`: as a call of its own it costs a sweep 1.3 % more
+// instructions (BENCHMARKS.md, `move_place`).
+#[inline(always)]
 pub(crate) fn next_step(run: &mut impl TaskRun) -> Option<TaskStep> {
     loop {
         match run.runner().next()? {
@@ -407,10 +360,86 @@ pub(crate) fn next_step(run: &mut impl TaskRun) -> Option<TaskStep> {
     }
 }
 
+/// The ticks `motion` takes from `q` at the least, and why (the settings it depends on), by
+/// the timing its controller uses: a joint move's QUINTIC_PEAK_VELOCITY·max|Δq|/v_max, a
+/// line's or path's duration at its speed, over dt. A fixed goal of a Jacobian method is
+/// counted as the joint move to its configuration.
+fn estimated_ticks(robot: &Robot, s: &Settings, q: &Joints, motion: &Motion) -> (f64, String) {
+    let dt = s.dt;
+    match motion {
+        Motion::Configuration(target) | Motion::Direct(target, _) => {
+            let turn = (nearest_turn(target, q, robot) - q).amax();
+            let v = s.safety.max_joint_speed;
+            let ticks = QUINTIC_PEAK_VELOCITY * turn / v / dt;
+            (
+                ticks,
+                format!(
+                    "dt = {} s and max joint speed = {} rad/s",
+                    short(dt),
+                    short(v)
+                ),
+            )
+        }
+        Motion::Line { from, to, speed } => {
+            let duration = StraightLine::new(from, to, *speed, 10.0 * speed)
+                .map_or(f64::INFINITY, |line| line.duration());
+            (
+                duration / dt,
+                format!(
+                    "dt = {} s and tool speed = {} m/s",
+                    short(dt),
+                    short(*speed)
+                ),
+            )
+        }
+        Motion::Path(path) => (
+            path.end_time() / dt,
+            format!(
+                "dt = {} s and tool speed = {} m/s",
+                short(dt),
+                short(path.speed())
+            ),
+        ),
+    }
+}
+
+/// Refuses `motions` from `q0` when they would take more than `settings.max_task_steps` ticks,
+/// naming the longest segment; the arm is taken to reach each configuration it is sent to.
+fn check_length(
+    robot: &Robot,
+    settings: &Settings,
+    q0: &Joints,
+    motions: &[Motion],
+    names: &'static [&'static str],
+) -> Result<()> {
+    let (mut q, mut total, mut longest) = (*q0, 0.0, (0.0, 0, String::new()));
+    for (i, motion) in motions.iter().enumerate() {
+        let (ticks, cause) = estimated_ticks(robot, settings, &q, motion);
+        total += ticks;
+        if ticks >= longest.0 {
+            longest = (ticks, i, cause);
+        }
+        if let Motion::Configuration(target) | Motion::Direct(target, _) = motion {
+            q = nearest_turn(target, &q, robot);
+        }
+    }
+    let cap = settings.max_task_steps;
+    if total <= cap as f64 {
+        return Ok(());
+    }
+    Err(Error::TooManySteps {
+        ticks: total,
+        cap,
+        segment: names.get(longest.1).copied().unwrap_or("a segment"),
+        segment_ticks: longest.0,
+        cause: longest.2,
+    })
+}
+
 /// The segments of a task run one after the other, each from where the last one ended.
 pub(crate) struct Runner {
     robot: Robot,
-    method: TaskMethod,
+    method: Method,
     settings: Settings,
     motions: Vec<Motion>,
     segment: usize,
@@ -419,17 +448,25 @@ pub(crate) struct Runner {
     t: f64,
     segment_start: f64,
     start_error: Option<(usize, Error)>,
+    /// Ticks yielded, over every segment.
+    steps: usize,
+    /// The errors (d_SO3, d_R3) of the last step, which a segment stopped by the task's
+    /// budget ends with.
+    last_errors: (f64, f64),
 }
 
 impl Runner {
-    /// Starts the first of `motions` at `q0`.
+    /// Starts the first of `motions` (the segments `names`) at `q0`, after checking that they
+    /// fit in `settings.max_task_steps`.
     pub(crate) fn new(
         robot: &Robot,
-        method: TaskMethod,
+        method: Method,
         settings: &Settings,
         q0: &Joints,
         motions: Vec<Motion>,
+        names: &'static [&'static str],
     ) -> Result<Self> {
+        check_length(robot, settings, q0, &motions, names)?;
         let first = match motions.first() {
             Some(m) => start_segment(robot, method, settings, q0, m)?,
             None => {
@@ -449,6 +486,8 @@ impl Runner {
             t: 0.0,
             segment_start: 0.0,
             start_error: None,
+            steps: 0,
+            last_errors: (f64::NAN, f64::NAN),
         })
     }
 
@@ -465,21 +504,28 @@ impl Runner {
     /// The next tick, or the end of a segment; `None` once the run is over.
     pub(crate) fn next(&mut self) -> Option<Event> {
         let current = self.current.as_mut()?;
-        if let Some(mut step) = current.next() {
+        let within_budget = self.steps < self.settings.max_task_steps;
+        if let Some(mut step) = current.next().filter(|_| within_budget) {
             step.t += self.segment_start;
             self.q = step.q;
             self.t = step.t;
+            self.steps += 1;
+            self.last_errors = (step.d_so3, step.d_r3);
             return Some(Event::Step(TaskStep {
                 segment: self.segment,
                 step,
             }));
         }
-        let finish = current.finish().unwrap_or(Finish {
+        let spent = Finish {
             outcome: Outcome::StepBudget,
-            d_so3: f64::NAN,
-            d_r3: f64::NAN,
+            d_so3: self.last_errors.0,
+            d_r3: self.last_errors.1,
             steps: 0,
-        });
+        };
+        let finish = match current.finish() {
+            Some(f) if within_budget => f,
+            _ => spent,
+        };
         let end = Event::End {
             segment: self.segment,
             finish,

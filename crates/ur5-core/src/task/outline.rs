@@ -26,32 +26,29 @@ impl Plane {
             Self::Xy => [Vector3::x(), Vector3::y(), Vector3::z()],
         }
     }
+}
 
-    /// Its name on the command line: `xz`, `yz`, `xy`.
-    pub fn as_str(&self) -> &'static str {
+impl crate::Choice for Plane {
+    const WHAT: &'static str = "plane";
+    const ALL: &'static [Self] = &[Self::Xz, Self::Yz, Self::Xy];
+
+    fn name(self) -> &'static str {
         match self {
             Self::Xz => "xz",
             Self::Yz => "yz",
             Self::Xy => "xy",
         }
     }
-}
 
-impl std::str::FromStr for Plane {
-    type Err = Error;
-
-    fn from_str(s: &str) -> Result<Self> {
-        match s {
-            "xz" => Ok(Self::Xz),
-            "yz" => Ok(Self::Yz),
-            "xy" => Ok(Self::Xy),
-            _ => Err(Error::Outline {
-                line: None,
-                problem: format!("plane `{s}` is not one of xz, yz, xy"),
-            }),
+    fn describe(self) -> &'static str {
+        match self {
+            Self::Xz => "vertical, facing along base y",
+            Self::Yz => "vertical, facing along base x",
+            Self::Xy => "horizontal",
         }
     }
 }
+crate::choice::choice_words!(Plane);
 
 /// An outline: at least two finite points, either in a drawing plane (x, y in metres, placed
 /// in the base frame by [`Outline::place`]) or already in the base frame (x, y, z).
@@ -60,6 +57,14 @@ pub struct Outline {
     points: Vec<Vector3<f64>>,
     planar: bool,
 }
+
+/// The most points an outline may have: 100,000 (a tree has 25; at the default 2 mm check
+/// spacing a million points would take minutes to plan).
+pub const MAX_OUTLINE_POINTS: usize = 100_000;
+
+/// The largest CSV text of an outline (bytes): 8 MiB, room for [`MAX_OUTLINE_POINTS`] points of
+/// full-precision coordinates with comments. Readers of files stop reading beyond it.
+pub const MAX_OUTLINE_BYTES: usize = 8 << 20;
 
 impl Outline {
     /// An outline in a drawing plane from its (x, y) points.
@@ -91,13 +96,28 @@ impl Outline {
                 problem: format!("{} point(s), an outline needs at least two", points.len()),
             });
         }
+        if points.len() > MAX_OUTLINE_POINTS {
+            return Err(too_many_points(points.len()));
+        }
         Ok(Self { points, planar })
     }
 
     /// Reads an outline from CSV text: one point per line, `x,y` in the drawing plane or
     /// `x,y,z` in the base frame (metres), every line the same kind; `#` starts a comment and
-    /// blank lines are skipped. Errors name the 1-based line.
+    /// blank lines are skipped; a UTF-8 byte-order mark at the start is skipped too. Errors name
+    /// the 1-based line; a text over [`MAX_OUTLINE_BYTES`] or with more than
+    /// [`MAX_OUTLINE_POINTS`] points is refused.
     pub fn from_csv_str(text: &str) -> Result<Self> {
+        if text.len() > MAX_OUTLINE_BYTES {
+            return Err(Error::Outline {
+                line: None,
+                problem: format!(
+                    "the text is over {} MiB, the largest outline accepted",
+                    MAX_OUTLINE_BYTES >> 20
+                ),
+            });
+        }
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let mut points = Vec::new();
         let mut arity = None;
         for (n, raw) in text.lines().enumerate() {
@@ -128,6 +148,9 @@ impl Outline {
                     )));
                 }
                 _ => arity = Some(values.len()),
+            }
+            if points.len() == MAX_OUTLINE_POINTS {
+                return Err(too_many_points(MAX_OUTLINE_POINTS + 1));
             }
             points.push(Vector3::new(
                 values[0],
@@ -234,5 +257,13 @@ pub fn tree() -> Outline {
             .map(|p| Vector3::new(p[0], p[1], 0.0))
             .collect(),
         planar: true,
+    }
+}
+
+/// The error of an outline with `count` points, over [`MAX_OUTLINE_POINTS`].
+fn too_many_points(count: usize) -> Error {
+    Error::Outline {
+        line: None,
+        problem: format!("{count} points or more, at most {MAX_OUTLINE_POINTS} are accepted"),
     }
 }

@@ -10,12 +10,10 @@ use prost_reflect::{
     DescriptorPool, DynamicMessage, MessageDescriptor, ReflectMessage, Value as Field,
 };
 use serde_json::{Map, Value, json};
-use ur5_core::control::{AbortReason, Finish, Outcome};
+use ur5_core::control::{AbortReason, Finish, Method, Outcome};
 use ur5_core::frames::base_in_base_link;
 use ur5_core::nalgebra::{Quaternion, Translation3, UnitQuaternion, Vector3};
-use ur5_core::task::{
-    MovePlace, OUTLINE_SEGMENT, SEGMENTS, SegmentReport, TRACE_SEGMENTS, TaskMethod,
-};
+use ur5_core::task::{MovePlace, OUTLINE_SEGMENT, SEGMENTS, SegmentReport, TRACE_SEGMENTS};
 use ur5_core::{Joints, Pose, Robot};
 
 use super::events::outcome_level;
@@ -606,7 +604,7 @@ fn outcome_levels_follow_foxglove() {
 
 #[test]
 fn a_run_that_stops_early_is_logged_up_to_where_it_stopped() {
-    let mut task = MovePlace::new(TaskMethod::ResolvedRate);
+    let mut task = MovePlace::new(Method::ResolvedRate);
     task.settings.max_steps = 50;
     let run = MovePlaceRun::run(task);
     assert_eq!(run.reports.len(), 1);

@@ -1,8 +1,10 @@
 """Type stubs of the extension module ur5._ur5 (the Rust binding of ur5-core).
 
 Conventions: metres and radians; poses are 4x4 homogeneous matrices; twists and Jacobian
-columns are (v, w), linear part first. Array arguments accept anything NumPy converts to
-float64 (lists, other dtypes, strided views); array results are fresh float64 arrays.
+columns are (v, w), linear part first. Array arguments accept real numbers in anything NumPy
+reads as an array (lists, boolean, integer and float dtypes, strided views); complex, datetime,
+timedelta, object, string, bytes and structured arrays raise Ur5Error naming the argument.
+Array results are fresh float64 arrays.
 """
 
 import os
@@ -98,14 +100,16 @@ class Robot:
         base_link: str = "base_link",
         tip_link: str = "tool0",
     ) -> Robot:
-        """The chain from base_link to tip_link of the URDF file at path."""
+        """The chain from base_link to tip_link (any two links of one tree) of the URDF file at
+        path."""
     @staticmethod
     def from_urdf_str(
         xml: str,
         base_link: str = "base_link",
         tip_link: str = "tool0",
     ) -> Robot:
-        """The chain from base_link to tip_link of a URDF document."""
+        """The chain from base_link to tip_link (any two links of one tree) of a URDF
+        document."""
     @property
     def name(self) -> str:
         """The model's name."""
@@ -131,10 +135,10 @@ class Robot:
         """Why ik(pose) lacks some or all branches, or None."""
     def ik_nearest(self, pose: ArrayLike, current: ArrayLike) -> Optional[IkSolution]:
         """The solution nearest to current within the joint limits, or None."""
-    def ik_reference(
+    def ik_course(
         self, pose: ArrayLike, *, q6_preferred: float = 0.0
     ) -> Optional[IkSolution]:
-        """The reference project's selection among the solutions, or None."""
+        """The course project's selection among the solutions, or None."""
     def ik_batch(
         self, poses: ArrayLike, *, q6_preferred: float = 0.0
     ) -> list[list[IkSolution]]:
@@ -236,7 +240,7 @@ class Outcome:
         """The numbers of the abort reason ({} when the run did not abort)."""
     @property
     def message(self) -> str:
-        """The outcome in words: "converged", "step budget" or "aborted: <reason>"."""
+        """The outcome in words: "converged", "step budget spent" or "aborted: <reason>"."""
     @property
     def converged(self) -> bool:
         """Whether the run converged."""
@@ -255,7 +259,7 @@ class ResolvedRate:
     """Resolved-rate control towards a fixed tool0 goal: q <- q - K dt J_b^-1 xi per tick.
 
     Options left None take the preset's value: "precise" (K = 2 /s, 0.1 mm, 0.01 deg,
-    20000 steps) or "reference" (K = 0.2 /s, 2 cm, 1 deg, 200000 steps); dt 0.008 s,
+    20000 steps) or "course" (K = 0.2 /s, 2 cm, 1 deg, 200000 steps); dt 0.008 s,
     max_joint_speed 1 rad/s, singularity_threshold 0.003, floor_margin 0.01 m.
     rotation_tolerance is in radians.
     """
@@ -266,7 +270,7 @@ class ResolvedRate:
         q0: ArrayLike,
         goal: ArrayLike,
         *,
-        preset: Literal["precise", "reference"] = "precise",
+        preset: Literal["precise", "course"] = "precise",
         gain: Optional[float] = None,
         dt: Optional[float] = None,
         position_tolerance: Optional[float] = None,
@@ -293,7 +297,7 @@ class TransposeJacobian:
     """Transpose-Jacobian control towards a fixed tool0 goal: q <- q - alpha J_b^T xi per tick.
 
     step="fixed": alpha = K dt; step="adaptive": Buss's alpha = <xi, J J^T xi> / |J J^T xi|^2.
-    Presets: "precise" (K = 40 /s, 1 mm, 0.1 deg) or "reference" (K = 0.4 /s, 5 cm, 5 deg);
+    Presets: "precise" (K = 40 /s, 1 mm, 0.1 deg) or "course" (K = 0.4 /s, 5 cm, 5 deg);
     the other options as ResolvedRate.
     """
 
@@ -304,7 +308,7 @@ class TransposeJacobian:
         goal: ArrayLike,
         *,
         step: Literal["fixed", "adaptive"] = "fixed",
-        preset: Literal["precise", "reference"] = "precise",
+        preset: Literal["precise", "course"] = "precise",
         gain: Optional[float] = None,
         dt: Optional[float] = None,
         position_tolerance: Optional[float] = None,
@@ -341,7 +345,7 @@ class DampedLeastSquares:
         q0: ArrayLike,
         goal: ArrayLike,
         *,
-        preset: Literal["precise", "reference"] = "precise",
+        preset: Literal["precise", "course"] = "precise",
         gain: Optional[float] = None,
         dt: Optional[float] = None,
         position_tolerance: Optional[float] = None,
@@ -502,7 +506,7 @@ class MovePlaceResult:
     def method(self) -> Literal["ik", "rr", "tj", "dls"]:
         """The method."""
     @property
-    def preset(self) -> Literal["precise", "reference"]:
+    def preset(self) -> Literal["precise", "course"]:
         """The preset the settings started from."""
     @property
     def home_rule(self) -> Literal["average", "upright", "best"]:
@@ -548,12 +552,13 @@ def move_place(
     target: Optional[ArrayLike] = None,
     method: Literal["ik", "rr", "tj", "dls"] = "tj",
     *,
-    preset: Literal["precise", "reference"] = "precise",
+    preset: Literal["precise", "course"] = "precise",
     gain: Optional[float] = None,
     dt: Optional[float] = None,
     position_tolerance: Optional[float] = None,
     rotation_tolerance: Optional[float] = None,
     max_steps: Optional[int] = None,
+    max_task_steps: Optional[int] = None,
     max_joint_speed: Optional[float] = None,
     singularity_threshold: Optional[float] = None,
     floor_margin: Optional[float] = None,
@@ -568,8 +573,10 @@ def move_place(
     (0.30, -0.45, 0.05) and (-0.30, -0.45, 0.05) m. home: "average" (the course project's
     lifted mean of the above-pose configurations), "upright" (facing the goals) or "best" (the
     safest of five candidates). free_motion: "joint-path" (rr, tj and dls follow the joint
-    move's tool path between configurations) or "direct" (straight for the next pose). Planning
-    errors raise Ur5Error; a run that stops on the way returns with converged False.
+    move's tool path between configurations) or "direct" (straight for the next pose).
+    max_task_steps (default 1,000,000) bounds the ticks of the whole task: a task estimated to
+    take more raises Ur5Error before any motion, a run that reaches it stops. Planning errors
+    raise Ur5Error; a run that stops on the way returns with converged False.
     """
 
 # ----------------------------------------------------------------------------------------------
@@ -621,7 +628,7 @@ def sweep(
     n: int = 1000,
     seed: int = 1,
     methods: Sequence[_Method] = ("ik", "rr", "tj", "dls"),
-    preset: Literal["precise", "reference"] = "precise",
+    preset: Literal["precise", "course"] = "precise",
     home: Literal["average", "upright", "best"] = "best",
     free_motion: Literal["joint-path", "direct"] = "joint-path",
 ) -> SweepResult:
@@ -699,7 +706,7 @@ class TraceResult:
     def method(self) -> Literal["ik", "rr", "tj", "dls"]:
         """The method."""
     @property
-    def preset(self) -> Literal["precise", "reference"]:
+    def preset(self) -> Literal["precise", "course"]:
         """The preset the settings started from."""
     @property
     def settings(self) -> dict[str, float]:
@@ -756,12 +763,13 @@ def trace(
     method: Literal["ik", "rr", "tj", "dls"] = "rr",
     speed: Optional[float] = None,
     approach_distance: float = 0.05,
-    preset: Literal["precise", "reference"] = "precise",
+    preset: Literal["precise", "course"] = "precise",
     gain: Optional[float] = None,
     dt: Optional[float] = None,
     position_tolerance: Optional[float] = None,
     rotation_tolerance: Optional[float] = None,
     max_steps: Optional[int] = None,
+    max_task_steps: Optional[int] = None,
     max_joint_speed: Optional[float] = None,
     singularity_threshold: Optional[float] = None,
     floor_margin: Optional[float] = None,
