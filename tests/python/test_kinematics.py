@@ -432,11 +432,20 @@ def test_urdf_size_limit(tmp_path):
         ur5.Robot.from_urdf(path)
 
 
-def test_urdf_model_has_no_ik(urdf_robot):
-    with pytest.raises(ur5.Ur5Error, match="inverse kinematics: model `ur5` has no UR geometry"):
-        urdf_robot.ik(np.eye(4))
+def test_a_urdf_of_a_ur_arm_has_ik(urdf_robot):
+    # The URDF's chain is the UR5 in base_link: every configuration comes back by its own fk.
+    q = np.array([0.3, -1.2, 1.4, -1.8, -1.5, 0.2])
+    solutions = urdf_robot.ik(urdf_robot.fk(q))
+    assert len(solutions) == 8
+    assert min(np.abs(s.q - q).max() for s in solutions) < 1e-9
+
+
+def test_a_chain_that_is_no_ur_arm_has_no_ik():
+    stack = ur5.Robot.from_urdf_str(ur5.UR5_URDF.replace('<axis xyz="0 1 0"/>', '<axis xyz="0 0 1"/>'))
+    with pytest.raises(ur5.Ur5Error, match="inverse kinematics: model `ur5` is no UR arm"):
+        stack.ik(np.eye(4))
     with pytest.raises(ur5.Ur5Error):
-        urdf_robot.ik_batch(np.eye(4)[None])
+        stack.ik_batch(np.eye(4)[None])
 
 
 # ----------------------------------------------------------------------------------------------

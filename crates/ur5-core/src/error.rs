@@ -222,13 +222,21 @@ pub enum Error {
         /// The words allowed, quoted: `'ik', 'rr', 'tj' or 'dls'`.
         expected: String,
     },
-    /// Analytic inverse kinematics needs a robot with the UR geometry.
-    #[error(
-        "inverse kinematics: model `{model}` has no UR geometry (build it with `Robot::ur5()`)"
-    )]
+    /// A calibration file that cannot be used.
+    #[error("calibration: {key}: {problem}")]
+    Calibration {
+        /// The entry at fault (`kinematics.forearm.pitch`), or the file.
+        key: String,
+        /// What is wrong with it.
+        problem: String,
+    },
+    /// Inverse kinematics needs a chain that is a UR arm, exactly or nearly ([`crate::ik::fit`]).
+    #[error("inverse kinematics: model `{model}` is no UR arm: {reason}")]
     IkUnavailable {
         /// Model name.
         model: String,
+        /// Why its chain is not one.
+        reason: String,
     },
 }
 

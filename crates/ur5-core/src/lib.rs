@@ -28,6 +28,8 @@
 
 pub use nalgebra;
 
+pub mod calibration;
+mod chain;
 mod choice;
 pub mod control;
 pub mod error;

@@ -1,5 +1,7 @@
 //! The immutable robot model: joint screws, home poses, limits and names.
 
+use crate::calibration::Calibration;
+use crate::ik::fit::UrFit;
 use crate::{Choice, Error, Pose, Result, Twist, UrGeometry, UrModel};
 
 /// Lower and upper bound of a joint, radians.
@@ -35,6 +37,9 @@ pub struct Robot {
     pub(crate) joint_names: [String; 6],
     pub(crate) ur: Option<UrGeometry>,
     pub(crate) model: Option<UrModel>,
+    /// The UR arm fitted to the chain, or why none is near it.
+    pub(crate) fit: std::result::Result<UrFit, String>,
+    pub(crate) calibration: Option<Calibration>,
 }
 
 /// The joint names of every UR arm, as in its URDF.
@@ -99,6 +104,8 @@ impl Robot {
             joint_names: UR5_JOINT_NAMES.map(str::to_owned),
             ur: Some(geometry),
             model: None,
+            fit: UrFit::of(&screws, &frame),
+            calibration: None,
         }
     }
 
@@ -159,8 +166,26 @@ impl Robot {
         &self.joint_names
     }
 
-    /// The UR geometry, when the model has one.
+    /// The UR geometry, when the model has one: a robot built by [`Robot::ur`] or
+    /// [`Robot::from_ur_geometry`], whose kinematics take the closed forms of [`crate::ur`].
     pub fn ur_geometry(&self) -> Option<&UrGeometry> {
         self.ur.as_ref()
+    }
+
+    /// The factory calibration of a robot built by [`Robot::ur_calibrated`].
+    pub fn calibration(&self) -> Option<&Calibration> {
+        self.calibration.as_ref()
+    }
+
+    /// The UR arm fitted to the chain, when it is one exactly or nearly (a calibrated arm, a UR
+    /// URDF): what its inverse kinematics starts from ([`crate::ik::fit`]).
+    pub fn ur_fit(&self) -> Option<&UrFit> {
+        self.fit.as_ref().ok()
+    }
+
+    /// The arm's UR geometry: its own ([`Robot::ur_geometry`]) or else the fitted one
+    /// ([`Robot::ur_fit`]); `None` for a chain that is no UR arm.
+    pub fn nominal_geometry(&self) -> Option<&UrGeometry> {
+        self.ur_geometry().or(self.ur_fit().map(UrFit::geometry))
     }
 }

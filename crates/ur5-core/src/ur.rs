@@ -243,7 +243,7 @@ struct Chain {
 /// (sin qᵢ, cos qᵢ) of the six joints: batched ([`crate::trig::sin_cos`], within 4e-16 of
 /// `libm`) for joint values up to [`crate::trig::SIN_COS_MAX`], `libm` one by one beyond.
 #[inline(always)]
-fn joint_sin_cos(q: &Joints) -> ([f64; 6], [f64; 6]) {
+pub(crate) fn joint_sin_cos(q: &Joints) -> ([f64; 6], [f64; 6]) {
     let q: [f64; 6] = (*q).into();
     if q.iter().all(|x| x.abs() <= crate::trig::SIN_COS_MAX) {
         return crate::trig::sin_cos(&q);

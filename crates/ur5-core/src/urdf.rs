@@ -19,6 +19,7 @@ use std::path::Path;
 
 use nalgebra::{Rotation3, Translation3, Vector3};
 
+use crate::ik::fit::UrFit;
 use crate::robot::JointLimit;
 use crate::{Error, Pose, Result, Robot, Twist};
 
@@ -130,9 +131,11 @@ impl Robot {
             tip: tip_link.into(),
             count,
         };
+        let screws: [Twist; 6] = screws.try_into().map_err(|_| wrong_count())?;
         Ok(Self {
             name: urdf.name.clone(),
-            screws: screws.try_into().map_err(|_| wrong_count())?,
+            fit: UrFit::of(&screws, &g),
+            screws,
             link_home: link_home.try_into().map_err(|_| wrong_count())?,
             tool_home: g,
             limits: limits.try_into().map_err(|_| wrong_count())?,
@@ -140,6 +143,7 @@ impl Robot {
             joint_names: names.try_into().map_err(|_| wrong_count())?,
             ur: None,
             model: None,
+            calibration: None,
         })
     }
 }

@@ -247,7 +247,10 @@ fn invalid_input_is_refused() {
         robot.ik_nearest(&Pose::identity(), &current),
         Err(Error::NonFiniteJoint { joint: 2, .. })
     ));
-    let urdf = Robot::from_urdf_str(ur5_core::urdf::UR5_URDF, "base_link", "tool0").unwrap();
+    // A chain that is no UR arm: every joint about z.
+    let stack =
+        ur5_core::urdf::UR5_URDF.replace(r#"<axis xyz="0 1 0"/>"#, r#"<axis xyz="0 0 1"/>"#);
+    let urdf = Robot::from_urdf_str(&stack, "base_link", "tool0").unwrap();
     assert!(matches!(
         urdf.ik(&Pose::identity(), 0.0),
         Err(Error::IkUnavailable { .. })

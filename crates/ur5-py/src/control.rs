@@ -634,10 +634,10 @@ controller!(
 /// The robot of a Cartesian line, which needs analytic inverse kinematics.
 fn ik_robot(robot: &Bound<'_, PyRobot>) -> PyResult<Robot> {
     let robot = &robot.get().inner;
-    if robot.ur_geometry().is_none() {
+    if robot.ur_fit().is_none() {
         return Err(error(format!(
-            "robot: model '{}' has no analytic inverse kinematics, a CartesianLine needs \
-             Robot.ur5()",
+            "robot: model '{}' is no UR arm, a CartesianLine needs inverse kinematics \
+             (Robot.ur(...), or a URDF of a UR arm)",
             robot.name()
         )));
     }

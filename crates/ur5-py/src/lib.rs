@@ -687,10 +687,10 @@ impl PyRobot {
     }
 
     fn __repr__(&self) -> String {
-        let ik = if self.inner.ur_geometry().is_some() {
-            "analytic"
-        } else {
-            "none"
+        let ik = match self.inner.ur_fit() {
+            Some(fit) if fit.is_exact() => "analytic",
+            Some(_) => "refined",
+            None => "none",
         };
         format!("Robot(name='{}', ik='{ik}')", self.inner.name())
     }

@@ -38,6 +38,7 @@ impl UrGeometry {
                 len: 8,
                 unreachable,
                 radius,
+                unconverged: 0,
             });
         }
         // The slots returned, in order: verified, and not the same as one taken before.
@@ -69,6 +70,7 @@ impl UrGeometry {
             len,
             unreachable,
             radius,
+            unconverged: 0,
         })
     }
 }

@@ -32,6 +32,7 @@ use crate::robot::JointLimit;
 use crate::se3::validate_pose;
 use crate::{Error, Joints, Pose, Result, Robot, UrGeometry, check_joints};
 
+pub mod fit;
 mod lanes;
 pub mod scalar;
 
@@ -147,6 +148,39 @@ impl Wrist {
     }
 }
 
+impl Branch {
+    /// Every branch, in the order of [`Branch::index`].
+    pub const ALL: [Branch; 8] = {
+        let mut all = [Branch {
+            shoulder: Shoulder::Left,
+            elbow: Elbow::Up,
+            wrist: Wrist::Up,
+        }; 8];
+        let mut k = 0;
+        while k < 8 {
+            all[k] = Branch {
+                shoulder: if k & 4 == 0 {
+                    Shoulder::Left
+                } else {
+                    Shoulder::Right
+                },
+                elbow: if k & 2 == 0 { Elbow::Up } else { Elbow::Down },
+                wrist: if k & 1 == 0 { Wrist::Up } else { Wrist::Down },
+            };
+            k += 1;
+        }
+        all
+    };
+
+    /// The branch's place in [`Branch::ALL`]: 4 for a right shoulder, 2 for a lower elbow, 1 for
+    /// a lower wrist, summed.
+    pub fn index(&self) -> usize {
+        usize::from(self.shoulder == Shoulder::Right) * 4
+            + usize::from(self.elbow == Elbow::Down) * 2
+            + usize::from(self.wrist == Wrist::Down)
+    }
+}
+
 impl std::fmt::Display for Branch {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
@@ -188,6 +222,14 @@ pub enum Unreachable {
         /// Longest reach |a₂| + |a₃| (m).
         max: f64,
     },
+    /// The Newton steps of a chain near a UR arm ([`fit`]) did not reach the pose from some
+    /// analytic solution of the fitted arm ([`IkSolutions::unconverged`] names the branches).
+    NotConverged {
+        /// The largest d_SO3 to the goal where the steps stopped.
+        d_so3: f64,
+        /// The largest d_R3 to the goal where the steps stopped (m).
+        d_r3: f64,
+    },
     /// A candidate failed the forward-kinematics check (numerically too close to a boundary).
     Inaccurate {
         /// Its d_SO3 to the goal.
@@ -212,6 +254,10 @@ impl std::fmt::Display for Unreachable {
             Self::ElbowOutOfReach { distance, min, max } => write!(
                 f,
                 "wrist 1 is {distance:.4} m from the shoulder, the arm reaches {min:.4} to {max:.4} m"
+            ),
+            Self::NotConverged { d_so3, d_r3 } => write!(
+                f,
+                "the refinement on the chain stopped at d_SO3 = {d_so3:.2e}, d_R3 = {d_r3:.2e} m"
             ),
             Self::Inaccurate { d_so3, d_r3 } => write!(
                 f,
@@ -241,6 +287,8 @@ pub struct IkSolutions {
     len: usize,
     unreachable: Option<Unreachable>,
     radius: f64,
+    /// Bit [`Branch::index`] set: that branch's refinement did not converge.
+    unconverged: u8,
 }
 
 impl IkSolution {
@@ -279,6 +327,14 @@ impl IkSolutions {
     /// Why branches are missing: the first obstacle met, or `None` when none was.
     pub fn unreachable(&self) -> Option<Unreachable> {
         self.unreachable
+    }
+
+    /// The branches whose analytic solution of the fitted arm did not refine to a solution of
+    /// the chain (robots near a UR arm, [`fit`]); none for a UR arm itself.
+    pub fn unconverged(&self) -> impl Iterator<Item = Branch> + '_ {
+        Branch::ALL
+            .into_iter()
+            .filter(|b| self.unconverged & (1 << b.index()) != 0)
     }
 
     /// The solution nearest to `current` (Euclidean joint distance), each joint taken as
@@ -336,8 +392,12 @@ impl Robot {
     /// wrist branch (the flipped branch has it + π), unless wrist 1 is then out of reach (step 6
     /// of the [module docs](self)); pass the current q₆. A rotation off SO(3) within
     /// [`ORTHONORMAL_TOL`](crate::se3::ORTHONORMAL_TOL) is solved for its projection. Errors only
-    /// for invalid input: a non-finite or non-rigid pose, a non-finite `q6_preferred`, a model
-    /// without UR geometry.
+    /// for invalid input: a non-finite or non-rigid pose, a non-finite `q6_preferred`, a chain
+    /// that is no UR arm.
+    ///
+    /// A robot without a [`UrGeometry`] of its own but near one (a calibrated arm, a URDF of a UR
+    /// arm) is solved through the fitted arm of [`fit`]: refined to [`fit::REFINE_TOL`] unless
+    /// it is exact, with the branches that did not converge in [`IkSolutions::unconverged`].
     ///
     /// On an x86-64 CPU with AVX2 the same arithmetic runs compiled for AVX2 (four lanes where
     /// SSE2 has two); the answer is bit for bit the same, as no operation is fused or reordered.
@@ -361,7 +421,10 @@ impl Robot {
     /// [`Robot::ik`] for any CPU, inlined into [`Robot::ik_avx2`] to be compiled for AVX2 there.
     #[inline(always)]
     fn ik_portable(&self, pose: &Pose, q6_preferred: f64) -> Result<IkSolutions> {
-        let (ur, rigid) = self.ik_input(pose, q6_preferred)?;
+        let rigid = self.ik_input(pose, q6_preferred)?;
+        let Some(ur) = &self.ur else {
+            return Ok(self.fitted()?.ik(&rigid, q6_preferred));
+        };
         // Unless its rotation was projected, the caller's own pose is read from here on: the
         // solver's loads then need not wait for the copy's stores.
         let pose = if rigid.rotation.matrix() == pose.rotation.matrix() {
@@ -372,13 +435,10 @@ impl Robot {
         ur.ik_lanes(pose, q6_preferred)
     }
 
-    /// The checks of [`Robot::ik`]'s input: the UR geometry, and the pose with its rotation
-    /// projected onto SO(3) (the same pose where it is orthonormal to rounding).
+    /// The checks of [`Robot::ik`]'s input: the pose with its rotation projected onto SO(3)
+    /// (the same pose where it is orthonormal to rounding) and a finite `q6_preferred`.
     #[inline(always)]
-    fn ik_input(&self, pose: &Pose, q6_preferred: f64) -> Result<(&UrGeometry, Pose)> {
-        let ur = self.ur.as_ref().ok_or_else(|| Error::IkUnavailable {
-            model: self.name.clone(),
-        })?;
+    fn ik_input(&self, pose: &Pose, q6_preferred: f64) -> Result<Pose> {
         // Solve for the nearest rigid pose, so that a rotation off SO(3) by rounding still verifies.
         let rigid = validate_pose(pose, "pose")?;
         if !q6_preferred.is_finite() {
@@ -388,7 +448,15 @@ impl Robot {
                 value: q6_preferred,
             });
         }
-        Ok((ur, rigid))
+        Ok(rigid)
+    }
+
+    /// The UR arm fitted to the chain, or the error that there is no inverse kinematics.
+    fn fitted(&self) -> Result<&fit::UrFit> {
+        self.fit.as_ref().map_err(|reason| Error::IkUnavailable {
+            model: self.name.clone(),
+            reason: reason.clone(),
+        })
     }
 
     /// The solution nearest to `current` within the joint limits (see [`IkSolutions::nearest`]),

@@ -14,13 +14,17 @@ use super::{
     Shoulder, Unreachable, WRIST_NEAR_SINGULAR_TOL, WRIST_SINGULAR_TOL, Wrist,
 };
 use crate::metrics::pose_distance;
-use crate::{Joints, Pose, Result, Robot, UrGeometry, wrap_angle};
+use crate::{Error, Joints, Pose, Result, Robot, UrGeometry, wrap_angle};
 
 /// [`Robot::ik`] by the plain solver: every solution of q with fk(q) = `pose`, at most 8,
 /// verified, distinct and labelled, in the same order and with the same reason for what is
 /// missing. Errors for the same invalid input.
 pub fn solve(robot: &Robot, pose: &Pose, q6_preferred: f64) -> Result<IkSolutions> {
-    let (ur, rigid) = robot.ik_input(pose, q6_preferred)?;
+    let rigid = robot.ik_input(pose, q6_preferred)?;
+    let ur = robot.ur_geometry().ok_or_else(|| Error::IkUnavailable {
+        model: robot.name().to_owned(),
+        reason: "the plain solver takes a UR geometry of its own".into(),
+    })?;
     let pose = &rigid;
     let mut unreachable = None;
     let candidates = candidates(ur, pose, q6_preferred, &mut unreachable);
@@ -42,6 +46,7 @@ pub fn solve(robot: &Robot, pose: &Pose, q6_preferred: f64) -> Result<IkSolution
         len,
         unreachable,
         radius: pose.translation.vector.xy().norm(),
+        unconverged: 0,
     })
 }
 

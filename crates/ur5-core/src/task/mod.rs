@@ -288,7 +288,7 @@ fn nearest_turn(target: &Joints, current: &Joints, robot: &Robot) -> Joints {
 /// and the gripper are the same on every arm).
 pub fn size_scale(robot: &Robot) -> f64 {
     robot
-        .ur_geometry()
+        .nominal_geometry()
         .map_or(1.0, |g| g.reach() / crate::UrGeometry::UR5.reach())
 }
 

@@ -104,7 +104,7 @@ impl Trace {
         let s = super::size_scale(robot);
         let gripper = gripper_in_tool0().translation.vector.z;
         let ur5_d6 = crate::UrGeometry::UR5.d6;
-        let d6 = robot.ur_geometry().map_or(ur5_d6, |g| g.d6);
+        let d6 = robot.nominal_geometry().map_or(ur5_d6, |g| g.d6);
         let [x, y, z] = TREE_ORIGIN;
         let (ur5_distance, tool, ur5_tool) = (-y, d6 + gripper, ur5_d6 + gripper);
         let distance = ur5_distance + (tool - ur5_tool) + (ur5_distance - ur5_tool) * (s - 1.0);

@@ -1,0 +1,323 @@
+//! Inverse kinematics of a chain that is a UR arm, exactly or nearly: a calibrated arm or a
+//! URDF of one.
+//!
+//! The chain's joint axes at q = 0 are fitted by a [`UrGeometry`] placed in the chain's base
+//! ([`UrFit`], built with the robot); the fit is then measured against the chain at
+//! [`FIT_CONFIGURATIONS`]. A pose is solved by the analytic inverse of the fitted arm, and,
+//! unless the fit is exact (within [`FIT_EXACT_TOL`]), each solution is refined by Newton steps
+//! on the chain itself: Δq = J⁻¹ e with J the hybrid Jacobian (the tip origin's velocity and the
+//! angular velocity, both in the base) and e = (p_goal − p, ω), ω = vee(R_e − R_eᵀ)/2 the axis
+//! times sin θ of R_e = R_goal Rᵀ, damped where a step gets no nearer, until both pose distances
+//! are at most [`REFINE_TOL`]. A refined solution keeps its seed's branch only while no other
+//! seed is nearer and its wrist lies as the label says; otherwise, or when the steps stop short,
+//! the branch is reported in [`IkSolutions::unconverged`]. Near singularities and reach
+//! boundaries that happens to a few per cent of configurations (see the tests in
+//! `tests/calibration.rs`); it is not yet every configuration that comes back.
+
+use nalgebra::{Matrix3, Rotation3, Vector3, Vector6};
+
+use super::{DUPLICATE_TOL, IkSolution, IkSolutions, LABEL_TOL, Unreachable, Wrist};
+use crate::chain::JointChain;
+use crate::lu::Lu6;
+use crate::metrics::pose_distance;
+use crate::{Jacobian, Joints, Pose, Twist, UrGeometry, wrap_angle};
+
+/// Largest deviation (d_SO3, and d_R3 in metres) of a chain from its fitted UR arm for which
+/// the analytic solution alone is the answer.
+pub const FIT_EXACT_TOL: f64 = 1e-9;
+
+/// Largest deviation (d_SO3, and d_R3 in metres) of a chain from its fitted UR arm for which
+/// it gets inverse kinematics: ten times the largest a factory calibration is reported to make
+/// (millimetres and a few milliradians).
+pub const FIT_MAX_DEVIATION: f64 = 0.05;
+
+/// Both pose distances a refined solution reaches: 1e-12.
+pub const REFINE_TOL: f64 = 1e-12;
+
+/// The smallest damping λ of a damped step (rad², the Jacobian's units squared); below it the
+/// steps are Newton's.
+pub const MIN_DAMPING: f64 = 1e-9;
+
+/// Evaluations of the chain (Newton steps and halved steps) before a solution is reported as
+/// not converged.
+pub const MAX_NEWTON_EVALUATIONS: usize = 100;
+
+/// The configurations (rad) at which a fit is compared with its chain: q = 0 and spread
+/// values of every joint.
+pub const FIT_CONFIGURATIONS: [[f64; 6]; 4] = [
+    [0.0; 6],
+    [0.7, -1.1, 1.9, -2.3, 1.3, 2.9],
+    [-2.6, 2.2, -0.6, 0.9, -2.9, -1.4],
+    [1.6, -0.3, -2.8, 2.6, 0.4, -0.7],
+];
+
+/// A UR arm fitted to a chain: g(q) ≈ B · fk_G(S q) · T for the geometry G, the pose B of its
+/// DH frame 0 in the chain's base, the tip T in its DH frame 6 and the signs S of the joints.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UrFit {
+    geometry: UrGeometry,
+    base: Pose,
+    tip: Pose,
+    signs: [f64; 6],
+    deviation: (f64, f64),
+    chain: JointChain,
+}
+
+impl UrFit {
+    /// The fit of the chain of space screws `screws` (at q = 0) with its tip at `tool_home`,
+    /// or why there is none: from the axes ωᵢ through oᵢ, DH frame 0 has z₀ = ω₁ through the
+    /// base's origin, y₀ = −ω₂ (made orthogonal to z₀); with p₁ the point of axis 1 nearest
+    /// axis 2 and frame 1's axes (x₁, y₁, z₁) = (x₀, z₀, −y₀) at q = 0 (see [`crate::ur`]),
+    /// d₁ = (p₁ − o₁)·z₀, a₂ = (o₃ − p₁)·x₁, a₃ = (o₄ − o₃)·x₁, d₄ = (o₅ − p₁)·z₁,
+    /// d₅ = −(o₆ − p₁)·y₁, and d₆ the tip's distance along axis 6 from wrist 3. A joint whose
+    /// axis points against the UR arm's gets the sign −1.
+    pub(crate) fn of(screws: &[Twist; 6], tool_home: &Pose) -> Result<Self, String> {
+        let w = screws.map(|s| s.w);
+        let o = screws.map(|s| s.w.cross(&s.v));
+        let z0 = w[0];
+        let across = w[1] - z0 * z0.dot(&w[1]);
+        if across.norm() < 0.5 {
+            return Err("joint 2's axis is not across joint 1's".into());
+        }
+        let y0 = -across.normalize();
+        let x0 = y0.cross(&z0);
+        let (x1, y1, z1) = (x0, z0, -y0);
+        let sign = |v: f64| if v < 0.0 { -1.0 } else { 1.0 };
+        let signs = [
+            1.0,
+            1.0,
+            sign(w[2].dot(&z1)),
+            sign(w[3].dot(&z1)),
+            sign(-w[4].dot(&z0)),
+            sign(w[5].dot(&z1)),
+        ];
+        let p1 =
+            nearest_point(&o[0], &z0, &o[1], &w[1]).ok_or("joints 1 and 2 have parallel axes")?;
+        let o5_p1 = o[4] - p1;
+        let o6_p1 = o[5] - p1;
+        let d4 = o5_p1.dot(&z1);
+        let p5 = p1 + x1 * o5_p1.dot(&x1) + y1 * o6_p1.dot(&y1) + z1 * d4;
+        let geometry = UrGeometry {
+            d1: (p1 - o[0]).dot(&z0),
+            a2: (o[2] - p1).dot(&x1),
+            a3: (o[3] - o[2]).dot(&x1),
+            d4,
+            d5: -o6_p1.dot(&y1),
+            d6: (tool_home.translation.vector - p5).dot(&z1),
+        };
+        let base = Pose::from_parts(
+            o[0].into(),
+            Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[x0, y0, z0])),
+        );
+        let tip = (base * geometry.fk(&Joints::zeros())).inverse() * tool_home;
+        let mut fit = Self {
+            geometry,
+            base,
+            tip,
+            signs,
+            deviation: (0.0, 0.0),
+            chain: JointChain::from_screws(screws, tool_home),
+        };
+        for q in FIT_CONFIGURATIONS {
+            let q = Joints::from(q);
+            let (g, _) = fit.chain.fk_and_hybrid_jacobian(&q);
+            let (so3, r3) = pose_distance(&g, &fit.fk(&q));
+            fit.deviation = (fit.deviation.0.max(so3), fit.deviation.1.max(r3));
+        }
+        let (so3, r3) = fit.deviation;
+        if !(so3 <= FIT_MAX_DEVIATION && r3 <= FIT_MAX_DEVIATION) {
+            return Err(format!(
+                "the nearest UR arm is d_SO3 = {}, d_R3 = {} m from the chain, at most {} \
+                 is a UR arm",
+                crate::error::short(so3),
+                crate::error::short(r3),
+                FIT_MAX_DEVIATION
+            ));
+        }
+        Ok(fit)
+    }
+
+    /// The fitted UR geometry.
+    pub fn geometry(&self) -> &UrGeometry {
+        &self.geometry
+    }
+
+    /// The largest pose distances (d_SO3, d_R3 in metres) between the chain and the fitted arm
+    /// at [`FIT_CONFIGURATIONS`].
+    pub fn deviation(&self) -> (f64, f64) {
+        self.deviation
+    }
+
+    /// Whether the chain is the fitted arm within [`FIT_EXACT_TOL`]: its solutions are then
+    /// the analytic ones, not refined.
+    pub fn is_exact(&self) -> bool {
+        self.deviation.0 <= FIT_EXACT_TOL && self.deviation.1 <= FIT_EXACT_TOL
+    }
+
+    /// The fitted arm's tip at the chain's joints q: B · fk_G(S q) · T.
+    fn fk(&self, q: &Joints) -> Pose {
+        self.base * self.geometry.fk(&self.ur_joints(q)) * self.tip
+    }
+
+    /// Where wrist 3 is relative to wrist 2 at the chain's joints q, on the fitted arm (the
+    /// definition of [`Wrist`]): up when above it by more than [`LABEL_TOL`], or, level, when
+    /// farther out along the horizontal direction from the shoulder to wrist 1.
+    fn wrist_at(&self, q: &Joints) -> Wrist {
+        let f = self.geometry.frames(&self.ur_joints(q));
+        let o = |i: usize| f[i].translation.vector;
+        let (shoulder, wrist1, wrist2, wrist3) = (o(0), o(2), o(3), o(4));
+        let rise = wrist3.z - wrist2.z;
+        let up = if rise.abs() <= LABEL_TOL {
+            (wrist3 - wrist2).xy().dot(&(wrist1 - shoulder).xy()) > 0.0
+        } else {
+            rise > 0.0
+        };
+        if up { Wrist::Up } else { Wrist::Down }
+    }
+
+    /// The fitted arm's joints S q of the chain's joints q (S is its own inverse).
+    fn ur_joints(&self, q: &Joints) -> Joints {
+        Joints::from_fn(|i, _| self.signs[i] * q[i])
+    }
+
+    /// Every solution of the chain at `pose` (a rigid pose in its base): the fitted arm's
+    /// analytic ones, each refined unless the fit is exact, a refinement that does not
+    /// converge reported by its branch ([`IkSolutions::unconverged`]).
+    pub(crate) fn ik(&self, pose: &Pose, q6_preferred: f64) -> IkSolutions {
+        let goal = self.base.inverse() * pose * self.tip.inverse();
+        let nominal = self
+            .geometry
+            .ik_lanes(&goal, self.signs[5] * q6_preferred)
+            .expect("a rigid pose and a finite q6 are valid input");
+        let mut out = IkSolutions {
+            len: 0,
+            unconverged: 0,
+            ..nominal
+        };
+        let seeds: Vec<Joints> = nominal.iter().map(|s| self.ur_joints(&s.q)).collect();
+        let mut worst: Option<(f64, f64)> = None;
+        for (k, s) in nominal.iter().enumerate() {
+            let q = if self.is_exact() {
+                seeds[k]
+            } else {
+                match self.refine(seeds[k], pose) {
+                    // Near a boundary the steps may reach another branch's solution: a solution
+                    // keeps its seed's branch only while no other seed is nearer to it and its
+                    // wrist is where the label says (near the wrist singularity q₄ and q₆
+                    // trade freely).
+                    Ok(q) if nearest(&seeds, &q) == k && self.wrist_at(&q) == s.branch.wrist => q,
+                    result => {
+                        if let Err(d) = result {
+                            worst = Some(worst.map_or(d, |w| (w.0.max(d.0), w.1.max(d.1))));
+                        }
+                        out.unconverged |= 1 << s.branch.index();
+                        continue;
+                    }
+                }
+            };
+            let q = q.map(wrap_angle);
+            let same = |t: &IkSolution| {
+                (t.q - q)
+                    .iter()
+                    .all(|d| wrap_angle(*d).abs() < DUPLICATE_TOL)
+            };
+            if !out.as_slice().iter().any(same) {
+                out.solutions[out.len] = IkSolution {
+                    q,
+                    branch: s.branch,
+                };
+                out.len += 1;
+            }
+        }
+        if let (None, Some((d_so3, d_r3))) = (out.unreachable, worst) {
+            out.unreachable = Some(Unreachable::NotConverged { d_so3, d_r3 });
+        }
+        out
+    }
+
+    /// Newton steps from `q` towards `goal` on the chain: the joints once both pose distances
+    /// are within [`REFINE_TOL`], or the distances where it stopped. Where a step leaves the
+    /// pose no nearer (d_SO3 + d_R3), as near a singularity, it is taken again from where it
+    /// began damped (Levenberg–Marquardt: Δq = (JᵀJ + λI)⁻¹ Jᵀ e, λ ten times larger each
+    /// time, a tenth after a step that gets nearer, back to Newton's below [`MIN_DAMPING`]).
+    fn refine(&self, mut q: Joints, goal: &Pose) -> Result<Joints, (f64, f64)> {
+        // Where the last step began: the joints, their distance, Jacobian and error.
+        let mut from: Option<(Joints, f64, Jacobian, Vector6<f64>)> = None;
+        let mut damping = 0.0;
+        for _ in 0..MAX_NEWTON_EVALUATIONS {
+            let (g, j) = self.chain.fk_and_hybrid_jacobian(&q);
+            let distance = pose_distance(&g, goal);
+            if distance.0 <= REFINE_TOL && distance.1 <= REFINE_TOL {
+                return Ok(q);
+            }
+            let total = distance.0 + distance.1;
+            if let Some((start, before, j0, e0)) = &from {
+                if total.partial_cmp(before) != Some(std::cmp::Ordering::Less) {
+                    damping = f64::max(damping * 10.0, MIN_DAMPING * 10.0);
+                    q = *start + damped_step(j0, e0, damping).ok_or(distance)?;
+                    continue;
+                }
+                damping = if damping < MIN_DAMPING * 10.0 {
+                    0.0
+                } else {
+                    damping / 10.0
+                };
+            }
+            let e = pose_error(&g, goal);
+            let step = if damping == 0.0 {
+                Lu6::new(&j)
+                    .solve(&e)
+                    .filter(|s| s.iter().all(|x| x.is_finite()))
+            } else {
+                damped_step(&j, &e, damping)
+            };
+            from = Some((q, total, j, e));
+            q += step.ok_or(distance)?;
+        }
+        let (g, _) = self.chain.fk_and_hybrid_jacobian(&q);
+        Err(pose_distance(&g, goal))
+    }
+}
+
+/// The error e = (p_goal − p, ω) of the pose `g` from `goal`, ω = vee(R_e − R_eᵀ)/2 for
+/// R_e = R_goal Rᵀ (the axis of R_e times the sine of its angle), both in base axes.
+fn pose_error(g: &Pose, goal: &Pose) -> Vector6<f64> {
+    let re = goal.rotation.matrix() * g.rotation.matrix().transpose();
+    let w = Vector3::new(re.m32 - re.m23, re.m13 - re.m31, re.m21 - re.m12) * 0.5;
+    let p = goal.translation.vector - g.translation.vector;
+    Vector6::new(p.x, p.y, p.z, w.x, w.y, w.z)
+}
+
+/// The damped step (JᵀJ + λI)⁻¹ Jᵀ e, `None` where it is not finite.
+fn damped_step(j: &Jacobian, e: &Vector6<f64>, damping: f64) -> Option<Joints> {
+    let normal = j.transpose() * j + Jacobian::identity() * damping;
+    Lu6::new(&normal)
+        .solve(&(j.transpose() * e))
+        .filter(|s| s.iter().all(|x| x.is_finite()))
+}
+
+/// The index of the seed nearest to `q` (Euclidean, each joint difference wrapped to [−π, π]).
+fn nearest(seeds: &[Joints], q: &Joints) -> usize {
+    let distance = |s: &Joints| (s - q).map(wrap_angle).norm_squared();
+    (0..seeds.len())
+        .min_by(|&a, &b| distance(&seeds[a]).total_cmp(&distance(&seeds[b])))
+        .unwrap_or(0)
+}
+
+/// The point of the line through `a` along unit `u` nearest the line through `b` along unit
+/// `v`; `None` when the lines are parallel.
+fn nearest_point(
+    a: &Vector3<f64>,
+    u: &Vector3<f64>,
+    b: &Vector3<f64>,
+    v: &Vector3<f64>,
+) -> Option<Vector3<f64>> {
+    // a + s u − (b + t v) ⟂ u and v: s − t (u·v) = −(a − b)·u, s (u·v) − t = −(a − b)·v.
+    let (uv, r) = (u.dot(v), a - b);
+    let det = uv * uv - 1.0;
+    if det.abs() < 1e-9 {
+        return None;
+    }
+    let s = (r.dot(u) - uv * r.dot(v)) / det;
+    Some(a + u * s)
+}
