@@ -13,9 +13,15 @@ drawn at random, so that they get past their first check and run. A controller r
 three steps; move_place and trace get max_task_steps of at most 20,000 (a task estimated to
 take more is refused before any motion, a run stops there), sweep n <= 2.
 
+Hypothesis draws the structure of each input (which case, shape, dtype, layout, which argument
+is odd) and one 64-bit seed per array, scalar, text or nested list, from which NumPy and
+random.Random fill in the contents (see "Fast generation from a seed"): Hypothesis costs about
+0.3 ms of CPU per example and 50 us per choice drawn, so contents drawn entry by entry made an
+example cost milliseconds.
+
 Environment variables:
 
-- UR5_RANDOM_EXAMPLES (default 200: about 25 s for the file on two busy cores): examples per
+- UR5_RANDOM_EXAMPLES (default 800: about 40 s of CPU for the file, on one core): examples per
   test; the tests of sweep, of write_mcap and plot, and of the calls without arguments take a
   fifth of it (SWEEP_EXAMPLES, FILE_EXAMPLES, FEW_EXAMPLES below).
   UR5_RANDOM_EXAMPLES=100000 for a long run.
@@ -31,8 +37,10 @@ import math
 import operator
 import os
 import pathlib
+import random
 import re
 import shutil
+import struct
 import sys
 import time
 
@@ -40,11 +48,10 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, assume, given, seed, settings
 from hypothesis import strategies as st
-from hypothesis.extra import numpy as nps
 
 import ur5
 
-EXAMPLES = int(os.environ.get("UR5_RANDOM_EXAMPLES", "200"))
+EXAMPLES = int(os.environ.get("UR5_RANDOM_EXAMPLES", "800"))
 TASK_EXAMPLES = EXAMPLES  # move_place and trace: short runs, refused or within 20,000 ticks
 SWEEP_EXAMPLES = max(10, EXAMPLES // 5)  # up to 2 pairs by up to 4 methods each
 FILE_EXAMPLES = max(10, EXAMPLES // 5)  # per result and method (plot renders a PNG)
@@ -178,38 +185,260 @@ floats = st.one_of(
 )
 small_floats = st.one_of(st.floats(-2.0, 2.0), st.sampled_from([0.0, -0.0, 1e-9, 0.5, 1.0]))
 ints = st.one_of(st.sampled_from(EXTREME_INTS), st.integers(-10, 10), st.integers())
-# Text with the characters file names and parsers trip on, NUL and lone surrogates included.
-chars = st.one_of(
-    st.characters(),
-    st.sampled_from(["\x00", "\ud800", "\udcff", "\n", "\r", "\t", " ", "<", ">", "&", '"', "'"]),
-    st.sampled_from(["/", ".", ",", "#", "-", "e", "0", "1", "9", "\\", "\u00e9", "\U0001f600"]),
-)
-texts = st.one_of(
-    st.text(chars, max_size=30),
-    st.sampled_from(["", "tree", "ik", "xz", "nan", "1.5", "\ud800", "ik\udcff", "\x00"]),
-)
-numpy_scalars = st.one_of(
-    st.floats().map(np.float64),
-    st.floats(width=32).map(np.float32),
-    st.floats(width=16).map(np.float16),
-    st.integers(-(2**63), 2**63 - 1).map(np.int64),
-    st.integers(0, 2**64 - 1).map(np.uint64),
-    st.integers(-128, 127).map(np.int8),
-    st.booleans().map(np.bool_),
-    st.complex_numbers(allow_nan=True, allow_infinity=True).map(np.complex128),
-    st.integers(-(10**9), 10**9).map(lambda s: np.datetime64(s, "s")),
-    st.integers(-(10**9), 10**9).map(lambda s: np.timedelta64(s, "ms")),
-)
-scalars = st.one_of(
-    floats,
-    ints,
-    st.booleans(),
-    st.none(),
-    texts,
-    st.binary(max_size=8),
-    st.complex_numbers(allow_nan=True, allow_infinity=True),
-    numpy_scalars,
-)
+# ----------------------------------------------------------------------------------------------
+# Fast generation from a seed
+#
+# Hypothesis spends about 50 us of CPU on every choice it draws (on top of about 300 us per
+# example), so an array drawn entry by entry, a nested list leaf by leaf or a text character by
+# character makes an example cost milliseconds. Here Hypothesis draws the structure (which case,
+# which shape, dtype and layout) and one 64-bit seed, and NumPy fills the contents from it: the
+# same kinds of values (the extreme floats, every bit pattern of a dtype, uniform values, the
+# ends of a range), a few choices per example.
+
+seeds = st.integers(0, 2**64 - 1)
+_fractions = st.integers(0, 2**16 - 1)
+
+
+def below(draw, n):
+    """An integer in [0, n) (n >= 1) from one draw of a strategy built once: a strategy built
+    per draw (st.integers(0, n - 1)) costs Hypothesis more than the draw."""
+    return draw(_fractions) * n >> 16
+_EXTREME_ARRAY = np.array(EXTREME_FLOATS)
+_BEYOND = np.array([np.longdouble(x) for x in ["1e4000", "-1e4000", "1e-4000", "nan", "inf"]])
+# The characters file names and parsers trip on (NUL, lone surrogates, markup, separators).
+_CHAR_POOL = [*"\x00\ud800\udcff\n\r\t <>&\"'/.,#-e019\\\u00e9\U0001f600", *"abcxyz_ ABC"]
+
+
+_IEEE = {2: (np.uint16, 10), 4: (np.uint32, 23), 8: (np.uint64, 52)}  # bits, mantissa bits
+
+
+def _quiet(a):
+    """a (floats or complex numbers of random bits) with its signalling NaNs made quiet, in
+    place: NumPy itself warns ("invalid value") when it converts one, whatever then takes it,
+    and Hypothesis draws none."""
+    parts = a.view(f"f{a.dtype.itemsize // 2}") if a.dtype.kind == "c" else a  # native order
+    unsigned, m = _IEEE[parts.dtype.itemsize]
+    bits = parts.view(unsigned)
+    exponent = (bits >> m) & ((1 << (8 * parts.dtype.itemsize - 1 - m)) - 1)
+    signalling = (exponent == (1 << (8 * parts.dtype.itemsize - 1 - m)) - 1) & (
+        bits & ((1 << m) - 1) != 0
+    )
+    bits[signalling] |= unsigned(1 << (m - 1))
+    return a
+
+
+def _specials(lo, hi):
+    """The floats of [lo, hi] drawn often: its ends and middle, zeros, subnormals, 0.5 and 1.
+    No -0.0 when it starts at 0.0 (nor does Hypothesis draw it)."""
+    special = [lo, hi, 0.5 * (lo + hi), 0.0, -0.0, 5e-324, -5e-324, 1e-300, 1e-9, 0.5, 1.0]
+    return [
+        x
+        for x in special
+        if lo <= x <= hi and math.copysign(1.0, x) >= math.copysign(1.0, lo) or lo < x <= hi
+    ]
+
+
+def _floats_of(rng, n, lo=None, hi=None):
+    """n float64 values. Within [lo, hi]: uniform, its ends, zero and subnormals often. Else a
+    mixture, its weights drawn per array (so that some arrays are all finite and some all odd),
+    of the extreme floats, every bit pattern (NaN payloads, subnormals, ±1e308), uniform values
+    in [-10, 10], small integers and tiny values."""
+    if lo is not None:
+        out = rng.uniform(lo, hi, n)
+        special = _specials(lo, hi)
+        pick = rng.random(n) < rng.choice([0.0, 0.2, 0.5])
+        out[pick] = np.array(special)[rng.integers(0, len(special), int(pick.sum()))]
+        return out
+    weights = rng.random(5) ** 3
+    kinds = rng.choice(5, n, p=weights / weights.sum())
+    out = _EXTREME_ARRAY[rng.integers(0, len(EXTREME_FLOATS), n)]
+    bits = _quiet(np.frombuffer(rng.bytes(8 * n), dtype=np.float64).copy())
+    out = np.where(kinds == 1, bits, out)
+    out = np.where(kinds == 2, rng.uniform(-10.0, 10.0, n), out)
+    out = np.where(kinds == 3, rng.integers(-10, 11, n).astype(np.float64), out)
+    out = np.where(kinds == 4, rng.uniform(-1e-300, 1e-300, n), out)
+    return out
+
+
+# Scalars, text and nested lists from a random.Random (cheaper than NumPy for one value).
+
+
+def _py_int(r):
+    k = r.random()
+    if k < 0.3:
+        return r.choice(EXTREME_INTS)
+    if k < 0.6:
+        return r.randint(-10, 10)
+    bits = 8 * r.randint(1, 16)
+    return r.getrandbits(bits) - (1 << (bits - 1))  # up to 128 bits, signed
+
+
+def _py_float(r, k=None):
+    """A float as `floats` draws them: an extreme one, any bit pattern (no signalling NaN),
+    uniform in [-10, 10], a small integer, a tiny one (k: which of them, else at random)."""
+    k = r.randrange(5) if k is None else k
+    if k == 0:
+        return r.choice(EXTREME_FLOATS)
+    if k == 1:
+        bits = r.getrandbits(64)
+        if (bits >> 52) & 0x7FF == 0x7FF and bits & ((1 << 52) - 1):
+            bits |= 1 << 51  # quiet
+        return struct.unpack("<d", bits.to_bytes(8, "little"))[0]
+    if k == 2:
+        return r.uniform(-10.0, 10.0)
+    if k == 3:
+        return float(r.randint(-10, 10))
+    return r.uniform(-1e-300, 1e-300)
+
+
+_WORDS = ["", "tree", "ik", "xz", "nan", "1.5", "\ud800", "ik\udcff", "\x00"]
+
+
+def _py_floats(r, n, lo=None, hi=None):
+    """n floats, as _floats_of draws them, from a random.Random (cheaper for a few)."""
+    if lo is not None:
+        special = _specials(lo, hi)
+        p = r.choice([0.0, 0.2, 0.5])
+        return [r.choice(special) if r.random() < p else r.uniform(lo, hi) for _ in range(n)]
+    weights = [r.random() ** 3 for _ in range(5)]
+    return [_py_float(r, k) for k in r.choices(range(5), weights, k=n)]
+
+
+def _text(r, max_size=30):
+    """Up to max_size characters, short ones mostly: those file names and parsers trip on (NUL,
+    lone surrogates, markup, separators) and any code point; at times a word of the API."""
+    if r.random() < 0.15:
+        return r.choice(_WORDS)[:max_size]
+    n = min(int(r.expovariate(0.3)), max_size)
+    return "".join(
+        r.choice(_CHAR_POOL) if r.random() < 0.6 else chr(r.randrange(0x110000)) for _ in range(n)
+    )
+
+
+def _numpy_scalar(r):
+    k = r.randrange(10)
+    with np.errstate(all="ignore"):
+        if k < 3:
+            return (np.float64, np.float32, np.float16)[k](_py_float(r))
+        if k == 3:
+            return np.int64(r.randrange(-(2**63), 2**63))
+        if k == 4:
+            return np.uint64(r.randrange(2**64))
+        if k == 5:
+            return np.int8(r.randint(-128, 127))
+        if k == 6:
+            return np.bool_(r.random() < 0.5)
+        if k == 7:
+            return np.complex128(complex(_py_float(r), _py_float(r)))
+        if k == 8:
+            return np.datetime64(r.randint(-(10**9), 10**9), "s")
+        return np.timedelta64(r.randint(-(10**9), 10**9), "ms")
+
+
+def _py_scalar(r):
+    """One value as `scalars` draws them: floats, integers, booleans, None, text, bytes,
+    complex numbers, NumPy scalars."""
+    k = r.randrange(8)
+    if k == 0:
+        return _py_float(r)
+    if k == 1:
+        return _py_int(r)
+    if k == 2:
+        return r.random() < 0.5
+    if k == 3:
+        return None
+    if k == 4:
+        return _text(r)
+    if k == 5:
+        return r.randbytes(r.randint(0, 8))
+    if k == 6:
+        return complex(_py_float(r), _py_float(r))
+    return _numpy_scalar(r)
+
+
+def _nested(seed):
+    """Nested lists (up to 7 items) and pairs of scalars, ragged, up to 40 leaves."""
+    r = random.Random(seed)
+    leaves = [40]
+
+    def build(depth):
+        k = r.random()
+        if leaves[0] <= 0 or depth >= 5 or k < 0.35:
+            leaves[0] -= 1
+            return _py_scalar(r)
+        if k < 0.85:
+            return [build(depth + 1) for _ in range(r.randint(0, 7))]
+        return (build(depth + 1), build(depth + 1))
+
+    return build(0)
+
+
+def _array_values(rng, dtype, n):
+    """n values of dtype: every value of it, as Hypothesis's defaults draw them."""
+    kind = dtype.kind
+    if dtype.fields is not None:  # records of float64 fields
+        out = np.zeros(n, dtype)
+        for name in dtype.names:
+            out[name] = _floats_of(rng, n)
+        return out
+    if kind == "f" and dtype.itemsize > 8:  # long double: beyond float64's range too
+        out = _floats_of(rng, n).astype(np.longdouble)
+        pick = rng.random(n) < 0.3
+        out[pick] = _BEYOND[rng.integers(0, len(_BEYOND), int(pick.sum()))]
+        return out
+    if kind == "f" and dtype.itemsize == 8:
+        return _floats_of(rng, n).astype(dtype)
+    if kind == "b":
+        return rng.random(n) < 0.5
+    if kind in "fciumM":  # every bit pattern (NaN, inf, NaT, the extreme integers), small ones
+        out = np.frombuffer(rng.bytes(n * dtype.itemsize), dtype=dtype).copy()
+        if kind in "fc":
+            _quiet(out)
+        pick = rng.random(n) < 0.5
+        with np.errstate(all="ignore"):
+            if kind in "fc":
+                out[pick] = _floats_of(rng, int(pick.sum())).astype(dtype)
+            else:
+                out.view(f"i{dtype.itemsize}")[pick] = rng.integers(-3, 4, int(pick.sum()))
+        return out
+    r = random.Random(int(rng.integers(2**63)))
+    if kind == "U":
+        return np.array([_text(r, dtype.itemsize // 4) for _ in range(n)], dtype=dtype)
+    if kind == "S":
+        return np.array([r.randbytes(r.randint(0, dtype.itemsize)) for _ in range(n)], dtype=dtype)
+    assert kind == "O", dtype
+    out = np.empty(n, dtype=object)
+    for i in range(n):
+        k = r.randrange(5)
+        if k == 4:
+            out[i] = [r.uniform(-2.0, 2.0) for _ in range(r.randint(0, 3))]
+        else:
+            out[i] = (_py_float, _py_int, lambda r: None, _text)[k](r)
+    return out
+
+
+def _fill(seed, dtype, shape, lo=None, hi=None):
+    """An array of dtype and shape from a seed: floats within [lo, hi] if given, else any
+    values of dtype (_array_values). A few float64 values come from random.Random, more (and
+    other dtypes) from NumPy: either costs tens of microseconds."""
+    n = math.prod(shape)
+    r = random.Random(seed)
+    if n <= 64 and (lo is not None or dtype == np.float64):
+        return np.array(_py_floats(r, n, lo, hi), dtype=np.float64).reshape(shape)
+    rng = np.random.default_rng(r.getrandbits(64))
+    if lo is not None:
+        values = _floats_of(rng, n, lo, hi)
+    else:
+        values = _array_values(rng, dtype, n)
+    return values.reshape(shape)
+
+
+# Text with the characters file names and parsers trip on, NUL and lone surrogates included
+# (_text), and the words of the API.
+texts = st.one_of(seeds.map(lambda s: _text(random.Random(s))), st.sampled_from(_WORDS))
+# Floats, integers, booleans, None, text, bytes, complex numbers and NumPy scalars (float64/32/16,
+# int64, uint64, int8, bool, complex128, datetime64, timedelta64): one seed each (_py_scalar).
+scalars = seeds.map(lambda s: _py_scalar(random.Random(s)))
 
 
 # ----------------------------------------------------------------------------------------------
@@ -235,71 +464,48 @@ DTYPES = [
     "S3",
     [("x", "f8")],
 ]
-SHAPES = st.one_of(
-    st.sampled_from(
-        [
-            (),
-            (0,),
-            (1,),
-            (2,),
-            (3,),
-            (5,),
-            (6,),
-            (7,),
-            (12,),
-            (16,),
-            (0, 0),
-            (1, 1),
-            (3, 3),
-            (4, 4),
-            (3, 4),
-            (4, 3),
-            (4, 5),
-            (6, 6),
-            (0, 6),
-            (1, 6),
-            (2, 6),
-            (3, 6),
-            (6, 1),
-            (0, 2),
-            (1, 2),
-            (2, 2),
-            (5, 2),
-            (25, 2),
-            (0, 3),
-            (1, 3),
-            (2, 3),
-            (5, 3),
-            (0, 4, 4),
-            (1, 4, 4),
-            (3, 4, 4),
-            (2, 3, 3),
-            (2, 6, 1),
-            (2, 4, 4, 1),
-            (1, 1, 4, 4),
-        ]
-    ),
-    nps.array_shapes(min_dims=0, max_dims=4, min_side=0, max_side=7),
-)
+SHAPE_LIST = [
+    (),
+    (0,),
+    (1,),
+    (2,),
+    (3,),
+    (5,),
+    (6,),
+    (7,),
+    (12,),
+    (16,),
+    (0, 0),
+    (1, 1),
+    (3, 3),
+    (4, 4),
+    (3, 4),
+    (4, 3),
+    (4, 5),
+    (6, 6),
+    (0, 6),
+    (1, 6),
+    (2, 6),
+    (3, 6),
+    (6, 1),
+    (0, 2),
+    (1, 2),
+    (2, 2),
+    (5, 2),
+    (25, 2),
+    (0, 3),
+    (1, 3),
+    (2, 3),
+    (5, 3),
+    (0, 4, 4),
+    (1, 4, 4),
+    (3, 4, 4),
+    (2, 3, 3),
+    (2, 6, 1),
+    (2, 4, 4, 1),
+    (1, 1, 4, 4),
+]
 
-
-def _elements(dtype):
-    dtype = np.dtype(dtype)
-    if dtype == np.float64:
-        return floats
-    if dtype.kind == "f" and dtype.itemsize > 8:  # long double: beyond float64's range too
-        beyond = [np.longdouble(x) for x in ["1e4000", "-1e4000", "1e-4000", "nan", "inf"]]
-        return st.one_of(st.floats().map(np.longdouble), st.sampled_from(beyond))
-    if dtype.kind == "O":
-        return st.one_of(floats, ints, st.none(), texts, st.lists(small_floats, max_size=3))
-    return None  # Hypothesis's default for the dtype: every value of it
-
-
-@st.composite
-def raw_arrays(draw, shape=SHAPES, dtype=st.sampled_from(DTYPES)):
-    dtype = np.dtype(draw(dtype))
-    shape = draw(shape)
-    return draw(nps.arrays(dtype, shape, elements=_elements(dtype)))
 
 
 def _strided(a):
@@ -353,16 +559,31 @@ def laid_out(draw, arrays):
     return draw(st.sampled_from(LAYOUTS))(a)
 
 
-any_arrays = laid_out(raw_arrays())
-nested = st.recursive(
-    scalars, lambda inner: st.lists(inner, max_size=7) | st.tuples(inner, inner), max_leaves=40
-)
+def _any_array(seed):
+    """An array of any dtype (DTYPES) and shape (SHAPE_LIST, or up to 4-d, sides up to 7) in any
+    layout (LAYOUTS), from one seed."""
+    r = random.Random(seed)
+    dtype = np.dtype(r.choice(DTYPES))
+    if r.random() < 0.5:
+        shape = r.choice(SHAPE_LIST)
+    else:
+        shape = tuple(r.randint(0, 7) for _ in range(r.randint(0, 4)))
+    return r.choice(LAYOUTS)(_fill(r.getrandbits(64), dtype, shape))
+
+
+any_arrays = seeds.map(_any_array)
+nested = seeds.map(_nested)
 anything = st.one_of(any_arrays, nested, scalars, st.dictionaries(texts, scalars, max_size=2))
 
 
-def float_arrays(shape, elements=floats):
-    """float64 arrays of a shape, their entries from elements."""
-    return nps.arrays(np.float64, shape, elements=elements)
+def float_arrays(shape, lo=None, hi=None):
+    """float64 arrays of a shape (or a strategy of shapes), their entries in [lo, hi] or, without
+    bounds, any floats (_floats_of)."""
+    shapes = shape if isinstance(shape, st.SearchStrategy) else st.just(shape)
+    return st.tuples(seeds, shapes).map(lambda s: _fill(s[0], np.dtype(np.float64), s[1], lo, hi))
+
+
+_extreme_floats = st.sampled_from(EXTREME_FLOATS)
 
 
 @st.composite
@@ -370,12 +591,12 @@ def with_one_extreme(draw, arrays):
     """An array of arrays with one entry replaced by an extreme float."""
     a = np.array(draw(arrays), dtype=np.float64)
     if a.size:
-        a.flat[draw(st.integers(0, a.size - 1))] = draw(st.sampled_from(EXTREME_FLOATS))
+        a.flat[below(draw, a.size)] = draw(_extreme_floats)
     return a
 
 
 # Joint angles: plausible, with an extreme entry, or anything.
-plausible_q = float_arrays((6,), st.floats(-7.0, 7.0))
+plausible_q = float_arrays((6,), -7.0, 7.0)
 q_like = st.one_of(
     plausible_q,
     laid_out(plausible_q),
@@ -397,31 +618,40 @@ def _rotation(qw, qx, qy, qz):
     ]
 
 
-quaternions = st.tuples(*[st.floats(-1.0, 1.0)] * 4).filter(
-    lambda q: sum(x * x for x in q) > 1e-6
-)
-
-
-@st.composite
-def rigid_poses(draw, translation=st.floats(-1.0, 1.0)):
-    """A 4x4 rigid transform: a random rotation and translation."""
+def _rigid_pose(seed, bounds):
+    r = random.Random(seed)
+    if r.random() < 0.1:  # an axis-aligned quaternion: the identity or a half turn
+        q = [0.0] * 4
+        q[r.randrange(4)] = 1.0
+    else:
+        q = [r.uniform(-1.0, 1.0) for _ in range(4)]
+        while sum(x * x for x in q) <= 1e-6:
+            q = [r.uniform(-1.0, 1.0) for _ in range(4)]
     g = np.eye(4)
-    g[:3, :3] = _rotation(*draw(quaternions))
-    g[:3, 3] = [draw(translation) for _ in range(3)]
+    g[:3, :3] = _rotation(*q)
+    g[:3, 3] = _py_floats(r, 3, *(bounds or (None, None)))
     return g
+
+
+def rigid_poses(bounds=(-1.0, 1.0)):
+    """4x4 rigid transforms: a random rotation, a translation within bounds (None: any floats)."""
+    return seeds.map(lambda s: _rigid_pose(s, bounds))
+
+
+_noise_scales = st.sampled_from([1e-15, 1e-12, 1e-9, 1e-7, 1e-6, 1e-4, 1e-2, 1.0])
 
 
 @st.composite
 def noisy(draw, arrays):
     """An array of arrays with noise of a random size on its entries."""
     a = np.array(draw(arrays), dtype=np.float64)
-    scale = draw(st.sampled_from([1e-15, 1e-12, 1e-9, 1e-7, 1e-6, 1e-4, 1e-2, 1.0]))
-    noise = draw(float_arrays(a.shape, st.floats(-1.0, 1.0)))
+    scale = draw(_noise_scales)
+    noise = _fill(draw(seeds), np.dtype(np.float64), a.shape, -1.0, 1.0)
     return a + scale * noise
 
 
 reachable_poses = plausible_q.map(ROBOT.fk)
-poses = st.one_of(rigid_poses(), rigid_poses(floats), reachable_poses)
+poses = st.one_of(rigid_poses(), rigid_poses(None), reachable_poses)
 pose_like = st.one_of(
     poses,
     laid_out(poses),
@@ -449,7 +679,7 @@ rotation_like = st.one_of(
 )
 point_like = st.one_of(
     float_arrays((3,)),
-    laid_out(float_arrays((3,), small_floats)),
+    laid_out(float_arrays((3,), -2.0, 2.0)),
     float_arrays(st.sampled_from([(2,), (4,), (1, 3), ()])),
     anything,
 )
@@ -487,18 +717,28 @@ def batch_of(arg, tail):
 OMIT = object()  # the argument is not given
 
 
-@st.composite
-def one_odd(draw, valid, odd):
+def one_odd(valid, odd):
     """Keyword arguments: those of `valid` (name -> strategy, OMIT leaves one out) drawn from
-    it, except one name of `odd` (at times none) drawn from its strategy of odd values."""
-    chosen = draw(st.one_of(st.none(), st.sampled_from(sorted(odd))))
-    out = {name: draw(valid[name]) for name in sorted(valid) if name != chosen}
-    if chosen is not None:
-        out[chosen] = draw(odd[chosen])
-    if draw(st.integers(0, 49)) == 17:  # an unknown keyword
-        unknown = st.from_regex(r"\A[a-z_]{1,12}\Z").filter(lambda t: t not in {**odd, **valid})
-        out[draw(unknown)] = 1.0
-    return {name: value for name, value in out.items() if value is not OMIT}
+    it, except one name of `odd` (at times none) drawn from its strategy of odd values. The
+    strategies are built once, not per draw."""
+    choose = st.one_of(st.none(), st.sampled_from(sorted(odd)))
+    unknown = st.from_regex(r"\A[a-z_]{1,12}\Z").filter(lambda t: t not in {**odd, **valid})
+    names = sorted(valid)
+
+    @st.composite
+    def draw_arguments(draw):
+        chosen = draw(choose)
+        out = {name: draw(valid[name]) for name in names if name != chosen}
+        if chosen is not None:
+            out[chosen] = draw(odd[chosen])
+        if draw(_one_in_50) == 17:  # an unknown keyword
+            out[draw(unknown)] = 1.0
+        return {name: value for name, value in out.items() if value is not OMIT}
+
+    return draw_arguments()
+
+
+_one_in_50 = st.integers(0, 49)
 
 
 def omitted_or(strategy):
@@ -532,69 +772,69 @@ def test_robot_ur5(args):
         assert isinstance(robot, ur5.Robot)
 
 
+_one_to_three = st.integers(1, 3)
+_one_to_six = st.integers(1, 6)
+_mutation_kinds = st.sampled_from(["number", "attribute", "cut", "insert", "type", "repeat"])
+_number_words = st.one_of(
+    st.sampled_from(["nan", "inf", "-inf", "1e309", "-1e309", "5e-324", "-0", "", "1e308"]),
+    st.sampled_from(["0x10", "1_0", " 1 ", "1,2", "+1", ".", "1e", "--1"]),
+    floats.map(repr),
+)
+_attribute_words = st.one_of(texts, st.sampled_from(LINKS))
+_pieces = st.one_of(
+    texts,
+    st.sampled_from(
+        [
+            "<link name='base_link'/>",
+            '<joint name="x" type="revolute"><parent link="tool0"/>'
+            '<child link="base_link"/></joint>',
+            "<!--",
+            "<![CDATA[",
+            "&amp;",
+            "&#0;",
+            "&undefined;",
+            "<?xml version='1.0'?>",
+            "<a>" * 70,
+        ]
+    ),
+)
+_joint_types = st.one_of(
+    st.sampled_from(["continuous", "prismatic", "fixed", "floating", "planar", ""]), texts
+)
+
+
 @st.composite
 def urdf_texts(draw):
     """The project's URDF with one to three random mutations."""
     text = ur5.UR5_URDF
-    for _ in range(draw(st.integers(1, 3))):
-        kind = draw(st.sampled_from(["number", "attribute", "cut", "insert", "type", "repeat"]))
+    for _ in range(draw(_one_to_three)):
+        kind = draw(_mutation_kinds)
         if kind == "number":
             spans = [m.span() for m in NUMBER.finditer(text)]
             if not spans:
                 continue
-            i, j = draw(st.sampled_from(spans))
-            value = draw(
-                st.one_of(
-                    st.sampled_from(
-                        ["nan", "inf", "-inf", "1e309", "-1e309", "5e-324", "-0", "", "1e308"]
-                    ),
-                    st.sampled_from(["0x10", "1_0", " 1 ", "1,2", "+1", ".", "1e", "--1"]),
-                    floats.map(repr),
-                )
-            )
+            i, j = spans[below(draw, len(spans))]
+            value = draw(_number_words)
             text = text[:i] + value + text[j:]
         elif kind == "attribute":
             spans = [m.span(1) for m in re.finditer(r'"([^"]*)"', text)]
-            i, j = draw(st.sampled_from(spans)) if spans else (0, 0)
-            text = text[:i] + draw(st.one_of(texts, st.sampled_from(LINKS))) + text[j:]
+            i, j = spans[below(draw, len(spans))] if spans else (0, 0)
+            text = text[:i] + draw(_attribute_words) + text[j:]
         elif kind == "cut":
-            i = draw(st.integers(0, len(text)))
-            j = draw(st.integers(i, min(len(text), i + 200)))
+            i = below(draw, len(text) + 1)
+            j = i + below(draw, min(len(text), i + 200) - i + 1)
             text = text[:i] + text[j:]
         elif kind == "insert":
-            i = draw(st.integers(0, len(text)))
-            piece = draw(
-                st.one_of(
-                    texts,
-                    st.sampled_from(
-                        [
-                            "<link name='base_link'/>",
-                            '<joint name="x" type="revolute"><parent link="tool0"/>'
-                            '<child link="base_link"/></joint>',
-                            "<!--",
-                            "<![CDATA[",
-                            "&amp;",
-                            "&#0;",
-                            "&undefined;",
-                            "<?xml version='1.0'?>",
-                            "<a>" * 70,
-                        ]
-                    ),
-                )
-            )
+            i = below(draw, len(text) + 1)
+            piece = draw(_pieces)
             text = text[:i] + piece + text[i:]
         elif kind == "type":
-            word = draw(
-                st.one_of(
-                    st.sampled_from(["continuous", "prismatic", "fixed", "floating", "planar", ""]),
-                    texts,
-                )
-            )
-            text = text.replace('type="revolute"', f'type="{word}"', draw(st.integers(1, 6)))
+            word = draw(_joint_types)
+            text = text.replace('type="revolute"', f'type="{word}"', draw(_one_to_six))
         else:
-            i = draw(st.integers(0, len(text)))
-            j = draw(st.integers(i, min(len(text), i + 400)))
-            text = text[:j] + text[i:j] * draw(st.integers(1, 3)) + text[j:]
+            i = below(draw, len(text) + 1)
+            j = i + below(draw, min(len(text), i + 400) - i + 1)
+            text = text[:j] + text[i:j] * draw(_one_to_three) + text[j:]
     return text
 
 
@@ -651,7 +891,7 @@ def _safe_name(name):
 names = st.one_of(
     st.sampled_from(["", ".", "dir", "dir/", "missing/x", "x.png", "x.mcap", "x" * 300, "a\x00b"]),
     st.sampled_from(["\ud800", "x\udcff.png", "\udc80/x"]),
-    st.text(chars, max_size=20),
+    seeds.map(lambda s: _text(random.Random(s), 20)),
 ).filter(_safe_name)
 
 
@@ -980,6 +1220,17 @@ CONTROLLER_ARGUMENTS = {
 }
 
 
+def _controller_kwargs(name):
+    target = "q1" if name == "JointMove" else "goal"
+    valid, odd = CONTROLLERS[name]
+    valid = {**valid, **{k: CONTROLLER_ARGUMENTS[k][0] for k in ("robot", "q0", target)}}
+    odd = {**odd, **{k: CONTROLLER_ARGUMENTS[k][1] for k in ("robot", "q0", target)}}
+    return one_odd(valid, odd)
+
+
+CONTROLLER_KWARGS = {name: _controller_kwargs(name) for name in CONTROLLERS}  # built once
+
+
 def check_outcome(outcome):
     assert isinstance(outcome, ur5.Outcome)
     assert outcome.kind in ("converged", "aborted", "step_budget")
@@ -1010,10 +1261,7 @@ def check_step(step):
 @seeded
 def test_controller(name, data):
     target = "q1" if name == "JointMove" else "goal"
-    valid, odd = CONTROLLERS[name]
-    valid = {**valid, **{k: CONTROLLER_ARGUMENTS[k][0] for k in ("robot", "q0", target)}}
-    odd = {**odd, **{k: CONTROLLER_ARGUMENTS[k][1] for k in ("robot", "q0", target)}}
-    kwargs = data.draw(one_odd(valid, odd), label="arguments")
+    kwargs = data.draw(CONTROLLER_KWARGS[name], label="arguments")
     args = [kwargs.pop(k) for k in ("robot", "q0", target)]
     controller = call(getattr(ur5, name), *args, **kwargs)
     if controller is REFUSED:
@@ -1076,7 +1324,7 @@ gripper_goals = st.one_of(
     workspace_points,
     sweep_poses,
     noisy(sweep_poses),
-    rigid_poses(st.floats(-0.8, 0.8)),
+    rigid_poses((-0.8, 0.8)),
     pose_like,
     point_like,
     with_one_extreme(workspace_points),
@@ -1155,7 +1403,7 @@ csv_outlines = st.lists(
 ).map(lambda points: "".join(f"{x!r},{y!r}\n" for x, y in points).encode())
 csv_valid = st.builds(File, csv_outlines, st.sampled_from(["str", "path"]), st.none())
 csv_paths = st.builds(File, csv_files, path_kinds, st.one_of(st.none(), names))
-planar_points = float_arrays(st.sampled_from([(2, 2), (3, 2), (5, 2)]), st.floats(-0.1, 0.1))
+planar_points = float_arrays(st.sampled_from([(2, 2), (3, 2), (5, 2)]), -0.1, 0.1)
 base_points = st.lists(
     st.tuples(st.floats(-0.3, 0.3), st.floats(-0.6, -0.3), st.floats(0.0, 0.4)),
     min_size=2,
