@@ -7,6 +7,7 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use ur5::calibration::Calibration;
 use ur5::{Joints, Robot, UrModel};
 
 const URDF_PATH: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/crates/ur5-core/urdf/ur5.urdf");
@@ -52,6 +53,18 @@ fn models(c: &mut Criterion) {
     }
 }
 
+/// `ik_calibrated`: every solution of a calibrated UR5e (the fitted arm's analytic solutions
+/// refined on the calibrated chain), at the same joint angles.
+fn calibrated(c: &mut Criterion) {
+    let file = include_str!("../crates/ur5-core/tests/data/ur5e_calibration.yaml");
+    let calibration = Calibration::from_yaml_str(file).expect("the example calibration parses");
+    let robot = Robot::ur_calibrated(UrModel::Ur5e, &calibration).expect("a UR arm");
+    let pose = robot.fk(&configuration());
+    c.bench_function("ik_calibrated", |b| {
+        b.iter(|| robot.ik(black_box(&pose), 0.0))
+    });
+}
+
 fn k_crate(c: &mut Criterion) {
     let chain = k::Chain::<f64>::from_urdf_file(URDF_PATH).expect("the project's URDF loads in k");
     let tip = chain
@@ -74,5 +87,5 @@ fn k_crate(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, ur5, models, k_crate);
+criterion_group!(benches, ur5, models, calibrated, k_crate);
 criterion_main!(benches);

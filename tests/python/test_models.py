@@ -3,6 +3,7 @@ the tasks and the sweep. Forward kinematics is held against the standard DH prod
 model's table, written out here from Universal Robots' published figures."""
 
 import math
+import pathlib
 
 import numpy as np
 import pytest
@@ -120,3 +121,33 @@ def test_pendant_poses_round_trip():
         assert np.abs(ur5.se3.to_ur_pose(pose) - p).max() < 1e-12
     with pytest.raises(ur5.Ur5Error, match="^p: "):
         ur5.se3.from_ur_pose([0.0] * 5)
+
+
+CALIBRATION = pathlib.Path(__file__).parents[2] / "crates/ur5-core/tests/data/ur5e_calibration.yaml"
+
+
+def test_a_calibrated_arm_is_its_own_chain_and_solves_to_1e12():
+    calibrated = ur5.Robot.ur("ur5e", kinematics=CALIBRATION)
+    nominal = ur5.Robot.ur("ur5e")
+    assert calibrated.calibration_hash == "calib_0000000000000000001"
+    assert nominal.calibration_hash is None
+    q = np.array([0.3, -1.2, 1.4, -1.8, -1.5, 0.2])
+    # A real arm misses its published table by millimetres.
+    offset = np.linalg.norm(calibrated.fk(q)[:3, 3] - nominal.fk(q)[:3, 3])
+    assert 1e-4 < offset < 2e-2
+    goal = calibrated.fk(q)
+    solutions = calibrated.ik(goal, q6_preferred=q[5])
+    assert len(solutions) == 8
+    assert min(np.abs(s.q - q).max() for s in solutions) < 1e-9
+    for s in solutions:
+        reached = calibrated.fk(s.q)
+        assert np.abs(reached - goal).max() < 1e-12
+
+
+def test_calibration_faults(tmp_path):
+    with pytest.raises(FileNotFoundError):
+        ur5.Robot.ur("ur5e", kinematics=tmp_path / "missing.yaml")
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(CALIBRATION.read_text().replace("    pitch: -0.0004261\n", ""))
+    with pytest.raises(ur5.Ur5Error, match=r"^kinematics: calibration: kinematics\.forearm\.pitch: missing"):
+        ur5.Robot.ur("ur5e", kinematics=bad)

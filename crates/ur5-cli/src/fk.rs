@@ -92,7 +92,7 @@ impl FkArgs {
 /// Validates, computes and prints.
 pub fn run(args: &FkArgs, out: &mut impl Write) -> Result<Outcome, crate::Failure> {
     let request = args.validate()?;
-    let report = compute(&args.robot.robot(), &request);
+    let report = compute(&args.robot.robot()?, &request);
     if request.json {
         serde_json::to_writer(&mut *out, &report)?;
         writeln!(out)?;

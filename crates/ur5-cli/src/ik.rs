@@ -31,7 +31,9 @@ pub struct IkArgs {
     #[arg(long, default_value_t = Frame::Tool0, value_parser = choice_of(&Frame::TIPS))]
     frame: Frame,
     /// Print one JSON object {frame, solutions: [{q, shoulder, elbow, wrist}, …]}; with no
-    /// solution, "solutions": [] and "unreachable": the reason.
+    /// solution, "solutions": [] and "unreachable": the reason; with `--kinematics`, the
+    /// branches whose refinement did not converge as "unconverged": ["shoulder …, elbow …,
+    /// wrist …", …].
     #[arg(long)]
     json: bool,
     /// The goal as a homogeneous 4×4 matrix in base, its 16 entries row by row, comma-separated
@@ -89,6 +91,10 @@ struct Report {
     /// Why there is no solution; only present when there is none.
     #[serde(skip_serializing_if = "Option::is_none")]
     unreachable: Option<String>,
+    /// The branches whose refinement on a calibrated chain did not converge ("shoulder left,
+    /// elbow up, wrist up"); only present when there are some.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    unconverged: Vec<String>,
 }
 
 /// One solution with its branch labels.
@@ -151,7 +157,7 @@ pub fn run(args: &IkArgs, out: &mut impl Write) -> Result<Outcome, Failure> {
     let request = args.validate()?;
     let solutions = args
         .robot
-        .robot()
+        .robot()?
         .ik(&request.tool0_goal, request.q6_preferred)?;
     let report = report(request.frame, &solutions);
     if request.json {
@@ -184,6 +190,7 @@ fn report(frame: Frame, solutions: &IkSolutions) -> Report {
             })
             .collect(),
         unreachable,
+        unconverged: solutions.unconverged().map(|b| b.to_string()).collect(),
     }
 }
 
@@ -217,6 +224,9 @@ fn write_human(
     }
     if let Some(why) = solutions.unreachable() {
         writeln!(out, "other branches are missing: {why}")?;
+    }
+    for branch in &report.unconverged {
+        writeln!(out, "not converged on the calibrated chain: {branch}")?;
     }
     Ok(())
 }

@@ -343,7 +343,7 @@ fn write_files(
 
 /// Validates, plans, runs and prints.
 pub fn run(args: &MovePlaceArgs, out: &mut impl Write) -> Result<Outcome, Failure> {
-    let robot = args.robot.robot();
+    let robot = args.robot.robot()?;
     let request = args.validate(&robot)?;
     let log_name = format!("move-place-{}.mcap", args.method);
     let (path, plot_path) = output_paths(

@@ -210,7 +210,7 @@ fn progress_bar(n: usize) -> Option<ProgressBar> {
 /// Validates, runs and prints.
 pub fn run(args: &SweepArgs, out: &mut impl Write) -> Result<Outcome, Failure> {
     let sweep = args.validate()?;
-    let robot = args.robot.robot();
+    let robot = args.robot.robot()?;
     let bar = progress_bar(sweep.n);
     let clock = Instant::now();
     let result = sweep.run(&robot, &|done| {

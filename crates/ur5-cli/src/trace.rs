@@ -178,7 +178,7 @@ fn write_files(
 
 /// Validates, plans, runs, writes the files and prints.
 pub fn run(args: &TraceArgs, out: &mut impl Write) -> Result<Outcome, Failure> {
-    let robot = args.robot.robot();
+    let robot = args.robot.robot()?;
     let (trace, name) = args.validate(&robot)?;
     let log_name = format!("trace-{}.mcap", trace.method);
     let (path, plot_path) = output_paths(

@@ -18,52 +18,7 @@ use ur5_core::{Choice, Error, Joints, Pose, Robot, Unreachable, UrModel, wrap_an
 
 /// A calibration of the size real UR5e arms carry (axis tilts of a few milliradians, offsets of
 /// a fraction of a millimetre), written as the driver writes it.
-const UR5E_CALIBRATION: &str = "\
-kinematics:
-  shoulder:
-    x: 0
-    y: 0
-    z: 0.1624826
-    roll: 0
-    pitch: 0
-    yaw: -3.1e-07
-  upper_arm:
-    x: 0.000112
-    y: 0
-    z: 0
-    roll: 1.5712315
-    pitch: 0
-    yaw: 1.2e-06
-  forearm:
-    x: -0.4251703
-    y: 0
-    z: 0
-    roll: 0.0014443
-    pitch: -0.0004261
-    yaw: 4.6e-06
-  wrist_1:
-    x: -0.3926466
-    y: -0.000403
-    z: 0.1331063
-    roll: 0.0030279
-    pitch: -0.0011857
-    yaw: -2.6e-06
-  wrist_2:
-    x: -7.1e-06
-    y: -0.0996036
-    z: -3.2e-07
-    roll: 1.5707995
-    pitch: 0
-    yaw: 1.3e-06
-  wrist_3:
-    x: 1.37e-05
-    y: 0.0995848
-    z: 9.52e-05
-    roll: 1.5717525
-    pitch: 3.141592653589793
-    yaw: 3.1415925
-  hash: calib_0000000000000000001
-";
+const UR5E_CALIBRATION: &str = include_str!("data/ur5e_calibration.yaml");
 
 /// The calibration as YAML text, in the driver's layout.
 fn to_yaml(c: &Calibration) -> String {
@@ -203,9 +158,9 @@ fn well_conditioned(nominal: &Robot, q: &Joints) -> bool {
 }
 
 /// Every solution is refined to [`REFINE_TOL`] on the oracle chain, the branches are distinct
-/// and, where the solution is well conditioned, those the nominal arm reads off the joints; at
-/// least 98 % of the well-conditioned configurations and 90 % of all come back (the rest are
-/// reported unconverged, not returned wrong).
+/// and, where the solution is well conditioned, those the nominal arm reads off the joints; every
+/// well-conditioned configuration comes back (itself, or a solution on its branch), and at least
+/// 99 % of all (the rest are reported unconverged, not returned wrong).
 #[test]
 fn ik_round_trips_on_calibrated_arms() {
     use rand::{RngExt, SeedableRng};
@@ -248,24 +203,28 @@ fn ik_round_trips_on_calibrated_arms() {
                     );
                 }
             }
+            // q itself, or, where the solutions are a near-continuum (the wrist nearly
+            // singular), one on its branch: every returned solution is exact (checked above).
+            let own = nominal.ur_geometry().expect("a UR arm").branch_at(&q);
             let back = solutions
                 .iter()
-                .any(|s| (s.q - q).iter().all(|d| wrap_angle(*d).abs() < 1e-8));
+                .any(|s| s.branch == own || (s.q - q).iter().all(|d| wrap_angle(*d).abs() < 1e-8));
             found += usize::from(back);
             if well_conditioned(&nominal, &q) {
                 conditioned += 1;
                 conditioned_found += usize::from(back);
             }
         }
-        // The floors of the refinement as it is (issue 15 asks for every configuration); the
-        // real-sized file gives 1909 and 1169 of 1177, the cancelling one 1864.
+        // Measured: the real-sized file 1997 of 2000, the cancelling one 1985; near the
+        // shoulder's and the elbow's boundaries some branches of the chain have no solution
+        // near the fitted arm's seed.
         assert!(
-            found * 100 >= cases * 90,
+            found * 100 >= cases * 99,
             "{name}: {found} of {cases} found again"
         );
-        assert!(
-            conditioned_found * 100 >= conditioned * 98,
-            "{name}: {conditioned_found} of {conditioned} well-conditioned found again"
+        assert_eq!(
+            conditioned_found, conditioned,
+            "{name}: well-conditioned not found again"
         );
     }
 }

@@ -399,3 +399,33 @@ fn regression_far_pose_said_wrist_1_is_nan_m_away() {
         .to_string();
     assert!(reason.starts_with("wrist 1 is "), "{reason}");
 }
+
+proptest! {
+    #![proptest_config(common::config(2_000))]
+
+    /// `branch_at` reads the label the solver gives every solution, on every model.
+    #[test]
+    fn branch_at_reads_the_solvers_labels(q in common::joints()) {
+        for &model in <ur5_core::UrModel as ur5_core::Choice>::ALL {
+            let robot = Robot::ur(model);
+            let ur = *robot.ur_geometry().expect("a UR arm");
+            for s in &robot.ik(&robot.fk(&q), q[5]).unwrap() {
+                prop_assert_eq!(ur.branch_at(&s.q), s.branch, "{} at {:?}", model, s.q);
+            }
+        }
+    }
+
+    /// The elbow mirror reaches the same pose (the other solution of the planar arm) and is
+    /// its own inverse.
+    #[test]
+    fn the_elbow_mirror_keeps_the_pose(q in common::joints()) {
+        let robot = Robot::ur5();
+        let ur = *robot.ur_geometry().expect("a UR arm");
+        let mirror = ur.elbow_mirror(&q);
+        prop_assert!((mirror[2] + q[2]).abs() < 1e-15);
+        let (so3, r3) = ur5_core::metrics::pose_distance(&robot.fk(&mirror), &robot.fk(&q));
+        prop_assert!(so3 < 1e-12 && r3 < 1e-12, "{so3:e} {r3:e}");
+        let back = ur.elbow_mirror(&mirror);
+        prop_assert!((back - q).map(ur5_core::wrap_angle).amax() < 1e-12);
+    }
+}

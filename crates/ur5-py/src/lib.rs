@@ -27,6 +27,7 @@ use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rayon::prelude::*;
+use ur5_core::calibration::{Calibration, MAX_CALIBRATION_BYTES};
 use ur5_core::nalgebra::{Matrix3, Matrix4, Vector3};
 use ur5_core::urdf::MAX_URDF_BYTES;
 
@@ -407,12 +408,39 @@ impl PyRobot {
     /// "ur8long", "ur10e", "ur12e", "ur15", "ur16e", "ur18", "ur20", "ur30"): its published DH
     /// table, joint limits and maximum joint speeds, in `base`, with analytic inverse
     /// kinematics. Raises Ur5Error for an unknown name, listing the names.
+    ///
+    /// `kinematics`: the path of the arm's own factory calibration, the YAML file Universal
+    /// Robots' ROS 2 driver extracts (`ur_calibration`), as the description's
+    /// `config/<model>/default_kinematics.yaml`. fk and the Jacobians are then those of the
+    /// calibrated chain, and ik refines the published arm's solutions on it to 1e-12. Raises
+    /// OSError when the file cannot be read, Ur5Error naming the entry when it is malformed
+    /// ("kinematics.forearm.pitch: missing").
     #[staticmethod]
-    fn ur(model: Text) -> PyResult<Self> {
+    #[pyo3(signature = (model, kinematics = None))]
+    fn ur(model: Text, kinematics: Option<FsPath>) -> PyResult<Self> {
         let model: UrModel = crate::control::choice(&model, "model")?;
+        let Some(FsPath(path)) = kinematics else {
+            return Ok(Self {
+                inner: Robot::ur(model),
+            });
+        };
+        let fault = |e: Error| error(format!("kinematics: {e}"));
+        let bytes = read_capped(&path, MAX_CALIBRATION_BYTES)?;
+        let text = String::from_utf8(bytes)
+            .map_err(|_| error(format!("kinematics: {}: not UTF-8 text", path.display())))?;
+        let calibration = Calibration::from_yaml_str(&text).map_err(fault)?;
         Ok(Self {
-            inner: Robot::ur(model),
+            inner: Robot::ur_calibrated(model, &calibration).map_err(fault)?,
         })
+    }
+
+    /// The `hash` of the factory calibration of a robot made by `Robot.ur(..., kinematics=…)`
+    /// (str; "" when the file has none), None for any other robot.
+    #[getter]
+    fn calibration_hash(&self) -> Option<String> {
+        self.inner
+            .calibration()
+            .map(|c| c.hash.clone().unwrap_or_default())
     }
 
     /// The Universal Robots model name ("ur5e", …) of a robot made by `Robot.ur` or

@@ -8,15 +8,18 @@
 //! on the chain itself: Δq = J⁻¹ e with J the hybrid Jacobian (the tip origin's velocity and the
 //! angular velocity, both in the base) and e = (p_goal − p, ω), ω = vee(R_e − R_eᵀ)/2 the axis
 //! times sin θ of R_e = R_goal Rᵀ, damped where a step gets no nearer, until both pose distances
-//! are at most [`REFINE_TOL`]. A refined solution keeps its seed's branch only while no other
-//! seed is nearer and its wrist lies as the label says; otherwise, or when the steps stop short,
-//! the branch is reported in [`IkSolutions::unconverged`]. Near singularities and reach
+//! are at most [`REFINE_TOL`]. The seeds are the fitted arm's candidates, taken a little past
+//! its reach boundaries (the chain's boundaries lie elsewhere). A refined solution is labelled
+//! by where its joints are ([`UrGeometry::branch_at`]); a branch no seed reached, beside its
+//! other elbow's solution, is sought again from that solution's mirror
+//! ([`UrGeometry::elbow_mirror`]); one still missing is reported in
+//! [`IkSolutions::unconverged`]. Near singularities and reach
 //! boundaries that happens to a few per cent of configurations (see the tests in
 //! `tests/calibration.rs`); it is not yet every configuration that comes back.
 
 use nalgebra::{Matrix3, Rotation3, Vector3, Vector6};
 
-use super::{DUPLICATE_TOL, IkSolution, IkSolutions, LABEL_TOL, Unreachable, Wrist};
+use super::{Branch, DUPLICATE_TOL, IkSolution, IkSolutions, Unreachable, scalar};
 use crate::chain::JointChain;
 use crate::lu::Lu6;
 use crate::metrics::pose_distance;
@@ -33,6 +36,15 @@ pub const FIT_MAX_DEVIATION: f64 = 0.05;
 
 /// Both pose distances a refined solution reaches: 1e-12.
 pub const REFINE_TOL: f64 = 1e-12;
+
+/// How clear of its boundary (m, or the dimensionless |sin q₃| and |cos q₂₃₄|) a label read
+/// off a refined solution must be to be trusted over its seed's: 0.02, ten times the largest
+/// deviation of a calibrated arm from its fit seen in the tests.
+pub const LABEL_CLEARANCE: f64 = 0.02;
+
+/// The least |sin q₃| (and |cos α| between the shoulders) of a seed: at a reach boundary the
+/// two elbows' (or shoulders') seeds start this far apart, off the singularity.
+pub const SEED_MIN_SINE: f64 = 1e-3;
 
 /// The smallest damping λ of a damped step (rad², the Jacobian's units squared); below it the
 /// steps are Newton's.
@@ -159,22 +171,6 @@ impl UrFit {
         self.base * self.geometry.fk(&self.ur_joints(q)) * self.tip
     }
 
-    /// Where wrist 3 is relative to wrist 2 at the chain's joints q, on the fitted arm (the
-    /// definition of [`Wrist`]): up when above it by more than [`LABEL_TOL`], or, level, when
-    /// farther out along the horizontal direction from the shoulder to wrist 1.
-    fn wrist_at(&self, q: &Joints) -> Wrist {
-        let f = self.geometry.frames(&self.ur_joints(q));
-        let o = |i: usize| f[i].translation.vector;
-        let (shoulder, wrist1, wrist2, wrist3) = (o(0), o(2), o(3), o(4));
-        let rise = wrist3.z - wrist2.z;
-        let up = if rise.abs() <= LABEL_TOL {
-            (wrist3 - wrist2).xy().dot(&(wrist1 - shoulder).xy()) > 0.0
-        } else {
-            rise > 0.0
-        };
-        if up { Wrist::Up } else { Wrist::Down }
-    }
-
     /// The fitted arm's joints S q of the chain's joints q (S is its own inverse).
     fn ur_joints(&self, q: &Joints) -> Joints {
         Joints::from_fn(|i, _| self.signs[i] * q[i])
@@ -185,54 +181,118 @@ impl UrFit {
     /// converge reported by its branch ([`IkSolutions::unconverged`]).
     pub(crate) fn ik(&self, pose: &Pose, q6_preferred: f64) -> IkSolutions {
         let goal = self.base.inverse() * pose * self.tip.inverse();
-        let nominal = self
-            .geometry
-            .ik_lanes(&goal, self.signs[5] * q6_preferred)
-            .expect("a rigid pose and a finite q6 are valid input");
+        let q6 = self.signs[5] * q6_preferred;
+        if self.is_exact() {
+            let mut out = self
+                .geometry
+                .ik_lanes(&goal, q6)
+                .expect("a rigid pose and a finite q6 are valid input");
+            for s in &mut out.solutions[..out.len] {
+                s.q = self.ur_joints(&s.q);
+            }
+            return out;
+        }
+        let mut unreachable = None;
+        let seeds = scalar::candidates(
+            &self.geometry,
+            &goal,
+            q6,
+            &self.reach_slack(),
+            &mut unreachable,
+        );
         let mut out = IkSolutions {
+            solutions: [IkSolution::PLACEHOLDER; 8],
             len: 0,
+            unreachable,
+            radius: goal.translation.vector.xy().norm(),
             unconverged: 0,
-            ..nominal
         };
-        let seeds: Vec<Joints> = nominal.iter().map(|s| self.ur_joints(&s.q)).collect();
         let mut worst: Option<(f64, f64)> = None;
-        for (k, s) in nominal.iter().enumerate() {
-            let q = if self.is_exact() {
-                seeds[k]
-            } else {
-                match self.refine(seeds[k], pose) {
-                    // Near a boundary the steps may reach another branch's solution: a solution
-                    // keeps its seed's branch only while no other seed is nearer to it and its
-                    // wrist is where the label says (near the wrist singularity q₄ and q₆
-                    // trade freely).
-                    Ok(q) if nearest(&seeds, &q) == k && self.wrist_at(&q) == s.branch.wrist => q,
-                    result => {
-                        if let Err(d) = result {
-                            worst = Some(worst.map_or(d, |w| (w.0.max(d.0), w.1.max(d.1))));
-                        }
-                        out.unconverged |= 1 << s.branch.index();
-                        continue;
-                    }
-                }
-            };
-            let q = q.map(wrap_angle);
-            let same = |t: &IkSolution| {
-                (t.q - q)
-                    .iter()
-                    .all(|d| wrap_angle(*d).abs() < DUPLICATE_TOL)
-            };
-            if !out.as_slice().iter().any(same) {
-                out.solutions[out.len] = IkSolution {
-                    q,
-                    branch: s.branch,
-                };
-                out.len += 1;
+        let mut tried = 0u8;
+        for s in seeds.iter().flatten() {
+            tried |= 1 << s.branch.index();
+            match self.refine(self.ur_joints(&s.q), pose) {
+                Ok(q) => self.add(&mut out, q, s.branch),
+                Err(d) => worst = Some(worst.map_or(d, |w| (w.0.max(d.0), w.1.max(d.1)))),
             }
         }
-        if let (None, Some((d_so3, d_r3))) = (out.unreachable, worst) {
+        // A branch no seed reached, beside its other elbow's solution: start again from that
+        // solution's mirror (the same wrist 1, the elbow on the other side).
+        for b in Branch::ALL {
+            let missing = |out: &IkSolutions| !out.iter().any(|t| t.branch == b);
+            if tried & (1 << b.index()) == 0 || !missing(&out) {
+                continue;
+            }
+            let other = Branch {
+                elbow: b.elbow.other(),
+                ..b
+            };
+            let partner = out.iter().find(|t| t.branch == other).map(|t| t.q);
+            if let Some(partner) = partner {
+                let mirror = self.ur_joints(&self.geometry.elbow_mirror(&self.ur_joints(&partner)));
+                if let Ok(q) = self.refine(mirror, pose) {
+                    self.add(&mut out, q, b);
+                }
+            }
+        }
+        for b in Branch::ALL {
+            if tried & (1 << b.index()) != 0 && !out.iter().any(|t| t.branch == b) {
+                out.unconverged |= 1 << b.index();
+            }
+        }
+        if let (None, Some((d_so3, d_r3))) = (out.unreachable, worst)
+            && out.unconverged != 0
+        {
             out.unreachable = Some(Unreachable::NotConverged { d_so3, d_r3 });
         }
         out
+    }
+
+    /// Adds the refined solution q (wrapped) to `out`, unless `out` has it or its branch
+    /// already. Its branch is read off its joints on the fitted arm ([`UrGeometry::branch_at`])
+    /// where each label is clear of its boundary by [`LABEL_CLEARANCE`], and taken from `seed`
+    /// (the branch it was sought for) where it is not: there the fitted arm's reading may differ
+    /// from the chain's (a wrist pointing straight down is level only to the calibration).
+    fn add(&self, out: &mut IkSolutions, q: Joints, seed: Branch) {
+        let q = q.map(wrap_angle);
+        let (read, clearance) = self.geometry.branch_and_clearance(&self.ur_joints(&q));
+        let clear = clearance.map(|c| c >= LABEL_CLEARANCE);
+        let branch = Branch {
+            shoulder: if clear[0] {
+                read.shoulder
+            } else {
+                seed.shoulder
+            },
+            elbow: if clear[1] { read.elbow } else { seed.elbow },
+            wrist: if clear[2] { read.wrist } else { seed.wrist },
+        };
+        let taken = out.iter().any(|t| {
+            t.branch == branch
+                || (t.q - q)
+                    .iter()
+                    .all(|d| wrap_angle(*d).abs() < DUPLICATE_TOL)
+        });
+        if !taken {
+            out.solutions[out.len] = IkSolution { q, branch };
+            out.len += 1;
+        }
+    }
+
+    /// How far past the fitted arm's reach boundaries seeds are still taken: ten times the
+    /// fit's deviation (in metres for ρ, and as cos q₃ through the arm's lengths), with seeds
+    /// kept [`SEED_MIN_SINE`] inside the boundary.
+    fn reach_slack(&self) -> scalar::Reach {
+        let slack = 10.0
+            * self
+                .deviation
+                .1
+                .max(self.deviation.0 * self.geometry.reach());
+        let g = &self.geometry;
+        scalar::Reach {
+            rho: slack,
+            cos3: slack * g.reach() / (g.a2 * g.a3).abs(),
+            min_sine: SEED_MIN_SINE,
+        }
     }
 
     /// Newton steps from `q` towards `goal` on the chain: the joints once both pose distances
@@ -294,14 +354,6 @@ fn damped_step(j: &Jacobian, e: &Vector6<f64>, damping: f64) -> Option<Joints> {
     Lu6::new(&normal)
         .solve(&(j.transpose() * e))
         .filter(|s| s.iter().all(|x| x.is_finite()))
-}
-
-/// The index of the seed nearest to `q` (Euclidean, each joint difference wrapped to [−π, π]).
-fn nearest(seeds: &[Joints], q: &Joints) -> usize {
-    let distance = |s: &Joints| (s - q).map(wrap_angle).norm_squared();
-    (0..seeds.len())
-        .min_by(|&a, &b| distance(&seeds[a]).total_cmp(&distance(&seeds[b])))
-        .unwrap_or(0)
 }
 
 /// The point of the line through `a` along unit `u` nearest the line through `b` along unit

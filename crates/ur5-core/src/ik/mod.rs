@@ -181,6 +181,70 @@ impl Branch {
     }
 }
 
+impl Elbow {
+    /// The elbow on the other side.
+    pub fn other(self) -> Self {
+        match self {
+            Self::Up => Self::Down,
+            Self::Down => Self::Up,
+        }
+    }
+}
+
+impl UrGeometry {
+    /// The branch of the configuration q, by the definitions the solver labels with (see
+    /// [`Shoulder`], [`Elbow`], [`Wrist`]), from wrist 1 at x = a₂ cos q₂ + a₃ cos q₂₃ along x₁
+    /// and the wrist centre at x + d₅ sin q₂₃₄: the shoulder is left when d₄ (x + d₅ sin q₂₃₄) < 0;
+    /// with o = sign(x) the outward sense, the elbow is up when −o a₂a₃ sin q₃ > 0; the wrist is
+    /// up when −cos q₂₃₄ > [`LABEL_TOL`] or, level, when o sin q₂₃₄ > 0.
+    pub fn branch_at(&self, q: &Joints) -> Branch {
+        self.branch_and_clearance(q).0
+    }
+
+    /// [`UrGeometry::branch_at`] and how far each label is from changing: the wrist centre's
+    /// distance x + d₅ sin q₂₃₄ (m) for the shoulder, the least of |x| (m) and |sin q₃| for the
+    /// elbow, and |cos q₂₃₄| for the wrist.
+    pub(crate) fn branch_and_clearance(&self, q: &Joints) -> (Branch, [f64; 3]) {
+        let (q2, q23, q234) = (q[1], q[1] + q[2], q[1] + q[2] + q[3]);
+        let x = self.a2 * q2.cos() + self.a3 * q23.cos();
+        let (s234, c234) = q234.sin_cos();
+        let s3 = q[2].sin();
+        let outward = if x >= 0.0 { 1.0 } else { -1.0 };
+        let level = c234.abs() <= LABEL_TOL;
+        let along = x + self.d5 * s234;
+        let branch = Branch {
+            shoulder: if self.d4 * along < 0.0 {
+                Shoulder::Left
+            } else {
+                Shoulder::Right
+            },
+            elbow: if -outward * self.a2 * self.a3 * s3 > 0.0 {
+                Elbow::Up
+            } else {
+                Elbow::Down
+            },
+            wrist: if -c234 > LABEL_TOL || (level && outward * s234 > 0.0) {
+                Wrist::Up
+            } else {
+                Wrist::Down
+            },
+        };
+        (branch, [along.abs(), x.abs().min(s3.abs()), c234.abs()])
+    }
+
+    /// The other elbow's configuration for the same wrist 1 and wrist: q₃ → −q₃,
+    /// q₂ → q₂ + 2β with β = atan2(a₃ sin q₃, a₂ + a₃ cos q₃) (the planar 2R arm's two
+    /// solutions), q₄ so that q₂₃₄ is kept.
+    pub fn elbow_mirror(&self, q: &Joints) -> Joints {
+        let beta = (self.a3 * q[2].sin()).atan2(self.a2 + self.a3 * q[2].cos());
+        let mut m = *q;
+        m[1] = q[1] + 2.0 * beta;
+        m[2] = -q[2];
+        m[3] = q[3] - 2.0 * beta + 2.0 * q[2];
+        m
+    }
+}
+
 impl std::fmt::Display for Branch {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(

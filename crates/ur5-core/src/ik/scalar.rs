@@ -27,7 +27,7 @@ pub fn solve(robot: &Robot, pose: &Pose, q6_preferred: f64) -> Result<IkSolution
     })?;
     let pose = &rigid;
     let mut unreachable = None;
-    let candidates = candidates(ur, pose, q6_preferred, &mut unreachable);
+    let candidates = candidates(ur, pose, q6_preferred, &Reach::EXACT, &mut unreachable);
     // Keep each candidate whose forward kinematics reproduces the pose, unless it is one kept
     // already.
     let mut solutions = [IkSolution::PLACEHOLDER; 8];
@@ -50,13 +50,35 @@ pub fn solve(robot: &Robot, pose: &Pose, q6_preferred: f64) -> Result<IkSolution
     })
 }
 
+/// How far past a reach boundary a pose may lie and still get candidates, and how near to it
+/// they are placed.
+pub(super) struct Reach {
+    /// Slack of ρ ≥ |d₄| (m).
+    pub(super) rho: f64,
+    /// Slack of |cos q₃| ≤ 1.
+    pub(super) cos3: f64,
+    /// The least |sin q₃| and |cos α| (α = asin(d₄/ρ), between the shoulders) of a candidate,
+    /// so that the two elbows and the two shoulders stay apart at a boundary.
+    pub(super) min_sine: f64,
+}
+
+impl Reach {
+    /// The exact solver's: [`REACH_TOL`], candidates on the boundary where it is met.
+    pub(super) const EXACT: Self = Self {
+        rho: REACH_TOL,
+        cos3: REACH_TOL,
+        min_sine: 0.0,
+    };
+}
+
 /// The eight unverified candidates, slot 4i + 2w + e for shoulder i, wrist branch w (as solved,
-/// then flipped) and elbow e (+q₃ first); `None` where wrist 1 is out of reach. The first
-/// obstacle met goes to `unreachable`.
-fn candidates(
+/// then flipped) and elbow e (+q₃ first); `None` where wrist 1 is out of reach by more than
+/// `reach` allows. The first obstacle met goes to `unreachable`.
+pub(super) fn candidates(
     ur: &UrGeometry,
     pose: &Pose,
     q6_preferred: f64,
+    reach: &Reach,
     unreachable: &mut Option<Unreachable>,
 ) -> [Option<IkSolution>; 8] {
     let r = pose.rotation.matrix();
@@ -66,7 +88,7 @@ fn candidates(
         z6: r.column(2).into(),
     };
     let p5 = pose.translation.vector - tool.z6 * ur.d6;
-    let Some(shoulders) = shoulders(ur, &p5) else {
+    let Some(shoulders) = shoulders(ur, &p5, reach) else {
         unreachable.get_or_insert(Unreachable::WristNearBaseAxis {
             distance: (p5.x * p5.x + p5.y * p5.y).sqrt(),
             min: ur.d4.abs(),
@@ -77,11 +99,11 @@ fn candidates(
     for frame in shoulders {
         let solved = wrist(&frame, &tool, q6_preferred);
         for wrist in [solved, solved.flipped()] {
-            let mut arm = planar_arm(ur, &frame, &p5, &wrist);
+            let mut arm = planar_arm(ur, &frame, &p5, &wrist, reach);
             if !arm.reachable
                 && let Some(moved) = reach_near_singularity(ur, &frame, &tool, &p5, &wrist)
             {
-                arm = planar_arm(ur, &frame, &p5, &moved);
+                arm = planar_arm(ur, &frame, &p5, &moved, reach);
             }
             arms.push(arm);
         }
@@ -125,17 +147,22 @@ impl FrameOne {
 /// as frame 1 of each: cos q₁ and sin q₁ by the angle sums (cos(ψ + α) = cos ψ cos α −
 /// sin ψ sin α, sin(ψ + α) = sin ψ cos α + cos ψ sin α; cos(ψ + π − α) = −cos(ψ − α), …), so
 /// that frame 1's axes carry no more rounding than p₅ (q₅ and q₆ near the wrist singularity
-/// depend on them to about 1e-16/|sin q₅|). `None` when ρ < |d₄| (beyond [`REACH_TOL`], which
-/// rounding on the shoulder singularity ρ = |d₄| can take) or ρ = 0.
-fn shoulders(ur: &UrGeometry, p5: &Vector3<f64>) -> Option<[FrameOne; 2]> {
+/// depend on them to about 1e-16/|sin q₅|). `None` when ρ < |d₄| (beyond `reach`'s slack: for
+/// the exact solver [`REACH_TOL`], which rounding on the shoulder singularity ρ = |d₄| can
+/// take) or ρ = 0.
+fn shoulders(ur: &UrGeometry, p5: &Vector3<f64>, reach: &Reach) -> Option<[FrameOne; 2]> {
     let rho = (p5.x * p5.x + p5.y * p5.y).sqrt();
-    if rho < ur.d4.abs() - REACH_TOL || rho == 0.0 {
+    if rho < ur.d4.abs() - reach.rho || rho == 0.0 {
         return None;
     }
     let inv_rho = 1.0 / rho;
     let (c_psi, s_psi) = (p5.x * inv_rho, p5.y * inv_rho);
-    let s_alpha = (ur.d4 * inv_rho).clamp(-1.0, 1.0);
-    let c_alpha = (1.0 - s_alpha * s_alpha).sqrt();
+    let mut s_alpha = (ur.d4 * inv_rho).clamp(-1.0, 1.0);
+    let mut c_alpha = (1.0 - s_alpha * s_alpha).sqrt();
+    if c_alpha < reach.min_sine {
+        c_alpha = reach.min_sine;
+        s_alpha = s_alpha.signum() * (1.0 - c_alpha * c_alpha).sqrt();
+    }
     Some([
         FrameOne::new(
             c_psi * c_alpha - s_psi * s_alpha,
@@ -227,19 +254,21 @@ struct PlanarArm {
 /// Step 5: wrist 1 at p₄ = p₅ − d₅z₄ with z₄ = (s₂₃₄, −c₂₃₄, 0) in frame 1, that is at
 /// (x, y) = (p₅·x₁ − d₅s₂₃₄, p₅·y₁ − d₁ + d₅c₂₃₄) from the shoulder in the arm plane;
 /// cos q₃ = (x² + y² − a₂² − a₃²)/(2a₂a₃) (law of cosines), in reach when |cos q₃| ≤ 1 (beyond
-/// [`REACH_TOL`]).
+/// `reach`'s slack, [`REACH_TOL`] for the exact solver).
 fn planar_arm(
     ur: &UrGeometry,
     frame: &FrameOne,
     p5: &Vector3<f64>,
     wrist: &WristAngles,
+    reach: &Reach,
 ) -> PlanarArm {
     let along_x1 = p5.x * frame.x1.x + p5.y * frame.x1.y;
     let x = along_x1 - ur.d5 * wrist.s234;
     let y = p5.z - ur.d1 + ur.d5 * wrist.c234;
     let c3 = (x * x + y * y - ur.a2 * ur.a2 - ur.a3 * ur.a3) / (2.0 * ur.a2 * ur.a3);
-    let reachable = c3.abs() <= 1.0 + REACH_TOL;
-    let c3 = c3.clamp(-1.0, 1.0);
+    let reachable = c3.abs() <= 1.0 + reach.cos3;
+    let largest = (1.0 - reach.min_sine * reach.min_sine).sqrt();
+    let c3 = c3.clamp(-largest, largest);
     PlanarArm {
         q1: frame.q1,
         along_x1,

@@ -102,8 +102,14 @@ class Robot:
     def ur5() -> Robot:
         """The UR5 from its DH table, in base (UR's DH frame 0), with analytic IK."""
     @staticmethod
-    def ur(model: _Model) -> Robot:
-        """A Universal Robots arm by model name: its DH table, limits and speeds, analytic IK."""
+    def ur(
+        model: _Model, kinematics: Union[str, os.PathLike[str], None] = None
+    ) -> Robot:
+        """A Universal Robots arm by model name: its DH table, limits and speeds, analytic IK;
+        with kinematics (a calibration YAML file), the arm's own calibrated chain."""
+    @property
+    def calibration_hash(self) -> Optional[str]:
+        """The calibration file's hash ("" without one), None without a calibration."""
     @staticmethod
     def from_urdf(
         path: Union[str, os.PathLike[str]],
