@@ -164,8 +164,12 @@ def test_urdf_models_drive_the_jacobian_controllers():
     last = list(rr)[-1]
     assert rr.outcome.converged
     np.testing.assert_allclose(urdf.fk(last.q), last.pose, atol=1e-12)
-    with pytest.raises(ur5.Ur5Error, match="^robot: "):
-        ur5.CartesianLine(urdf, Q0, goal)
+    # A URDF of a UR arm has inverse kinematics, so a Cartesian line runs on it too.
+    steps = list(ur5.CartesianLine(urdf, Q0, goal, speed=0.1))
+    np.testing.assert_allclose(urdf.fk(steps[-1].q), goal, atol=1e-9)
+    stack = ur5.Robot.from_urdf_str(ur5.UR5_URDF.replace('<axis xyz="0 1 0"/>', '<axis xyz="0 0 1"/>'))
+    with pytest.raises(ur5.Ur5Error, match="^robot: model 'ur5' is no UR arm"):
+        ur5.CartesianLine(stack, Q0, stack.fk(Q1))
 
 
 # ----------------------------------------------------------------------------------------------

@@ -432,6 +432,17 @@ def test_urdf_size_limit(tmp_path):
         ur5.Robot.from_urdf(path)
 
 
+def test_poses_are_in_the_named_base_frame(urdf_robot):
+    assert ur5.Robot.ur5().base_frame == "base"
+    assert urdf_robot.base_frame == "base_link"
+    q = np.array([0.3, -1.2, 1.4, -1.8, -1.5, 0.2])
+    in_base = ur5.Robot.from_urdf_str(ur5.UR5_URDF, "base", "tool0")
+    assert in_base.base_frame == "base"
+    assert np.abs(in_base.fk(q) - ur5.Robot.ur5().fk(q)).max() < 1e-12
+    base_in_base_link = np.diag([-1.0, -1.0, 1.0, 1.0])
+    assert np.abs(urdf_robot.fk(q) - base_in_base_link @ ur5.Robot.ur5().fk(q)).max() < 1e-12
+
+
 def test_a_urdf_of_a_ur_arm_has_ik(urdf_robot):
     # The URDF's chain is the UR5 in base_link: every configuration comes back by its own fk.
     q = np.array([0.3, -1.2, 1.4, -1.8, -1.5, 0.2])

@@ -575,3 +575,86 @@ fn pendant_poses_in_and_out() {
         assert!((a - b).abs() < 1e-9, "{goal}: {a} {b}");
     }
 }
+
+/// The example calibration file of the core's tests.
+const CALIBRATION: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../ur5-core/tests/data/ur5e_calibration.yaml"
+);
+
+#[test]
+fn kinematics_gives_the_calibrated_chain_and_its_inverse() {
+    use ur5_core::UrModel;
+    use ur5_core::calibration::Calibration;
+    let calibration = Calibration::from_yaml_file(CALIBRATION).expect("the example parses");
+    let robot = Robot::ur_calibrated(UrModel::Ur5e, &calibration).expect("a UR arm");
+    let q = strings(&Q);
+    let mut args = vec![
+        "fk",
+        "--robot",
+        "ur5e",
+        "--kinematics",
+        CALIBRATION,
+        "--json",
+    ];
+    args.extend(q.iter().map(String::as_str));
+    let fk = json(&args, 0);
+    let expected = robot.fk(&Joints::from(Q)).to_homogeneous();
+    assert!(max_diff(&matrix(&fk["pose"]), &expected) < 1e-12);
+    let goal = pose_arg(&expected);
+    let ik = json(
+        &[
+            "ik",
+            "--robot",
+            "ur5e",
+            "--kinematics",
+            CALIBRATION,
+            "--json",
+            "--pose",
+            &goal,
+        ],
+        0,
+    );
+    let solutions = ik["solutions"].as_array().expect("solutions");
+    assert_eq!(solutions.len(), 8);
+    assert!(
+        solutions
+            .iter()
+            .any(|s| (joints(&s["q"]) - Joints::from(Q)).amax() < 1e-9)
+    );
+    for s in solutions {
+        let reached = robot.fk(&joints(&s["q"])).to_homogeneous();
+        assert!(max_diff(&reached, &expected) < 1e-11);
+    }
+}
+
+#[test]
+fn a_bad_kinematics_file_is_one_line_and_exit_2() {
+    let dir = tempfile::tempdir().expect("a temporary directory");
+    let bad = dir.path().join("bad.yaml");
+    std::fs::write(&bad, "kinematics:\n  shoulder: {x: 0}\n").expect("written");
+    let missing = dir.path().join("missing.yaml");
+    for (path, expected) in [
+        (
+            bad,
+            "--kinematics: calibration: kinematics.shoulder.y: missing",
+        ),
+        (missing, "cannot read it"),
+    ] {
+        let o = UR5.run(&[
+            "fk",
+            "--kinematics",
+            path.to_str().expect("UTF-8"),
+            "0",
+            "0",
+            "0",
+            "0",
+            "0",
+            "0",
+        ]);
+        assert_eq!(o.status.code(), Some(2));
+        let err = stderr(&o);
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.contains(expected), "{err}");
+    }
+}

@@ -29,6 +29,7 @@ impl JointLimit {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Robot {
     pub(crate) name: String,
+    pub(crate) base_frame: String,
     pub(crate) screws: [Twist; 6],
     pub(crate) link_home: [Pose; 6],
     pub(crate) tool_home: Pose,
@@ -96,6 +97,7 @@ impl Robot {
         }
         Self {
             name: name.to_owned(),
+            base_frame: "base".to_owned(),
             screws,
             link_home,
             tool_home: frame,
@@ -114,7 +116,13 @@ impl Robot {
         &self.name
     }
 
-    /// The space screws ξ₁…ξ₆ at q = 0, in `base`, (v, ω) order.
+    /// The frame every pose of the robot is in: `base` for a UR arm ([`Robot::ur`],
+    /// [`Robot::ur_calibrated`]), the chain's first link for a URDF ([`Robot::from_urdf`]).
+    pub fn base_frame(&self) -> &str {
+        &self.base_frame
+    }
+
+    /// The space screws ξ₁…ξ₆ at q = 0, in [`Robot::base_frame`], (v, ω) order.
     pub fn screws(&self) -> &[Twist; 6] {
         &self.screws
     }

@@ -134,6 +134,7 @@ impl Robot {
         let screws: [Twist; 6] = screws.try_into().map_err(|_| wrong_count())?;
         Ok(Self {
             name: urdf.name.clone(),
+            base_frame: base_link.to_owned(),
             fit: UrFit::of(&screws, &g),
             screws,
             link_home: link_home.try_into().map_err(|_| wrong_count())?,

@@ -527,6 +527,13 @@ impl PyRobot {
         self.inner.name()
     }
 
+    /// The frame every pose of the robot is in (str): "base" for `Robot.ur`, the chain's first
+    /// link for a URDF (`from_urdf(path, "base_link", ...)` answers in "base_link").
+    #[getter]
+    fn base_frame(&self) -> &str {
+        self.inner.base_frame()
+    }
+
     /// The joint names, base to tip (list of 6 str).
     #[getter]
     fn joint_names(&self) -> Vec<String> {

@@ -108,6 +108,9 @@ class Robot:
         """A Universal Robots arm by model name: its DH table, limits and speeds, analytic IK;
         with kinematics (a calibration YAML file), the arm's own calibrated chain."""
     @property
+    def base_frame(self) -> str:
+        """The frame every pose is in: "base" for Robot.ur, the first link for a URDF."""
+    @property
     def calibration_hash(self) -> Optional[str]:
         """The calibration file's hash ("" without one), None without a calibration."""
     @staticmethod
