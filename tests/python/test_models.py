@@ -151,3 +151,29 @@ def test_calibration_faults(tmp_path):
     bad.write_text(CALIBRATION.read_text().replace("    pitch: -0.0004261\n", ""))
     with pytest.raises(ur5.Ur5Error, match=r"^kinematics: calibration: kinematics\.forearm\.pitch: missing"):
         ur5.Robot.ur("ur5e", kinematics=bad)
+
+
+def test_a_tool_of_ones_own():
+    assert np.array_equal(ur5.Robot.ur5().tool, ur5.gripper_in_tool0())
+    tool = np.eye(4)
+    tool[:3, 3] = [0.0, 0.03, 0.18]
+    robot = ur5.Robot.ur("ur5", tool=tool)
+    assert np.array_equal(robot.tool, tool)
+    assert np.array_equal(ur5.Robot.ur5().with_tool(np.eye(4)).tool, np.eye(4))
+    result = ur5.move_place(method="ik", robot=robot)
+    assert result.converged
+    # The tool, not the course gripper, reaches the default start.
+    at_start = result.q[result.segment == 1][-1]
+    tip = robot.fk(at_start) @ tool
+    plain = ur5.move_place(method="ik")
+    plain_tip = ur5.gripper_pose(ur5.Robot.ur5().fk(plain.q[plain.segment == 1][-1]))
+    assert np.abs(tip[:3, 3] - plain_tip[:3, 3]).max() < 1e-3
+    traced = ur5.trace(method="ik", robot=robot)
+    assert traced.max_deviation < 2e-3
+    assert np.abs(traced.tip[-1] - (robot.fk(traced.q[-1]) @ tool)[:3, 3]).max() < 1e-12
+    sheared = np.eye(4)
+    sheared[0, 1] = 0.5
+    with pytest.raises(ur5.Ur5Error, match="^tool: "):
+        ur5.Robot.ur5().with_tool(sheared)
+    with pytest.raises(ur5.Ur5Error, match="^tool: "):
+        ur5.Robot.ur("ur5e", tool=np.full((4, 4), np.nan))

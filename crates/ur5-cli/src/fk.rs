@@ -5,7 +5,7 @@ use std::io::Write;
 use clap::Args;
 use serde::Serialize;
 use ur5_core::frames::Frame;
-use ur5_core::{Choice, Jacobian, Joints, Manipulability, Pose, Robot, check_joints, frames};
+use ur5_core::{Choice, Jacobian, Joints, Manipulability, Pose, Robot, check_joints};
 
 use crate::choice::choice_of;
 use crate::{Outcome, parse};
@@ -19,7 +19,7 @@ pub struct FkArgs {
     /// The robot.
     #[command(flatten)]
     robot: crate::robot_args::RobotArgs,
-    /// The frame whose pose is printed: the flange or the gripper's tool centre point.
+    /// The frame whose pose is printed: the flange or the tool centre point of `--tool`.
     #[arg(long, default_value_t = Frame::Tool0, value_parser = choice_of(&Frame::TIPS))]
     frame: Frame,
     /// Print one JSON object {frame, q, pose (4×4, rows), pose_ur ([x, y, z, rx, ry, rz] as the
@@ -108,7 +108,7 @@ fn compute(robot: &Robot, request: &Request) -> Report {
     let (tool0, body) = robot.fk_and_body_jacobian(q);
     let space = robot.space_jacobian(q);
     let pose = match request.frame {
-        Frame::Gripper => frames::gripper_pose(&tool0),
+        Frame::Gripper => robot.tool_pose(&tool0),
         // --frame offers only Frame::TIPS.
         _ => tool0,
     };

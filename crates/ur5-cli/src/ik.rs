@@ -1,4 +1,4 @@
-//! `ur5 ik`: every joint solution that puts tool0 (or the gripper) at a pose.
+//! `ur5 ik`: every joint solution that puts tool0 (or the tool's centre point) at a pose.
 
 use std::io::Write;
 
@@ -6,7 +6,7 @@ use clap::Args;
 use serde::Serialize;
 use ur5_core::frames::Frame;
 use ur5_core::nalgebra::{Matrix4, Rotation3, Translation3};
-use ur5_core::{Choice, IkSolutions, Pose, frames, se3};
+use ur5_core::{Choice, IkSolutions, Pose, se3};
 
 use crate::choice::choice_of;
 use crate::{Failure, Outcome, parse};
@@ -26,8 +26,8 @@ pub struct IkArgs {
     /// The robot.
     #[command(flatten)]
     robot: crate::robot_args::RobotArgs,
-    /// The frame the goal pose is for: the flange, or the gripper's tool centre point (then the
-    /// flange goal is goal · gripper_in_tool0⁻¹).
+    /// The frame the goal pose is for: the flange, or the tool centre point of `--tool` (then
+    /// the flange goal is goal · tool⁻¹).
     #[arg(long, default_value_t = Frame::Tool0, value_parser = choice_of(&Frame::TIPS))]
     frame: Frame,
     /// Print one JSON object {frame, solutions: [{q, shoulder, elbow, wrist}, …]}; with no
@@ -79,7 +79,6 @@ struct Request {
     /// The goal as given, of the frame, in base.
     goal: Pose,
     /// The goal of tool0 in base.
-    tool0_goal: Pose,
     q6_preferred: f64,
 }
 
@@ -136,17 +135,11 @@ impl IkArgs {
                 ));
             }
         };
-        let tool0_goal = match self.frame {
-            Frame::Gripper => frames::tool0_goal(&goal),
-            // --frame offers only Frame::TIPS.
-            _ => goal,
-        };
         let q6_preferred = parse::finite(&self.q6, "--q6")?;
         Ok(Request {
             frame: self.frame,
             json: self.json,
             goal,
-            tool0_goal,
             q6_preferred,
         })
     }
@@ -155,10 +148,13 @@ impl IkArgs {
 /// Validates, solves and prints.
 pub fn run(args: &IkArgs, out: &mut impl Write) -> Result<Outcome, Failure> {
     let request = args.validate()?;
-    let solutions = args
-        .robot
-        .robot()?
-        .ik(&request.tool0_goal, request.q6_preferred)?;
+    let robot = args.robot.robot()?;
+    let tool0_goal = match request.frame {
+        Frame::Gripper => robot.tool0_goal(&request.goal),
+        // --frame offers only Frame::TIPS.
+        _ => request.goal,
+    };
+    let solutions = robot.ik(&tool0_goal, request.q6_preferred)?;
     let report = report(request.frame, &solutions);
     if request.json {
         serde_json::to_writer(&mut *out, &report)?;

@@ -658,3 +658,57 @@ fn a_bad_kinematics_file_is_one_line_and_exit_2() {
         assert!(err.contains(expected), "{err}");
     }
 }
+
+#[test]
+fn tool_sets_the_tool_centre_point_of_fk_ik_and_the_tasks() {
+    use ur5_core::nalgebra::Rotation3;
+    let q = strings(&Q);
+    let fk = |tool: &str| {
+        let mut args = vec!["fk", "--frame", "gripper", "--json", "--tool", tool];
+        args.extend(q.iter().map(String::as_str));
+        matrix(&json(&args, 0)["pose"])
+    };
+    let flange = Robot::ur5().fk(&Joints::from(Q)).to_homogeneous();
+    // X,Y,Z,ROLL,PITCH,YAW in metres and degrees, R = Rz(yaw)·Ry(pitch)·Rx(roll).
+    let tool = Pose::from_parts(
+        Translation3::new(0.01, -0.02, 0.2),
+        Rotation3::from_euler_angles(10f64.to_radians(), 0.0, 90f64.to_radians()),
+    )
+    .to_homogeneous();
+    assert!(max_diff(&fk("0.01,-0.02,0.2,10,0,90"), &(flange * tool)) < 1e-12);
+    assert!(max_diff(&fk("flange"), &flange) < 1e-15);
+    let gripper = flange * frames::gripper_in_tool0().to_homogeneous();
+    assert!(max_diff(&fk("gripper"), &gripper) < 1e-15);
+    assert!(max_diff(&fk("p[0, 0, 0.1303, 0, 0, -1.5707963267948966]"), &gripper) < 1e-12);
+    // ik for the tool's pose finds the configuration again.
+    let goal = pose_arg(&(flange * tool));
+    let ik = json(
+        &[
+            "ik",
+            "--frame",
+            "gripper",
+            "--tool",
+            "0.01,-0.02,0.2,10,0,90",
+            "--json",
+            "--pose",
+            &goal,
+        ],
+        0,
+    );
+    let solutions = ik["solutions"].as_array().expect("solutions");
+    assert!(
+        solutions
+            .iter()
+            .any(|s| (joints(&s["q"]) - Joints::from(Q)).amax() < 1e-9)
+    );
+    // A bad tool is one line and exit 2.
+    for bad in ["0,0,0.2", "0,0,nan,0,0,0", "p[0,0,0.2", "hammer"] {
+        let o = UR5.run(&["fk", "--tool", bad, "0", "0", "0", "0", "0", "0"]);
+        assert_eq!(o.status.code(), Some(2), "{bad}");
+        assert!(
+            stderr(&o).starts_with("error: --tool: "),
+            "{bad}: {}",
+            stderr(&o)
+        );
+    }
+}

@@ -17,7 +17,8 @@ pub enum Frame {
     BaseLink,
     /// The flange, DH frame 6.
     Tool0,
-    /// The gripper's tool centre point, [`gripper_in_tool0`] in `tool0`.
+    /// The tool centre point of the robot's tool ([`crate::Robot::tool`]), by default the
+    /// course gripper's, [`gripper_in_tool0`] in `tool0`.
     Gripper,
 }
 
@@ -45,7 +46,8 @@ impl crate::Choice for Frame {
             Self::BaseLink => "the base frame of ROS URDFs: base turned by pi about z",
             Self::Tool0 => "the flange (DH frame 6)",
             Self::Gripper => {
-                "the gripper's tool centre point: tool0 * (Rz(-pi/2), 0.1303 m along z)"
+                "the tool's centre point (the robot's tool; by default the course gripper, \
+                 tool0 * (Rz(-pi/2), 0.1303 m along z))"
             }
         }
     }

@@ -41,6 +41,8 @@ pub struct Robot {
     /// The UR arm fitted to the chain, or why none is near it.
     pub(crate) fit: std::result::Result<UrFit, String>,
     pub(crate) calibration: Option<Calibration>,
+    /// The tool centre point in `tool0`.
+    pub(crate) tool: Pose,
 }
 
 /// The joint names of every UR arm, as in its URDF.
@@ -108,6 +110,7 @@ impl Robot {
             model: None,
             fit: UrFit::of(&screws, &frame),
             calibration: None,
+            tool: crate::frames::gripper_in_tool0(),
         }
     }
 
@@ -183,6 +186,43 @@ impl Robot {
     /// The factory calibration of a robot built by [`Robot::ur_calibrated`].
     pub fn calibration(&self) -> Option<&Calibration> {
         self.calibration.as_ref()
+    }
+
+    /// g_tool0_tcp: the tool centre point of the robot's tool in the flange frame `tool0`, the
+    /// course gripper ([`crate::frames::gripper_in_tool0`]) unless set by [`Robot::with_tool`].
+    /// The tasks' goals are its poses, and the floor check covers its point.
+    pub fn tool(&self) -> &Pose {
+        &self.tool
+    }
+
+    /// The robot with another tool: `tool` is g_tool0_tcp, the tool centre point in `tool0`
+    /// (the identity for the bare flange). Errors for a pose that is not finite or not rigid.
+    ///
+    /// ```
+    /// use ur5_core::{Joints, Pose, Robot};
+    /// use ur5_core::nalgebra::{Translation3, UnitQuaternion, Vector3};
+    ///
+    /// // A 20 cm spindle along the flange's z axis.
+    /// let tool = Pose::from_parts(Translation3::new(0.0, 0.0, 0.2), UnitQuaternion::identity().into());
+    /// let robot = Robot::ur5().with_tool(&tool).unwrap();
+    /// let q = Joints::new(0.1, -1.2, 1.4, -1.8, -1.5, 0.3);
+    /// let (flange, tip) = (robot.fk(&q), robot.tool_pose(&robot.fk(&q)));
+    /// let along_z = flange.rotation * Vector3::z() * 0.2;
+    /// assert!((tip.translation.vector - flange.translation.vector - along_z).norm() < 1e-12);
+    /// ```
+    pub fn with_tool(mut self, tool: &Pose) -> Result<Self> {
+        self.tool = crate::se3::validate_pose(tool, "tool")?;
+        Ok(self)
+    }
+
+    /// The tool's pose of a flange pose: g_base_tcp = g_base_tool0 · g_tool0_tcp.
+    pub fn tool_pose(&self, tool0: &Pose) -> Pose {
+        tool0 * self.tool
+    }
+
+    /// The flange goal that puts the tool at `tool_goal`: g_base_tool0 = g_base_tcp · g_tool0_tcp⁻¹.
+    pub fn tool0_goal(&self, tool_goal: &Pose) -> Pose {
+        tool_goal * self.tool.inverse()
     }
 
     /// The UR arm fitted to the chain, when it is one exactly or nearly (a calibrated arm, a UR

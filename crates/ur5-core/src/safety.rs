@@ -4,7 +4,6 @@
 //! A controller proposes the next configuration, asks [`SafetyLimits::check`] about it, and
 //! only yields the step if the answer is `Ok`; the [`Violation`] says what would have gone wrong.
 
-use crate::frames::gripper_in_tool0;
 use crate::jacobian::FactoredJacobian;
 use crate::{Joints, Manipulability, Pose, Robot};
 
@@ -46,7 +45,8 @@ pub enum ArmPoint {
     Wrist3,
     /// The flange, tool0.
     Tool0,
-    /// The gripper's tool centre point.
+    /// The tool centre point of the robot's tool ([`crate::Robot::tool`]; "gripper" in messages,
+    /// the course gripper by default).
     Gripper,
 }
 
@@ -146,13 +146,13 @@ impl Robot {
     /// models, the child links of joints 3…6 for URDF models.
     pub fn floor_heights(&self, q: &Joints) -> [(ArmPoint, f64); 6] {
         match &self.ur {
-            Some(ur) => ur.floor_heights(q),
+            Some(ur) => ur.floor_heights(q, &self.tool.translation.vector),
             None => self.floor_heights_from_frames(q),
         }
     }
 
     /// [`floor_heights`](Self::floor_heights) from the joint frames (URDF models): the child
-    /// links of joints 3…6, then tool0 and the gripper point.
+    /// links of joints 3…6, then tool0 and the tool point ([`Robot::tool`]).
     pub fn floor_heights_from_frames(&self, q: &Joints) -> [(ArmPoint, f64); 6] {
         let frames = self.frames(q);
         let tool0 = self.fk(q);
@@ -163,7 +163,7 @@ impl Robot {
             (ArmPoint::Wrist2, z(&frames[4])),
             (ArmPoint::Wrist3, z(&frames[5])),
             (ArmPoint::Tool0, z(&tool0)),
-            (ArmPoint::Gripper, z(&(tool0 * gripper_in_tool0()))),
+            (ArmPoint::Gripper, z(&self.tool_pose(&tool0))),
         ]
     }
 
@@ -175,7 +175,7 @@ impl Robot {
         q: &Joints,
     ) -> (Pose, FactoredJacobian, [(ArmPoint, f64); 6]) {
         match &self.ur {
-            Some(ur) => ur.fk_jacobian_and_floor_heights(q),
+            Some(ur) => ur.fk_jacobian_and_floor_heights(q, &self.tool.translation.vector),
             None => {
                 let (pose, jacobian) = self.fk_and_body_jacobian_poe(q);
                 (

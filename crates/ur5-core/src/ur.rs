@@ -19,7 +19,6 @@
 
 use nalgebra::{Matrix3, Rotation3, Vector3, Vector6};
 
-use crate::frames::gripper_in_tool0;
 use crate::jacobian::FactoredJacobian;
 use crate::{ArmPoint, Jacobian, Joints, Pose};
 
@@ -180,19 +179,20 @@ impl UrGeometry {
     pub fn fk_jacobian_and_floor_heights(
         &self,
         q: &Joints,
+        tool_point: &Vector3<f64>,
     ) -> (Pose, FactoredJacobian, [(ArmPoint, f64); 6]) {
         let c = Chain::new(self, q);
         (
             c.pose(c.p6, c.x6, c.y6, c.z5),
             c.factored_jacobian(),
-            c.floor_heights(),
+            c.floor_heights(tool_point),
         )
     }
 
     /// The heights above z = 0 of the arm points checked against the floor (see
     /// [`crate::Robot::floor_heights`]).
-    pub fn floor_heights(&self, q: &Joints) -> [(ArmPoint, f64); 6] {
-        Chain::new(self, q).floor_heights()
+    pub fn floor_heights(&self, q: &Joints, tool_point: &Vector3<f64>) -> [(ArmPoint, f64); 6] {
+        Chain::new(self, q).floor_heights(tool_point)
     }
 
     /// The body Jacobian J_b at `q`: column i is (Rᵀ(ωᵢ × (p − oᵢ)), Rᵀωᵢ) for joint axis ωᵢ
@@ -319,13 +319,12 @@ impl Chain {
         Pose::from_parts(origin.into(), Rotation3::from_matrix_unchecked(r))
     }
 
-    /// Heights of the joint centres from the elbow out, tool0 and the gripper point: the base z
-    /// of a frame-1 point (a, b, c) about p₁ is d₁ + b, and the gripper point is
-    /// p₆ + R t with t the gripper offset's translation.
+    /// Heights of the joint centres from the elbow out, tool0 and the tool point: the base z
+    /// of a frame-1 point (a, b, c) about p₁ is d₁ + b, and the tool point is p₆ + R t with t
+    /// the tool point in `tool0`.
     #[inline(always)]
-    fn floor_heights(&self) -> [(ArmPoint, f64); 6] {
+    fn floor_heights(&self, t: &Vector3<f64>) -> [(ArmPoint, f64); 6] {
         let z = |p: &Vector3<f64>| self.d1 + p.y;
-        let t = gripper_in_tool0().translation.vector;
         let gripper = z(&self.p6) + self.x6.y * t.x + self.y6.y * t.y + self.z5.y * t.z;
         [
             (ArmPoint::Elbow, z(&self.p2)),

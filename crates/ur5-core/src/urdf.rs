@@ -145,6 +145,7 @@ impl Robot {
             ur: None,
             model: None,
             calibration: None,
+            tool: crate::frames::gripper_in_tool0(),
         })
     }
 }

@@ -37,10 +37,9 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::{FontStyle, register_font};
 use ur5_core::control::{Outcome, Settings};
-use ur5_core::frames::gripper_pose;
 use ur5_core::nalgebra::Vector3;
 use ur5_core::task::{OUTLINE_SEGMENT, Plane, SegmentReport, TaskStep, TraceReport};
-use ur5_core::{Joints, Pose};
+use ur5_core::{Joints, Pose, Robot};
 
 use crate::atomic::{self, Output};
 use crate::run::{RunLog, RunView, TraceLog};
@@ -336,7 +335,7 @@ fn draw_plane(
         .filter(|s| s.segment == OUTLINE_SEGMENT)
         .copied()
         .collect();
-    let tip: Vec<(f64, f64)> = gripper_path(&outline_steps)
+    let tip: Vec<(f64, f64)> = gripper_path(view.robot, &outline_steps)
         .iter()
         .map(project)
         .filter(|(a, b)| a.is_finite() && b.is_finite())
@@ -517,15 +516,18 @@ fn arm_points(view: &RunView, q: &Joints) -> Vec<Vector3<f64>> {
     let frames = view.robot.frames(q);
     std::iter::once(Vector3::zeros())
         .chain(frames.iter().map(|f| f.translation.vector))
-        .chain(std::iter::once(gripper_pose(&frames[5]).translation.vector))
+        .chain(std::iter::once(
+            view.robot.tool_pose(&frames[5]).translation.vector,
+        ))
         .collect()
 }
 
 /// Most points of the gripper path drawn.
 const PATH_POINTS: usize = 2000;
 
-/// The gripper's positions over the run, at most [`PATH_POINTS`] of them, the last included.
-fn gripper_path(steps: &[TaskStep]) -> Vec<Vector3<f64>> {
+/// The tool's positions over the run of `robot`, at most [`PATH_POINTS`] of them, the last
+/// included.
+fn gripper_path(robot: &Robot, steps: &[TaskStep]) -> Vec<Vector3<f64>> {
     let stride = steps.len().div_ceil(PATH_POINTS).max(1);
     let every = steps.iter().step_by(stride);
     every
@@ -534,7 +536,7 @@ fn gripper_path(steps: &[TaskStep]) -> Vec<Vector3<f64>> {
                 .last()
                 .filter(|_| !(steps.len() - 1).is_multiple_of(stride)),
         )
-        .map(|s| gripper_pose(&s.step.pose).translation.vector)
+        .map(|s| robot.tool_pose(&s.step.pose).translation.vector)
         .collect()
 }
 
@@ -592,7 +594,7 @@ fn draw_arm(
         .iter()
         .map(|m| (m, arm_points(view, &m.q)))
         .collect();
-    let path = gripper_path(steps);
+    let path = gripper_path(view.robot, steps);
     let goals = &view.goals;
     let all: Vec<Vector3<f64>> = moments
         .iter()
@@ -1041,12 +1043,13 @@ mod tests {
         // Transpose-Jacobian control takes the most steps of the methods.
         let run = MovePlaceRun::run(MovePlace::new(Method::TransposeJacobian));
         assert!(run.steps.len() > PATH_POINTS);
-        let path = gripper_path(&run.steps);
+        let robot = Robot::ur5();
+        let path = gripper_path(&robot, &run.steps);
         assert!(path.len() <= PATH_POINTS + 1 && path.len() > PATH_POINTS / 2);
-        let last = gripper_pose(&run.steps.last().expect("steps").step.pose);
+        let last = robot.tool_pose(&run.steps.last().expect("steps").step.pose);
         assert_eq!(path.last(), Some(&last.translation.vector));
-        assert_eq!(gripper_path(&run.steps[..3]).len(), 3);
-        assert!(gripper_path(&[]).is_empty());
+        assert_eq!(gripper_path(&robot, &run.steps[..3]).len(), 3);
+        assert!(gripper_path(&robot, &[]).is_empty());
     }
 
     #[test]

@@ -2,7 +2,6 @@
 //! move-and-place run ([`RunLog::view`]) or a trace ([`TraceLog::view`]).
 
 use ur5_core::control::Finish;
-use ur5_core::frames::gripper_pose;
 use ur5_core::nalgebra::Vector3;
 use ur5_core::task::{
     MovePlace, OUTLINE_SEGMENT, Plan, SEGMENTS, SegmentReport, TRACE_SEGMENTS, Trace, TracePlan,
@@ -152,7 +151,7 @@ impl<'a> TraceLog<'a> {
     /// The run's view, with the trace's report.
     pub fn view(&self, report: &TraceReport) -> RunView<'a> {
         let (trace, plan) = (self.trace, self.plan);
-        let gripper = |i: usize| gripper_pose(&plan.goals[i]);
+        let gripper = |i: usize| self.robot.tool_pose(&plan.goals[i]);
         let poses = [
             plan.approach,
             gripper(1),

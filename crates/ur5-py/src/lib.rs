@@ -415,23 +415,54 @@ impl PyRobot {
     /// calibrated chain, and ik refines the published arm's solutions on it to 1e-12. Raises
     /// OSError when the file cannot be read, Ur5Error naming the entry when it is malformed
     /// ("kinematics.forearm.pitch: missing").
+    ///
+    /// `tool`: the tool centre point in the flange frame tool0, a 4×4 rigid transform (by
+    /// default the course gripper, `gripper_in_tool0()`; `numpy.eye(4)` for the bare flange);
+    /// see `with_tool`.
     #[staticmethod]
-    #[pyo3(signature = (model, kinematics = None))]
-    fn ur(model: Text, kinematics: Option<FsPath>) -> PyResult<Self> {
+    #[pyo3(signature = (model, kinematics = None, tool = None))]
+    fn ur(
+        model: Text,
+        kinematics: Option<FsPath>,
+        tool: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
         let model: UrModel = crate::control::choice(&model, "model")?;
-        let Some(FsPath(path)) = kinematics else {
-            return Ok(Self {
-                inner: Robot::ur(model),
-            });
+        let robot = match kinematics {
+            None => Robot::ur(model),
+            Some(FsPath(path)) => {
+                let fault = |e: Error| error(format!("kinematics: {e}"));
+                let bytes = read_capped(&path, MAX_CALIBRATION_BYTES)?;
+                let text = String::from_utf8(bytes).map_err(|_| {
+                    error(format!("kinematics: {}: not UTF-8 text", path.display()))
+                })?;
+                let calibration = Calibration::from_yaml_str(&text).map_err(fault)?;
+                Robot::ur_calibrated(model, &calibration).map_err(fault)?
+            }
         };
-        let fault = |e: Error| error(format!("kinematics: {e}"));
-        let bytes = read_capped(&path, MAX_CALIBRATION_BYTES)?;
-        let text = String::from_utf8(bytes)
-            .map_err(|_| error(format!("kinematics: {}: not UTF-8 text", path.display())))?;
-        let calibration = Calibration::from_yaml_str(&text).map_err(fault)?;
+        let inner = match tool {
+            None => robot,
+            Some(tool) => robot.with_tool(&pose(tool, "tool")?).map_err(core_error)?,
+        };
+        Ok(Self { inner })
+    }
+
+    /// The same robot carrying another tool: `tool` is the tool centre point in the flange
+    /// frame tool0, a 4×4 rigid transform. The tasks (`move_place`, `trace`, `sweep`) then put
+    /// that point at their goals, the floor check covers it, logs and figures draw it. fk and
+    /// ik stay those of tool0: `robot.fk(q) @ robot.tool` is the tool's pose. Raises Ur5Error
+    /// for a transform that is not finite and rigid.
+    fn with_tool(&self, tool: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let tool = pose(tool, "tool")?;
         Ok(Self {
-            inner: Robot::ur_calibrated(model, &calibration).map_err(fault)?,
+            inner: self.inner.clone().with_tool(&tool).map_err(core_error)?,
         })
+    }
+
+    /// The tool centre point in the flange frame tool0, a 4×4 array (the course gripper unless
+    /// set by `with_tool` or `Robot.ur(..., tool=...)`).
+    #[getter]
+    fn tool<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        pose_array(py, self.inner.tool())
     }
 
     /// The `hash` of the factory calibration of a robot made by `Robot.ur(..., kinematics=…)`

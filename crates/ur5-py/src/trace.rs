@@ -9,7 +9,6 @@ use numpy::{PyArray1, PyArrayDyn};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use ur5_core::control::{Method, Overrides, Preset, Settings};
-use ur5_core::frames::gripper_pose;
 use ur5_core::nalgebra::Vector3;
 use ur5_core::task::{
     MAX_OUTLINE_BYTES, Outline, Plane, SegmentEnd, TRACE_SEGMENTS, TaskStep, Trace, TracePlan,
@@ -388,14 +387,15 @@ impl PyTraceResult {
         PyArray1::from_vec(py, data)
     }
 
-    /// The gripper tip (the gripper frame's origin) in base at each tick (m), shape (N, 3).
+    /// The tool tip (the robot's tool centre point, by default the gripper's) in base at each
+    /// tick (m), shape (N, 3).
     #[getter]
     fn tip<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let data = self
             .steps
             .iter()
             .flat_map(|s| {
-                let p = gripper_pose(&s.step.pose).translation.vector;
+                let p = self.robot.tool_pose(&s.step.pose).translation.vector;
                 [p.x, p.y, p.z]
             })
             .collect();

@@ -311,12 +311,7 @@ pub(crate) fn lifted_home_by(robot: &Robot, a: &Joints, b: &Joints, lift: f64) -
         h[2] -= sign * lift / 2.0;
         h
     };
-    let height = |h: &Joints| {
-        crate::frames::gripper_pose(&robot.fk(h))
-            .translation
-            .vector
-            .z
-    };
+    let height = |h: &Joints| robot.tool_pose(&robot.fk(h)).translation.vector.z;
     let (up, down) = (raised(1.0), raised(-1.0));
     if height(&up) >= height(&down) {
         up
@@ -452,7 +447,7 @@ fn check_length(
 
 /// The segments of a task run one after the other, each from where the last one ended.
 pub(crate) struct Runner {
-    robot: Robot,
+    pub(crate) robot: Robot,
     method: Method,
     settings: Settings,
     motions: Vec<Motion>,

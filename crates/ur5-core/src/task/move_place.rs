@@ -2,7 +2,7 @@
 //! over to above the target, straight down, up, and home again.
 //!
 //! Goals are given for the gripper and become tool0 goals through the gripper offset
-//! ([`crate::frames::tool0_goal`]); above-poses are the goals raised by the approach height along
+//! ([`Robot::tool0_goal`](crate::Robot::tool0_goal)); above-poses are the goals raised by the approach height along
 //! base z. The vertical segments follow a straight line ([`StraightLine`]) so the last motion
 //! into each goal is strictly vertical; the `ik` method drives them by analytic IK at every tick
 //! ([`CartesianLine`]), the Jacobian methods by following the line as a moving reference.
@@ -15,7 +15,6 @@ use super::{
     next_step,
 };
 use crate::control::{Finish, Outcome, Settings, Step};
-use crate::frames::{gripper_pose, tool0_goal};
 use crate::ik::Elbow;
 use crate::metrics::pose_distance;
 use crate::se3::validate_pose;
@@ -203,10 +202,10 @@ impl MovePlace {
     /// least [`HOME_CLEARANCE`] above the above-poses, above the floor, and clear of singularities.
     pub fn plan(&self, robot: &Robot) -> Result<Plan> {
         let gripper = self.gripper_goals()?;
-        let tool = gripper.map(|g| tool0_goal(&g));
+        let tool = gripper.map(|g| robot.tool0_goal(&g));
         let configurations = self.branch(robot, &tool)?;
         let home = self.home(robot, &configurations, &gripper)?;
-        let home_gripper = gripper_pose(&robot.fk(&home));
+        let home_gripper = robot.tool_pose(&robot.fk(&home));
         let gripper_goals = [
             gripper[0],
             gripper[1],
@@ -217,7 +216,7 @@ impl MovePlace {
             home_gripper,
         ];
         Ok(Plan {
-            goals: gripper_goals.map(|g| tool0_goal(&g)),
+            goals: gripper_goals.map(|g| robot.tool0_goal(&g)),
             gripper_goals,
             home,
             configurations,
@@ -230,7 +229,7 @@ impl MovePlace {
     /// or the home rule).
     pub fn goal_configurations(&self, robot: &Robot) -> Result<[Joints; 4]> {
         let gripper = self.gripper_goals()?;
-        self.branch(robot, &gripper.map(|g| tool0_goal(&g)))
+        self.branch(robot, &gripper.map(|g| robot.tool0_goal(&g)))
     }
 
     /// The validated gripper goals above start, start, above target, target.
@@ -331,7 +330,7 @@ impl MovePlace {
     /// Checks a home: its gripper at least [`HOME_CLEARANCE`] above the above-poses, above
     /// the floor, clear of singularities; returns its smallest manipulability measure.
     fn check_home(&self, robot: &Robot, home: &Joints, gripper: &[Pose; 4]) -> Result<f64> {
-        let height = gripper_pose(&robot.fk(home)).translation.vector.z;
+        let height = robot.tool_pose(&robot.fk(home)).translation.vector.z;
         let above = gripper[0]
             .translation
             .vector
@@ -486,7 +485,7 @@ impl TaskRun for MovePlaceRun {
         if VERTICAL_SEGMENTS.contains(&segment) {
             // Segments 1 and 2 descend to and rise from the start, 4 and 5 the target.
             let goal = &self.plan.gripper_goals[if segment < 3 { 1 } else { 4 }];
-            let gripper = gripper_pose(&step.pose).translation.vector;
+            let gripper = self.robot.tool_pose(&step.pose).translation.vector;
             let off = (gripper.xy() - goal.translation.vector.xy()).norm();
             self.deviation = self.deviation.max(off);
         }
@@ -495,7 +494,7 @@ impl TaskRun for MovePlaceRun {
     /// Records how a segment ended.
     fn close(&mut self, segment: usize, finish: Finish, sim_time: f64) {
         let gripper_error = pose_distance(
-            &gripper_pose(&self.robot.fk(self.runner.q())),
+            &self.robot.tool_pose(&self.robot.fk(self.runner.q())),
             &self.plan.gripper_goals[segment],
         );
         let vertical = VERTICAL_SEGMENTS.contains(&segment);

@@ -16,7 +16,6 @@ use super::summary::{SegmentEnd, SegmentTable, stop_message};
 use super::{Method, Motion, Runner, TaskRun, TaskStep, lifted_home, next_step};
 use crate::control::{Finish, Polyline, Settings, Step};
 use crate::error::short;
-use crate::frames::{gripper_in_tool0, gripper_pose, tool0_goal};
 use crate::ik::Elbow;
 use crate::se3::{log_so3, validate_pose};
 use crate::{Error, Joints, ManipulabilityTracker, Pose, Result, Robot};
@@ -102,7 +101,7 @@ impl Trace {
     /// which it can. The foot stays 0.15 m above the table.
     pub fn tree_for(robot: &Robot, method: Method) -> Self {
         let s = super::size_scale(robot);
-        let gripper = gripper_in_tool0().translation.vector.z;
+        let gripper = robot.tool().translation.vector.z;
         let ur5_d6 = crate::UrGeometry::UR5.d6;
         let d6 = robot.nominal_geometry().map_or(ur5_d6, |g| g.d6);
         let [x, y, z] = TREE_ORIGIN;
@@ -205,7 +204,7 @@ impl Trace {
         // Point numbers are 1-based; a closed outline's last corner is point 1 again.
         let number = |i: usize| i % n + 1;
         let gripper_path = Polyline::new(corners.clone(), rotation, self.speed)?;
-        let tool = |p: &Vector3<f64>| tool0_goal(&Pose::from_parts((*p).into(), rotation));
+        let tool = |p: &Vector3<f64>| robot.tool0_goal(&Pose::from_parts((*p).into(), rotation));
         let tool_corners: Vec<Pose> = corners.iter().map(tool).collect();
         let tool_path = Polyline::new(
             tool_corners.iter().map(|g| g.translation.vector).collect(),
@@ -225,10 +224,10 @@ impl Trace {
         let q_retreat = self.off_plane(robot, &retreat, &branch[branch.len() - 1], "retreat")?;
         let home = self.home(robot, &q_approach, &q_retreat)?;
         let goals = [
-            tool0_goal(&approach),
+            robot.tool0_goal(&approach),
             tool_corners[0],
             tool_corners[tool_corners.len() - 1],
-            tool0_goal(&retreat),
+            robot.tool0_goal(&retreat),
             robot.fk(&home),
         ];
         Ok(TracePlan {
@@ -389,7 +388,7 @@ impl Trace {
             reason: format!("the {name} pose is {why}"),
         };
         let q = robot
-            .ik_nearest(&tool0_goal(gripper), near)?
+            .ik_nearest(&robot.tool0_goal(gripper), near)?
             .ok_or_else(|| unsafe_pose("out of reach".into()))?
             .q;
         self.settings
@@ -564,7 +563,7 @@ impl TaskRun for TraceRun {
         if segment != OUTLINE_SEGMENT {
             return;
         }
-        let gripper = gripper_pose(&step.pose);
+        let gripper = self.runner.robot.tool_pose(&step.pose);
         let d = self.plan.gripper_path.distance(&gripper.translation.vector);
         self.max_deviation = self.max_deviation.max(d);
         self.sum_squared += d * d;

@@ -24,7 +24,7 @@
 //! parent. The link frames are the DH frames of [`Robot::frames`]: DH frame i (1…6) is fixed to
 //! the link that joint i turns, and is published under that link's URDF name; they are **not**
 //! the URDF's link origins (there are no meshes to place). DH frame 6 is the flange, so `tool0`
-//! coincides with `wrist_3_link` (identity), and `gripper` is `tool0` · [`gripper_in_tool0`]. The
+//! coincides with `wrist_3_link` (identity), and `gripper` is `tool0` · the robot's tool ([`Robot::tool`], by default [`gripper_in_tool0`]). The
 //! goal frames (the gripper goals of the plan: for move-and-place `above_start`, `start`,
 //! `above_target`, `target` and `home`, [`GOAL_FRAMES`]; for a trace [`TRACE_GOAL_FRAMES`]) are
 //! children of `base`. The transforms that never move (`base_link` → `base`, `tool0`, `gripper`
@@ -44,6 +44,7 @@
 //! [`Robot::frames`]: ur5_core::Robot::frames
 //! [`base_in_base_link`]: ur5_core::frames::base_in_base_link
 //! [`gripper_in_tool0`]: ur5_core::frames::gripper_in_tool0
+//! [`Robot::tool`]: ur5_core::Robot::tool
 
 mod events;
 mod scene;
@@ -64,7 +65,6 @@ use foxglove::{
     Context, Encode, FoxgloveError, McapCompression, McapWriteOptions, PartialMetadata, RawChannel,
 };
 use ur5_core::Joints;
-use ur5_core::frames::gripper_pose;
 use ur5_core::task::TaskStep;
 
 use crate::atomic::{self, Output};
@@ -222,17 +222,18 @@ fn write_checked<W: Write + Seek + Send + 'static>(
     // t = 0: the arm at home, the goal frames and the targets.
     let frames = view.robot.frames(&view.home);
     let mut tf = Tf::new();
-    out.tf.log(&tf.at_start(&frames, &view.goals), 0)?;
+    out.tf
+        .log(&tf.at_start(&frames, view.robot.tool(), &view.goals), 0)?;
     out.targets.log(&targets(&view.goals), 0)?;
     let joints = out.joint_states.update(&view.home, &Joints::zeros(), 0);
     out.joints.log(joints, 0)?;
-    let mut arm = Arm::default();
+    let mut arm = Arm::new(*view.robot.tool());
     out.arm.log(arm.update(&frames, 0), 0)?;
 
     let mut path = GripperPath::new(&view.paths);
     if !view.paths.is_empty() {
         // The desired paths from the start, beside the gripper at home.
-        path.add(gripper_pose(&frames[5]).translation.vector);
+        path.add(view.robot.tool_pose(&frames[5]).translation.vector);
         out.path.log(path.message(0), 0)?;
     }
     let mut events = Events::new(view);
@@ -257,7 +258,7 @@ fn write_checked<W: Write + Seek + Send + 'static>(
             out.joints.log(joints, ns)?;
             out.arm.log(arm.update(&frames, ns), ns)?;
         }
-        path.add(gripper_pose(&s.step.pose).translation.vector);
+        path.add(view.robot.tool_pose(&s.step.pose).translation.vector);
         if ns / path_period > path_slot || last {
             path_slot = ns / path_period;
             out.path.log(path.message(ns), ns)?;

@@ -9,7 +9,7 @@ use foxglove::messages::{
     Vector3 as Vec3,
 };
 use ur5_core::Pose;
-use ur5_core::frames::{base_in_base_link, gripper_in_tool0, gripper_pose};
+use ur5_core::frames::base_in_base_link;
 use ur5_core::nalgebra::{UnitQuaternion, Vector3};
 
 use super::{LINKS, PATH_MAX_POINTS, PATH_SPACING, timestamp};
@@ -47,16 +47,18 @@ impl Tf {
         &self.0
     }
 
-    /// The whole tree at t = 0, the arm at DH `frames`, with the goal frames.
+    /// The whole tree at t = 0, the arm at DH `frames` and its `tool` (in tool0), with the goal
+    /// frames.
     pub(super) fn at_start(
         &mut self,
         frames: &[Pose; 6],
+        tool: &Pose,
         goals: &[(&'static str, Pose)],
     ) -> FrameTransforms {
         let fixed = [
             ("base_link", "base", base_in_base_link()),
             ("wrist_3_link", "tool0", Pose::identity()),
-            ("tool0", "gripper", gripper_in_tool0()),
+            ("tool0", "gripper", *tool),
         ];
         let goals = goals.iter().map(|&(name, goal)| ("base", name, goal));
         let mut tree = self.update(frames, 0).clone();
@@ -104,25 +106,27 @@ fn entity(id: &str, frame_locked: bool) -> SceneEntity {
     }
 }
 
-/// The arm drawing, one entity replaced at each update.
-pub(super) struct Arm(SceneUpdate);
-
-impl Default for Arm {
-    fn default() -> Self {
-        Self(SceneUpdate {
-            deletions: Vec::new(),
-            entities: vec![entity("arm", true)],
-        })
-    }
-}
+/// The arm drawing, one entity replaced at each update, and the arm's tool in tool0.
+pub(super) struct Arm(SceneUpdate, Pose);
 
 impl Arm {
+    /// The drawing of an arm carrying `tool` (the tool centre point in tool0).
+    pub(super) fn new(tool: Pose) -> Self {
+        Self(
+            SceneUpdate {
+                deletions: Vec::new(),
+                entities: vec![entity("arm", true)],
+            },
+            tool,
+        )
+    }
+
     /// The arm at DH `frames` and log time `ns`: a sphere at the base, at each DH frame's origin
     /// and at the gripper, and a cylinder between each consecutive pair, in `base`.
     pub(super) fn update(&mut self, frames: &[Pose; 6], ns: u64) -> &SceneUpdate {
         // Diameters of the segments from the base up to the gripper (m).
         const DIAMETERS: [f64; 7] = [0.10, 0.09, 0.075, 0.065, 0.06, 0.06, 0.035];
-        let gripper = gripper_pose(&frames[5]);
+        let gripper = frames[5] * self.1;
         let mut points = [Vector3::zeros(); 8];
         for (p, f) in points[1..7].iter_mut().zip(frames) {
             *p = f.translation.vector;

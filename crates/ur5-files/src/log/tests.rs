@@ -11,7 +11,7 @@ use prost_reflect::{
 };
 use serde_json::{Map, Value, json};
 use ur5_core::control::{AbortReason, Finish, Method, Outcome};
-use ur5_core::frames::base_in_base_link;
+use ur5_core::frames::{base_in_base_link, gripper_pose};
 use ur5_core::nalgebra::{Quaternion, Translation3, UnitQuaternion, Vector3};
 use ur5_core::task::{MovePlace, OUTLINE_SEGMENT, SEGMENTS, SegmentReport, TRACE_SEGMENTS};
 use ur5_core::{Joints, Pose, Robot};

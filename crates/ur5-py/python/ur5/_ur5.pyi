@@ -103,10 +103,18 @@ class Robot:
         """The UR5 from its DH table, in base (UR's DH frame 0), with analytic IK."""
     @staticmethod
     def ur(
-        model: _Model, kinematics: Union[str, os.PathLike[str], None] = None
+        model: _Model,
+        kinematics: Union[str, os.PathLike[str], None] = None,
+        tool: Optional[ArrayLike] = None,
     ) -> Robot:
         """A Universal Robots arm by model name: its DH table, limits and speeds, analytic IK;
-        with kinematics (a calibration YAML file), the arm's own calibrated chain."""
+        with kinematics (a calibration YAML file), the arm's own calibrated chain; with tool
+        (4×4, in tool0), that tool instead of the course gripper."""
+    def with_tool(self, tool: ArrayLike) -> Robot:
+        """The same robot carrying the tool whose centre point in tool0 is the 4×4 tool."""
+    @property
+    def tool(self) -> NDArray[np.float64]:
+        """The tool centre point in tool0 (4×4), the course gripper by default."""
     @property
     def base_frame(self) -> str:
         """The frame every pose is in: "base" for Robot.ur, the first link for a URDF."""
