@@ -171,6 +171,12 @@ def test_a_tool_of_ones_own():
     traced = ur5.trace(method="ik", robot=robot)
     assert traced.max_deviation < 2e-3
     assert np.abs(traced.tip[-1] - (robot.fk(traced.q[-1]) @ tool)[:3, 3]).max() < 1e-12
+    goal = robot.tool_pose(robot.fk(at_start))
+    assert np.abs(goal - tip).max() < 1e-15
+    assert np.abs(robot.tool0_goal(goal) - robot.fk(at_start)).max() < 1e-12
+    # A controller drives tool0: give it the flange goal of the tool's goal.
+    steps = list(ur5.ResolvedRate(robot, result.q[0], robot.tool0_goal(goal)))
+    assert np.abs(robot.tool_pose(robot.fk(steps[-1].q)) - goal)[:3, 3].max() < 1e-3
     sheared = np.eye(4)
     sheared[0, 1] = 0.5
     with pytest.raises(ur5.Ur5Error, match="^tool: "):

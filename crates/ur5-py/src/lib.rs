@@ -465,6 +465,27 @@ impl PyRobot {
         pose_array(py, self.inner.tool())
     }
 
+    /// The tool's pose (4×4) of a flange pose `tool0_pose`: tool0_pose @ tool. Raises Ur5Error
+    /// for a pose that is not a rigid transform.
+    fn tool_pose<'py>(
+        &self,
+        py: Python<'py>,
+        tool0_pose: &Bound<'_, PyAny>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        pose_array(py, &self.inner.tool_pose(&pose(tool0_pose, "tool0_pose")?))
+    }
+
+    /// The flange goal (4×4) that puts the tool at `tool_goal`: tool_goal @ inv(tool), the goal
+    /// to give `ik` and the controllers, which drive tool0. Raises Ur5Error for a pose that is
+    /// not a rigid transform.
+    fn tool0_goal<'py>(
+        &self,
+        py: Python<'py>,
+        tool_goal: &Bound<'_, PyAny>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        pose_array(py, &self.inner.tool0_goal(&pose(tool_goal, "tool_goal")?))
+    }
+
     /// The `hash` of the factory calibration of a robot made by `Robot.ur(..., kinematics=…)`
     /// (str; "" when the file has none), None for any other robot.
     #[getter]

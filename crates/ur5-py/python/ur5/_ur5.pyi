@@ -115,6 +115,10 @@ class Robot:
     @property
     def tool(self) -> NDArray[np.float64]:
         """The tool centre point in tool0 (4×4), the course gripper by default."""
+    def tool_pose(self, tool0_pose: ArrayLike) -> NDArray[np.float64]:
+        """The tool's pose of a flange pose: tool0_pose @ tool."""
+    def tool0_goal(self, tool_goal: ArrayLike) -> NDArray[np.float64]:
+        """The flange goal that puts the tool at tool_goal: tool_goal @ inv(tool)."""
     @property
     def base_frame(self) -> str:
         """The frame every pose is in: "base" for Robot.ur, the first link for a URDF."""
