@@ -53,7 +53,7 @@ impl JointChain {
                 g.rotation.matrix().column(2).into_owned(),
                 g.translation.vector,
             );
-            g *= rz(sin[i], cos[i]);
+            turn_about_z(&mut g, sin[i], cos[i]);
         }
         g *= self.tip;
         let p = g.translation.vector;
@@ -66,10 +66,13 @@ impl JointChain {
     }
 }
 
-/// Rz(θ) from sin θ and cos θ.
-fn rz(s: f64, c: f64) -> Pose {
-    let r = Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0);
-    Pose::from_parts(Vector3::zeros().into(), Rotation3::from_matrix_unchecked(r))
+/// g ← g · Rz(θ) from sin θ and cos θ: only the first two columns of the rotation change,
+/// x' = c x + s y and y' = −s x + c y (the product with Rz written out).
+fn turn_about_z(g: &mut Pose, s: f64, c: f64) {
+    let r = g.rotation.matrix();
+    let (x, y) = (r.column(0).into_owned(), r.column(1).into_owned());
+    let turned = Matrix3::from_columns(&[x * c + y * s, y * c - x * s, r.column(2).into_owned()]);
+    g.rotation = Rotation3::from_matrix_unchecked(turned);
 }
 
 /// A rotation whose z axis is the unit vector `z`: x is the unit vector of the base axis least

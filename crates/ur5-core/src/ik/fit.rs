@@ -8,8 +8,9 @@
 //! on the chain itself: Δq = J⁻¹ e with J the hybrid Jacobian (the tip origin's velocity and the
 //! angular velocity, both in the base) and e = (p_goal − p, ω), ω = vee(R_e − R_eᵀ)/2 the axis
 //! times sin θ of R_e = R_goal Rᵀ, damped where a step gets no nearer, until both pose distances
-//! are at most [`REFINE_TOL`]. The seeds are the fitted arm's candidates, taken a little past
-//! its reach boundaries (the chain's boundaries lie elsewhere). A refined solution is labelled
+//! are at most [`REFINE_TOL`]. The seeds are the fitted arm's solutions and, for the branches
+//! it lacks, its candidates a little past its reach boundaries (the chain's boundaries lie
+//! elsewhere). A refined solution is labelled
 //! by where its joints are ([`UrGeometry::branch_at`]); a branch no seed reached, beside its
 //! other elbow's solution, is sought again from that solution's mirror
 //! ([`UrGeometry::elbow_mirror`]); one still missing is reported in
@@ -182,24 +183,34 @@ impl UrFit {
     pub(crate) fn ik(&self, pose: &Pose, q6_preferred: f64) -> IkSolutions {
         let goal = self.base.inverse() * pose * self.tip.inverse();
         let q6 = self.signs[5] * q6_preferred;
+        let exact = self
+            .geometry
+            .ik_lanes(&goal, q6)
+            .expect("a rigid pose and a finite q6 are valid input");
         if self.is_exact() {
-            let mut out = self
-                .geometry
-                .ik_lanes(&goal, q6)
-                .expect("a rigid pose and a finite q6 are valid input");
+            let mut out = exact;
             for s in &mut out.solutions[..out.len] {
                 s.q = self.ur_joints(&s.q);
             }
             return out;
         }
-        let mut unreachable = None;
-        let seeds = scalar::candidates(
-            &self.geometry,
-            &goal,
-            q6,
-            &self.reach_slack(),
-            &mut unreachable,
-        );
+        // The seeds: the fitted arm's solutions, and for the branches it lacks, its candidates
+        // a little past its reach boundaries (the chain's boundaries lie elsewhere).
+        let mut seeds = exact.solutions;
+        let mut count = exact.len;
+        let mut unreachable = exact.unreachable;
+        if count < 8 {
+            let mut reason = None;
+            let near =
+                scalar::candidates(&self.geometry, &goal, q6, &self.reach_slack(), &mut reason);
+            for c in near.iter().flatten() {
+                if !seeds[..count].iter().any(|s| s.branch == c.branch) {
+                    seeds[count] = *c;
+                    count += 1;
+                }
+            }
+            unreachable = unreachable.or(reason);
+        }
         let mut out = IkSolutions {
             solutions: [IkSolution::PLACEHOLDER; 8],
             len: 0,
@@ -209,7 +220,7 @@ impl UrFit {
         };
         let mut worst: Option<(f64, f64)> = None;
         let mut tried = 0u8;
-        for s in seeds.iter().flatten() {
+        for s in &seeds[..count] {
             tried |= 1 << s.branch.index();
             match self.refine(self.ur_joints(&s.q), pose) {
                 Ok(q) => self.add(&mut out, q, s.branch),
