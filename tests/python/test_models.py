@@ -144,6 +144,21 @@ def test_a_calibrated_arm_is_its_own_chain_and_solves_to_1e12():
         assert np.abs(reached - goal).max() < 1e-12
 
 
+def test_unconverged_branches_are_reported():
+    # Near the shoulder's reach boundary (see tests/calibration.rs in the core): six branches of
+    # the fitted arm have no solution of the chain near them.
+    calibrated = ur5.Robot.ur("ur5e", kinematics=CALIBRATION)
+    q = np.array([-2.1865438587, -2.4396967823, 2.8720500891, -0.1220746376, -1.3953110968, -0.1297781104])
+    goal = calibrated.fk(q)
+    solutions = calibrated.ik(goal, q6_preferred=q[5])
+    missing = calibrated.ik_unconverged(goal, q6_preferred=q[5])
+    assert len(solutions) + len(missing) == 8 and missing
+    found = {(s.shoulder, s.elbow, s.wrist) for s in solutions}
+    assert not found & set(missing)
+    assert calibrated.ik_reason(goal, q6_preferred=q[5]).startswith("the refinement on the chain stopped")
+    assert ur5.Robot.ur5().ik_unconverged(ur5.Robot.ur5().fk(q)) == []
+
+
 def test_calibration_faults(tmp_path):
     with pytest.raises(FileNotFoundError):
         ur5.Robot.ur("ur5e", kinematics=tmp_path / "missing.yaml")

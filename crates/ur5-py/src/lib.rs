@@ -683,13 +683,14 @@ impl PyRobot {
         Ok(dict)
     }
 
-    /// Every joint configuration q with fk(q) = pose (the 4×4 pose of `tool0` in `base`): a
-    /// list of at most 8 IkSolution, each verified by forward kinematics (d_SO3 and d_R3 at
-    /// most 1e-9), angles wrapped to [-π, π], no two alike. An unreachable pose gives [];
-    /// `ik_reason` says why.
+    /// Every joint configuration q with fk(q) = pose (the 4×4 pose of `tool0` in the robot's
+    /// `base_frame`): a list of at most 8 IkSolution, each verified by forward kinematics
+    /// (d_SO3 and d_R3 at most 1e-9; on a calibrated arm or a URDF near a UR arm refined to
+    /// 1e-12), angles wrapped to [-π, π], no two alike. An unreachable pose gives [];
+    /// `ik_reason` says why, `ik_unconverged` which refinements did not converge.
     ///
     /// q6_preferred: the value joint 6 takes where the wrist is singular (sin q5 ≈ 0); pass
-    /// the current q6. Raises Ur5Error for an invalid pose or a model without UR geometry.
+    /// the current q6. Raises Ur5Error for an invalid pose or a chain that is no UR arm.
     #[pyo3(signature = (pose, *, q6_preferred = 0.0))]
     fn ik(
         &self,
@@ -715,6 +716,22 @@ impl PyRobot {
             .ik_core(pose, q6_preferred)?
             .unreachable()
             .map(|u| u.to_string()))
+    }
+
+    /// The branches of `ik(pose)` whose refinement on a calibrated chain (or a URDF near a UR
+    /// arm) did not converge, as (shoulder, elbow, wrist) tuples of "left"/"right", "up"/"down"
+    /// and "up"/"down"; [] for a UR arm of its own, whose solutions are analytic.
+    #[pyo3(signature = (pose, *, q6_preferred = 0.0))]
+    fn ik_unconverged(
+        &self,
+        pose: &Bound<'_, PyAny>,
+        #[pyo3(from_py_with = real::real)] q6_preferred: f64,
+    ) -> PyResult<Vec<(&'static str, &'static str, &'static str)>> {
+        Ok(self
+            .ik_core(pose, q6_preferred)?
+            .unconverged()
+            .map(|b| (b.shoulder.as_str(), b.elbow.as_str(), b.wrist.as_str()))
+            .collect())
     }
 
     /// The solution of `pose` nearest to `current` (shape (6,)) in Euclidean joint distance,

@@ -172,6 +172,10 @@ class Robot:
         """Every solution of fk(q) = pose (at most 8); [] when unreachable."""
     def ik_reason(self, pose: ArrayLike, *, q6_preferred: float = 0.0) -> Optional[str]:
         """Why ik(pose) lacks some or all branches, or None."""
+    def ik_unconverged(
+        self, pose: ArrayLike, *, q6_preferred: float = 0.0
+    ) -> list[tuple[str, str, str]]:
+        """The (shoulder, elbow, wrist) branches whose refinement did not converge."""
     def ik_nearest(self, pose: ArrayLike, current: ArrayLike) -> Optional[IkSolution]:
         """The solution nearest to current within the joint limits, or None."""
     def ik_course(
