@@ -41,6 +41,11 @@ impl JointChain {
         }
     }
 
+    /// The fixed transforms O₁…O₆ and T.
+    pub(crate) fn parts(&self) -> (&[Pose; 6], &Pose) {
+        (&self.origins, &self.tip)
+    }
+
     /// g_st(q) and the hybrid Jacobian at q: column i = (ωᵢ × (p − oᵢ), ωᵢ) in base axes, the
     /// velocity of the tip's origin p and the angular velocity, both in `base`.
     pub(crate) fn fk_and_hybrid_jacobian(&self, q: &Joints) -> (Pose, Jacobian) {

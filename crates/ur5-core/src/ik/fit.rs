@@ -20,6 +20,7 @@
 
 use nalgebra::{Matrix3, Rotation3, Vector3, Vector6};
 
+use super::refine_lanes::{self, LANES};
 use super::{Branch, DUPLICATE_TOL, IkSolution, IkSolutions, Unreachable, scalar};
 use crate::chain::JointChain;
 use crate::lu::Lu6;
@@ -180,6 +181,8 @@ impl UrFit {
     /// Every solution of the chain at `pose` (a rigid pose in its base): the fitted arm's
     /// analytic ones, each refined unless the fit is exact, a refinement that does not
     /// converge reported by its branch ([`IkSolutions::unconverged`]).
+    // Inlined into `Robot::ik`, so that its AVX2 build covers the lanes too.
+    #[inline(always)]
     pub(crate) fn ik(&self, pose: &Pose, q6_preferred: f64) -> IkSolutions {
         let goal = self.base.inverse() * pose * self.tip.inverse();
         let q6 = self.signs[5] * q6_preferred;
@@ -220,9 +223,20 @@ impl UrFit {
         };
         let mut worst: Option<(f64, f64)> = None;
         let mut tried = 0u8;
-        for s in &seeds[..count] {
+        // Newton steps for every seed side by side; a lane still short goes to the damped
+        // plain form from its seed.
+        let starts: [Joints; LANES] =
+            std::array::from_fn(|k| self.ur_joints(&seeds[k.min(count.max(1) - 1)].q));
+        let lanes = std::array::from_fn(|i| std::array::from_fn(|k| starts[k][i]));
+        let (refined, done) = refine_lanes::refine(&self.chain, lanes, pose);
+        for (k, s) in seeds[..count].iter().enumerate() {
             tried |= 1 << s.branch.index();
-            match self.refine(self.ur_joints(&s.q), pose) {
+            let result = if done[k] {
+                Ok(refine_lanes::lane(&refined, k))
+            } else {
+                self.refine(starts[k], pose)
+            };
+            match result {
                 Ok(q) => self.add(&mut out, q, s.branch),
                 Err(d) => worst = Some(worst.map_or(d, |w| (w.0.max(d.0), w.1.max(d.1)))),
             }
@@ -383,4 +397,40 @@ fn nearest_point(
     }
     let s = (r.dot(u) - uv * r.dot(v)) / det;
     Some(a + u * s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The lane-by-lane Newton steps reach what the plain ones do, from the same seeds.
+    #[test]
+    fn lanes_and_plain_steps_agree() {
+        let file = include_str!("../../tests/data/ur5e_calibration.yaml");
+        let calibration = crate::calibration::Calibration::from_yaml_str(file).expect("parses");
+        let robot = crate::Robot::ur_calibrated(crate::UrModel::Ur5e, &calibration).expect("UR");
+        let fit = robot.ur_fit().expect("a fit");
+        let mut agreed = 0;
+        for n in 0..200 {
+            let q = Joints::from_fn(|i, _| ((n * 6 + i) as f64 * 0.618_033_988_7).sin() * 3.0);
+            let pose = robot.fk(&q);
+            let goal = fit.base.inverse() * pose * fit.tip.inverse();
+            let seeds = fit.geometry.ik_lanes(&goal, q[5]).expect("valid input");
+            if seeds.len() < LANES {
+                continue;
+            }
+            let starts: [Joints; LANES] =
+                std::array::from_fn(|k| fit.ur_joints(&seeds.solutions[k].q));
+            let lanes = std::array::from_fn(|i| std::array::from_fn(|k| starts[k][i]));
+            let (refined, done) = refine_lanes::refine(&fit.chain, lanes, &pose);
+            for k in 0..LANES {
+                if let (true, Ok(plain)) = (done[k], fit.refine(starts[k], &pose)) {
+                    let lane = refine_lanes::lane(&refined, k);
+                    assert!((lane - plain).amax() < 1e-9, "{q:?} lane {k}");
+                    agreed += 1;
+                }
+            }
+        }
+        assert!(agreed > 800, "{agreed}");
+    }
 }

@@ -34,6 +34,7 @@ use crate::{Error, Joints, Pose, Result, Robot, UrGeometry, check_joints};
 
 pub mod fit;
 mod lanes;
+mod refine_lanes;
 pub mod scalar;
 
 #[cfg(test)]
@@ -205,10 +206,16 @@ impl UrGeometry {
     /// distance x + d₅ sin q₂₃₄ (m) for the shoulder, the least of |x| (m) and |sin q₃| for the
     /// elbow, and |cos q₂₃₄| for the wrist.
     pub(crate) fn branch_and_clearance(&self, q: &Joints) -> (Branch, [f64; 3]) {
-        let (q2, q23, q234) = (q[1], q[1] + q[2], q[1] + q[2] + q[3]);
-        let x = self.a2 * q2.cos() + self.a3 * q23.cos();
-        let (s234, c234) = q234.sin_cos();
-        let s3 = q[2].sin();
+        let angles = [q[1], q[1] + q[2], q[1] + q[2] + q[3], q[2]];
+        let (sin, cos) = if angles.iter().all(|a| a.abs() <= crate::trig::SIN_COS_MAX) {
+            crate::trig::sin_cos(&angles)
+        } else {
+            let pairs = angles.map(libm::sincos);
+            (pairs.map(|p| p.0), pairs.map(|p| p.1))
+        };
+        let x = self.a2 * cos[0] + self.a3 * cos[1];
+        let (s234, c234) = (sin[2], cos[2]);
+        let s3 = sin[3];
         let outward = if x >= 0.0 { 1.0 } else { -1.0 };
         let level = c234.abs() <= LABEL_TOL;
         let along = x + self.d5 * s234;
