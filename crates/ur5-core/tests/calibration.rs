@@ -375,3 +375,99 @@ fn urdf_chains_near_a_ur_arm_get_inverse_kinematics() {
     let e = robot.ik(&robot.fk(&q), 0.0).expect_err("no UR arm");
     assert!(matches!(e, Error::IkUnavailable { .. }), "{e}");
 }
+
+/// A URDF in the layout of Universal Robots' ROS 2 description (`base_link` → `base_link_inertia`
+/// turned by π, the six joint origins of a calibration file with axes along z, `flange` and
+/// `tool0` after `wrist_3_link`), written from `c`.
+fn ros2_urdf(c: &Calibration) -> String {
+    let links = [
+        "base_link",
+        "base_link_inertia",
+        "shoulder_link",
+        "upper_arm_link",
+        "forearm_link",
+        "wrist_1_link",
+        "wrist_2_link",
+        "wrist_3_link",
+        "flange",
+        "tool0",
+    ];
+    let joint_names = [
+        "shoulder_pan_joint",
+        "shoulder_lift_joint",
+        "elbow_joint",
+        "wrist_1_joint",
+        "wrist_2_joint",
+        "wrist_3_joint",
+    ];
+    let mut xml = String::from("<robot name=\"ur5e\">\n");
+    for l in links {
+        xml += &format!("  <link name=\"{l}\"/>\n");
+    }
+    let fixed = |name: &str, parent: &str, child: &str, rpy: &str| {
+        format!(
+            "  <joint name=\"{name}\" type=\"fixed\"><parent link=\"{parent}\"/><child link=\"{child}\"/><origin xyz=\"0 0 0\" rpy=\"{rpy}\"/></joint>\n"
+        )
+    };
+    xml += &fixed(
+        "base_link-base_link_inertia",
+        "base_link",
+        "base_link_inertia",
+        "0 0 3.141592653589793",
+    );
+    for i in 0..6 {
+        let [x, y, z, roll, pitch, yaw] = c.joints[i].values;
+        xml += &format!(
+            "  <joint name=\"{}\" type=\"revolute\"><parent link=\"{}\"/><child link=\"{}\"/><origin xyz=\"{x:?} {y:?} {z:?}\" rpy=\"{roll:?} {pitch:?} {yaw:?}\"/><axis xyz=\"0 0 1\"/><limit lower=\"-6.283185307179586\" upper=\"6.283185307179586\" effort=\"150\" velocity=\"3.14\"/></joint>\n",
+            joint_names[i],
+            links[i + 1],
+            links[i + 2]
+        );
+    }
+    xml += &fixed(
+        "wrist_3-flange",
+        "wrist_3_link",
+        "flange",
+        "0 -1.5707963267948966 -1.5707963267948966",
+    );
+    xml += &fixed(
+        "flange-tool0",
+        "flange",
+        "tool0",
+        "1.5707963267948966 0 1.5707963267948966",
+    );
+    xml + "</robot>\n"
+}
+
+/// The description's own layout, nominal and calibrated: IK from `base_link` to `tool0`, the
+/// nominal one exact (the analytic solution), the calibrated one refined, both in `base_link`.
+#[test]
+fn urdfs_in_the_ros2_layout_get_inverse_kinematics() {
+    let q = Joints::new(0.3, -1.2, 1.4, -1.8, -1.5, 0.2);
+    let real = Calibration::from_yaml_str(UR5E_CALIBRATION).unwrap();
+    for (name, c, exact) in [
+        ("nominal", Calibration::nominal(UrModel::Ur5e), true),
+        ("calibrated", real, false),
+    ] {
+        let robot = Robot::from_urdf_str(&ros2_urdf(&c), "base_link", "tool0").unwrap();
+        let calibrated = Robot::ur_calibrated(UrModel::Ur5e, &c).unwrap();
+        assert_eq!(robot.base_frame(), "base_link");
+        // base_link is base turned by π about z; tool0 is wrist_3_link.
+        let (so3, r3) = pose_distance(&robot.fk(&q), &(base_in_base_link() * calibrated.fk(&q)));
+        assert!(so3 < 1e-12 && r3 < 1e-12, "{name}: {so3:e} {r3:e}");
+        assert_eq!(
+            robot.ur_fit().expect("near a UR arm").is_exact(),
+            exact,
+            "{name}"
+        );
+        let goal = robot.fk(&q);
+        let solutions = robot.ik(&goal, q[5]).unwrap();
+        assert_eq!(solutions.len(), 8, "{name}");
+        assert!(solutions.iter().any(|s| (s.q - q).amax() < 1e-9), "{name}");
+        let tol = if exact { 1e-9 } else { 2.0 * REFINE_TOL };
+        for s in &solutions {
+            let (so3, r3) = pose_distance(&robot.fk(&s.q), &goal);
+            assert!(so3 <= tol && r3 <= tol, "{name}: {so3:e} {r3:e}");
+        }
+    }
+}
