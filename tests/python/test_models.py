@@ -152,7 +152,7 @@ def test_unconverged_branches_are_reported():
     goal = calibrated.fk(q)
     solutions = calibrated.ik(goal, q6_preferred=q[5])
     missing = calibrated.ik_unconverged(goal, q6_preferred=q[5])
-    assert len(solutions) + len(missing) == 8 and missing
+    assert (len(solutions), len(missing)) == (2, 6)
     found = {(s.shoulder, s.elbow, s.wrist) for s in solutions}
     assert not found & set(missing)
     assert calibrated.ik_reason(goal, q6_preferred=q[5]).startswith("the refinement on the chain stopped")

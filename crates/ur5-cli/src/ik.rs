@@ -78,7 +78,7 @@ struct Request {
     json: bool,
     /// The goal as given, of the frame, in base.
     goal: Pose,
-    /// The goal of tool0 in base.
+    /// The value of q₆ at a wrist singularity (`--q6`).
     q6_preferred: f64,
 }
 

@@ -1,5 +1,5 @@
-//! The robot a command runs on, `--robot MODEL` and `--kinematics FILE`, the same arguments on
-//! every command.
+//! The robot a command runs on, `--robot MODEL`, `--kinematics FILE` and `--tool TOOL`, the
+//! same arguments on every command.
 
 use std::path::PathBuf;
 
@@ -56,7 +56,9 @@ impl RobotArgs {
                 Robot::ur_calibrated(self.robot, &calibration).map_err(fault)?
             }
         };
-        Ok(robot.with_tool(&tool)?)
+        robot
+            .with_tool(&tool)
+            .map_err(|e| Failure::Input(format!("--tool: {e}")))
     }
 }
 

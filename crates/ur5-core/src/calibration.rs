@@ -19,8 +19,8 @@
 //!
 //! Without its calibration a real arm's pose is off by millimetres (users report 1–15 mm).
 //! The YAML is read with `saphyr` (a maintained YAML 1.2 parser, pure Rust); a file is refused
-//! over [`MAX_CALIBRATION_BYTES`] or nesting flow collections deeper than
-//! [`MAX_CALIBRATION_DEPTH`], before it is parsed.
+//! over [`MAX_CALIBRATION_BYTES`] or nesting collections deeper than
+//! [`MAX_CALIBRATION_DEPTH`], before it is loaded.
 
 use std::io::Read;
 use std::path::Path;
@@ -47,8 +47,7 @@ pub const CALIBRATION_KEYS: [&str; 6] = ["x", "y", "z", "roll", "pitch", "yaw"];
 /// The largest calibration file accepted (bytes): 64 KiB, about a hundred times a real one.
 pub const MAX_CALIBRATION_BYTES: usize = 64 << 10;
 
-/// The deepest nesting of YAML flow collections (`[…]`, `{…}`) accepted: 16, where the format
-/// needs two.
+/// The deepest nesting of YAML collections accepted: 16, where the format needs three.
 pub const MAX_CALIBRATION_DEPTH: usize = 16;
 
 /// The origin of one joint in the frame of the joint before it (metres, radians).
@@ -178,10 +177,12 @@ fn scalar_text(node: &Yaml<'_>) -> Option<String> {
     node.as_integer().map(|i| i.to_string())
 }
 
-/// Refuses a document over [`MAX_CALIBRATION_BYTES`] or nesting flow collections deeper than
-/// [`MAX_CALIBRATION_DEPTH`] (brackets outside quotes and comments), whose parse and drop
-/// recurse once per level.
+/// Refuses a document over [`MAX_CALIBRATION_BYTES`] or nesting collections (of any style:
+/// indented, `- ` items, `[…]`, `{…}`) deeper than [`MAX_CALIBRATION_DEPTH`], whose loading and
+/// drop recurse once per level. The depth is counted on the parser's events, which come from a
+/// state machine without recursion; a syntax error is left for the loader to report.
 fn check_size_and_depth(text: &str) -> Result<()> {
+    use saphyr_parser::{Event, Parser};
     let fault = |problem: String| Error::Calibration {
         key: "YAML".into(),
         problem,
@@ -191,24 +192,21 @@ fn check_size_and_depth(text: &str) -> Result<()> {
             "larger than {MAX_CALIBRATION_BYTES} bytes, the most accepted"
         )));
     }
-    for (number, line) in text.lines().enumerate() {
-        let mut depth = 0usize;
-        let mut quote = None;
-        for c in line.chars() {
-            match (quote, c) {
-                (None, '#') => break,
-                (None, '"' | '\'') => quote = Some(c),
-                (Some(q), _) if q == c => quote = None,
-                (None, '[' | '{') => depth += 1,
-                (None, ']' | '}') => depth = depth.saturating_sub(1),
-                _ => {}
+    let mut depth = 0usize;
+    for event in Parser::new_from_str(text) {
+        let Ok((event, span)) = event else { break };
+        match event {
+            Event::SequenceStart(..) | Event::MappingStart(..) => {
+                depth += 1;
+                if depth > MAX_CALIBRATION_DEPTH {
+                    return Err(fault(format!(
+                        "line {}: collections nest deeper than {MAX_CALIBRATION_DEPTH} levels",
+                        span.start.line()
+                    )));
+                }
             }
-            if depth > MAX_CALIBRATION_DEPTH {
-                return Err(fault(format!(
-                    "line {}: collections nest deeper than {MAX_CALIBRATION_DEPTH} levels",
-                    number + 1
-                )));
-            }
+            Event::SequenceEnd | Event::MappingEnd => depth = depth.saturating_sub(1),
+            _ => {}
         }
     }
     Ok(())

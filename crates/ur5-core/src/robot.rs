@@ -108,7 +108,8 @@ impl Robot {
             joint_names: UR5_JOINT_NAMES.map(str::to_owned),
             ur: Some(geometry),
             model: None,
-            fit: UrFit::of(&screws, &frame),
+            // Its own geometry is solved in closed form; no fit is needed.
+            fit: Err("the robot has a UR geometry of its own".into()),
             calibration: None,
             tool: crate::frames::gripper_in_tool0(),
         }
@@ -226,7 +227,8 @@ impl Robot {
     }
 
     /// The UR arm fitted to the chain, when it is one exactly or nearly (a calibrated arm, a UR
-    /// URDF): what its inverse kinematics starts from ([`crate::ik::fit`]).
+    /// URDF): what its inverse kinematics starts from ([`crate::ik::fit`]). `None` for a robot
+    /// with a UR geometry of its own ([`Robot::ur_geometry`]) and for a chain that is no UR arm.
     pub fn ur_fit(&self) -> Option<&UrFit> {
         self.fit.as_ref().ok()
     }

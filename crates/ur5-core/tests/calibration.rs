@@ -157,10 +157,11 @@ fn well_conditioned(nominal: &Robot, q: &Joints) -> bool {
     q[2].sin().abs() >= 0.2 && q[4].sin().abs() >= 0.2 && wrist_centre.xy().norm() >= d4 + 0.05
 }
 
-/// Every solution is refined to [`REFINE_TOL`] on the oracle chain, the branches are distinct
-/// and, where the solution is well conditioned, those the nominal arm reads off the joints; every
-/// well-conditioned configuration comes back (itself, or a solution on its branch), and at least
-/// 99 % of all (the rest are reported unconverged, not returned wrong).
+/// Every solution is refined to [`REFINE_TOL`] on the oracle chain and never on a branch reported
+/// unconverged; where the solutions are clear of singularities and label boundaries their
+/// branches are distinct and those the nominal arm reads off the joints; every well-conditioned
+/// configuration comes back (itself, or a solution on its branch), at least 99 % of all do, and
+/// at most 0.5 % are neither found nor reported unconverged.
 #[test]
 fn ik_round_trips_on_calibrated_arms() {
     use rand::{RngExt, SeedableRng};
@@ -170,18 +171,27 @@ fn ik_round_trips_on_calibrated_arms() {
         let robot = Robot::ur_calibrated(UrModel::Ur5e, &c).unwrap();
         assert!(!robot.ur_fit().unwrap().is_exact(), "{name}");
         let nominal = Robot::ur(UrModel::Ur5e);
-        let (mut found, mut conditioned, mut conditioned_found) = (0, 0, 0);
+        let (mut found, mut conditioned, mut conditioned_found, mut silent) = (0, 0, 0, 0);
         for _ in 0..cases {
             let q = Joints::from_fn(|_, _| rng.random_range(-PI..PI));
             let goal = robot.fk(&q);
             let solutions = robot.ik(&goal, q[5]).unwrap();
+            // Distinct branches where every solution is clear of singularities and of the
+            // labels' boundaries (a wrist within 2 cm of level, say: there even the analytic
+            // solver may give two solutions one label).
             let branches: std::collections::HashSet<_> =
                 solutions.iter().map(|s| s.branch).collect();
-            assert_eq!(
-                branches.len(),
-                solutions.len(),
-                "{name}: a branch twice at {q:?}"
-            );
+            let clear = |s: &ur5_core::IkSolution| {
+                well_conditioned(&nominal, &s.q)
+                    && common::labels_from_geometry(&nominal, &s.q, 0.02).is_some()
+            };
+            if solutions.iter().all(clear) {
+                assert_eq!(
+                    branches.len(),
+                    solutions.len(),
+                    "{name}: a branch twice at {q:?}"
+                );
+            }
             for s in &solutions {
                 let (g, _) = oracle(&c, &s.q);
                 let (so3, r3) = distance(&g, &goal);
@@ -209,15 +219,22 @@ fn ik_round_trips_on_calibrated_arms() {
             let back = solutions
                 .iter()
                 .any(|s| s.branch == own || (s.q - q).iter().all(|d| wrap_angle(*d).abs() < 1e-8));
+            // What does not come back is, nearly always, reported by its branch.
+            silent += usize::from(!back && !solutions.unconverged().any(|b| b == own));
             found += usize::from(back);
             if well_conditioned(&nominal, &q) {
                 conditioned += 1;
                 conditioned_found += usize::from(back);
             }
         }
-        // Measured: the real-sized file 1997 of 2000, the cancelling one 1985; near the
-        // shoulder's and the elbow's boundaries some branches of the chain have no solution
-        // near the fitted arm's seed.
+        // Measured: the real-sized file 1997 of 2000 found (none missing unreported), the
+        // cancelling one 1986 (3 neither found nor reported: a seed's solution read as another
+        // branch there); near the shoulder's and the elbow's boundaries some branches of the
+        // chain have no solution near the fitted arm's seed.
+        assert!(
+            silent * 200 <= cases,
+            "{name}: {silent} neither found nor reported"
+        );
         assert!(
             found * 100 >= cases * 99,
             "{name}: {found} of {cases} found again"
@@ -247,8 +264,8 @@ fn branches_that_cannot_converge_are_reported() {
     );
     let goal = robot.fk(&q);
     let solutions = robot.ik(&goal, q[5]).unwrap();
-    assert!(solutions.unconverged().count() > 0);
-    assert_eq!(solutions.len() + solutions.unconverged().count(), 8);
+    assert_eq!(solutions.unconverged().count(), 6);
+    assert_eq!(solutions.len(), 2);
     assert!(matches!(
         solutions.unreachable(),
         Some(Unreachable::NotConverged { .. })
@@ -315,7 +332,18 @@ fn malformed_calibrations_are_refused_naming_the_key() {
         ("other: {}".into(), "kinematics: missing"),
         ("".into(), "kinematics: missing"),
         ("kinematics: [".into(), "calibration: YAML: "),
-        ("[".repeat(20_000), "collections nest deeper than 16"),
+        // The scanner refuses a deep flow collection on one line itself.
+        ("[".repeat(20_000), "calibration: YAML: "),
+        // Nesting by `- ` items and across lines is counted too (a deep tree would overflow
+        // the stack of the loader's recursion).
+        (
+            format!("kinematics:\n  x:\n    {}1\n", "- ".repeat(20_000)),
+            "collections nest deeper than 16",
+        ),
+        (
+            "[\n".repeat(101) + &"]\n".repeat(101),
+            "collections nest deeper than 16",
+        ),
         ("#".repeat(70_000), "larger than 65536 bytes"),
     ];
     for (text, expected) in cases {

@@ -53,8 +53,9 @@ fn a_tool_that_is_not_rigid_is_refused() {
     }
 }
 
-/// The floor check covers the tool point: the flange 0.2 m above the floor, pointing down,
-/// passes with the course gripper (0.13 m) and fails with a 0.3 m tool, naming the tool point.
+/// The floor check covers the tool point: with the flange at height z pointing down, a tool of
+/// 0.5·z along the flange's axis passes and one of 1.5·z fails, naming the tool point at the
+/// height z − 1.5·z·|down|.
 #[test]
 fn the_floor_check_covers_the_tool_point() {
     let robot = Robot::ur5();
@@ -91,8 +92,8 @@ fn the_floor_check_covers_the_tool_point() {
     }
 }
 
-/// With another tool, each method puts that tool at the default goals of move-and-place
-/// and traces the tree with it.
+/// With another tool, ik and rr put that tool at the default goals of move-and-place and trace
+/// the tree with it.
 #[test]
 fn the_tasks_put_the_tool_at_their_goals() {
     let tool = Pose::from_parts(

@@ -634,7 +634,7 @@ controller!(
 /// The robot of a Cartesian line, which needs analytic inverse kinematics.
 fn ik_robot(robot: &Bound<'_, PyRobot>) -> PyResult<Robot> {
     let robot = &robot.get().inner;
-    if robot.ur_fit().is_none() {
+    if robot.nominal_geometry().is_none() {
         return Err(error(format!(
             "robot: model '{}' is no UR arm, a CartesianLine needs inverse kinematics \
              (Robot.ur(...), or a URDF of a UR arm)",

@@ -412,7 +412,7 @@ impl PyRobot {
     /// `kinematics`: the path of the arm's own factory calibration, the YAML file Universal
     /// Robots' ROS 2 driver extracts (`ur_calibration`), as the description's
     /// `config/<model>/default_kinematics.yaml`. fk and the Jacobians are then those of the
-    /// calibrated chain, and ik refines the published arm's solutions on it to 1e-12. Raises
+    /// calibrated chain, and ik refines the solutions of the UR arm fitted to it to 1e-12. Raises
     /// OSError when the file cannot be read, Ur5Error naming the entry when it is malformed
     /// ("kinematics.forearm.pitch: missing").
     ///
@@ -475,9 +475,9 @@ impl PyRobot {
         pose_array(py, &self.inner.tool_pose(&pose(tool0_pose, "tool0_pose")?))
     }
 
-    /// The flange goal (4×4) that puts the tool at `tool_goal`: tool_goal @ inv(tool), the goal
-    /// to give `ik` and the controllers, which drive tool0. Raises Ur5Error for a pose that is
-    /// not a rigid transform.
+    /// The flange goal (4×4) that puts the robot's tool at `tool_goal`: tool_goal @ inv(tool),
+    /// the goal to give `ik` and the controllers, which drive tool0 (the module's `tool0_goal`
+    /// is the course gripper's). Raises Ur5Error for a pose that is not a rigid transform.
     fn tool0_goal<'py>(
         &self,
         py: Python<'py>,
@@ -791,10 +791,11 @@ impl PyRobot {
     }
 
     fn __repr__(&self) -> String {
-        let ik = match self.inner.ur_fit() {
-            Some(fit) if fit.is_exact() => "analytic",
-            Some(_) => "refined",
-            None => "none",
+        let ik = match (self.inner.ur_geometry(), self.inner.ur_fit()) {
+            (Some(_), _) => "analytic",
+            (None, Some(fit)) if fit.is_exact() => "analytic",
+            (None, Some(_)) => "refined",
+            (None, None) => "none",
         };
         format!("Robot(name='{}', ik='{ik}')", self.inner.name())
     }
@@ -877,8 +878,9 @@ fn gripper_in_tool0(py: Python<'_>) -> PyResult<Bound<'_, PyArrayDyn<f64>>> {
     pose_array(py, &frames::gripper_in_tool0())
 }
 
-/// The tool0 goal (4, 4) that puts the gripper at `gripper_goal` (4, 4, in `base`):
-/// g_base_tool0 = g_base_gripper · g_tool0_gripper⁻¹.
+/// The tool0 goal (4, 4) that puts the course gripper at `gripper_goal` (4, 4, in `base`):
+/// g_base_tool0 = g_base_gripper · g_tool0_gripper⁻¹ (for a robot's own tool, the method
+/// `Robot.tool0_goal`).
 #[pyfunction]
 fn tool0_goal<'py>(
     py: Python<'py>,
@@ -913,8 +915,8 @@ fn to_ur_pose<'py>(
     array(py, vec![6], se3::to_ur_pose(&g).to_vec())
 }
 
-/// The gripper pose (4, 4) of a tool0 pose (4, 4): g_base_gripper = g_base_tool0 ·
-/// g_tool0_gripper.
+/// The course gripper's pose (4, 4) of a tool0 pose (4, 4): g_base_gripper = g_base_tool0 ·
+/// g_tool0_gripper (for a robot's own tool, the method `Robot.tool_pose`).
 #[pyfunction]
 fn gripper_pose<'py>(
     py: Python<'py>,

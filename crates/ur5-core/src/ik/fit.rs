@@ -207,7 +207,7 @@ impl UrFit {
             let near =
                 scalar::candidates(&self.geometry, &goal, q6, &self.reach_slack(), &mut reason);
             for c in near.iter().flatten() {
-                if !seeds[..count].iter().any(|s| s.branch == c.branch) {
+                if count < 8 && !seeds[..count].iter().any(|s| s.branch == c.branch) {
                     seeds[count] = *c;
                     count += 1;
                 }
@@ -221,33 +221,39 @@ impl UrFit {
             radius: goal.translation.vector.xy().norm(),
             unconverged: 0,
         };
+        if count == 0 {
+            return out;
+        }
         let mut worst: Option<(f64, f64)> = None;
-        let mut tried = 0u8;
-        // Newton steps for every seed side by side; a lane still short goes to the damped
-        // plain form from its seed.
+        // The seeds whose steps reached no solution of their own (none, or one already found).
+        let mut lost = [false; 8];
+        // Newton steps for every seed side by side (the lanes past the seeds repeat the last
+        // one); a lane still short goes to the damped plain form from its seed.
         let starts: [Joints; LANES] =
-            std::array::from_fn(|k| self.ur_joints(&seeds[k.min(count.max(1) - 1)].q));
+            std::array::from_fn(|k| self.ur_joints(&seeds[k.min(count - 1)].q));
         let lanes = std::array::from_fn(|i| std::array::from_fn(|k| starts[k][i]));
         let (refined, done) = refine_lanes::refine(&self.chain, lanes, pose);
         for (k, s) in seeds[..count].iter().enumerate() {
-            tried |= 1 << s.branch.index();
             let result = if done[k] {
                 Ok(refine_lanes::lane(&refined, k))
             } else {
                 self.refine(starts[k], pose)
             };
-            match result {
-                Ok(q) => self.add(&mut out, q, s.branch),
-                Err(d) => worst = Some(worst.map_or(d, |w| (w.0.max(d.0), w.1.max(d.1)))),
-            }
+            lost[k] = match result {
+                Ok(q) => !self.add(&mut out, q, s.branch),
+                Err(d) => {
+                    worst = Some(worst.map_or(d, |w| (w.0.max(d.0), w.1.max(d.1))));
+                    true
+                }
+            };
         }
-        // A branch no seed reached, beside its other elbow's solution: start again from that
-        // solution's mirror (the same wrist 1, the elbow on the other side).
-        for b in Branch::ALL {
-            let missing = |out: &IkSolutions| !out.iter().any(|t| t.branch == b);
-            if tried & (1 << b.index()) == 0 || !missing(&out) {
+        // A lost seed beside its other elbow's solution: start again from that solution's
+        // mirror (the same wrist 1, the elbow on the other side).
+        for k in 0..count {
+            if !lost[k] {
                 continue;
             }
+            let b = seeds[k].branch;
             let other = Branch {
                 elbow: b.elbow.other(),
                 ..b
@@ -256,12 +262,14 @@ impl UrFit {
             if let Some(partner) = partner {
                 let mirror = self.ur_joints(&self.geometry.elbow_mirror(&self.ur_joints(&partner)));
                 if let Ok(q) = self.refine(mirror, pose) {
-                    self.add(&mut out, q, b);
+                    lost[k] = !self.add(&mut out, q, b);
                 }
             }
         }
-        for b in Branch::ALL {
-            if tried & (1 << b.index()) != 0 && !out.iter().any(|t| t.branch == b) {
+        // A lost seed's branch is unconverged unless another seed's solution reads as it.
+        for k in (0..count).filter(|&k| lost[k]) {
+            let b = seeds[k].branch;
+            if !out.iter().any(|t| t.branch == b) {
                 out.unconverged |= 1 << b.index();
             }
         }
@@ -273,16 +281,26 @@ impl UrFit {
         out
     }
 
-    /// Adds the refined solution q (wrapped) to `out`, unless `out` has it or its branch
-    /// already. Its branch is read off its joints on the fitted arm ([`UrGeometry::branch_at`])
-    /// where each label is clear of its boundary by [`LABEL_CLEARANCE`], and taken from `seed`
-    /// (the branch it was sought for) where it is not: there the fitted arm's reading may differ
-    /// from the chain's (a wrist pointing straight down is level only to the calibration).
-    fn add(&self, out: &mut IkSolutions, q: Joints, seed: Branch) {
+    /// Adds the refined solution q (wrapped) to `out` unless `out` has it already; whether it
+    /// was added. Its branch is read off its joints on the fitted arm ([`UrGeometry::branch_at`])
+    /// where each label is clear of its boundary by [`LABEL_CLEARANCE`] and no solution in
+    /// `out` has that branch, and is `seed` (the branch it was sought for) otherwise: near a
+    /// boundary the fitted arm's reading may differ from the chain's (a tool pointing straight
+    /// down is level only to the calibration). Where even the analytic solver gives two
+    /// solutions one label (a level wrist, wrist 1 near the base axis), both are kept.
+    fn add(&self, out: &mut IkSolutions, q: Joints, seed: Branch) -> bool {
         let q = q.map(wrap_angle);
+        let same = |t: &IkSolution| {
+            (t.q - q)
+                .iter()
+                .all(|d| wrap_angle(*d).abs() < DUPLICATE_TOL)
+        };
+        if out.len == out.solutions.len() || out.iter().any(same) {
+            return false;
+        }
         let (read, clearance) = self.geometry.branch_and_clearance(&self.ur_joints(&q));
         let clear = clearance.map(|c| c >= LABEL_CLEARANCE);
-        let branch = Branch {
+        let read = Branch {
             shoulder: if clear[0] {
                 read.shoulder
             } else {
@@ -291,16 +309,14 @@ impl UrFit {
             elbow: if clear[1] { read.elbow } else { seed.elbow },
             wrist: if clear[2] { read.wrist } else { seed.wrist },
         };
-        let taken = out.iter().any(|t| {
-            t.branch == branch
-                || (t.q - q)
-                    .iter()
-                    .all(|d| wrap_angle(*d).abs() < DUPLICATE_TOL)
-        });
-        if !taken {
-            out.solutions[out.len] = IkSolution { q, branch };
-            out.len += 1;
-        }
+        let branch = if out.iter().any(|t| t.branch == read) {
+            seed
+        } else {
+            read
+        };
+        out.solutions[out.len] = IkSolution { q, branch };
+        out.len += 1;
+        true
     }
 
     /// How far past the fitted arm's reach boundaries seeds are still taken: ten times the

@@ -10,7 +10,8 @@ use super::fit::REFINE_TOL;
 use crate::chain::JointChain;
 use crate::{Joints, Pose};
 
-/// The lanes: as many as a pose has seeds.
+/// The lanes: as many as a pose has seeds at most (the lanes past a pose's seeds repeat its last
+/// one).
 pub(crate) const LANES: usize = 8;
 
 /// Newton steps taken side by side before the lanes still short go to the damped plain form.
@@ -80,9 +81,12 @@ pub(crate) fn refine(
         }
         let j = hybrid_jacobian(&axes, &p);
         let dq = solve_normal(&j, &e);
+        // A lane moves only with a finite step in every joint (else it stops short and goes to
+        // the plain form).
+        let finite: [bool; LANES] = std::array::from_fn(|k| (0..6).all(|i| dq[i][k].is_finite()));
         for i in 0..6 {
             for k in 0..LANES {
-                if !done[k] && dq[i][k].is_finite() {
+                if !done[k] && finite[k] {
                     q[i][k] += dq[i][k];
                 }
             }

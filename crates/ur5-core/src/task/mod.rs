@@ -279,8 +279,8 @@ fn nearest_turn(target: &Joints, current: &Joints, robot: &Robot) -> Joints {
 }
 
 /// How much larger than the UR5 a robot's default tasks are: its reach over the UR5's
-/// ([`UrGeometry::reach`](crate::UrGeometry::reach), |a₂| + |a₃|), or 1 for a robot without UR
-/// geometry.
+/// ([`UrGeometry::reach`](crate::UrGeometry::reach), |a₂| + |a₃|, of its own or its fitted
+/// geometry, [`Robot::nominal_geometry`]), or 1 for a chain that is no UR arm.
 ///
 /// The defaults scale by it where they are distances from the base axis: the default goals of
 /// move-and-place ([`MovePlace::for_robot`]), the tree's place and size ([`Trace::tree_for`]) and

@@ -94,8 +94,9 @@ impl Trace {
 
     /// The tree traced by `robot`: [`Trace::tree`] scaled by s = [`size_scale`](super::size_scale),
     /// in the plane in front of the base at the distance D = D₅ + (ℓ − ℓ₅) + (D₅ − ℓ₅)(s − 1),
-    /// with D₅ = 0.45 m the UR5's and ℓ = d₆ + 0.1303 m the length of the wrist's last link and
-    /// the gripper along the pen (ℓ₅ the UR5's): the tool's part of the distance follows the
+    /// with D₅ = 0.45 m the UR5's and ℓ = d₆ + t_z the length of the wrist's last link and the
+    /// tool along the pen (t_z the robot's tool point along tool0's z, [`Robot::tool`]; ℓ₅ with
+    /// the UR5's d₆): the tool's part of the distance follows the
     /// tool, the arm's part scales with the arm. Where the tree cannot be planned there (the
     /// floor and singularity checks of the smaller arms), the first of 1.1·D, 1.2·D, …, 1.5·D at
     /// which it can. The foot stays 0.15 m above the table.
