@@ -122,6 +122,8 @@ def call(f, /, *args, **kwargs):
 
 ROBOT = ur5.Robot.ur5()
 URDF_ROBOT = ur5.Robot.from_urdf_str(ur5.UR5_URDF)
+CALIBRATION = pathlib.Path(__file__).parents[2] / "crates/ur5-core/tests/data/ur5e_calibration.yaml"
+CALIBRATED_ROBOT = ur5.Robot.ur("ur5e", kinematics=CALIBRATION)
 METHODS = ["ik", "rr", "tj", "dls"]
 LINKS = re.findall(r'<link name="([^"]+)"', ur5.UR5_URDF)
 NUMBER = re.compile(r"-?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?")
@@ -748,7 +750,7 @@ def omitted_or(strategy):
 # ----------------------------------------------------------------------------------------------
 # Robot: constructors, properties and kinematics
 
-robots = st.sampled_from([ROBOT, URDF_ROBOT])
+robots = st.sampled_from([ROBOT, URDF_ROBOT, CALIBRATED_ROBOT])
 
 
 def check_robot(robot, q):
@@ -964,6 +966,61 @@ def test_robot_from_urdf(scratch, kwargs, positional):
         check_robot(robot, np.zeros(6))
 
 
+_calibration_text = CALIBRATION.read_text()
+calibration_contents = st.one_of(
+    st.just(_calibration_text.encode()),
+    file_contents,
+    seeds.map(
+        lambda s: _calibration_text.replace(
+            random.Random(s).choice(["0.1624826", "x:", "pitch", "  wrist_2:", "\n"]),
+            random.Random(s + 1).choice(["nan", "", ".inf", "[", "- - - -", "abc", "1e309"]),
+        ).encode("utf-8", "surrogatepass")
+    ),
+)
+calibration_file = st.one_of(
+    st.builds(File, calibration_contents, path_kinds, st.one_of(st.none(), names)), anything
+)
+
+
+@SETTINGS
+@given(
+    model=st.one_of(st.sampled_from(["ur5", "ur5e", "ur10e", "UR5e", ""]), texts, anything),
+    kinematics=omitted_or(st.one_of(st.none(), calibration_file)),
+    tool=omitted_or(st.one_of(st.none(), pose_like)),
+)
+@seeded
+def test_robot_ur(scratch, model, kinematics, tool):
+    kwargs = {}
+    if kinematics is not OMIT:
+        if isinstance(kinematics, File):
+            kinematics = kinematics.path(scratch / "in", "kinematics.yaml")
+        kwargs["kinematics"] = kinematics
+    if tool is not OMIT:
+        kwargs["tool"] = tool
+    robot = call(ur5.Robot.ur, model, **kwargs)
+    if robot is not REFUSED:
+        assert isinstance(robot, ur5.Robot)
+        assert robot.calibration_hash is None or isinstance(robot.calibration_hash, str)
+        check_array(robot.tool, (4, 4))
+        assert robot.base_frame == "base"
+        check_robot(robot, np.zeros(6))
+
+
+@pytest.mark.parametrize("method", ["with_tool", "tool_pose", "tool0_goal"])
+@SETTINGS
+@given(robot=robots, pose=pose_like)
+@seeded
+def test_robot_tool(method, robot, pose):
+    out = call(getattr(robot, method), pose)
+    if out is REFUSED:
+        return
+    if method == "with_tool":
+        assert isinstance(out, ur5.Robot)
+        check_array(out.tool, (4, 4))
+    else:
+        check_array(out, (4, 4))
+
+
 KINEMATICS = {
     "fk": (4, 4),
     "body_jacobian": (6, 6),
@@ -1001,7 +1058,7 @@ def test_robot_manipulability(robot, q, extra):
 q6_like = st.one_of(floats, scalars, any_arrays)
 
 
-@pytest.mark.parametrize("method", ["ik", "ik_reason", "ik_course"])
+@pytest.mark.parametrize("method", ["ik", "ik_reason", "ik_course", "ik_unconverged"])
 @SETTINGS
 @given(
     robot=robots,
@@ -1019,6 +1076,9 @@ def test_robot_ik(method, robot, pose, q6):
             check_ik_solution(s)
     elif method == "ik_reason":
         assert out is None or isinstance(out, str)
+    elif method == "ik_unconverged":
+        assert isinstance(out, list) and len(out) <= 8
+        assert all(isinstance(b, tuple) and len(b) == 3 for b in out)
     elif out is not None:
         check_ik_solution(out)
 
