@@ -84,6 +84,17 @@ pub fn sin_cos<const N: usize>(x: &[f64; N]) -> ([f64; N], [f64; N]) {
     (s, c)
 }
 
+/// (sin xᵢ, cos xᵢ) of values of any size: [`sin_cos`] when every |xᵢ| ≤ [`SIN_COS_MAX`], `libm`
+/// one by one beyond (its range reduction is exact for any argument).
+#[inline(always)]
+pub fn sin_cos_any<const N: usize>(x: &[f64; N]) -> ([f64; N], [f64; N]) {
+    if x.iter().all(|v| v.abs() <= SIN_COS_MAX) {
+        return sin_cos(x);
+    }
+    let pairs = x.map(libm::sincos);
+    (pairs.map(|p| p.0), pairs.map(|p| p.1))
+}
+
 /// atan2(yᵢ, xᵢ) of every pair, in [−π, π], for finite arguments.
 #[inline(always)]
 pub fn atan2<const N: usize>(y: &[f64; N], x: &[f64; N]) -> [f64; N] {

@@ -240,16 +240,11 @@ struct Chain {
     y6: Vector3<f64>,
 }
 
-/// (sin qᵢ, cos qᵢ) of the six joints: batched ([`crate::trig::sin_cos`], within 4e-16 of
-/// `libm`) for joint values up to [`crate::trig::SIN_COS_MAX`], `libm` one by one beyond.
+/// (sin qᵢ, cos qᵢ) of the six joints ([`crate::trig::sin_cos_any`]: batched, within 4e-16 of
+/// `libm`, for joint values up to [`crate::trig::SIN_COS_MAX`], `libm` one by one beyond).
 #[inline(always)]
 pub(crate) fn joint_sin_cos(q: &Joints) -> ([f64; 6], [f64; 6]) {
-    let q: [f64; 6] = (*q).into();
-    if q.iter().all(|x| x.abs() <= crate::trig::SIN_COS_MAX) {
-        return crate::trig::sin_cos(&q);
-    }
-    let pairs = q.map(libm::sincos);
-    (pairs.map(|p| p.0), pairs.map(|p| p.1))
+    crate::trig::sin_cos_any(&(*q).into())
 }
 
 impl Chain {

@@ -420,14 +420,7 @@ fn ros2_urdf(c: &Calibration) -> String {
         "flange",
         "tool0",
     ];
-    let joint_names = [
-        "shoulder_pan_joint",
-        "shoulder_lift_joint",
-        "elbow_joint",
-        "wrist_1_joint",
-        "wrist_2_joint",
-        "wrist_3_joint",
-    ];
+    let joint_names = ur5_core::robot::UR5_JOINT_NAMES;
     let mut xml = String::from("<robot name=\"ur5e\">\n");
     for l in links {
         xml += &format!("  <link name=\"{l}\"/>\n");

@@ -207,12 +207,7 @@ impl UrGeometry {
     /// elbow, and |cos q₂₃₄| for the wrist.
     pub(crate) fn branch_and_clearance(&self, q: &Joints) -> (Branch, [f64; 3]) {
         let angles = [q[1], q[1] + q[2], q[1] + q[2] + q[3], q[2]];
-        let (sin, cos) = if angles.iter().all(|a| a.abs() <= crate::trig::SIN_COS_MAX) {
-            crate::trig::sin_cos(&angles)
-        } else {
-            let pairs = angles.map(libm::sincos);
-            (pairs.map(|p| p.0), pairs.map(|p| p.1))
-        };
+        let (sin, cos) = crate::trig::sin_cos_any(&angles);
         let x = self.a2 * cos[0] + self.a3 * cos[1];
         let (s234, c234) = (sin[2], cos[2]);
         let s3 = sin[3];

@@ -109,7 +109,7 @@ fn chain_lanes(chain: &JointChain, q: &[[f64; LANES]; 6]) -> (M3, V3, [(V3, V3);
     for i in 0..6 {
         times(&mut r, &mut p, &origins[i]);
         axes[i] = ([r[0][2], r[1][2], r[2][2]], p);
-        let (s, c) = sin_cos(&q[i]);
+        let (s, c) = crate::trig::sin_cos_any(&q[i]);
         // R ← R · Rz(qᵢ): x' = c x + s y, y' = −s x + c y (columns).
         for row in r.iter_mut() {
             for k in 0..LANES {
@@ -140,16 +140,6 @@ fn times(r: &mut M3, p: &mut V3, o: &Pose) {
             }
         }
     }
-}
-
-/// (sin, cos) lane by lane: batched within [`crate::trig::SIN_COS_MAX`], `libm` beyond.
-#[inline(always)]
-fn sin_cos(x: &[f64; LANES]) -> ([f64; LANES], [f64; LANES]) {
-    if x.iter().all(|v| v.abs() <= crate::trig::SIN_COS_MAX) {
-        return crate::trig::sin_cos(x);
-    }
-    let pairs = x.map(libm::sincos);
-    (pairs.map(|p| p.0), pairs.map(|p| p.1))
 }
 
 /// The hybrid Jacobian of every lane, `[row][column][lane]`: column i = (ωᵢ × (p − oᵢ), ωᵢ).
