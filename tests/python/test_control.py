@@ -136,6 +136,8 @@ def test_presets_and_options_reach_the_settings():
         "rotation_tolerance": math.radians(0.01),
         "max_steps": 20000,
         "max_joint_speed": 1.0,
+        "max_joint_acceleration": math.inf,
+        "max_joint_jerk": math.inf,
         "singularity_threshold": 0.003,
         "floor_margin": 0.01,
     }
@@ -174,6 +176,30 @@ def test_urdf_models_drive_the_jacobian_controllers():
 
 # ----------------------------------------------------------------------------------------------
 # Other endings
+
+
+LIMITS = dict(max_joint_acceleration=5.0, max_joint_jerk=50.0)
+
+
+# Transpose Jacobian does not settle within these limits yet (its gains ring against them).
+@pytest.mark.parametrize("name", ["rr", "dls", "joint move", "cartesian line"])
+def test_motion_limits_hold_on_the_commanded_joints(name):
+    """From rest at q0 to rest at the end (the last joints held), the finite differences of the
+    commanded joints within the limits, each step's qd and qdd those differences."""
+    controller = CONTROLLERS[name](**LIMITS)
+    steps = list(controller)
+    assert controller.outcome.converged, (name, controller.outcome)
+    commanded = np.array([s.q for s in steps])
+    q = np.vstack([Q0, Q0, Q0, commanded, commanded[-1], commanded[-1], commanded[-1]])
+    v = np.diff(q, axis=0) / 0.008
+    a = np.diff(v, axis=0) / 0.008
+    jerk = np.diff(a, axis=0) / 0.008
+    assert np.abs(v).max() <= 1.0 * (1 + 1e-9)
+    assert np.abs(a).max() <= 5.0 * (1 + 1e-9), name
+    assert np.abs(jerk).max() <= 50.0 * (1 + 1e-9), name
+    n = len(steps)
+    np.testing.assert_allclose([s.qd for s in steps], v[2 : 2 + n], atol=1e-9)
+    np.testing.assert_allclose([s.qdd for s in steps], a[1 : 1 + n], atol=1e-6)
 
 
 def test_step_budget():
@@ -301,6 +327,15 @@ BAD_INPUTS = {
     "max steps float": (lambda: _rr(max_steps=10.5), "max_steps:"),
     "max steps huge": (lambda: _rr(max_steps=2**70), "max_steps:"),
     "max joint speed": (lambda: _rr(max_joint_speed=0.0), "max_joint_speed:"),
+    "max joint acceleration": (
+        lambda: _rr(max_joint_acceleration=-5.0),
+        "max_joint_acceleration: got -5, it must be positive",
+    ),
+    "max joint jerk": (
+        lambda: ur5.JointMove(ROBOT, Q0, Q1, max_joint_jerk=np.nan),
+        "max_joint_jerk: got NaN",
+    ),
+    "sweep jerk": (lambda: ur5.sweep(n=1, max_joint_jerk=0.0), "max_joint_jerk: got 0"),
     "singularity threshold": (lambda: _rr(singularity_threshold=-0.1), "singularity_threshold:"),
     "floor margin": (lambda: _rr(floor_margin=np.nan), "floor_margin: got NaN"),
     "preset": (lambda: _rr(preset="fast"), "preset: expected 'precise' or 'course'"),

@@ -72,7 +72,18 @@ def check_quantiles(q):
 def test_summary_has_the_keys_and_types_of_the_cli_json(request, which):
     result = request.getfixturevalue(which)
     summary = result.summary
-    assert list(summary) == ["n", "feasible", "seed", "preset", "home", "free_motion", "methods"]
+    assert list(summary) == [
+        "n",
+        "feasible",
+        "seed",
+        "preset",
+        "home",
+        "free_motion",
+        "max_joint_acceleration",
+        "max_joint_jerk",
+        "methods",
+    ]
+    assert summary["max_joint_acceleration"] is None and summary["max_joint_jerk"] is None
     assert summary["n"] == result.n == 30
     assert type(summary["feasible"]) is int and 0 <= summary["feasible"] <= summary["n"]
     assert summary["feasible"] == result.feasible == 30 - len(result.infeasible)
@@ -234,6 +245,10 @@ def cli():
             dict(n=3, seed=3, methods=("tj", "ik"), **HARD),
             ["--n", "3", "--seed", "3", "--methods", "tj,ik", "--preset", "course"]
             + ["--home", "average", "--free-motion", "direct"],
+        ),
+        (
+            dict(n=3, methods=("ik", "rr"), max_joint_acceleration=5.0, max_joint_jerk=50.0),
+            ["--n", "3", "--methods", "ik,rr", "--max-accel", "5", "--max-jerk", "50"],
         ),
     ],
 )

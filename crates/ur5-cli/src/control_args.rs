@@ -28,6 +28,47 @@ pub struct SettingsArgs {
     /// Largest joint speed (rad/s); faster steps are scaled down.
     #[arg(long, value_name = "RAD_PER_S", allow_hyphen_values = true)]
     pub max_speed: Option<String>,
+    #[command(flatten)]
+    pub limits: LimitsArgs,
+}
+
+/// `--max-accel` and `--max-jerk`.
+#[derive(Debug, Args)]
+pub struct LimitsArgs {
+    /// Largest joint acceleration commanded (rad/s²); none unless given. 5 is the limit of
+    /// Universal Robots' ROS 2 driver's MoveIt configuration. Joint moves, lines and paths
+    /// start and stop at rest within it, the Jacobian controllers' commands are shaped into
+    /// it; IK along a path stops where it would break it.
+    #[arg(long, value_name = "RAD_PER_S2", allow_hyphen_values = true)]
+    pub max_accel: Option<String>,
+    /// Largest joint jerk commanded (rad/s³); none unless given (50 reaches 5 rad/s² in 0.1 s).
+    #[arg(long, value_name = "RAD_PER_S3", allow_hyphen_values = true)]
+    pub max_jerk: Option<String>,
+}
+
+/// The acceleration and jerk limits for people: `max joint acceleration 5 rad/s², jerk 50
+/// rad/s³`, or `no acceleration or jerk limit`.
+pub fn limits_text(s: &ur5_core::SafetyLimits) -> String {
+    let (a, j) = (s.max_joint_acceleration, s.max_joint_jerk);
+    if a.is_finite() || j.is_finite() {
+        format!("max joint acceleration {a} rad/s², jerk {j} rad/s³")
+    } else {
+        "no acceleration or jerk limit".to_owned()
+    }
+}
+
+impl LimitsArgs {
+    /// The acceleration and jerk limits given, infinite where not.
+    pub fn limits(&self) -> Result<(f64, f64), Failure> {
+        let limit = |text: &Option<String>, flag| {
+            text.as_deref()
+                .map_or(Ok(f64::INFINITY), |t| parse::positive(t, flag))
+        };
+        Ok((
+            limit(&self.max_accel, "--max-accel")?,
+            limit(&self.max_jerk, "--max-jerk")?,
+        ))
+    }
 }
 
 impl SettingsArgs {
@@ -44,6 +85,8 @@ impl SettingsArgs {
             position_tolerance: positive(&self.pos_tol, "--pos-tol")?,
             rotation_tolerance: positive(&self.rot_tol, "--rot-tol")?.map(f64::to_radians),
             max_joint_speed: positive(&self.max_speed, "--max-speed")?,
+            max_joint_acceleration: Some(self.limits.limits()?.0),
+            max_joint_jerk: Some(self.limits.limits()?.1),
             ..Overrides::default()
         };
         Ok(overrides.apply(Settings::preset(self.preset, method))?)

@@ -422,14 +422,15 @@ fn write_human(
     let s = &task.settings;
     writeln!(
         out,
-        "move-place with {}, {} preset: K = {} /s, dt = {} s, tolerances {} m and {}°, max joint speed {} rad/s",
+        "move-place with {}, {} preset: K = {} /s, dt = {} s, tolerances {} m and {}°, max joint speed {} rad/s, {}",
         summary.method,
         request.preset,
         s.gain,
         s.dt,
         s.position_tolerance,
         s.rotation_tolerance.to_degrees(),
-        s.safety.max_joint_speed
+        s.safety.max_joint_speed,
+        crate::control_args::limits_text(&s.safety)
     )?;
     let [_, start, _, _, target, _, _] = plan.gripper_goals;
     writeln!(out, "start:   gripper at {}", pose_text(&start))?;

@@ -58,10 +58,13 @@ pub struct SweepArgs {
     /// straight for the next pose as the course project did.
     #[arg(long, default_value_t = FreeMotion::JointPath, value_parser = choice::<FreeMotion>())]
     free_motion: FreeMotion,
+    #[command(flatten)]
+    limits: crate::control_args::LimitsArgs,
     /// Write one row per task and method to this CSV file (whole or not at all).
     #[arg(long, value_name = "FILE.csv")]
     csv: Option<PathBuf>,
-    /// Print one JSON object {n, feasible, seed, home, free_motion, methods: {METHOD:
+    /// Print one JSON object {n, feasible, seed, home, free_motion, max_joint_acceleration,
+    /// max_joint_jerk (null for none), methods: {METHOD:
     /// {success_rate, tasks, aborts, d_r3, d_so3, steps, compute_time, max_vertical_deviation}}}
     /// with quantiles as {median, p95, max}.
     #[arg(long)]
@@ -112,8 +115,15 @@ impl SweepArgs {
             preset: self.preset,
             home: self.home,
             free_motion: self.free_motion,
+            max_joint_acceleration: self.limits.limits()?.0,
+            max_joint_jerk: self.limits.limits()?.1,
         })
     }
+}
+
+/// `x` in JSON where it is finite, else null (no limit).
+fn finite_or_null(x: f64) -> Value {
+    if x.is_finite() { json!(x) } else { Value::Null }
 }
 
 /// Quantiles in JSON: {median, p95, max}, or null.
@@ -152,6 +162,8 @@ fn result_json(result: &SweepResult) -> Value {
         "preset": sweep.preset.name(),
         "home": sweep.home.name(),
         "free_motion": sweep.free_motion.name(),
+        "max_joint_acceleration": finite_or_null(sweep.max_joint_acceleration),
+        "max_joint_jerk": finite_or_null(sweep.max_joint_jerk),
         "methods": methods,
     })
 }

@@ -153,6 +153,38 @@ fn overrides_change_the_run() {
     assert!(steps(&coarse) < steps(&base));
 }
 
+/// With the real-arm limits, ik, rr and dls still converge within the error tables' goals
+/// (the vertical lines ramp from and to rest), and the header states the limits.
+#[test]
+fn motion_limits_keep_the_error_tables() {
+    let limits = ["--max-accel", "5", "--max-jerk", "50"];
+    for method in ["ik", "rr", "dls"] {
+        let mut args = vec!["--method", method];
+        args.extend(limits);
+        let (v, _) = json(&args, 0);
+        assert_eq!(v["converged"], true, "{method}: {v}");
+        let goal = if method == "ik" { 1e-9 } else { 1e-4 };
+        for end in ["start", "target"] {
+            assert!(
+                number(&v["errors"][end], "d_r3") <= goal,
+                "{method} {end}: {v}"
+            );
+        }
+        assert!(
+            number(&v, "max_vertical_deviation") <= 1e-4,
+            "{method}: {v}"
+        );
+    }
+    let mut args = vec!["--method", "rr"];
+    args.extend(limits);
+    let o = MOVE_PLACE.run(&args);
+    assert!(
+        stdout(&o).contains("max joint acceleration 5 rad/s², jerk 50 rad/s³"),
+        "{}",
+        stdout(&o)
+    );
+}
+
 #[test]
 fn human_output_lists_the_plan_segments_and_the_error_table() {
     let o = MOVE_PLACE.run(&["--method", "rr"]);
@@ -236,6 +268,8 @@ fn bad_input_exits_2_with_one_line() {
     bad(&["--pos-tol", "-1e-3"], "--pos-tol");
     bad(&["--rot-tol", "0"], "--rot-tol");
     bad(&["--max-speed", "-inf"], "--max-speed");
+    bad(&["--max-accel", "0"], "--max-accel");
+    bad(&["--max-jerk", "inf"], "--max-jerk");
     bad(&["--approach-height", "0"], "--approach-height");
     bad(&["--json", "--quiet"], "--quiet");
 }

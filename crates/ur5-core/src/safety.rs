@@ -16,10 +16,25 @@ pub struct SafetyLimits {
     /// Height above the floor z = 0 (m) that every point from the elbow outwards must keep.
     /// Default 0.01 m.
     pub floor_margin: f64,
-    /// Largest joint speed (rad/s); faster steps are scaled down as a whole. Default 1 rad/s
-    /// (the UR5's hardware limit is π rad/s).
+    /// Largest joint speed (rad/s) commanded. Default 1 rad/s (the UR5's hardware limit is
+    /// π rad/s).
     pub max_joint_speed: f64,
+    /// Largest joint acceleration (rad/s²) commanded, as the finite difference of the commanded
+    /// speeds; infinite for none. Default none. For a real arm, [`REAL_ARM_ACCELERATION`].
+    pub max_joint_acceleration: f64,
+    /// Largest joint jerk (rad/s³) commanded, as the finite difference of the commanded
+    /// accelerations; infinite for none. Default none. For a real arm, [`REAL_ARM_JERK`].
+    pub max_joint_jerk: f64,
 }
+
+/// A joint acceleration limit for a real UR arm: 5 rad/s², the limit of Universal Robots' ROS 2
+/// driver's MoveIt configuration (`ur_moveit_config/config/joint_limits.yaml`). UR publishes
+/// torque limits, no acceleration limits.
+pub const REAL_ARM_ACCELERATION: f64 = 5.0;
+
+/// A joint jerk limit for a real UR arm: 50 rad/s³, [`REAL_ARM_ACCELERATION`] reached in 0.1 s
+/// (UR publishes no jerk limit).
+pub const REAL_ARM_JERK: f64 = 50.0;
 
 impl Default for SafetyLimits {
     fn default() -> Self {
@@ -27,6 +42,8 @@ impl Default for SafetyLimits {
             singularity_threshold: 0.003,
             floor_margin: 0.01,
             max_joint_speed: 1.0,
+            max_joint_acceleration: f64::INFINITY,
+            max_joint_jerk: f64::INFINITY,
         }
     }
 }
@@ -270,41 +287,5 @@ impl SafetyLimits {
             return Err(Violation::Singular { measure, value });
         }
         Ok(())
-    }
-
-    /// The joint step `dq` taken in `dt` seconds, scaled down as a whole (direction kept) so that
-    /// no joint exceeds [`max_joint_speed`](Self::max_joint_speed): dq · min(1, v_max·dt / max|dqᵢ|).
-    ///
-    /// A `dt` that is not finite and positive allows no motion: the step is zero.
-    pub fn limit_speed(&self, dq: &Joints, dt: f64) -> Joints {
-        if !(dt.is_finite() && dt > 0.0) {
-            return Joints::zeros();
-        }
-        let largest = dq.amax();
-        let allowed = self.max_joint_speed * dt;
-        if largest > allowed {
-            dq * (allowed / largest)
-        } else {
-            *dq
-        }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn speed_limit_keeps_direction() {
-        let limits = SafetyLimits::default();
-        let dq = Joints::new(0.1, -0.05, 0.0, 0.02, 0.0, 0.0);
-        let scaled = limits.limit_speed(&dq, 0.008);
-        assert!((scaled.amax() - 0.008).abs() < 1e-15);
-        assert!((scaled.normalize() - dq.normalize()).amax() < 1e-15);
-        let small = Joints::repeat(1e-4);
-        assert_eq!(limits.limit_speed(&small, 0.008), small);
-        for dt in [0.0, -0.01, f64::NAN, f64::INFINITY] {
-            assert_eq!(limits.limit_speed(&dq, dt), Joints::zeros());
-        }
     }
 }

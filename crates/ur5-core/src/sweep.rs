@@ -43,11 +43,15 @@ pub struct Sweep {
     pub home: HomeRule,
     /// How the Jacobian methods move between configurations.
     pub free_motion: FreeMotion,
+    /// The joint-acceleration limit of every method (rad/s²; infinite for none, the default).
+    pub max_joint_acceleration: f64,
+    /// The joint-jerk limit of every method (rad/s³; infinite for none, the default).
+    pub max_joint_jerk: f64,
 }
 
 impl Default for Sweep {
     /// 1000 pairs, seed 1, every method, the precise preset, the best home, free motion along
-    /// the joint path.
+    /// the joint path, no acceleration or jerk limit.
     fn default() -> Self {
         Self {
             n: 1000,
@@ -61,6 +65,8 @@ impl Default for Sweep {
             preset: Preset::Precise,
             home: HomeRule::Best,
             free_motion: FreeMotion::JointPath,
+            max_joint_acceleration: f64::INFINITY,
+            max_joint_jerk: f64::INFINITY,
         }
     }
 }
@@ -202,6 +208,14 @@ impl Sweep {
         self.run_tasks(robot, index, &pair(self.seed, index, scale))
     }
 
+    /// The settings of `method`: the preset's with the sweep's acceleration and jerk limits.
+    pub fn settings(&self, method: Method) -> Settings {
+        let mut s = Settings::preset(self.preset, method);
+        s.safety.max_joint_acceleration = self.max_joint_acceleration;
+        s.safety.max_joint_jerk = self.max_joint_jerk;
+        s
+    }
+
     /// `pair` (numbered `index`) by every method, or `None` if it is infeasible: its four goal
     /// poses have no common IK branch above the floor and clear of singularities.
     pub fn run_tasks(&self, robot: &Robot, index: usize, pair: &Pair) -> Option<Vec<TaskResult>> {
@@ -209,7 +223,7 @@ impl Sweep {
         let task = |method| MovePlace {
             start,
             target,
-            settings: Settings::preset(self.preset, method),
+            settings: self.settings(method),
             home: self.home,
             free_motion: self.free_motion,
             ..MovePlace::new(method)

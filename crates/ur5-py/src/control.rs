@@ -91,6 +91,8 @@ pub(crate) fn settings_dict<'py>(py: Python<'py>, s: &Settings) -> PyResult<Boun
     dict.set_item("rotation_tolerance", s.rotation_tolerance)?;
     dict.set_item("max_steps", s.max_steps)?;
     dict.set_item("max_joint_speed", s.safety.max_joint_speed)?;
+    dict.set_item("max_joint_acceleration", s.safety.max_joint_acceleration)?;
+    dict.set_item("max_joint_jerk", s.safety.max_joint_jerk)?;
     dict.set_item("singularity_threshold", s.safety.singularity_threshold)?;
     dict.set_item("floor_margin", s.safety.floor_margin)?;
     Ok(dict)
@@ -102,7 +104,8 @@ pub(crate) fn settings_dict<'py>(py: Python<'py>, s: &Settings) -> PyResult<Boun
 /// One control tick: the configuration reached at time `t` and how far it is from the goal.
 ///
 /// Attributes: `t` (s since the controller started), `q` (joint angles, rad, (6,)), `qd` (joint
-/// velocity over the tick, rad/s, (6,)), `pose` (tool0 in base, (4, 4)), `xi` (error twist
+/// velocity over the tick, rad/s, (6,)), `qdd` (its change from the previous tick over dt,
+/// rad/s², (6,)), `pose` (tool0 in base, (4, 4)), `xi` (error twist
 /// ξ = (log(g_d⁻¹ g))^∨ to the goal at `t`, (v, ω), (6,)), `d_so3` and `d_r3` (m) to the goal,
 /// and the manipulability of the body Jacobian at `q`: `sigma_min`, `inverse_condition`, `det`.
 /// Arrays are fresh float64 copies.
@@ -129,6 +132,12 @@ impl PyStep {
     #[getter]
     fn qd<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         PyArray1::from_slice(py, self.inner.qd.as_slice())
+    }
+
+    /// Joint acceleration over the tick, (qd − qd_prev)/dt (rad/s²), shape (6,).
+    #[getter]
+    fn qdd<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.inner.qdd.as_slice())
     }
 
     /// tool0 in base, shape (4, 4).
@@ -328,10 +337,11 @@ fn jacobian_settings(
     position_tolerance: Option<Real>,
     rotation_tolerance: Option<Real>,
     max_steps_obj: Option<&Bound<'_, PyAny>>,
-    max_joint_speed: Option<Real>,
+    motion: [Option<Real>; 3],
     singularity_threshold: Option<Real>,
     floor_margin: Option<Real>,
 ) -> PyResult<Settings> {
+    let [max_joint_speed, max_joint_acceleration, max_joint_jerk] = motion;
     let base = preset(preset_name, method)?;
     let overrides = Overrides {
         gain: gain.map(Real::get),
@@ -341,6 +351,8 @@ fn jacobian_settings(
         max_steps: max_steps(max_steps_obj)?,
         max_task_steps: None,
         max_joint_speed: max_joint_speed.map(Real::get),
+        max_joint_acceleration: max_joint_acceleration.map(Real::get),
+        max_joint_jerk: max_joint_jerk.map(Real::get),
         singularity_threshold: singularity_threshold.map(Real::get),
         floor_margin: floor_margin.map(Real::get),
     };
@@ -351,13 +363,16 @@ fn jacobian_settings(
 fn path_settings(
     dt: Option<Real>,
     max_steps_obj: Option<&Bound<'_, PyAny>>,
-    max_joint_speed: Option<Real>,
+    motion: [Option<Real>; 3],
     floor_margin: Option<Real>,
 ) -> PyResult<Settings> {
+    let [max_joint_speed, max_joint_acceleration, max_joint_jerk] = motion;
     let overrides = Overrides {
         dt: dt.map(Real::get),
         max_steps: max_steps(max_steps_obj)?,
         max_joint_speed: max_joint_speed.map(Real::get),
+        max_joint_acceleration: max_joint_acceleration.map(Real::get),
+        max_joint_jerk: max_joint_jerk.map(Real::get),
         floor_margin: floor_margin.map(Real::get),
         ..Overrides::default()
     };
@@ -418,15 +433,18 @@ macro_rules! controller {
 
 controller!(
     /// Resolved-rate control towards a fixed goal, an iterator of Step: each tick
-    /// q ← q − K·dt·J_b⁻¹ ξ, the step scaled down to the joint-speed limit, and checked (joint
-    /// limits, floor, singularity) before it is yielded.
+    /// q ← q − K·dt·J_b⁻¹ ξ, the step shaped into the joint speed (and, when given,
+    /// acceleration and jerk) limits, and checked (joint limits, floor, singularity) before it
+    /// is yielded; with limits it brakes to rest once within the tolerances.
     ///
     /// `robot`: a Robot; `q0`: the start (6,); `goal`: the tool0 pose (4, 4) in base. Keyword
     /// options (None keeps the preset's value): `preset` ("precise": K = 2 /s, 0.1 mm and
     /// 0.01°; "course": K = 0.2 /s, 2 cm and 1°), `gain` K (1/s), `dt` (s, 0.008),
     /// `position_tolerance` (m), `rotation_tolerance` (rad, on the error angle ‖ω‖), `max_steps`
-    /// (20000 precise, 200000 course), `max_joint_speed` (rad/s, 1), `singularity_threshold`
-    /// (on the smallest manipulability measure, 0.003), `floor_margin` (m, 0.01).
+    /// (20000 precise, 200000 course), `max_joint_speed` (rad/s, 1), `max_joint_acceleration`
+    /// (rad/s², None: no limit; 5 is the UR ROS 2 driver's MoveIt limit), `max_joint_jerk`
+    /// (rad/s³, None: no limit), `singularity_threshold` (on the smallest manipulability
+    /// measure, 0.003), `floor_margin` (m, 0.01).
     ///
     /// The iteration ends when both tolerances are met (`outcome.kind == "converged"`), before a
     /// step that would be unsafe ("aborted") or when the budget runs out ("step_budget").
@@ -436,10 +454,10 @@ controller!(
         #[pyo3(signature = (
             robot, q0, goal, *, preset = Text::from("precise"), gain = None, dt = None,
             position_tolerance = None, rotation_tolerance = None, max_steps = None,
-            max_joint_speed = None, singularity_threshold = None, floor_margin = None
+            max_joint_speed = None, max_joint_acceleration = None, max_joint_jerk = None, singularity_threshold = None, floor_margin = None
         ), text_signature = "(robot, q0, goal, *, preset='precise', gain=None, dt=None, \
             position_tolerance=None, rotation_tolerance=None, max_steps=None, \
-            max_joint_speed=None, singularity_threshold=None, floor_margin=None)")]
+            max_joint_speed=None, max_joint_acceleration=None, max_joint_jerk=None, singularity_threshold=None, floor_margin=None)")]
         #[allow(clippy::too_many_arguments)]
         fn new(
             robot: &Bound<'_, PyRobot>,
@@ -452,6 +470,8 @@ controller!(
             rotation_tolerance: Option<Real>,
             max_steps: Option<&Bound<'_, PyAny>>,
             max_joint_speed: Option<Real>,
+            max_joint_acceleration: Option<Real>,
+            max_joint_jerk: Option<Real>,
             singularity_threshold: Option<Real>,
             floor_margin: Option<Real>,
         ) -> PyResult<Self> {
@@ -459,7 +479,7 @@ controller!(
             let goal = pose(goal, "goal")?;
             let settings = jacobian_settings(
                 Method::ResolvedRate, &preset, gain, dt, position_tolerance, rotation_tolerance,
-                max_steps, max_joint_speed, singularity_threshold, floor_margin,
+                max_steps, [max_joint_speed, max_joint_acceleration, max_joint_jerk], singularity_threshold, floor_margin,
             )?;
             let inner = ResolvedRate::new(robot.get().inner.clone(), &q0, goal, settings)
                 .map_err(setting_error)?;
@@ -482,8 +502,8 @@ fn step_size(name: &str) -> PyResult<StepSize> {
 controller!(
     /// Transpose-Jacobian control towards a fixed goal, an iterator of Step: each tick
     /// q ← q − α·J_bᵀ ξ with α = K·dt (`step="fixed"`) or Buss's α = ⟨ξ, J Jᵀ ξ⟩ / ‖J Jᵀ ξ‖²
-    /// (`step="adaptive"`, the gain unused), scaled down to the joint-speed limit and checked
-    /// before it is yielded.
+    /// (`step="adaptive"`, the gain unused), shaped into the joint limits and checked before it
+    /// is yielded.
     ///
     /// Arguments and options as ResolvedRate, with this method's presets ("precise": K = 40 /s,
     /// 1 mm and 0.1°; "course": K = 0.4 /s, 5 cm and 5°).
@@ -492,10 +512,10 @@ controller!(
         #[pyo3(signature = (
             robot, q0, goal, *, step = Text::from("fixed"), preset = Text::from("precise"), gain = None, dt = None,
             position_tolerance = None, rotation_tolerance = None, max_steps = None,
-            max_joint_speed = None, singularity_threshold = None, floor_margin = None
+            max_joint_speed = None, max_joint_acceleration = None, max_joint_jerk = None, singularity_threshold = None, floor_margin = None
         ), text_signature = "(robot, q0, goal, *, step='fixed', preset='precise', gain=None, \
             dt=None, position_tolerance=None, rotation_tolerance=None, max_steps=None, \
-            max_joint_speed=None, singularity_threshold=None, floor_margin=None)")]
+            max_joint_speed=None, max_joint_acceleration=None, max_joint_jerk=None, singularity_threshold=None, floor_margin=None)")]
         #[allow(clippy::too_many_arguments)]
         fn new(
             robot: &Bound<'_, PyRobot>,
@@ -509,6 +529,8 @@ controller!(
             rotation_tolerance: Option<Real>,
             max_steps: Option<&Bound<'_, PyAny>>,
             max_joint_speed: Option<Real>,
+            max_joint_acceleration: Option<Real>,
+            max_joint_jerk: Option<Real>,
             singularity_threshold: Option<Real>,
             floor_margin: Option<Real>,
         ) -> PyResult<Self> {
@@ -517,7 +539,7 @@ controller!(
             let step = step_size(&step)?;
             let settings = jacobian_settings(
                 Method::TransposeJacobian, &preset, gain, dt, position_tolerance,
-                rotation_tolerance, max_steps, max_joint_speed, singularity_threshold,
+                rotation_tolerance, max_steps, [max_joint_speed, max_joint_acceleration, max_joint_jerk], singularity_threshold,
                 floor_margin,
             )?;
             let inner =
@@ -541,10 +563,10 @@ controller!(
         #[pyo3(signature = (
             robot, q0, goal, *, preset = Text::from("precise"), gain = None, dt = None,
             position_tolerance = None, rotation_tolerance = None, max_steps = None,
-            max_joint_speed = None, floor_margin = None, damping_band = 0.05, damping_max = 0.05
+            max_joint_speed = None, max_joint_acceleration = None, max_joint_jerk = None, floor_margin = None, damping_band = 0.05, damping_max = 0.05
         ), text_signature = "(robot, q0, goal, *, preset='precise', gain=None, dt=None, \
             position_tolerance=None, rotation_tolerance=None, max_steps=None, \
-            max_joint_speed=None, floor_margin=None, damping_band=0.05, damping_max=0.05)")]
+            max_joint_speed=None, max_joint_acceleration=None, max_joint_jerk=None, floor_margin=None, damping_band=0.05, damping_max=0.05)")]
         #[allow(clippy::too_many_arguments)]
         fn new(
             robot: &Bound<'_, PyRobot>,
@@ -557,6 +579,8 @@ controller!(
             rotation_tolerance: Option<Real>,
             max_steps: Option<&Bound<'_, PyAny>>,
             max_joint_speed: Option<Real>,
+            max_joint_acceleration: Option<Real>,
+            max_joint_jerk: Option<Real>,
             floor_margin: Option<Real>,
             #[pyo3(from_py_with = real)] damping_band: f64,
             #[pyo3(from_py_with = real)] damping_max: f64,
@@ -565,7 +589,7 @@ controller!(
             let goal = pose(goal, "goal")?;
             let settings = jacobian_settings(
                 Method::DampedLeastSquares, &preset, gain, dt, position_tolerance,
-                rotation_tolerance, max_steps, max_joint_speed, None, floor_margin,
+                rotation_tolerance, max_steps, [max_joint_speed, max_joint_acceleration, max_joint_jerk], None, floor_margin,
             )?;
             let damping = Damping {
                 band: damping_band,
@@ -582,17 +606,18 @@ controller!(
 controller!(
     /// A point-to-point move in joint space from q0 to q1, an iterator of Step:
     /// q(t) = q0 + s(t/T)·(q1 − q0) with the quintic s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ (at rest at both
-    /// ends), T the shortest whole number of ticks keeping every joint within the speed limit;
-    /// the last step is exactly q1. Each sample is checked (finite, joint limits, floor) but not
+    /// ends), T the shortest whole number of ticks keeping every joint within the speed,
+    /// acceleration and jerk limits; the last step is exactly q1. Each sample is checked (finite, joint limits, floor) but not
     /// against singularities; the errors of a step are to fk(q1).
     ///
     /// `robot`; `q0` and `q1` (6,), q1 within the joint limits. Keyword options (None keeps the
     /// default): `dt` (s, 0.008), `max_steps` (20000), `max_joint_speed` (rad/s, 1),
+    /// `max_joint_acceleration` (rad/s²) and `max_joint_jerk` (rad/s³) (None: no limit),
     /// `floor_margin` (m, 0.01).
     PyJointMove, "JointMove", JointMove, {
         #[new]
         #[pyo3(signature = (
-            robot, q0, q1, *, dt = None, max_steps = None, max_joint_speed = None,
+            robot, q0, q1, *, dt = None, max_steps = None, max_joint_speed = None, max_joint_acceleration = None, max_joint_jerk = None,
             floor_margin = None
         ))]
         #[allow(clippy::too_many_arguments)]
@@ -603,6 +628,8 @@ controller!(
             dt: Option<Real>,
             max_steps: Option<&Bound<'_, PyAny>>,
             max_joint_speed: Option<Real>,
+            max_joint_acceleration: Option<Real>,
+            max_joint_jerk: Option<Real>,
             floor_margin: Option<Real>,
         ) -> PyResult<Self> {
             let q0 = joints(q0, "q0")?;
@@ -617,7 +644,7 @@ controller!(
                     limits[i].upper
                 )));
             }
-            let settings = path_settings(dt, max_steps, max_joint_speed, floor_margin)?;
+            let settings = path_settings(dt, max_steps, [max_joint_speed, max_joint_acceleration, max_joint_jerk], floor_margin)?;
             let inner = JointMove::new(robot.get().inner.clone(), &q0, &q1, settings)
                 .map_err(setting_error)?;
             Ok(Self { inner })
@@ -646,22 +673,23 @@ fn ik_robot(robot: &Bound<'_, PyRobot>) -> PyResult<Robot> {
 
 controller!(
     /// A straight tool path from fk(q0) to `goal`, an iterator of Step: the position along the
-    /// segment and the orientation along the SO(3) geodesic at constant rates, solved by
-    /// analytic IK at every tick (the solution nearest the previous joints), the last step
-    /// exactly at the goal. It aborts with "branch_jump" when keeping the line would need a
-    /// joint faster than the speed limit, "unreachable" when a sample has no IK solution within
+    /// segment and the orientation along the SO(3) geodesic at constant rates (from and to rest
+    /// over ramps when acceleration or jerk limits are given), solved by analytic IK at every
+    /// tick (the solution nearest the previous joints), the last step exactly at the goal. It
+    /// aborts with "branch_jump" when keeping the line would need a joint faster than the speed
+    /// limit, "motion_limit" when it would need one to accelerate or jerk beyond its limit, "unreachable" when a sample has no IK solution within
     /// the limits, and "floor" / "joint_limit" as the checks demand; the errors of a step are to
     /// the line's pose at that tick.
     ///
     /// `robot`: a Robot with analytic IK (Robot.ur5()); `q0` (6,); `goal`: tool0 pose (4, 4).
     /// Keyword options: `speed` (m/s, 0.05, the move-and-place task's), `angular_speed` (rad/s,
-    /// None: 10 × speed), and `dt`, `max_steps`, `max_joint_speed`, `floor_margin` as for
-    /// JointMove.
+    /// None: 10 × speed), and `dt`, `max_steps`, `max_joint_speed`, `max_joint_acceleration`,
+    /// `max_joint_jerk`, `floor_margin` as for JointMove.
     PyCartesianLine, "CartesianLine", CartesianLine, {
         #[new]
         #[pyo3(signature = (
             robot, q0, goal, *, speed = 0.05, angular_speed = None, dt = None,
-            max_steps = None, max_joint_speed = None, floor_margin = None
+            max_steps = None, max_joint_speed = None, max_joint_acceleration = None, max_joint_jerk = None, floor_margin = None
         ))]
         #[allow(clippy::too_many_arguments)]
         fn new(
@@ -673,12 +701,14 @@ controller!(
             dt: Option<Real>,
             max_steps: Option<&Bound<'_, PyAny>>,
             max_joint_speed: Option<Real>,
+            max_joint_acceleration: Option<Real>,
+            max_joint_jerk: Option<Real>,
             floor_margin: Option<Real>,
         ) -> PyResult<Self> {
             let robot = ik_robot(robot)?;
             let q0 = joints(q0, "q0")?;
             let goal = pose(goal, "goal")?;
-            let settings = path_settings(dt, max_steps, max_joint_speed, floor_margin)?;
+            let settings = path_settings(dt, max_steps, [max_joint_speed, max_joint_acceleration, max_joint_jerk], floor_margin)?;
             let angular_speed = angular_speed.map_or(10.0 * speed, Real::get);
             let inner = CartesianLine::new(robot, &q0, &goal, speed, angular_speed, settings)
                 .map_err(setting_error)?;

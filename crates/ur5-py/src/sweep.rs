@@ -10,11 +10,12 @@ use std::time::Duration;
 use numpy::PyArrayDyn;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyList, PyString};
-use ur5_core::control::Method;
+use ur5_core::control::{Method, Overrides, Settings};
 use ur5_core::sweep::{MethodSummary, Quantiles, Sweep, SweepResult, TaskEnd, TaskResult};
 use ur5_core::{Choice, Robot};
 
 use crate::control::{choice, setting_error};
+use crate::real::Real;
 use crate::text::Text;
 use crate::{error, pose_array};
 
@@ -118,17 +119,20 @@ fn methods(obj: &Bound<'_, PyAny>) -> PyResult<Vec<Method>> {
 /// "dls"; all four), `preset` ("precise" or "course", the controller settings of every
 /// method), `home` ("average", "upright" or "best", how each task chooses home; "best") and
 /// `free_motion` ("joint-path" or "direct", how "rr", "tj" and "dls" move between
-/// configurations; "joint-path"), `robot` (a Robot with UR geometry, the UR5 by default; the
-/// radii and the separation scale with its reach over the UR5's). Bad input raises Ur5Error
-/// naming the argument.
+/// configurations; "joint-path"), `max_joint_acceleration` and `max_joint_jerk` (rad/s² and
+/// rad/s³ for every method; None: no limit), `robot` (a Robot with UR geometry, the UR5 by
+/// default; the radii and the separation scale with its reach over the UR5's). Bad input
+/// raises Ur5Error naming the argument.
 #[pyfunction]
 #[pyo3(
     signature = (
         *, n = None, seed = None, methods = None, preset = Text::from("precise"),
-        home = Text::from("best"), free_motion = Text::from("joint-path"), robot = None
+        home = Text::from("best"), free_motion = Text::from("joint-path"),
+        max_joint_acceleration = None, max_joint_jerk = None, robot = None
     ),
     text_signature = "(*, n=1000, seed=1, methods=('ik', 'rr', 'tj', 'dls'), preset='precise', \
-                      home='best', free_motion='joint-path', robot=None)"
+                      home='best', free_motion='joint-path', max_joint_acceleration=None, \
+                      max_joint_jerk=None, robot=None)"
 )]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn sweep(
@@ -139,10 +143,19 @@ pub(crate) fn sweep(
     preset: Text,
     home: Text,
     free_motion: Text,
+    max_joint_acceleration: Option<Real>,
+    max_joint_jerk: Option<Real>,
     robot: Option<&Bound<'_, crate::PyRobot>>,
 ) -> PyResult<PySweepResult> {
     let robot = robot.map_or_else(Robot::ur5, |r| r.get().inner.clone());
     let defaults = Sweep::default();
+    // Checked as any controller's settings are, naming the keyword.
+    let overrides = Overrides {
+        max_joint_acceleration: max_joint_acceleration.map(Real::get),
+        max_joint_jerk: max_joint_jerk.map(Real::get),
+        ..Overrides::default()
+    };
+    let limits = crate::control::apply(&overrides, Settings::default())?.safety;
     let sweep = Sweep {
         n: n.map_or(Ok(defaults.n), pair_count)?,
         seed: seed.map_or(Ok(defaults.seed), |s| self::seed(s, "seed"))?,
@@ -150,6 +163,8 @@ pub(crate) fn sweep(
         preset: choice(&preset, "preset")?,
         home: choice(&home, "home")?,
         free_motion: choice(&free_motion, "free_motion")?,
+        max_joint_acceleration: limits.max_joint_acceleration,
+        max_joint_jerk: limits.max_joint_jerk,
     };
     let result = run_interruptible(py, &sweep, &robot)?;
     Ok(PySweepResult { inner: result })
@@ -215,7 +230,8 @@ pub(crate) fn sweep_pair<'py>(
 /// The result of `sweep`.
 ///
 /// `summary` (also `to_dict()`) is the JSON object of `ur5 sweep --json` as a dict: {"n",
-/// "feasible", "seed", "preset", "home", "free_motion", "methods": {METHOD: {"success_rate",
+/// "feasible", "seed", "preset", "home", "free_motion", "max_joint_acceleration",
+/// "max_joint_jerk" (None for no limit), "methods": {METHOD: {"success_rate",
 /// "tasks", "aborts", "d_r3", "d_so3", "steps", "compute_time", "max_vertical_deviation"}}},
 /// each quantile entry {"median", "p95", "max"} or None (no values), `aborts` the failures by
 /// reason. Only `compute_time` (wall-clock seconds per task) differs between runs of the same
@@ -302,6 +318,9 @@ impl PySweepResult {
         dict.set_item("preset", s.preset.name())?;
         dict.set_item("home", s.home.name())?;
         dict.set_item("free_motion", s.free_motion.name())?;
+        let limit = |x: f64| x.is_finite().then_some(x);
+        dict.set_item("max_joint_acceleration", limit(s.max_joint_acceleration))?;
+        dict.set_item("max_joint_jerk", limit(s.max_joint_jerk))?;
         let methods = PyDict::new(py);
         for m in self.inner.summaries() {
             methods.set_item(m.method.name(), method_dict(py, &m)?)?;

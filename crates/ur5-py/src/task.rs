@@ -62,7 +62,8 @@ fn task_error(e: Error) -> PyErr {
 /// Keyword options (the CLI's defaults; None keeps the preset's value): `preset` ("precise" or
 /// "course", of the method's controller, resolved-rate's for "ik"), `gain`, `dt`,
 /// `position_tolerance` (m), `rotation_tolerance` (rad), `max_steps` (per segment), `max_task_steps` (the whole task, 1,000,000: a task estimated longer is refused before it starts, a run stops there),
-/// `max_joint_speed`, `singularity_threshold`, `floor_margin` as for the controllers,
+/// `max_joint_speed`, `max_joint_acceleration`, `max_joint_jerk`, `singularity_threshold`,
+/// `floor_margin` as for the controllers,
 /// `approach_height` (m, 0.10) and `line_speed` (tool speed on the vertical lines, m/s; None:
 /// 0.02 for "tj", 0.05 otherwise), `home` (how home is chosen: "average", the course
 /// project's wrapped mean of the above-pose configurations lifted; "upright", the upright
@@ -78,13 +79,15 @@ fn task_error(e: Error) -> PyErr {
     start = None, target = None, method = Text::from("tj"), *, preset = Text::from("precise"),
     gain = None, dt = None,
     position_tolerance = None, rotation_tolerance = None, max_steps = None, max_task_steps = None,
-    max_joint_speed = None, singularity_threshold = None, floor_margin = None,
+    max_joint_speed = None, max_joint_acceleration = None, max_joint_jerk = None,
+    singularity_threshold = None, floor_margin = None,
     approach_height = 0.10, line_speed = None, home = Text::from("average"),
     free_motion = Text::from("joint-path"),
     robot = None
 ), text_signature = "(start=None, target=None, method='tj', *, preset='precise', gain=None, \
     dt=None, position_tolerance=None, rotation_tolerance=None, max_steps=None, \
-    max_task_steps=None, max_joint_speed=None, singularity_threshold=None, floor_margin=None, \
+    max_task_steps=None, max_joint_speed=None, max_joint_acceleration=None, \
+    max_joint_jerk=None, singularity_threshold=None, floor_margin=None, \
     approach_height=0.1, line_speed=None, home='average', free_motion='joint-path', robot=None)")]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn move_place(
@@ -100,6 +103,8 @@ pub(crate) fn move_place(
     max_steps: Option<&Bound<'_, PyAny>>,
     max_task_steps: Option<&Bound<'_, PyAny>>,
     max_joint_speed: Option<Real>,
+    max_joint_acceleration: Option<Real>,
+    max_joint_jerk: Option<Real>,
     singularity_threshold: Option<Real>,
     floor_margin: Option<Real>,
     #[pyo3(from_py_with = real)] approach_height: f64,
@@ -124,6 +129,8 @@ pub(crate) fn move_place(
         max_steps: self::max_steps(max_steps)?,
         max_task_steps: step_count(max_task_steps, "max_task_steps")?,
         max_joint_speed: max_joint_speed.map(Real::get),
+        max_joint_acceleration: max_joint_acceleration.map(Real::get),
+        max_joint_jerk: max_joint_jerk.map(Real::get),
         singularity_threshold: singularity_threshold.map(Real::get),
         floor_margin: floor_margin.map(Real::get),
     };

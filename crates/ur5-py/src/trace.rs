@@ -149,8 +149,9 @@ fn trace_error(e: Error, source: Source, planar: bool) -> PyErr {
 /// `method`: "ik", "rr" (resolved rate, the default), "tj" or "dls"; `speed` the tool speed
 /// along the outline and the approach lines (m/s; None: 0.05, 0.005 for "tj");
 /// `approach_distance` (m, 0.05). `preset`, `gain`, `dt`, `position_tolerance`,
-/// `rotation_tolerance`, `max_steps` (per segment), `max_joint_speed`, `singularity_threshold`,
-/// `floor_margin`, `robot` (None: the UR5) as for move_place.
+/// `rotation_tolerance`, `max_steps` (per segment), `max_joint_speed`,
+/// `max_joint_acceleration`, `max_joint_jerk`, `singularity_threshold`, `floor_margin`, `robot`
+/// (None: the UR5) as for move_place.
 ///
 /// Invalid inputs raise Ur5Error (a malformed CSV file naming the line, an outline partly out
 /// of reach listing its 1-based points, before any motion); a file that cannot be opened raises
@@ -162,13 +163,14 @@ fn trace_error(e: Error, source: Source, planar: bool) -> PyErr {
     origin = None, scale = None, method = Text::from("rr"), speed = None,
     approach_distance = 0.05, preset = Text::from("precise"),
     gain = None, dt = None, position_tolerance = None, rotation_tolerance = None,
-    max_steps = None, max_task_steps = None, max_joint_speed = None, singularity_threshold = None, floor_margin = None,
-    robot = None
+    max_steps = None, max_task_steps = None, max_joint_speed = None,
+    max_joint_acceleration = None, max_joint_jerk = None, singularity_threshold = None,
+    floor_margin = None, robot = None
 ), text_signature = "(path=None, *, shape=None, points=None, closed=None, plane='xz', \
     origin=None, scale=None, method='rr', speed=None, approach_distance=0.05, \
     preset='precise', gain=None, dt=None, position_tolerance=None, rotation_tolerance=None, \
-    max_steps=None, max_task_steps=None, max_joint_speed=None, singularity_threshold=None, \
-    floor_margin=None, robot=None)")]
+    max_steps=None, max_task_steps=None, max_joint_speed=None, max_joint_acceleration=None, \
+    max_joint_jerk=None, singularity_threshold=None, floor_margin=None, robot=None)")]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn trace(
     py: Python<'_>,
@@ -190,6 +192,8 @@ pub(crate) fn trace(
     max_steps: Option<&Bound<'_, PyAny>>,
     max_task_steps: Option<&Bound<'_, PyAny>>,
     max_joint_speed: Option<Real>,
+    max_joint_acceleration: Option<Real>,
+    max_joint_jerk: Option<Real>,
     singularity_threshold: Option<Real>,
     floor_margin: Option<Real>,
     robot: Option<&Bound<'_, crate::PyRobot>>,
@@ -208,6 +212,8 @@ pub(crate) fn trace(
         max_steps: self::max_steps(max_steps)?,
         max_task_steps: step_count(max_task_steps, "max_task_steps")?,
         max_joint_speed: max_joint_speed.map(Real::get),
+        max_joint_acceleration: max_joint_acceleration.map(Real::get),
+        max_joint_jerk: max_joint_jerk.map(Real::get),
         singularity_threshold: singularity_threshold.map(Real::get),
         floor_margin: floor_margin.map(Real::get),
     };

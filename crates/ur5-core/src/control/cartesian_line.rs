@@ -5,7 +5,9 @@
 use std::iter::FusedIterator;
 
 use super::commanded::{CommandedRun, whole_ticks};
-use super::{AbortReason, Controller, Finish, Reference, Settings, Step, StraightLine};
+use super::{
+    AbortReason, Controller, Finish, Reference, Settings, Step, StraightLine, ramp_duration,
+};
 use crate::se3::validate_pose;
 use crate::{Error, Joints, Pose, Result, Robot, check_joints};
 
@@ -13,11 +15,13 @@ use crate::{Error, Joints, Pose, Result, Robot, check_joints};
 /// along the SO(3) geodesic ([`StraightLine`]), solved by analytic inverse kinematics at every
 /// tick, each solution the one nearest the previous joints ([`Robot::ik_nearest`]).
 ///
-/// **Timing.** At `speed` v and `angular_speed` ω the path takes T = max(‖r₁ − r₀‖/v, θ/ω), θ
-/// the rotation angle between the end orientations. It is slowed down uniformly to the next
-/// whole number of ticks, n = max(⌈T/dt⌉, 1) (less a relative 1e-12 of rounding), so the tool
-/// moves at v·T/(n·dt) ≤ v (and turns at ω·T/(n·dt) ≤ ω) and tick k (1 ≤ k ≤ n) commands the
-/// pose of [`line`](Self::line) at t = k·dt, the last one exactly the goal.
+/// **Timing.** At `speed` v and `angular_speed` ω the path cruises for T = max(‖r₁ − r₀‖/v,
+/// θ/ω), θ the rotation angle between the end orientations, between a start and a stop ramp
+/// of τ = [`ramp_duration`] of the settings' limits (none without acceleration and jerk
+/// limits), T + τ in all ([`StraightLine::with_ramp`]). It is slowed down uniformly to the next
+/// whole number of ticks, n = max(⌈(T + τ)/dt⌉, 1) (less a relative 1e-12 of rounding), so the
+/// tool moves at most at v (and turns at most at ω) and tick k (1 ≤ k ≤ n) commands the pose
+/// of [`line`](Self::line) at t = k·dt, the last one exactly the goal.
 ///
 /// **Stops.** Before a sample is yielded:
 /// - if keeping the line would need a joint to move more than v_max·dt in one tick
@@ -81,18 +85,10 @@ impl CartesianLine {
         settings.validate_for(&robot)?;
         let to = validate_pose(to, "to")?;
         let from = robot.fk(q0);
-        let line = StraightLine::new(&from, &to, speed, angular_speed)?;
+        let line = StraightLine::new(&from, &to, speed, angular_speed)?
+            .with_ramp(ramp_duration(&settings.safety));
         let dt = settings.dt;
-        let duration = line.duration();
-        let ticks = whole_ticks(duration / dt);
-        let slow_down = duration / (ticks as f64 * dt);
-        let line = if slow_down > 0.0 && slow_down.is_finite() {
-            // Retimed to `ticks` ticks; keep the given speeds if the product underflows.
-            StraightLine::new(&from, &to, speed * slow_down, angular_speed * slow_down)
-                .unwrap_or(line)
-        } else {
-            line
-        };
+        let line = line.retimed(whole_ticks(line.duration() / dt) as f64 * dt);
         let mut follower = Self::follow(robot, q0, line, settings)?;
         follower.to = to;
         Ok(follower)

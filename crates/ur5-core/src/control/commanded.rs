@@ -28,6 +28,10 @@ pub(crate) struct CommandedRun {
     pub ticks: usize,
     /// The current joint angles (q₀ before the first tick).
     pub q: Joints,
+    /// The last tick's joint velocity and acceleration (zero before the first tick: the run
+    /// starts at rest).
+    qd: Joints,
+    qdd: Joints,
     /// d_SO3 of the last tick (or the initial value).
     d_so3: f64,
     /// d_R3 of the last tick (or the initial value).
@@ -55,6 +59,8 @@ impl CommandedRun {
             settings,
             ticks,
             q: *q0,
+            qd: Joints::zeros(),
+            qdd: Joints::zeros(),
             d_so3,
             d_r3,
             steps: 0,
@@ -88,9 +94,12 @@ impl CommandedRun {
     /// [`commanded_step`] has checked it, else `None` with the run aborted.
     pub fn advance(&mut self, k: usize, q: Joints, desired: &Pose, t: f64) -> Option<Step> {
         let s = &self.settings;
-        match commanded_step(&self.robot, s, &mut self.tracker, (&self.q, q), desired, t) {
+        let previous = (&self.q, &self.qd, &self.qdd);
+        match commanded_step(&self.robot, s, &mut self.tracker, previous, q, desired, t) {
             Ok(step) => {
                 self.q = q;
+                self.qd = step.qd;
+                self.qdd = step.qdd;
                 self.d_so3 = step.d_so3;
                 self.d_r3 = step.d_r3;
                 self.steps = k;
@@ -118,14 +127,15 @@ impl CommandedRun {
 }
 
 /// The step of a controller that commands the configuration itself (a joint move, IK along a
-/// path): from `previous` to `q` at time `t`, checked ([`crate::SafetyLimits::checked_kinematics`]),
+/// path): from the `previous` joints and their velocity to `q` at time `t`, checked ([`crate::SafetyLimits::checked_kinematics`]),
 /// with the errors to `desired` and the manipulability; why not, if a check fails or a value is
 /// not finite.
 fn commanded_step(
     robot: &Robot,
     s: &Settings,
     tracker: &mut ManipulabilityTracker,
-    (previous, q): (&Joints, Joints),
+    (previous, previous_qd, previous_qdd): (&Joints, &Joints, &Joints),
+    q: Joints,
     desired: &Pose,
     t: f64,
 ) -> std::result::Result<Step, AbortReason> {
@@ -133,8 +143,24 @@ fn commanded_step(
     let xi = Twist::log(&desired.inv_mul(&pose));
     let (d_so3, d_r3) = pose_distance(&pose, desired);
     let qd = (q - previous) / s.dt;
+    let qdd = (qd - previous_qd) / s.dt;
+    let jerk = (qdd - previous_qdd) / s.dt;
+    let limits = [
+        ("acceleration", &qdd, s.safety.max_joint_acceleration),
+        ("jerk", &jerk, s.safety.max_joint_jerk),
+    ];
+    for (quantity, values, limit) in limits {
+        let joint = values.iamax();
+        if values[joint].abs() > limit * (1.0 + 1e-9) {
+            return Err(AbortReason::MotionLimit {
+                joint: joint + 1,
+                quantity,
+                value: values[joint],
+            });
+        }
+    }
     let finite = xi.to_vector().iter().all(|x| x.is_finite())
-        && qd.iter().all(|x| x.is_finite())
+        && qdd.iter().all(|x| x.is_finite())
         && d_so3.is_finite()
         && d_r3.is_finite();
     if !finite {
@@ -144,6 +170,7 @@ fn commanded_step(
         t,
         q,
         qd,
+        qdd,
         pose,
         xi,
         d_so3,

@@ -6,10 +6,30 @@ use std::iter::FusedIterator;
 use super::commanded::{CommandedRun, whole_ticks};
 use super::{Controller, Finish, Reference, Settings, Step};
 use crate::metrics::pose_distance;
-use crate::{Error, Joints, Pose, Result, Robot, check_joints};
+use crate::{Error, Joints, Pose, Result, Robot, SafetyLimits, check_joints};
 
 /// Peak of the quintic's velocity ds/dτ = 30τ² − 60τ³ + 30τ⁴, reached at τ = ½.
 pub const QUINTIC_PEAK_VELOCITY: f64 = 15.0 / 8.0;
+
+/// Peak of the quintic's |d²s/dτ²| = |60τ − 180τ² + 120τ³|: 10/√3, at τ = ½ ∓ √3/6.
+pub const QUINTIC_PEAK_ACCELERATION: f64 = 5.773_502_691_896_258;
+
+/// Peak of the quintic's |d³s/dτ³| = |60 − 360τ + 360τ²|: 60, at τ = 0 and 1.
+pub const QUINTIC_PEAK_JERK: f64 = 60.0;
+
+/// The shortest duration (s) of a quintic move by `distance` (rad, the largest joint's) within
+/// the speed V, acceleration A and jerk J of `limits`: the peaks of its derivatives are
+/// 15/8·D/T, (10/√3)·D/T² and 60·D/T³, so T = max(15/8·D/V, √((10/√3)·D/A), ∛(60·D/J)).
+pub fn quintic_duration(distance: f64, limits: &SafetyLimits) -> f64 {
+    let d = distance.abs();
+    f64::max(
+        QUINTIC_PEAK_VELOCITY * d / limits.max_joint_speed,
+        f64::max(
+            (QUINTIC_PEAK_ACCELERATION * d / limits.max_joint_acceleration).sqrt(),
+            (QUINTIC_PEAK_JERK * d / limits.max_joint_jerk).cbrt(),
+        ),
+    )
+}
 
 /// The quintic time scaling s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ for τ in [0, 1] (clamped outside): s and
 /// ds/dτ are 0 at τ = 0 and 1 at τ = 1, ds/dτ and d²s/dτ² are 0 at both ends.
@@ -18,14 +38,31 @@ pub fn quintic(tau: f64) -> f64 {
     t * t * t * (10.0 + t * (-15.0 + 6.0 * t))
 }
 
+/// The ramp (s) of a path that starts and stops at rest ([`super::StraightLine::with_ramp`]):
+/// the time for a joint to speed up from rest to the speed limit V as the quintic σ(t/τ)
+/// within the acceleration A and jerk J of `limits`, whose peaks are 15/8·V/τ and
+/// (10/√3)·V/τ²: τ = max(15/8·V/A, √((10/√3)·V/J)); 0 with neither limit.
+pub fn ramp_duration(limits: &SafetyLimits) -> f64 {
+    let v = limits.max_joint_speed;
+    f64::max(
+        QUINTIC_PEAK_VELOCITY * v / limits.max_joint_acceleration,
+        (QUINTIC_PEAK_ACCELERATION * v / limits.max_joint_jerk).sqrt(),
+    )
+}
+
 /// A point-to-point move in joint space: q(t) = q₀ + s(t/T)·(q₁ − q₀) with the quintic
 /// s(τ) = 10τ³ − 15τ⁴ + 6τ⁵, sampled every dt, the last sample exactly at q₁.
 ///
-/// The joint velocity is q̇ = (q₁ − q₀)·s′(t/T)/T, whose peak is 15/8 · |Δqᵢ|/T on joint i, so
-/// the duration is the shortest whole number of ticks with no joint faster than the speed limit
-/// v_max ([`crate::SafetyLimits::max_joint_speed`]) (to rounding, a relative 1e-12):
+/// The joint velocity is q̇ = (q₁ − q₀)·s′(t/T)/T, whose peak is 15/8 · |Δqᵢ|/T on joint i, its
+/// acceleration's (10/√3)·|Δqᵢ|/T² and its jerk's 60·|Δqᵢ|/T³, so the duration is the shortest
+/// whole number of ticks within the speed, acceleration and jerk limits of
+/// [`crate::SafetyLimits`] ([`quintic_duration`], to rounding, a relative 1e-12):
 ///
-/// T = n·dt, n = ⌈max(15/8 · maxᵢ|Δqᵢ| / v_max, dt) / dt⌉.
+/// T = n·dt, n = ⌈max(quintic_duration(maxᵢ|Δqᵢ|), dt) / dt⌉.
+///
+/// The finite differences of the samples, (Δq/dt, Δ²q/dt², Δ³q/dt³), are weighted means of
+/// the continuous derivatives over the ticks they span, so they stay within the same limits;
+/// the move starts and ends at rest.
 ///
 /// Each sample passes [`crate::SafetyLimits::check_configuration`] (finite, joint limits, floor)
 /// before it is yielded; the move does **not** stop near singularities (a joint-space move
@@ -72,7 +109,7 @@ impl JointMove {
             });
         }
         let dt = settings.dt;
-        let shortest = QUINTIC_PEAK_VELOCITY * (q1 - q0).amax() / settings.safety.max_joint_speed;
+        let shortest = quintic_duration((q1 - q0).amax(), &settings.safety);
         let ticks = whole_ticks(shortest.max(dt) / dt);
         let goal = robot.fk(q1);
         let errors = pose_distance(&robot.fk(q0), &goal);

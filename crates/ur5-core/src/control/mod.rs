@@ -21,15 +21,20 @@ mod damped_least_squares;
 mod joint_move;
 mod reference;
 mod resolved_rate;
+mod shaper;
 mod stepper;
 mod transpose_jacobian;
 
 pub use cartesian_line::{CartesianLine, IkFollower};
 pub(crate) use commanded::whole_ticks;
 pub use damped_least_squares::{DampedLeastSquares, DampedLeastSquaresRule, Damping};
-pub use joint_move::{JointMove, JointPath, QUINTIC_PEAK_VELOCITY, quintic};
+pub use joint_move::{
+    JointMove, JointPath, QUINTIC_PEAK_ACCELERATION, QUINTIC_PEAK_JERK, QUINTIC_PEAK_VELOCITY,
+    quintic, quintic_duration, ramp_duration,
+};
 pub use reference::{Polyline, Reference, StraightLine};
 pub use resolved_rate::{ResolvedRate, ResolvedRateRule};
+pub use shaper::JointShaper;
 pub use stepper::{JacobianController, Rule};
 pub use transpose_jacobian::{StepSize, TransposeJacobian, TransposeJacobianRule};
 
@@ -43,8 +48,11 @@ pub struct Step {
     pub t: f64,
     /// Joint angles (rad).
     pub q: Joints,
-    /// Joint velocity over the tick (rad/s).
+    /// Joint velocity over the tick, (q − q_prev)/dt (rad/s).
     pub qd: Joints,
+    /// Joint acceleration over the tick, (qd − qd_prev)/dt (rad/s²), from rest before the
+    /// first tick.
+    pub qdd: Joints,
     /// `tool0` in `base`.
     pub pose: Pose,
     /// Error twist ξ = (log(g_d⁻¹ g))^∨ to the goal at `t`, (v, ω).
@@ -89,6 +97,15 @@ pub enum AbortReason {
         /// The joint change the next sample would need (rad).
         delta: f64,
     },
+    /// Keeping the path would need a joint to accelerate or jerk beyond the limit.
+    MotionLimit {
+        /// Joint index, 1-based.
+        joint: usize,
+        /// `acceleration` or `jerk`.
+        quantity: &'static str,
+        /// The value the next sample would need (rad/s² or rad/s³).
+        value: f64,
+    },
     /// No inverse-kinematics solution exists for the path's pose at time `t`.
     Unreachable {
         /// Time of the sample (s).
@@ -110,14 +127,15 @@ impl From<Violation> for AbortReason {
 }
 
 impl AbortReason {
-    /// Its short name: `singular`, `floor`, `joint_limit`, `branch_jump`, `unreachable`,
-    /// `non_finite`.
+    /// Its short name: `singular`, `floor`, `joint_limit`, `branch_jump`, `motion_limit`,
+    /// `unreachable`, `non_finite`.
     pub fn name(&self) -> &'static str {
         match self {
             Self::Singular { .. } => "singular",
             Self::Floor { .. } => "floor",
             Self::JointLimit { .. } => "joint_limit",
             Self::BranchJump { .. } => "branch_jump",
+            Self::MotionLimit { .. } => "motion_limit",
             Self::Unreachable { .. } => "unreachable",
             Self::NonFinite => "non_finite",
         }
@@ -146,6 +164,14 @@ impl std::fmt::Display for AbortReason {
                     "branch jump: joint {joint} would need to move {delta:.4} rad in one tick"
                 )
             }
+            Self::MotionLimit {
+                joint,
+                quantity,
+                value,
+            } => write!(
+                f,
+                "motion limit: joint {joint} would need a {quantity} of {value:.4}, above the limit"
+            ),
             Self::Unreachable { t } => write!(
                 f,
                 "unreachable: no joint solution for the path at t = {t:.3} s"
@@ -354,6 +380,10 @@ pub struct Overrides {
     pub max_task_steps: Option<usize>,
     /// Joint-speed limit (rad/s).
     pub max_joint_speed: Option<f64>,
+    /// Joint-acceleration limit (rad/s²; infinite for none).
+    pub max_joint_acceleration: Option<f64>,
+    /// Joint-jerk limit (rad/s³; infinite for none).
+    pub max_joint_jerk: Option<f64>,
     /// Singularity threshold.
     pub singularity_threshold: Option<f64>,
     /// Floor margin (m).
@@ -374,6 +404,11 @@ impl Overrides {
         set(&mut s.position_tolerance, self.position_tolerance);
         set(&mut s.rotation_tolerance, self.rotation_tolerance);
         set(&mut s.safety.max_joint_speed, self.max_joint_speed);
+        set(
+            &mut s.safety.max_joint_acceleration,
+            self.max_joint_acceleration,
+        );
+        set(&mut s.safety.max_joint_jerk, self.max_joint_jerk);
         set(
             &mut s.safety.singularity_threshold,
             self.singularity_threshold,
@@ -464,7 +499,8 @@ impl Settings {
     }
 
     /// Refuses a setting out of range: gain, dt and tolerances must be finite and positive (dt at
-    /// most [`MAX_DT`]), the step budgets positive, the speed limit finite and positive, the singularity threshold and
+    /// most [`MAX_DT`]), the step budgets positive, the speed limit finite and positive, the
+    /// acceleration and jerk limits positive (infinite for none), the singularity threshold and
     /// floor margin finite (the margin may be negative to allow going below z = 0).
     pub fn validate(&self) -> Result<()> {
         crate::error::check_positive(&[
@@ -484,6 +520,18 @@ impl Settings {
                 "finite and not negative",
             ),
             ("floor margin", margin, margin.is_finite(), "finite"),
+            (
+                "max joint acceleration",
+                self.safety.max_joint_acceleration,
+                self.safety.max_joint_acceleration > 0.0,
+                "positive (infinite for none)",
+            ),
+            (
+                "max joint jerk",
+                self.safety.max_joint_jerk,
+                self.safety.max_joint_jerk > 0.0,
+                "positive (infinite for none)",
+            ),
             ("dt", self.dt, self.dt <= MAX_DT, "at most 1 s"),
             (
                 "max task steps",

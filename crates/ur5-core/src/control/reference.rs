@@ -24,14 +24,40 @@ impl Reference for Pose {
     }
 }
 
+/// The progress s(t) ∈ [0, 1] of a motion that cruises at 1/T per second between a start and
+/// a stop ramp of τ seconds each (T = `cruise`, τ = `ramp`): its rate is
+/// ṡ = (σ(t/τ) − σ((t − T)/τ))/T with the quintic σ ([`super::quintic`]), rising from rest
+/// and falling back to it, so that s(t) = (R(t) − R(t − T))/T with R(t) = ∫₀ᵗ σ(u/τ) du
+/// = τ·(5/2 x⁴ − 3x⁵ + x⁶) for x = t/τ ≤ 1 and τ/2 + (t − τ) beyond. It reaches 1 at T + τ;
+/// τ = 0 is the constant rate s = min(t/T, 1).
+pub(crate) fn ramped_progress(t: f64, cruise: f64, ramp: f64) -> f64 {
+    if cruise <= 0.0 || t >= cruise + ramp {
+        return 1.0;
+    }
+    let ramp_integral = |t: f64| {
+        if t <= 0.0 {
+            0.0
+        } else if t >= ramp {
+            t - 0.5 * ramp
+        } else {
+            let x = t / ramp;
+            ramp * x * x * x * x * (2.5 + x * (-3.0 + x))
+        }
+    };
+    ((ramp_integral(t) - ramp_integral(t - cruise)) / cruise).clamp(0.0, 1.0)
+}
+
 /// A straight tool path: position along the segment, orientation along the SO(3) geodesic,
-/// both at constant rate, r(t) = r₀ + s(r₁ − r₀) and R(t) = R₀ exp(s log(R₀ᵀR₁)) with
-/// s = min(t/T, 1) and T the longer of ‖r₁ − r₀‖/speed and angle/angular_speed.
+/// both at the same rate, r(t) = r₀ + s(r₁ − r₀) and R(t) = R₀ exp(s log(R₀ᵀR₁)), where s
+/// cruises at 1/T per second, T the longer of ‖r₁ − r₀‖/speed and angle/angular_speed, between
+/// a start and a stop ramp of τ seconds ([`StraightLine::with_ramp`]; none by default,
+/// s = min(t/T, 1)). The path takes T + τ.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StraightLine {
     from: Pose,
     to: Pose,
-    duration: f64,
+    cruise: f64,
+    ramp: f64,
 }
 
 impl StraightLine {
@@ -45,22 +71,60 @@ impl StraightLine {
         Ok(Self {
             from,
             to,
-            duration: (distance / speed).max(angle / angular_speed),
+            cruise: (distance / speed).max(angle / angular_speed),
+            ramp: 0.0,
         })
     }
 
-    /// The time the path takes (s).
+    /// The same path starting from rest and stopping at rest over ramps of `ramp` seconds
+    /// (0 for none; a ramp that is not finite and non-negative is taken as none): the tool
+    /// speeds up as the quintic σ(t/τ) and slows down alike, its cruise unchanged.
+    pub fn with_ramp(self, ramp: f64) -> Self {
+        let ramp = if ramp.is_finite() && ramp > 0.0 {
+            ramp
+        } else {
+            0.0
+        };
+        Self { ramp, ..self }
+    }
+
+    /// The same path, its cruise and ramps scaled to take `duration` seconds (unchanged unless
+    /// `duration` is finite and positive and the path takes time).
+    pub fn retimed(self, duration: f64) -> Self {
+        let total = self.duration();
+        let factor = duration / total;
+        if !(factor.is_finite() && factor > 0.0 && total > 0.0) {
+            return self;
+        }
+        Self {
+            cruise: self.cruise * factor,
+            ramp: self.ramp * factor,
+            ..self
+        }
+    }
+
+    /// The time the path takes, T + τ (s).
     pub fn duration(&self) -> f64 {
-        self.duration
+        self.cruise + self.ramp
+    }
+
+    /// The ramp τ (s).
+    pub fn ramp(&self) -> f64 {
+        self.ramp
     }
 }
 
 impl Reference for StraightLine {
     fn pose(&self, t: f64) -> Pose {
-        let s = if self.duration > 0.0 {
-            (t / self.duration).clamp(0.0, 1.0)
+        let s = if self.ramp == 0.0 {
+            // The constant rate, as it has always been computed.
+            if self.cruise > 0.0 {
+                (t / self.cruise).clamp(0.0, 1.0)
+            } else {
+                1.0
+            }
         } else {
-            1.0
+            ramped_progress(t, self.cruise, self.ramp)
         };
         let p = self
             .from
@@ -72,7 +136,7 @@ impl Reference for StraightLine {
     }
 
     fn end_time(&self) -> f64 {
-        self.duration
+        self.duration()
     }
 }
 
@@ -80,7 +144,9 @@ impl Reference for StraightLine {
 /// straight edges between the corners c₀, c₁, … at `speed`, turning sharply at each corner,
 /// r = c_k + (s − s_k)(c_{k+1} − c_k)/‖c_{k+1} − c_k‖ at arc length s in edge k
 /// (s_k ≤ s ≤ s_{k+1}), s = min(speed·t, L) for the total length L; the rotation is the same
-/// throughout.
+/// throughout. With a ramp ([`Polyline::with_ramp`]) it stops instead at every corner where
+/// it turns: each straight run between two such corners is a [`StraightLine`]'s timing,
+/// from rest to rest.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Polyline {
     corners: Vec<Vector3<f64>>,
@@ -88,7 +154,14 @@ pub struct Polyline {
     lengths: Vec<f64>,
     rotation: Rotation3<f64>,
     speed: f64,
+    ramp: f64,
+    /// The arc lengths where the path turns, from 0 to the total length (the ends of its
+    /// straight runs).
+    turns: Vec<f64>,
 }
+
+/// Largest angle (rad) between two edges' directions at a corner the path does not stop at.
+const STRAIGHT_ON: f64 = 1e-9;
 
 impl Polyline {
     /// The path through `corners` (at least two, finite) with the fixed `rotation` at `speed`
@@ -122,12 +195,42 @@ impl Polyline {
             total += (edge[1] - edge[0]).norm();
             lengths.push(total);
         }
+        let turns = turns(&corners, &lengths);
         Ok(Self {
             corners,
             lengths,
             rotation,
             speed,
+            ramp: 0.0,
+            turns,
         })
+    }
+
+    /// The same path stopping at every corner where it turns, each straight run from rest to
+    /// rest over ramps of `ramp` seconds ([`StraightLine::with_ramp`]; 0 for none, the
+    /// constant speed turning sharply at the corners).
+    pub fn with_ramp(&self, ramp: f64) -> Self {
+        let ramp = if ramp.is_finite() && ramp > 0.0 {
+            ramp
+        } else {
+            0.0
+        };
+        Self {
+            ramp,
+            ..self.clone()
+        }
+    }
+
+    /// The same path, its speed and ramps scaled to take `duration` seconds (unchanged unless
+    /// `duration` is finite and positive and the path takes time).
+    pub fn retimed(&self, duration: f64) -> Result<Self> {
+        let factor = self.end_time() / duration;
+        if !(factor.is_finite() && factor > 0.0) {
+            return Ok(self.clone());
+        }
+        Ok(self
+            .with_speed(self.speed * factor)?
+            .with_ramp(self.ramp / factor))
     }
 
     /// The corners, in order.
@@ -150,9 +253,26 @@ impl Polyline {
         self.speed
     }
 
-    /// The same path at another speed.
+    /// The same path at another speed (its ramps kept).
     pub fn with_speed(&self, speed: f64) -> Result<Self> {
-        Self::new(self.corners.clone(), self.rotation, speed)
+        Ok(Self::new(self.corners.clone(), self.rotation, speed)?.with_ramp(self.ramp))
+    }
+
+    /// The arc length reached at time `t`: speed·t, or with a ramp the ramped progress along
+    /// the straight run that `t` falls in.
+    fn arc_length_at(&self, t: f64) -> f64 {
+        if self.ramp == 0.0 {
+            return self.speed * t;
+        }
+        let mut start = 0.0;
+        for run in self.turns.windows(2) {
+            let cruise = (run[1] - run[0]) / self.speed;
+            if t < start + cruise + self.ramp {
+                return run[0] + (run[1] - run[0]) * ramped_progress(t - start, cruise, self.ramp);
+            }
+            start += cruise + self.ramp;
+        }
+        self.length()
     }
 
     /// The position at arc length `s` (clamped to [0, L]).
@@ -196,12 +316,33 @@ fn segment_distance(p: &Vector3<f64>, a: &Vector3<f64>, b: &Vector3<f64>) -> f64
     (p - (a + ab * f)).norm()
 }
 
+/// The arc lengths of the path through `corners` (arc lengths `lengths`) where it turns by more
+/// than [`STRAIGHT_ON`]: 0, every such corner, the total length.
+fn turns(corners: &[Vector3<f64>], lengths: &[f64]) -> Vec<f64> {
+    let mut turns = vec![0.0];
+    let mut heading: Option<Vector3<f64>> = None;
+    for (k, edge) in corners.windows(2).enumerate() {
+        let Some(direction) = (edge[1] - edge[0]).try_normalize(0.0) else {
+            continue;
+        };
+        if let Some(h) = heading
+            && h.angle(&direction) > STRAIGHT_ON
+        {
+            turns.push(lengths[k]);
+        }
+        heading = Some(direction);
+    }
+    turns.push(lengths.last().copied().unwrap_or(0.0));
+    turns
+}
+
 impl Reference for Polyline {
     fn pose(&self, t: f64) -> Pose {
-        Pose::from_parts(self.point_at(self.speed * t).into(), self.rotation)
+        Pose::from_parts(self.point_at(self.arc_length_at(t)).into(), self.rotation)
     }
 
     fn end_time(&self) -> f64 {
-        self.length() / self.speed
+        let runs = self.turns.len() - 1;
+        self.length() / self.speed + runs as f64 * self.ramp
     }
 }

@@ -1,11 +1,11 @@
-//! The loop shared by the Jacobian controllers: error twist, update, speed bound, safety check,
-//! step.
+//! The loop shared by the Jacobian controllers: error twist, update, shaping within the motion
+//! limits, safety check, step.
 
 use std::iter::FusedIterator;
 
 use nalgebra::Vector6;
 
-use super::{AbortReason, Controller, Finish, Outcome, Reference, Settings, Step};
+use super::{AbortReason, Controller, Finish, JointShaper, Outcome, Reference, Settings, Step};
 use crate::metrics::pose_distance;
 use crate::se3::adjoint;
 use crate::{
@@ -16,7 +16,7 @@ use crate::{
 /// An update rule: the joint step for the error twist ξ at a configuration with body
 /// Jacobian J and its manipulability.
 pub trait Rule {
-    /// Δq for one tick (before the speed bound), or why there is none; `feedforward` is the tool displacement (a body twist) that keeps up with a moving
+    /// Δq for one tick (before it is shaped within the motion limits), or why there is none; `feedforward` is the tool displacement (a body twist) that keeps up with a moving
     /// reference over the tick, zero for a fixed goal.
     fn delta(
         &self,
@@ -75,15 +75,21 @@ impl State {
 /// controllers are this type with their rule ([`super::ResolvedRate`], …).
 ///
 /// The rule is applied as soon as a state is known, while its Jacobian is at hand: each tick
-/// executes the command computed at the end of the previous one and computes the next.
+/// executes the command computed at the end of the previous one and computes the next. The
+/// command Δq is shaped into the joint speed, acceleration and jerk limits ([`JointShaper`],
+/// the raw velocity Δq/dt) before the safety checks see it; the run starts at rest and, once
+/// within its tolerances, brakes to rest before it ends [`Outcome::Converged`] (within its
+/// tolerances and at rest).
 pub struct JacobianController<R: Rule> {
     robot: Robot,
     reference: Box<dyn Reference>,
     settings: Settings,
     rule: R,
     state: State,
-    /// The rule's Δq from `state` (before the speed bound), or why there is none.
+    /// The rule's Δq from `state` (before shaping), or why there is none.
     command: std::result::Result<Joints, AbortReason>,
+    /// The commanded joint velocity and acceleration.
+    shaper: JointShaper,
     /// The reference at the next tick, the goal `command` steers to.
     next_goal: Pose,
     tracker: ManipulabilityTracker,
@@ -134,6 +140,7 @@ impl<R: Rule> JacobianController<R> {
             rule,
             state,
             command,
+            shaper: JointShaper::at_rest(),
             next_goal,
             tracker,
             t: 0.0,
@@ -193,17 +200,21 @@ impl<R: Rule> Iterator for JacobianController<R> {
         if self.finish.is_some() {
             return None;
         }
-        if self.converged() {
+        let converged = self.converged();
+        if converged && self.shaper.is_at_rest(&self.settings.safety) {
             return self.stop(Outcome::Converged);
         }
         if self.steps >= self.budget {
             return self.stop(Outcome::StepBudget);
         }
         let s = &self.settings;
-        let delta = match self.command {
-            Ok(d) => s.safety.limit_speed(&d, s.dt),
+        // Within the tolerances: brake to rest.
+        let raw = match self.command {
+            _ if converged => Joints::zeros(),
+            Ok(d) => d,
             Err(reason) => return self.stop(Outcome::Aborted { reason }),
         };
+        let delta = self.shaper.shape(&raw, &s.safety, s.dt);
         let q = self.state.q + delta;
         let (pose, jacobian) = match s.safety.checked_kinematics(&self.robot, &q) {
             Ok(kinematics) => kinematics,
@@ -238,7 +249,8 @@ impl<R: Rule> Iterator for JacobianController<R> {
         Some(Step {
             t,
             q,
-            qd: delta / s.dt,
+            qd: *self.shaper.velocity(),
+            qdd: *self.shaper.acceleration(),
             pose: next.pose,
             xi: next.xi,
             d_so3: next.d_so3,

@@ -25,8 +25,8 @@ pub use trace::{
 
 use crate::control::{
     CartesianLine, Controller, DampedLeastSquares, Damping, Finish, IkFollower, JointMove, Method,
-    Outcome, Polyline, QUINTIC_PEAK_VELOCITY, Reference, ResolvedRate, Settings, Step, StepSize,
-    StraightLine, TransposeJacobian, whole_ticks,
+    Outcome, Polyline, Reference, ResolvedRate, Settings, Step, StepSize, StraightLine,
+    TransposeJacobian, quintic_duration, ramp_duration, whole_ticks,
 };
 use crate::error::short;
 use crate::{Error, Joints, Pose, Result, Robot, wrap_angle};
@@ -146,17 +146,18 @@ pub(crate) fn start_segment(
                 Box::new(CartesianLine::new(robot, q, to, speed, 10.0 * speed, s)?)
             }
             _ => {
-                let line = StraightLine::new(from, to, *speed, 10.0 * speed)?;
+                let line = StraightLine::new(from, to, *speed, 10.0 * speed)?
+                    .with_ramp(ramp_duration(&s.safety));
                 moving(robot, method, s, q, line)?
             }
         },
-        Motion::Path(path) => match method {
-            Method::Ik => {
-                let retimed = retimed(path, s.dt)?;
-                Box::new(IkFollower::follow(robot, q, retimed, s)?)
+        Motion::Path(path) => {
+            let path = path.with_ramp(ramp_duration(&s.safety));
+            match method {
+                Method::Ik => Box::new(IkFollower::follow(robot, q, retimed(&path, s.dt)?, s)?),
+                _ => moving(robot, method, s, q, path)?,
             }
-            _ => moving(robot, method, s, q, path.clone())?,
-        },
+        }
     })
 }
 
@@ -253,14 +254,7 @@ fn moving(
 
 /// `path` slowed down uniformly so that it ends on a whole tick, as [`CartesianLine`] does.
 fn retimed(path: &Polyline, dt: f64) -> Result<Polyline> {
-    let duration = path.end_time();
-    let ticks = whole_ticks(duration / dt);
-    let slow_down = duration / (ticks as f64 * dt);
-    if slow_down > 0.0 && slow_down.is_finite() {
-        path.with_speed(path.speed() * slow_down)
-    } else {
-        Ok(path.clone())
-    }
+    path.retimed(whole_ticks(path.end_time() / dt) as f64 * dt)
 }
 
 /// `target` with each joint turned by −2π, 0 or +2π, whichever lies within the limits and
@@ -370,7 +364,7 @@ pub(crate) fn next_step(run: &mut impl TaskRun) -> Option<TaskStep> {
 }
 
 /// The ticks `motion` takes from `q` at the least, and why (the settings it depends on), by
-/// the timing its controller uses: a joint move's QUINTIC_PEAK_VELOCITY·max|Δq|/v_max, a
+/// the timing its controller uses: a joint move's [`quintic_duration`] of max|Δq|, a
 /// line's or path's duration at its speed, over dt. A fixed goal of a Jacobian method is
 /// counted as the joint move to its configuration.
 fn estimated_ticks(robot: &Robot, s: &Settings, q: &Joints, motion: &Motion) -> (f64, String) {
@@ -378,20 +372,25 @@ fn estimated_ticks(robot: &Robot, s: &Settings, q: &Joints, motion: &Motion) -> 
     match motion {
         Motion::Configuration(target) | Motion::Direct(target, _) => {
             let turn = (nearest_turn(target, q, robot) - q).amax();
-            let v = s.safety.max_joint_speed;
-            let ticks = QUINTIC_PEAK_VELOCITY * turn / v / dt;
+            let ticks = quintic_duration(turn, &s.safety) / dt;
+            let l = &s.safety;
             (
                 ticks,
                 format!(
-                    "dt = {} s and max joint speed = {} rad/s",
+                    "dt = {} s, max joint speed = {} rad/s, acceleration {} rad/s² and jerk {} \
+                     rad/s³",
                     short(dt),
-                    short(v)
+                    short(l.max_joint_speed),
+                    short(l.max_joint_acceleration),
+                    short(l.max_joint_jerk)
                 ),
             )
         }
         Motion::Line { from, to, speed } => {
             let duration = StraightLine::new(from, to, *speed, 10.0 * speed)
-                .map_or(f64::INFINITY, |line| line.duration());
+                .map_or(f64::INFINITY, |line| {
+                    line.with_ramp(ramp_duration(&s.safety)).duration()
+                });
             (
                 duration / dt,
                 format!(
@@ -402,7 +401,7 @@ fn estimated_ticks(robot: &Robot, s: &Settings, q: &Joints, motion: &Motion) -> 
             )
         }
         Motion::Path(path) => (
-            path.end_time() / dt,
+            path.with_ramp(ramp_duration(&s.safety)).end_time() / dt,
             format!(
                 "dt = {} s and tool speed = {} m/s",
                 short(dt),
@@ -462,6 +461,8 @@ pub(crate) struct Runner {
     /// The errors (d_SO3, d_R3) of the last step, which a segment stopped by the task's
     /// budget ends with.
     last_errors: (f64, f64),
+    /// The joint velocity of the last step (zero before the first: the task starts at rest).
+    last_qd: Joints,
 }
 
 impl Runner {
@@ -498,6 +499,7 @@ impl Runner {
             start_error: None,
             steps: 0,
             last_errors: (f64::NAN, f64::NAN),
+            last_qd: Joints::zeros(),
         })
     }
 
@@ -517,6 +519,9 @@ impl Runner {
         let within_budget = self.steps < self.settings.max_task_steps;
         if let Some(mut step) = current.next().filter(|_| within_budget) {
             step.t += self.segment_start;
+            // Across the task: a segment's first acceleration is from the last segment's end.
+            step.qdd = (step.qd - self.last_qd) / self.settings.dt;
+            self.last_qd = step.qd;
             self.q = step.q;
             self.t = step.t;
             self.steps += 1;

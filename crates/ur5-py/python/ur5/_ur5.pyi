@@ -237,6 +237,9 @@ class Step:
     def qd(self) -> NDArray[np.float64]:
         """Joint velocity over the tick (rad/s), shape (6,)."""
     @property
+    def qdd(self) -> NDArray[np.float64]:
+        """Joint acceleration over the tick, (qd - qd_prev)/dt (rad/s²), shape (6,)."""
+    @property
     def pose(self) -> NDArray[np.float64]:
         """tool0 in base, shape (4, 4)."""
     @property
@@ -309,7 +312,9 @@ class ResolvedRate:
 
     Options left None take the preset's value: "precise" (K = 2 /s, 0.1 mm, 0.01 deg,
     20000 steps) or "course" (K = 0.2 /s, 2 cm, 1 deg, 200000 steps); dt 0.008 s,
-    max_joint_speed 1 rad/s, singularity_threshold 0.003, floor_margin 0.01 m.
+    max_joint_speed 1 rad/s, no max_joint_acceleration or max_joint_jerk limit (None; rad/s²
+    and rad/s³, 5 rad/s² is the UR ROS 2 driver's MoveIt limit), singularity_threshold 0.003,
+    floor_margin 0.01 m.
     rotation_tolerance is in radians.
     """
 
@@ -326,6 +331,8 @@ class ResolvedRate:
         rotation_tolerance: Optional[float] = None,
         max_steps: Optional[int] = None,
         max_joint_speed: Optional[float] = None,
+        max_joint_acceleration: Optional[float] = None,
+        max_joint_jerk: Optional[float] = None,
         singularity_threshold: Optional[float] = None,
         floor_margin: Optional[float] = None,
     ) -> ResolvedRate: ...
@@ -364,6 +371,8 @@ class TransposeJacobian:
         rotation_tolerance: Optional[float] = None,
         max_steps: Optional[int] = None,
         max_joint_speed: Optional[float] = None,
+        max_joint_acceleration: Optional[float] = None,
+        max_joint_jerk: Optional[float] = None,
         singularity_threshold: Optional[float] = None,
         floor_margin: Optional[float] = None,
     ) -> TransposeJacobian: ...
@@ -401,6 +410,8 @@ class DampedLeastSquares:
         rotation_tolerance: Optional[float] = None,
         max_steps: Optional[int] = None,
         max_joint_speed: Optional[float] = None,
+        max_joint_acceleration: Optional[float] = None,
+        max_joint_jerk: Optional[float] = None,
         floor_margin: Optional[float] = None,
         damping_band: float = 0.05,
         damping_max: float = 0.05,
@@ -422,7 +433,8 @@ class JointMove:
     """A quintic point-to-point move in joint space from q0 to q1, the last step exactly q1.
 
     Checked against the joint limits and the floor, not against singularities; errors are to
-    fk(q1). Defaults: dt 0.008 s, max_steps 20000, max_joint_speed 1 rad/s, floor_margin 0.01 m.
+    fk(q1). Defaults: dt 0.008 s, max_steps 20000, max_joint_speed 1 rad/s, no acceleration or
+    jerk limit, floor_margin 0.01 m.
     """
 
     def __new__(
@@ -434,6 +446,8 @@ class JointMove:
         dt: Optional[float] = None,
         max_steps: Optional[int] = None,
         max_joint_speed: Optional[float] = None,
+        max_joint_acceleration: Optional[float] = None,
+        max_joint_jerk: Optional[float] = None,
         floor_margin: Optional[float] = None,
     ) -> JointMove: ...
     def __iter__(self) -> JointMove: ...
@@ -471,6 +485,8 @@ class CartesianLine:
         dt: Optional[float] = None,
         max_steps: Optional[int] = None,
         max_joint_speed: Optional[float] = None,
+        max_joint_acceleration: Optional[float] = None,
+        max_joint_jerk: Optional[float] = None,
         floor_margin: Optional[float] = None,
     ) -> CartesianLine: ...
     def __iter__(self) -> CartesianLine: ...
@@ -609,6 +625,8 @@ def move_place(
     max_steps: Optional[int] = None,
     max_task_steps: Optional[int] = None,
     max_joint_speed: Optional[float] = None,
+    max_joint_acceleration: Optional[float] = None,
+    max_joint_jerk: Optional[float] = None,
     singularity_threshold: Optional[float] = None,
     floor_margin: Optional[float] = None,
     approach_height: float = 0.10,
@@ -682,6 +700,8 @@ def sweep(
     preset: Literal["precise", "course"] = "precise",
     home: Literal["average", "upright", "best"] = "best",
     free_motion: Literal["joint-path", "direct"] = "joint-path",
+    max_joint_acceleration: Optional[float] = None,
+    max_joint_jerk: Optional[float] = None,
     robot: Optional[Robot] = None,
 ) -> SweepResult:
     """Runs move_place over n random start/target pairs by each method, on all cores.
@@ -825,6 +845,8 @@ def trace(
     max_steps: Optional[int] = None,
     max_task_steps: Optional[int] = None,
     max_joint_speed: Optional[float] = None,
+    max_joint_acceleration: Optional[float] = None,
+    max_joint_jerk: Optional[float] = None,
     singularity_threshold: Optional[float] = None,
     floor_margin: Optional[float] = None,
     robot: Optional[Robot] = None,

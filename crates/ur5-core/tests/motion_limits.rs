@@ -1,0 +1,283 @@
+//! The joint acceleration and jerk limits, checked from the commanded joints alone: the finite
+//! differences v = Δq/dt, a = Δv/dt and j = Δa/dt a user computes from `Step::q`, from rest at
+//! q₀.
+
+mod common;
+
+use proptest::prelude::*;
+use ur5_core::control::{
+    AbortReason, CartesianLine, Controller, DampedLeastSquares, Damping, IkFollower, JointMove,
+    Outcome, Polyline, QUINTIC_PEAK_ACCELERATION, QUINTIC_PEAK_JERK, QUINTIC_PEAK_VELOCITY,
+    ResolvedRate, Settings, Step, StraightLine, ramp_duration,
+};
+use ur5_core::nalgebra::Vector3;
+use ur5_core::{Error, Joints, Pose, REAL_ARM_ACCELERATION, REAL_ARM_JERK, Robot};
+
+const Q0: [f64; 6] = [0.3, -1.2, 1.2, -1.6, -1.5, 0.2];
+
+/// Settings with the real-arm limits and the floor far away.
+fn limited() -> Settings {
+    let mut s = Settings::default();
+    s.safety.max_joint_acceleration = REAL_ARM_ACCELERATION;
+    s.safety.max_joint_jerk = REAL_ARM_JERK;
+    s.safety.floor_margin = -1e3;
+    s
+}
+
+/// The largest |v|, |a| and |j| of the joints `q₀, steps…` (from rest before q₀), and that
+/// each step's `qd` and `qdd` are those differences.
+fn peaks(q0: &Joints, steps: &[Step], dt: f64) -> [f64; 3] {
+    let (mut q, mut v, mut a) = (*q0, Joints::zeros(), Joints::zeros());
+    let mut peak = [0.0_f64; 3];
+    for step in steps {
+        let v1 = (step.q - q) / dt;
+        let a1 = (v1 - v) / dt;
+        let j1 = (a1 - a) / dt;
+        assert!(
+            (v1 - step.qd).amax() <= 1e-9 * (1.0 + v1.amax()),
+            "qd at {}",
+            step.t
+        );
+        assert!(
+            (a1 - step.qdd).amax() <= 1e-6 * (1.0 + a1.amax()),
+            "qdd at {}",
+            step.t
+        );
+        peak = [
+            peak[0].max(v1.amax()),
+            peak[1].max(a1.amax()),
+            peak[2].max(j1.amax()),
+        ];
+        (q, v, a) = (step.q, v1, a1);
+    }
+    peak
+}
+
+/// Whether `peak` is within the speed, acceleration and jerk limits of `s`, to a relative 1e-9.
+fn within(peak: [f64; 3], s: &Settings) -> bool {
+    let l = &s.safety;
+    let limits = [
+        l.max_joint_speed,
+        l.max_joint_acceleration,
+        l.max_joint_jerk,
+    ];
+    (0..3).all(|i| peak[i] <= limits[i] * (1.0 + 1e-9))
+}
+
+proptest! {
+    #![proptest_config(common::config(100))]
+
+    /// Any joint move within any limits: from rest, every difference within the limits, at q₁,
+    /// and T the longest of the quintic's three bounds (10/√3 and 60 its peaks of s″ and s‴),
+    /// rounded up to a tick.
+    #[test]
+    fn joint_moves_keep_the_limits(
+        q0 in common::joints(),
+        q1 in common::joints(),
+        accel in 0.5..20.0f64,
+        jerk in 2.0..400.0f64,
+        dt in 0.002..0.01f64,
+    ) {
+        let mut s = limited();
+        s.safety.max_joint_acceleration = accel;
+        s.safety.max_joint_jerk = jerk;
+        s.dt = dt;
+        let mut mv = JointMove::new(Robot::ur5(), &q0, &q1, s).expect("valid move");
+        let steps: Vec<Step> = mv.by_ref().collect();
+        prop_assert_eq!(mv.finish().expect("finished").outcome, Outcome::Converged);
+        prop_assert_eq!(steps.last().expect("a step").q, q1);
+        let peak = peaks(&q0, &steps, dt);
+        prop_assert!(within(peak, &s), "{:?}", peak);
+        let d = (q1 - q0).amax();
+        let shortest = f64::max(
+            QUINTIC_PEAK_VELOCITY * d / s.safety.max_joint_speed,
+            f64::max((QUINTIC_PEAK_ACCELERATION * d / accel).sqrt(), (QUINTIC_PEAK_JERK * d / jerk).cbrt()),
+        );
+        let duration = mv.duration();
+        prop_assert!(duration >= shortest * (1.0 - 1e-9) && duration < shortest.max(dt) + dt + 1e-12);
+    }
+}
+
+/// The quintic's peaks: s″ at τ = ½ − √3/6 and s‴ at τ = 0, by differences of `quintic`.
+#[test]
+fn quintic_peaks() {
+    use ur5_core::control::quintic;
+    let h = 1e-4;
+    let tau = 0.5 - 3f64.sqrt() / 6.0;
+    let second = (quintic(tau + h) - 2.0 * quintic(tau) + quintic(tau - h)) / (h * h);
+    assert!(
+        (second - QUINTIC_PEAK_ACCELERATION).abs() < 1e-5,
+        "{second}"
+    );
+    let third =
+        (quintic(3.0 * h) - 3.0 * quintic(2.0 * h) + 3.0 * quintic(h) - quintic(0.0)) / (h * h * h);
+    // The difference is the mean of s‴ = 60 − 360τ + 360τ² over [0, 3h]: 60 − 0.054 here.
+    assert!((third - QUINTIC_PEAK_JERK).abs() < 0.1, "{third}");
+}
+
+/// The Jacobian controllers keep the limits on fixed goals and on a moving reference, converge
+/// and end at rest.
+#[test]
+fn jacobian_controllers_keep_the_limits() {
+    let robot = Robot::ur5();
+    let q0 = Joints::from(Q0);
+    let start = robot.fk(&q0);
+    let goal = Pose::translation(0.15, -0.1, -0.12) * start;
+    let s = limited();
+    let runs: Vec<(&str, Box<dyn Controller>)> = vec![
+        (
+            "rr",
+            Box::new(ResolvedRate::new(robot.clone(), &q0, goal, s).expect("valid")),
+        ),
+        (
+            "dls",
+            Box::new(
+                DampedLeastSquares::new(robot.clone(), &q0, goal, s, Damping::default())
+                    .expect("valid"),
+            ),
+        ),
+        (
+            "rr on a line",
+            Box::new(
+                ResolvedRate::new(
+                    robot.clone(),
+                    &q0,
+                    StraightLine::new(&start, &goal, 0.1, 1.0).expect("a line"),
+                    s,
+                )
+                .expect("valid"),
+            ),
+        ),
+    ];
+    for (name, mut run) in runs {
+        let steps: Vec<Step> = run.by_ref().collect();
+        let finish = run.finish().expect("finished");
+        assert_eq!(finish.outcome, Outcome::Converged, "{name}");
+        assert!(
+            finish.d_r3 <= s.position_tolerance,
+            "{name}: {}",
+            finish.d_r3
+        );
+        let peak = peaks(&q0, &steps, s.dt);
+        assert!(within(peak, &s), "{name}: {peak:?}");
+        // The limits bind: the raw commands would go faster.
+        assert!(peak[1] > 0.5 * REAL_ARM_ACCELERATION, "{name}: {peak:?}");
+        // Braked: the last command is at rest.
+        let n = steps.len();
+        assert!((steps[n - 1].q - steps[n - 2].q).amax() <= 1e-12, "{name}");
+    }
+}
+
+/// IK along a line ramps from and to rest within the limits and reaches the goal exactly.
+#[test]
+fn ik_along_a_line_keeps_the_limits() {
+    let robot = Robot::ur5();
+    let q0 = Joints::from(Q0);
+    let goal = Pose::translation(0.0, 0.0, -0.05) * robot.fk(&q0);
+    let s = limited();
+    let mut line = CartesianLine::new(robot, &q0, &goal, 0.1, 1.0, s).expect("valid");
+    // The ramp of the limits, slowed down with the line to a whole number of ticks.
+    let ramp = ramp_duration(&s.safety);
+    assert!(line.line().ramp() >= ramp && line.line().ramp() <= ramp * (1.0 + s.dt / 0.5));
+    let steps: Vec<Step> = line.by_ref().collect();
+    let finish = line.finish().expect("finished");
+    assert_eq!(finish.outcome, Outcome::Converged);
+    assert!(finish.d_r3 < 1e-9 && finish.d_so3 < 1e-9);
+    assert!(within(peaks(&q0, &steps, s.dt), &s));
+}
+
+/// A path whose own timing breaks a limit (a constant speed from the first tick) is stopped
+/// before the sample that would: here the first.
+#[test]
+fn ik_along_a_path_stops_before_breaking_a_limit() {
+    let robot = Robot::ur5();
+    let q0 = Joints::from(Q0);
+    let start = robot.fk(&q0);
+    let p = start.translation.vector;
+    let corners = vec![p, p + Vector3::new(0.0, 0.0, -0.05)];
+    let path = Polyline::new(corners, start.rotation, 0.1).expect("a path");
+    let s = limited();
+    let mut follower = IkFollower::follow(robot, &q0, path, s).expect("valid");
+    let steps: Vec<Step> = follower.by_ref().collect();
+    match follower.finish().expect("finished").outcome {
+        Outcome::Aborted {
+            reason: AbortReason::MotionLimit { quantity, .. },
+        } => assert!(["acceleration", "jerk"].contains(&quantity)),
+        other => panic!("{other:?}"),
+    }
+    assert!(steps.is_empty());
+}
+
+/// Limits that are not positive are refused by name; infinite ones mean none.
+#[test]
+fn limits_out_of_range_are_refused() {
+    for value in [0.0, -1.0, f64::NAN, f64::NEG_INFINITY] {
+        for name in ["max joint acceleration", "max joint jerk"] {
+            let mut s = Settings::default();
+            if name.contains("acceleration") {
+                s.safety.max_joint_acceleration = value;
+            } else {
+                s.safety.max_joint_jerk = value;
+            }
+            match s.validate() {
+                Err(Error::InvalidSetting { name: n, .. }) => assert_eq!(n, name),
+                other => panic!("{name} = {value}: {other:?}"),
+            }
+        }
+    }
+    let mut s = Settings::default();
+    s.safety.max_joint_acceleration = f64::INFINITY;
+    s.safety.max_joint_jerk = f64::INFINITY;
+    assert!(s.validate().is_ok());
+}
+
+/// The whole default tasks of ik, rr and dls within the real-arm limits, across every segment
+/// and boundary (the differences of the task's joints from rest to rest), with the error
+/// tables' goals: move-and-place (ik 1e-9, rr and dls 0.1 mm at both goals, vertical
+/// deviation 0.1 mm) and the tree (rr and dls 0.05 mm).
+#[test]
+fn default_tasks_keep_the_limits() {
+    use ur5_core::control::Method;
+    use ur5_core::task::{MovePlace, Trace};
+    let robot = Robot::ur5();
+    for method in [Method::Ik, Method::ResolvedRate, Method::DampedLeastSquares] {
+        let mut task = MovePlace::new(method);
+        task.settings.safety.max_joint_acceleration = REAL_ARM_ACCELERATION;
+        task.settings.safety.max_joint_jerk = REAL_ARM_JERK;
+        let q0 = task.plan(&robot).expect("plans").home;
+        let mut run = task.run(&robot).expect("runs");
+        let steps: Vec<Step> = run.by_ref().map(|s| s.step).collect();
+        let summary = run.summary();
+        assert!(summary.converged, "{method}: {:?}", summary.stopped);
+        assert!(
+            within(peaks(&q0, &steps, task.settings.dt), &task.settings),
+            "{method}"
+        );
+        let goal = if method == Method::Ik { 1e-9 } else { 1e-4 };
+        for end in [summary.errors.start, summary.errors.target] {
+            assert!(end.expect("reached").d_r3 <= goal, "{method}");
+        }
+        assert!(
+            summary.max_vertical_deviation.expect("lines") <= 1e-4,
+            "{method}"
+        );
+
+        let mut tree = Trace::tree(method);
+        tree.settings.safety.max_joint_acceleration = REAL_ARM_ACCELERATION;
+        tree.settings.safety.max_joint_jerk = REAL_ARM_JERK;
+        let q0 = tree.plan(&robot).expect("plans").home;
+        let mut run = tree.run(&robot).expect("runs");
+        let steps: Vec<Step> = run.by_ref().map(|s| s.step).collect();
+        let report = run.report();
+        assert!(report.converged, "{method}: {:?}", report.stopped);
+        assert!(
+            within(peaks(&q0, &steps, tree.settings.dt), &tree.settings),
+            "{method}"
+        );
+        assert!(
+            report.max_deviation <= 5e-5,
+            "{method}: {}",
+            report.max_deviation
+        );
+    }
+}
