@@ -1,4 +1,5 @@
-//! Controller benchmarks: one control tick (update, speed bound, safety checks, step) and a
+//! Controller benchmarks: one control tick (update, speed bound, safety checks, step), with
+//! the real-arm acceleration and jerk limits too (`*_step/limited`: the command shaped), and a
 //! whole run to the precise tolerances on a fixed pose pair.
 //!
 //! Run with `cargo bench --bench control`.
@@ -64,6 +65,25 @@ fn ticks(c: &mut Criterion) {
                 .expect("valid")
         })
     });
+    let (rr, dls) = (limited(rr), limited(dls));
+    c.bench_function("rr_step/limited", |b| {
+        run_ticks(b, || {
+            ResolvedRate::new(robot.clone(), &q0, goal, rr).expect("valid")
+        })
+    });
+    c.bench_function("dls_step/limited", |b| {
+        run_ticks(b, || {
+            DampedLeastSquares::new(robot.clone(), &q0, goal, dls, Damping::default())
+                .expect("valid")
+        })
+    });
+}
+
+/// `s` with the real-arm acceleration and jerk limits.
+fn limited(mut s: Settings) -> Settings {
+    s.safety.max_joint_acceleration = ur5::REAL_ARM_ACCELERATION;
+    s.safety.max_joint_jerk = ur5::REAL_ARM_JERK;
+    s
 }
 
 fn converge(c: &mut Criterion) {

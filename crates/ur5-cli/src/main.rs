@@ -11,6 +11,7 @@
 
 mod choice;
 mod control_args;
+mod export_args;
 mod fk;
 mod ik;
 mod move_place;

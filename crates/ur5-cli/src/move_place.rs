@@ -15,7 +15,7 @@ use ur5_core::task::{
     SegmentReport, TaskStep, gripper_down,
 };
 use ur5_core::{Choice, Pose, Robot};
-use ur5_files::{RunLog, write_mcap, write_plot};
+use ur5_files::{Replay, RunLog, write_mcap, write_plot};
 
 use crate::choice::choice;
 use crate::control_args::SettingsArgs;
@@ -98,6 +98,8 @@ pub struct MovePlaceArgs {
     /// errors against simulated time, one colour per segment. No plot by default.
     #[arg(long, value_name = "FILE.png")]
     plot: Option<PathBuf>,
+    #[command(flatten)]
+    export: crate::export_args::ExportArgs,
 }
 
 /// A validated `move-place` request.
@@ -350,6 +352,9 @@ pub fn run(args: &MovePlaceArgs, out: &mut impl Write) -> Result<Outcome, Failur
         args.out.clone().unwrap_or_else(|| log_name.into()),
         args.plot.as_ref(),
     )?;
+    let mut written = vec![("--out", path.as_path())];
+    written.extend(plot_path.as_deref().map(|p| ("--plot", p)));
+    let exports = args.export.validate(&request.task.settings, &written)?;
     let clock = Instant::now();
     // Planning refuses unreachable and unsafe goals before any motion.
     let mut run = request.task.run(&robot)?;
@@ -364,6 +369,15 @@ pub fn run(args: &MovePlaceArgs, out: &mut impl Write) -> Result<Outcome, Failur
     };
     write_files(&log, &steps, run.reports(), &path, plot_path.as_deref())?;
     let summary = run.summary();
+    exports.write(&Replay {
+        robot: &robot,
+        task: "move-place",
+        method: request.task.method,
+        settings: &request.task.settings,
+        start: plan.home,
+        steps: &steps,
+        converged: summary.converged,
+    })?;
     if request.json {
         serde_json::to_writer(&mut *out, &Report::new(&summary, compute_time))?;
         writeln!(out)?;

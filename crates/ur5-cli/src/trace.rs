@@ -12,7 +12,7 @@ use ur5_core::control::Method;
 use ur5_core::nalgebra::Vector3;
 use ur5_core::task::{MAX_OUTLINE_BYTES, Outline, Plane, TaskStep, Trace, TraceReport, tree};
 use ur5_core::{Choice, Robot};
-use ur5_files::{TraceLog, write_mcap, write_trace_plot};
+use ur5_files::{Replay, TraceLog, write_mcap, write_trace_plot};
 
 use crate::choice::choice;
 use crate::control_args::SettingsArgs;
@@ -83,6 +83,8 @@ pub struct TraceArgs {
     /// at home, at the first point, mid-outline and at the last point. No plot by default.
     #[arg(long, value_name = "FILE.png")]
     plot: Option<PathBuf>,
+    #[command(flatten)]
+    export: crate::export_args::ExportArgs,
 }
 
 /// The built-in outlines (`--shape`).
@@ -185,6 +187,9 @@ pub fn run(args: &TraceArgs, out: &mut impl Write) -> Result<Outcome, Failure> {
         args.out.clone().unwrap_or_else(|| log_name.into()),
         args.plot.as_ref(),
     )?;
+    let mut written = vec![("--out", path.as_path())];
+    written.extend(plot_path.as_deref().map(|p| ("--plot", p)));
+    let exports = args.export.validate(&trace.settings, &written)?;
     let clock = Instant::now();
     // Planning checks the whole outline before any motion.
     let mut run = trace.run(&robot)?;
@@ -198,6 +203,15 @@ pub fn run(args: &TraceArgs, out: &mut impl Write) -> Result<Outcome, Failure> {
         method: trace.method.name(),
     };
     write_files(&log, &steps, &report, &path, plot_path.as_deref())?;
+    exports.write(&Replay {
+        robot: &robot,
+        task: "trace",
+        method: trace.method,
+        settings: &trace.settings,
+        start: run.plan().home,
+        steps: &steps,
+        converged: report.converged,
+    })?;
     let figures = Figures {
         method: trace.method.name(),
         converged: report.converged,

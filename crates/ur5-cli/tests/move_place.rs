@@ -466,3 +466,56 @@ fn help_explains_the_plot() {
     assert!(text.contains("--plot <FILE.png>"), "{text}");
     assert!(text.contains("errors against simulated time"), "{text}");
 }
+
+/// `--urscript` and `--csv`: written for a run within stated limits, refused (exit 2, one
+/// line, no file) without them or with servo options out of range.
+#[test]
+fn the_run_exports_to_urscript_and_csv() {
+    let dir = MOVE_PLACE.scratch().join("export");
+    std::fs::create_dir_all(&dir).expect("a directory");
+    let script = dir.join("rr.script");
+    let csv = dir.join("rr.csv");
+    let (s, c) = (
+        script.to_str().expect("UTF-8"),
+        csv.to_str().expect("UTF-8"),
+    );
+    bad(&["--method", "rr", "--urscript", s], "--max-accel");
+    bad(
+        &[
+            "--max-accel",
+            "5",
+            "--max-jerk",
+            "50",
+            "--urscript",
+            s,
+            "--lookahead",
+            "0.5",
+        ],
+        "--lookahead",
+    );
+    bad(
+        &[
+            "--max-accel",
+            "5",
+            "--max-jerk",
+            "50",
+            "--urscript",
+            s,
+            "--servo-gain",
+            "50",
+        ],
+        "--servo-gain",
+    );
+    bad(&["--out", s, "--csv", s], "the same file as --out");
+    assert!(!script.exists() && !csv.exists());
+    let limits = ["--max-accel", "5", "--max-jerk", "50"];
+    let mut args = vec!["--method", "rr", "--urscript", s, "--csv", c];
+    args.extend(limits);
+    let (v, _) = json(&args, 0);
+    let steps = v["steps"].as_u64().expect("steps") as usize;
+    let program = std::fs::read_to_string(&script).expect("the program");
+    assert!(program.starts_with("# ur5 move-place by rr"), "{program}");
+    assert_eq!(program.matches("servoj(").count(), steps);
+    let table = std::fs::read_to_string(&csv).expect("the table");
+    assert_eq!(table.lines().count(), steps + 2);
+}

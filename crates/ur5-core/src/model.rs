@@ -174,6 +174,16 @@ impl UrModel {
         }
     }
 
+    /// The period (s) of the arm's controller, at which a `servoj` stream is commanded: 0.008 s
+    /// (125 Hz) on the CB3 arms (UR3, UR5, UR10), 0.002 s (500 Hz) on the e-Series and later
+    /// (Universal Robots' URScript manuals of the two generations).
+    pub const fn controller_period(self) -> f64 {
+        match self {
+            Self::Ur3 | Self::Ur5 | Self::Ur10 => 0.008,
+            _ => 0.002,
+        }
+    }
+
     /// The joint position limits, base to tip.
     pub const fn limits(self) -> [JointLimit; 6] {
         let wrist_3 = match self {

@@ -17,7 +17,7 @@ const EISDIR: i32 = 21;
 /// A file-system error of writing `path`: the OSError of its errno with `filename` set
 /// (FileNotFoundError for a missing directory, PermissionError for an unwritable one, …), as
 /// Python's own `open(path, "w")` raises it.
-fn os_error(path: &Path, e: &io::Error) -> PyErr {
+pub(crate) fn os_error(path: &Path, e: &io::Error) -> PyErr {
     let text = e.to_string();
     let filename = path.to_string_lossy().into_owned();
     // The errno, or the `(os error N)` that std writes after the message of an OS error, kept
@@ -73,6 +73,15 @@ pub(crate) fn log_error(path: &Path, e: &LogError) -> PyErr {
         (LogError::Path(_), _) => no_file(path, e.to_string()),
         (_, Some(io)) => os_error(path, io),
         _ => error(format!("path: {}: {e}", path.display())),
+    }
+}
+
+/// An export that could not be written to `path`: OSError for the file system, Ur5Error for a
+/// refused run or options (the reason).
+pub(crate) fn export_error(path: &Path, e: &ur5_files::ExportError) -> PyErr {
+    match e {
+        ur5_files::ExportError::Io(io) => os_error(path, io),
+        ur5_files::ExportError::Refused(reason) => error(reason.clone()),
     }
 }
 

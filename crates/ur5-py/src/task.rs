@@ -280,6 +280,19 @@ pub(crate) struct PyMovePlaceResult {
 }
 
 impl PyMovePlaceResult {
+    /// The run for a UR controller.
+    fn replay(&self) -> ur5_files::Replay<'_> {
+        ur5_files::Replay {
+            robot: &self.robot,
+            task: "move-place",
+            method: self.task.method,
+            settings: &self.task.settings,
+            start: self.home,
+            steps: &self.steps,
+            converged: self.summary.converged,
+        }
+    }
+
     fn column<'py>(
         &self,
         py: Python<'py>,
@@ -486,6 +499,43 @@ impl PyMovePlaceResult {
             )
         })
         .map_err(|e| crate::files::plot_error(&path, &e))
+    }
+
+    /// Writes a URScript program to `path` (str or os.PathLike) that replays the run on a UR
+    /// controller, as `ur5 move-place --urscript` does: a movej to the run's start at 0.2 rad/s,
+    /// a servoj stream at the controller's period (0.008 s on CB3 arms, 0.002 s on the
+    /// e-Series and later, resampled by a cubic B-spline where the run's tick differs) with
+    /// `lookahead_time` (s, 0.03 to 0.2) and `gain` (100 to 2000), then stopj; a header
+    /// comment states the task, method, robot, tool and limits. Try it in URSim first, then on
+    /// the arm with the speed slider low.
+    ///
+    /// Raises Ur5Error, writing nothing, for a run that did not converge, one without
+    /// acceleration and jerk limits (`max_joint_acceleration=`, `max_joint_jerk=`) or whose
+    /// stream would break them, and options out of range; OSError as `write_mcap`. Written whole
+    /// or not at all.
+    #[pyo3(signature = (path, *, lookahead_time = 0.1, gain = 300.0))]
+    fn to_urscript(
+        &self,
+        path: FsPath,
+        #[pyo3(from_py_with = crate::real::real)] lookahead_time: f64,
+        #[pyo3(from_py_with = crate::real::real)] gain: f64,
+    ) -> PyResult<()> {
+        let path = path.0;
+        let options = ur5_files::ServoOptions {
+            lookahead_time,
+            gain,
+        };
+        ur5_files::write_urscript(&path, &self.replay(), &options)
+            .map_err(|e| crate::files::export_error(&path, &e))
+    }
+
+    /// Writes the commanded joints to `path` (str or os.PathLike) as CSV, as
+    /// `ur5 move-place --csv` does: a header t, q1…q6, qd1…qd6, qdd1…qdd6 (s, rad, rad/s,
+    /// rad/s²), the start at rest, then one row per tick. Written whole or not at all; raises
+    /// OSError as `write_mcap`.
+    fn to_csv(&self, path: FsPath) -> PyResult<()> {
+        let path = path.0;
+        ur5_files::write_csv(&path, &self.replay()).map_err(|e| crate::files::os_error(&path, &e))
     }
 
     fn __len__(&self) -> usize {

@@ -598,6 +598,18 @@ class MovePlaceResult:
     def min_manipulability(self) -> Optional[float]:
         """Smallest manipulability measure over the run, or None without steps."""
     def __len__(self) -> int: ...
+    def to_urscript(
+        self,
+        path: Union[str, os.PathLike[str]],
+        *,
+        lookahead_time: float = 0.1,
+        gain: float = 300.0,
+    ) -> None:
+        """Writes a URScript program replaying the run on a UR controller (movej to the start,
+        a servoj stream at the controller's period, stopj). Raises Ur5Error for a run that did
+        not converge or has no acceleration and jerk limits, OSError for file faults."""
+    def to_csv(self, path: Union[str, os.PathLike[str]]) -> None:
+        """Writes t, q1..q6, qd1..qd6, qdd1..qdd6 per tick as CSV, from the start at rest."""
     def write_mcap(self, path: Union[str, os.PathLike[str]]) -> None:
         """Writes the MCAP log of `ur5 move-place --out` to path, whole or not at all.
 
@@ -810,6 +822,18 @@ class TraceResult:
         max_rot_error (metres and radians).
         """
     def __len__(self) -> int: ...
+    def to_urscript(
+        self,
+        path: Union[str, os.PathLike[str]],
+        *,
+        lookahead_time: float = 0.1,
+        gain: float = 300.0,
+    ) -> None:
+        """Writes a URScript program replaying the run on a UR controller (movej to the start,
+        a servoj stream at the controller's period, stopj). Raises Ur5Error for a run that did
+        not converge or has no acceleration and jerk limits, OSError for file faults."""
+    def to_csv(self, path: Union[str, os.PathLike[str]]) -> None:
+        """Writes t, q1..q6, qd1..qd6, qdd1..qdd6 per tick as CSV, from the start at rest."""
     def write_mcap(self, path: Union[str, os.PathLike[str]]) -> None:
         """Writes the MCAP log of `ur5 trace --out` to path, whole or not at all.
 
