@@ -17,7 +17,7 @@ const EISDIR: i32 = 21;
 /// A file-system error of writing `path`: the OSError of its errno with `filename` set
 /// (FileNotFoundError for a missing directory, PermissionError for an unwritable one, …), as
 /// Python's own `open(path, "w")` raises it.
-pub(crate) fn os_error(path: &Path, e: &io::Error) -> PyErr {
+fn os_error(path: &Path, e: &io::Error) -> PyErr {
     let text = e.to_string();
     let filename = path.to_string_lossy().into_owned();
     // The errno, or the `(os error N)` that std writes after the message of an OS error, kept
@@ -83,6 +83,25 @@ pub(crate) fn export_error(path: &Path, e: &ur5_files::ExportError) -> PyErr {
         ur5_files::ExportError::Io(io) => os_error(path, io),
         ur5_files::ExportError::Refused(reason) => error(reason.clone()),
     }
+}
+
+/// `result.to_urscript`: the program of `replay` written to `path`, as [`export_error`].
+pub(crate) fn to_urscript(
+    path: &Path,
+    replay: &ur5_files::Replay,
+    lookahead_time: f64,
+    gain: f64,
+) -> PyResult<()> {
+    let options = ur5_files::ServoOptions {
+        lookahead_time,
+        gain,
+    };
+    ur5_files::write_urscript(path, replay, &options).map_err(|e| export_error(path, &e))
+}
+
+/// `result.to_csv`: the CSV of `replay` written to `path`; OSError.
+pub(crate) fn to_csv(path: &Path, replay: &ur5_files::Replay) -> PyResult<()> {
+    ur5_files::write_csv(path, replay).map_err(|e| os_error(path, &e))
 }
 
 /// A figure that could not be written to `path`, as [`log_error`].

@@ -607,13 +607,7 @@ impl PyTraceResult {
         #[pyo3(from_py_with = crate::real::real)] lookahead_time: f64,
         #[pyo3(from_py_with = crate::real::real)] gain: f64,
     ) -> PyResult<()> {
-        let path = path.0;
-        let options = ur5_files::ServoOptions {
-            lookahead_time,
-            gain,
-        };
-        ur5_files::write_urscript(&path, &self.replay(), &options)
-            .map_err(|e| crate::files::export_error(&path, &e))
+        crate::files::to_urscript(&path.0, &self.replay(), lookahead_time, gain)
     }
 
     /// Writes the commanded joints to `path` (str or os.PathLike) as CSV, as
@@ -621,8 +615,7 @@ impl PyTraceResult {
     /// rad/s²), the start at rest, then one row per tick. Written whole or not at all; raises
     /// OSError as `write_mcap`.
     fn to_csv(&self, path: FsPath) -> PyResult<()> {
-        let path = path.0;
-        ur5_files::write_csv(&path, &self.replay()).map_err(|e| crate::files::os_error(&path, &e))
+        crate::files::to_csv(&path.0, &self.replay())
     }
 
     fn __len__(&self) -> usize {
