@@ -57,7 +57,9 @@ pub use jacobian::FactoredJacobian;
 pub use metrics::{Manipulability, ManipulabilityTracker, d_r3, d_so3};
 pub use model::UrModel;
 pub use robot::{JointLimit, Robot};
-pub use safety::{ArmPoint, REAL_ARM_ACCELERATION, REAL_ARM_JERK, SafetyLimits, Violation};
+pub use safety::{
+    ArmPoint, LIMIT_MARGIN, REAL_ARM_ACCELERATION, REAL_ARM_JERK, SafetyLimits, Violation,
+};
 pub use se3::Twist;
 pub use ur::UrGeometry;
 

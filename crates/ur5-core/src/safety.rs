@@ -36,6 +36,12 @@ pub const REAL_ARM_ACCELERATION: f64 = 5.0;
 /// (UR publishes no jerk limit).
 pub const REAL_ARM_JERK: f64 = 50.0;
 
+/// How far inside the speed, acceleration and jerk limits the shaped commands and the
+/// time-optimal joint moves aim: a relative 1e-6, so that the finite differences a user computes
+/// from the rounded joints keep the limits (to a relative 1e-9) even at a 2 ms tick, where
+/// rounding the joints to 1e-16 rad moves a third difference by about 1e-6 rad/s³.
+pub const LIMIT_MARGIN: f64 = 1e-6;
+
 impl Default for SafetyLimits {
     fn default() -> Self {
         Self {

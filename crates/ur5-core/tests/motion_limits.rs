@@ -68,8 +68,9 @@ proptest! {
     #![proptest_config(common::config(100))]
 
     /// Any joint move within any limits: from rest, every difference within the limits, at q₁,
-    /// and T the longest of the quintic's three bounds (10/√3 and 60 its peaks of s″ and s‴),
-    /// rounded up to a tick.
+    /// and T time-optimal: no shorter than a rest-to-rest move can be (D/V, 2√(D/A) for
+    /// bang-bang acceleration, ∛(32·D/J) for bang-bang jerk) and no longer than the quintic
+    /// within the same limits (10/√3 and 60 its peaks of s″ and s‴), to a tick.
     #[test]
     fn joint_moves_keep_the_limits(
         q0 in common::joints(),
@@ -89,12 +90,17 @@ proptest! {
         let peak = peaks(&q0, &steps, dt);
         prop_assert!(within(peak, &s), "{:?}", peak);
         let d = (q1 - q0).amax();
-        let shortest = f64::max(
+        let quintic = f64::max(
             QUINTIC_PEAK_VELOCITY * d / s.safety.max_joint_speed,
             f64::max((QUINTIC_PEAK_ACCELERATION * d / accel).sqrt(), (QUINTIC_PEAK_JERK * d / jerk).cbrt()),
         );
+        let fastest = f64::max(
+            d / s.safety.max_joint_speed,
+            f64::max(2.0 * (d / accel).sqrt(), (32.0 * d / jerk).cbrt()),
+        );
         let duration = mv.duration();
-        prop_assert!(duration >= shortest * (1.0 - 1e-9) && duration < shortest.max(dt) + dt + 1e-12);
+        prop_assert!(duration >= fastest * (1.0 - 1e-9), "{} < {}", duration, fastest);
+        prop_assert!(duration < quintic.max(dt) + dt + 1e-12, "{} > {}", duration, quintic);
     }
 }
 

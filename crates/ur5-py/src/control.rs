@@ -605,10 +605,11 @@ controller!(
 
 controller!(
     /// A point-to-point move in joint space from q0 to q1, an iterator of Step:
-    /// q(t) = q0 + s(t/T)·(q1 − q0) with the quintic s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ (at rest at both
-    /// ends), T the shortest whole number of ticks keeping every joint within the speed,
-    /// acceleration and jerk limits; the last step is exactly q1. Each sample is checked (finite, joint limits, floor) but not
-    /// against singularities; the errors of a step are to fk(q1).
+    /// q(t) = q0 + s(t)·(q1 − q0), at rest at both ends: the quintic s = 10τ³ − 15τ⁴ + 6τ⁵ over
+    /// the shortest whole number of ticks within the speed limit, or with acceleration and jerk
+    /// limits Ruckig's time-optimal jerk-limited profile; the last step is exactly q1. Each
+    /// sample is checked (finite, joint limits, floor) but not against singularities; the
+    /// errors of a step are to fk(q1).
     ///
     /// `robot`; `q0` and `q1` (6,), q1 within the joint limits. Keyword options (None keeps the
     /// default): `dt` (s, 0.008), `max_steps` (20000), `max_joint_speed` (rad/s, 1),

@@ -1,9 +1,11 @@
-//! A joint-space move: the straight line from q₀ to q₁ in joint space, time-scaled by the quintic
-//! s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ so that it starts and ends at rest.
+//! A joint-space move: the straight line from q₀ to q₁ in joint space, time-scaled so that it
+//! starts and ends at rest: by the quintic s(τ) = 10τ³ − 15τ⁴ + 6τ⁵, or with acceleration and
+//! jerk limits by Ruckig's time-optimal profile ([`super::profile`]).
 
 use std::iter::FusedIterator;
 
-use super::commanded::{CommandedRun, whole_ticks};
+use super::commanded::CommandedRun;
+use super::profile::TimeLaw;
 use super::{Controller, Finish, Reference, Settings, Step};
 use crate::metrics::pose_distance;
 use crate::{Error, Joints, Pose, Result, Robot, SafetyLimits, check_joints};
@@ -50,19 +52,21 @@ pub fn ramp_duration(limits: &SafetyLimits) -> f64 {
     )
 }
 
-/// A point-to-point move in joint space: q(t) = q₀ + s(t/T)·(q₁ − q₀) with the quintic
-/// s(τ) = 10τ³ − 15τ⁴ + 6τ⁵, sampled every dt, the last sample exactly at q₁.
+/// A point-to-point move in joint space: q(t) = q₀ + s(t)·(q₁ − q₀), sampled every dt, the last
+/// sample exactly at q₁, s running from 0 to 1 at rest at both ends.
 ///
-/// The joint velocity is q̇ = (q₁ − q₀)·s′(t/T)/T, whose peak is 15/8 · |Δqᵢ|/T on joint i, its
-/// acceleration's (10/√3)·|Δqᵢ|/T² and its jerk's 60·|Δqᵢ|/T³, so the duration is the shortest
-/// whole number of ticks within the speed, acceleration and jerk limits of
-/// [`crate::SafetyLimits`] ([`quintic_duration`], to rounding, a relative 1e-12):
+/// Without acceleration and jerk limits, s is the quintic s(t/T) = 10τ³ − 15τ⁴ + 6τ⁵: the joint
+/// velocity q̇ = (q₁ − q₀)·s′(t/T)/T peaks at 15/8 · |Δqᵢ|/T on joint i, so the duration is the
+/// shortest whole number of ticks within the speed limit v_max (to rounding, a relative
+/// 1e-12): T = n·dt, n = ⌈max(15/8 · maxᵢ|Δqᵢ| / v_max, dt) / dt⌉.
 ///
-/// T = n·dt, n = ⌈max(quintic_duration(maxᵢ|Δqᵢ|), dt) / dt⌉.
+/// With an acceleration or a jerk limit, s is Ruckig's time-optimal jerk-limited profile from
+/// rest to rest within V/D, A/D and J/D for D = maxᵢ|Δqᵢ| (so that every joint keeps V, A and
+/// J, all on the straight line), held at 1 from its end to the next whole tick. (Should Ruckig
+/// find none, the quintic of [`quintic_duration`], within all three limits.)
 ///
 /// The finite differences of the samples, (Δq/dt, Δ²q/dt², Δ³q/dt³), are weighted means of
-/// the continuous derivatives over the ticks they span, so they stay within the same limits;
-/// the move starts and ends at rest.
+/// the continuous derivatives over the ticks they span, so they stay within the same limits.
 ///
 /// Each sample passes [`crate::SafetyLimits::check_configuration`] (finite, joint limits, floor)
 /// before it is yielded; the move does **not** stop near singularities (a joint-space move
@@ -90,6 +94,7 @@ pub struct JointMove {
     q0: Joints,
     q1: Joints,
     goal: Pose,
+    law: TimeLaw,
     run: CommandedRun,
 }
 
@@ -108,15 +113,14 @@ impl JointMove {
                 requirement: "within the joint limits",
             });
         }
-        let dt = settings.dt;
-        let shortest = quintic_duration((q1 - q0).amax(), &settings.safety);
-        let ticks = whole_ticks(shortest.max(dt) / dt);
+        let (law, ticks) = TimeLaw::for_move((q1 - q0).amax(), &settings.safety, settings.dt);
         let goal = robot.fk(q1);
         let errors = pose_distance(&robot.fk(q0), &goal);
         Ok(Self {
             q0: *q0,
             q1: *q1,
             goal,
+            law,
             run: CommandedRun::new(robot, settings, ticks, q0, errors),
         })
     }
@@ -158,6 +162,7 @@ impl JointMove {
             robot: self.run.robot.clone(),
             q0: self.q0,
             q1: self.q1,
+            law: self.law.clone(),
             duration: self.duration(),
         }
     }
@@ -168,13 +173,13 @@ impl JointMove {
         if k >= n {
             self.q1
         } else {
-            self.q0 + (self.q1 - self.q0) * quintic(k as f64 / n as f64)
+            self.q0 + (self.q1 - self.q0) * self.law.at_tick(k, n)
         }
     }
 }
 
-/// The tool path of a [`JointMove`]: g(t) = fk(q₀ + s(t/T)·(q₁ − q₀)) with the quintic s,
-/// g(t) = fk(q₁) from T on. A Jacobian controller following it moves the arm as the joint
+/// The tool path of a [`JointMove`]: g(t) = fk(q₀ + s(t)·(q₁ − q₀)) with the move's time law s,
+/// g(t) = fk(q₁) from its end T on. A Jacobian controller following it moves the arm as the joint
 /// move would (the same branch, the same clearance of singularities and of the floor) while
 /// closing its own errors.
 #[derive(Debug, Clone)]
@@ -182,18 +187,14 @@ pub struct JointPath {
     robot: Robot,
     q0: Joints,
     q1: Joints,
+    law: TimeLaw,
     duration: f64,
 }
 
 impl Reference for JointPath {
     fn pose(&self, t: f64) -> Pose {
-        let tau = if self.duration > 0.0 {
-            (t / self.duration).clamp(0.0, 1.0)
-        } else {
-            1.0
-        };
         self.robot
-            .fk(&(self.q0 + (self.q1 - self.q0) * quintic(tau)))
+            .fk(&(self.q0 + (self.q1 - self.q0) * self.law.progress(t)))
     }
 
     fn end_time(&self) -> f64 {

@@ -19,6 +19,7 @@ mod cartesian_line;
 mod commanded;
 mod damped_least_squares;
 mod joint_move;
+mod profile;
 mod reference;
 mod resolved_rate;
 mod shaper;

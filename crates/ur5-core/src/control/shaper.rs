@@ -1,5 +1,6 @@
 //! Commanded joint velocities within the speed, acceleration and jerk limits, tick by tick.
 
+use crate::safety::LIMIT_MARGIN;
 use crate::{Joints, SafetyLimits};
 
 /// The velocity and acceleration last commanded to each joint, and the shaping of the next
@@ -91,12 +92,16 @@ impl JointShaper {
 
     /// The velocity to command for the raw velocity `raw` within all three limits.
     fn limited(&self, raw: &Joints, limits: &SafetyLimits, h: f64) -> Joints {
-        let (speed, jerk) = (limits.max_joint_speed, limits.max_joint_jerk);
+        // Aimed just inside the limits, for the rounding of the joints (LIMIT_MARGIN).
+        let inside = 1.0 - LIMIT_MARGIN;
+        let speed = limits.max_joint_speed * inside;
+        let acceleration = limits.max_joint_acceleration * inside;
+        let jerk = limits.max_joint_jerk * inside;
         Joints::from_fn(|i, _| {
             let target = raw[i].clamp(-speed, speed);
             let (v, a) = (self.velocity[i], self.acceleration[i]);
-            let lo = f64::max(a - jerk * h, -limits.max_joint_acceleration);
-            let hi = f64::min(a + jerk * h, limits.max_joint_acceleration);
+            let lo = f64::max(a - jerk * h, -acceleration);
+            let hi = f64::min(a + jerk * h, acceleration);
             // The raw command itself where it is a motion within the limits (its own
             // acceleration within a tick's jerk of the one it needs) that can still stop within
             // ±V; else the landing on it.
@@ -254,7 +259,9 @@ mod tests {
     fn a_held_command_is_reached_exactly() {
         let mut shaper = JointShaper::at_rest();
         let raw = Joints::new(0.9, -0.3, 0.0, 2.0, -5.0, 1e-6);
-        let target = raw.map(|r| r.clamp(-1.0, 1.0));
+        // The speed limit is aimed at just inside (LIMIT_MARGIN).
+        let speed = 1.0 - LIMIT_MARGIN;
+        let target = raw.map(|r| r.clamp(-speed, speed));
         let mut previous = Joints::zeros();
         for _ in 0..200 {
             let v = shaper.shape(&(raw * H), &LIMITS, H) / H;

@@ -117,10 +117,12 @@ pub(crate) fn start_segment(
     Ok(match motion {
         Motion::Configuration(target) => {
             let q1 = nearest_turn(target, q, &robot);
-            let joint_move = JointMove::new(robot.clone(), q, &q1, s)?;
             match method {
-                Method::Ik => Box::new(joint_move),
-                _ => moving(robot, method, s, q, joint_move.tool_path())?,
+                Method::Ik => Box::new(JointMove::new(robot, q, &q1, s)?),
+                _ => {
+                    let path = JointMove::new(robot.clone(), q, &q1, with_headroom(s))?;
+                    moving(robot, method, s, q, path.tool_path())?
+                }
             }
         }
         Motion::Direct(target, goal) => match method {
@@ -159,6 +161,24 @@ pub(crate) fn start_segment(
             }
         }
     })
+}
+
+/// The share of the speed, acceleration and jerk limits a joint path that a Jacobian method
+/// follows is timed within, when it has acceleration or jerk limits: the rest is left to the
+/// method's feedback on top of it.
+pub const FEEDBACK_HEADROOM: f64 = 0.8;
+
+/// `s` with its limits scaled by [`FEEDBACK_HEADROOM`] if it has acceleration or jerk limits;
+/// `s` itself if not.
+fn with_headroom(mut s: Settings) -> Settings {
+    let l = &s.safety;
+    if l.max_joint_acceleration == f64::INFINITY && l.max_joint_jerk == f64::INFINITY {
+        return s;
+    }
+    s.safety.max_joint_speed *= FEEDBACK_HEADROOM;
+    s.safety.max_joint_acceleration *= FEEDBACK_HEADROOM;
+    s.safety.max_joint_jerk *= FEEDBACK_HEADROOM;
+    s
 }
 
 /// Probes of [`followable_speed`] before it settles for the speed it has.
