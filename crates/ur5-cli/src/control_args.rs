@@ -25,7 +25,7 @@ pub struct SettingsArgs {
     /// Rotation tolerance of convergence, the error angle (degrees).
     #[arg(long, value_name = "DEG", allow_hyphen_values = true)]
     pub rot_tol: Option<String>,
-    /// Largest joint speed (rad/s); faster steps are scaled down.
+    /// Largest joint speed commanded (rad/s).
     #[arg(long, value_name = "RAD_PER_S", allow_hyphen_values = true)]
     pub max_speed: Option<String>,
     #[command(flatten)]
@@ -49,9 +49,20 @@ pub struct LimitsArgs {
 /// The acceleration and jerk limits for people: `max joint acceleration 5 rad/s², jerk 50
 /// rad/s³`, or `no acceleration or jerk limit`.
 pub fn limits_text(s: &ur5_core::SafetyLimits) -> String {
+    let limit = |x: f64, unit: &str| {
+        if x.is_finite() {
+            format!("{x} {unit}")
+        } else {
+            "none".to_owned()
+        }
+    };
     let (a, j) = (s.max_joint_acceleration, s.max_joint_jerk);
     if a.is_finite() || j.is_finite() {
-        format!("max joint acceleration {a} rad/s², jerk {j} rad/s³")
+        format!(
+            "max joint acceleration {}, jerk {}",
+            limit(a, "rad/s²"),
+            limit(j, "rad/s³")
+        )
     } else {
         "no acceleration or jerk limit".to_owned()
     }

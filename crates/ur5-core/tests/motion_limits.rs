@@ -24,31 +24,36 @@ fn limited() -> Settings {
     s
 }
 
-/// The largest |v|, |a| and |j| of the joints `q₀, steps…` (from rest before q₀), and that
-/// each step's `qd` and `qdd` are those differences.
+/// The largest |v|, |a| and |j| of the joints `q₀, steps…` from rest before q₀ to rest after
+/// the last step (its joints held for three ticks), and that each step's `qd` and `qdd` are
+/// those differences.
 fn peaks(q0: &Joints, steps: &[Step], dt: f64) -> [f64; 3] {
     let (mut q, mut v, mut a) = (*q0, Joints::zeros(), Joints::zeros());
     let mut peak = [0.0_f64; 3];
-    for step in steps {
-        let v1 = (step.q - q) / dt;
+    let last = steps.last().map_or(*q0, |s| s.q);
+    let held = std::iter::repeat_n((last, None), 3);
+    for (joints, step) in steps.iter().map(|s| (s.q, Some(s))).chain(held) {
+        let v1 = (joints - q) / dt;
         let a1 = (v1 - v) / dt;
         let j1 = (a1 - a) / dt;
-        assert!(
-            (v1 - step.qd).amax() <= 1e-9 * (1.0 + v1.amax()),
-            "qd at {}",
-            step.t
-        );
-        assert!(
-            (a1 - step.qdd).amax() <= 1e-6 * (1.0 + a1.amax()),
-            "qdd at {}",
-            step.t
-        );
+        if let Some(step) = step {
+            assert!(
+                (v1 - step.qd).amax() <= 1e-9 * (1.0 + v1.amax()),
+                "qd at {}",
+                step.t
+            );
+            assert!(
+                (a1 - step.qdd).amax() <= 1e-6 * (1.0 + a1.amax()),
+                "qdd at {}",
+                step.t
+            );
+        }
         peak = [
             peak[0].max(v1.amax()),
             peak[1].max(a1.amax()),
             peak[2].max(j1.amax()),
         ];
-        (q, v, a) = (step.q, v1, a1);
+        (q, v, a) = (joints, v1, a1);
     }
     peak
 }
@@ -89,6 +94,7 @@ proptest! {
         prop_assert_eq!(steps.last().expect("a step").q, q1);
         let peak = peaks(&q0, &steps, dt);
         prop_assert!(within(peak, &s), "{:?}", peak);
+        prop_assert!(within(peaks(&q0, &steps, dt), &s), "{:?}", peaks(&q0, &steps, dt));
         let d = (q1 - q0).amax();
         let quintic = f64::max(
             QUINTIC_PEAK_VELOCITY * d / s.safety.max_joint_speed,
@@ -101,6 +107,40 @@ proptest! {
         let duration = mv.duration();
         prop_assert!(duration >= fastest * (1.0 - 1e-9), "{} < {}", duration, fastest);
         prop_assert!(duration < quintic.max(dt) + dt + 1e-12, "{} > {}", duration, quintic);
+    }
+}
+
+/// A jerk limit alone (no acceleration limit) and tiny limits still give a move within them.
+#[test]
+fn jerk_alone_and_tiny_limits() {
+    let q0 = Joints::from(Q0);
+    let q1 = Joints::new(1.2, -0.4, 0.3, -2.0, -1.0, 1.1);
+    for (accel, jerk, dt) in [
+        (f64::INFINITY, 50.0, 0.008),
+        (0.05, 0.1, 0.002),
+        (5.0, 0.2, 0.002),
+    ] {
+        let mut s = limited();
+        s.safety.max_joint_acceleration = accel;
+        s.safety.max_joint_jerk = jerk;
+        s.dt = dt;
+        s.max_steps = 10_000_000;
+        let mut mv = JointMove::new(Robot::ur5(), &q0, &q1, s).expect("valid move");
+        let steps: Vec<Step> = mv.by_ref().collect();
+        let finish = mv.finish().expect("finished");
+        assert_eq!(finish.outcome, Outcome::Converged, "{accel} {jerk}");
+        assert_eq!(steps.last().expect("a step").q, q1);
+        let peak = peaks(&q0, &steps, dt);
+        // Rounding of the joints on top, as the run's own check allows.
+        let rounding = 16.0 * f64::EPSILON * 4.0;
+        assert!(
+            peak[1] <= accel * (1.0 + 1e-9) + rounding / dt.powi(2),
+            "{peak:?}"
+        );
+        assert!(
+            peak[2] <= jerk * (1.0 + 1e-9) + rounding / dt.powi(3),
+            "{peak:?}"
+        );
     }
 }
 
@@ -286,4 +326,51 @@ fn default_tasks_keep_the_limits() {
             report.max_deviation
         );
     }
+}
+
+/// The sweep's pairs (the first 40, `UR5_LIMIT_PAIRS` for more) by ik, rr and dls with the
+/// real-arm limits: every feasible task converges, and its commanded joints keep the limits
+/// from rest to rest.
+#[test]
+fn sweep_pairs_keep_the_limits() {
+    use ur5_core::control::Method;
+    use ur5_core::sweep::{Sweep, pair};
+    use ur5_core::task::MovePlace;
+    let robot = Robot::ur5();
+    let pairs: usize = std::env::var("UR5_LIMIT_PAIRS")
+        .ok()
+        .and_then(|n| n.parse().ok())
+        .unwrap_or(40);
+    let sweep = Sweep {
+        max_joint_acceleration: REAL_ARM_ACCELERATION,
+        max_joint_jerk: REAL_ARM_JERK,
+        ..Sweep::default()
+    };
+    let mut tasks = 0;
+    for index in 0..pairs {
+        let p = pair(sweep.seed, index, 1.0);
+        for method in [Method::Ik, Method::ResolvedRate, Method::DampedLeastSquares] {
+            let task = MovePlace {
+                start: p.start,
+                target: p.target,
+                settings: sweep.settings(method),
+                home: sweep.home,
+                free_motion: sweep.free_motion,
+                ..MovePlace::new(method)
+            };
+            let Ok(plan) = task.plan(&robot) else {
+                continue;
+            };
+            let mut run = task.run(&robot).expect("plans");
+            let steps: Vec<Step> = run.by_ref().map(|s| s.step).collect();
+            assert!(run.summary().converged, "pair {index} by {method}");
+            let peak = peaks(&plan.home, &steps, task.settings.dt);
+            assert!(
+                within(peak, &task.settings),
+                "pair {index} by {method}: {peak:?}"
+            );
+            tasks += 1;
+        }
+    }
+    assert!(tasks >= pairs * 3 * 9 / 10, "{tasks} tasks");
 }

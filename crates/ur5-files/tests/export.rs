@@ -263,7 +263,7 @@ fn unsafe_exports_are_refused() {
     ] {
         refused(urscript(&replay, &options), words);
     }
-    // A limit the stream breaks: the run's own limits halved.
+    // A limit the stream breaks: the run's jerk limit a quarter of what it ran with.
     let mut settings = run.task.settings;
     settings.safety.max_joint_jerk = REAL_ARM_JERK / 4.0;
     let replay = Replay {

@@ -145,13 +145,21 @@ fn commanded_step(
     let qd = (q - previous) / s.dt;
     let qdd = (qd - previous_qd) / s.dt;
     let jerk = (qdd - previous_qdd) / s.dt;
+    // The rounding of the joints (16 ε |q| a sample) divided by dt² or dt³, on top of a
+    // relative 1e-9, so that a motion at its limit is not stopped for rounding.
+    let rounding = 16.0 * f64::EPSILON * (1.0 + q.amax());
     let limits = [
-        ("acceleration", &qdd, s.safety.max_joint_acceleration),
-        ("jerk", &jerk, s.safety.max_joint_jerk),
+        (
+            "acceleration",
+            &qdd,
+            s.safety.max_joint_acceleration,
+            s.dt.powi(2),
+        ),
+        ("jerk", &jerk, s.safety.max_joint_jerk, s.dt.powi(3)),
     ];
-    for (quantity, values, limit) in limits {
+    for (quantity, values, limit, dt_power) in limits {
         let joint = values.iamax();
-        if values[joint].abs() > limit * (1.0 + 1e-9) {
+        if values[joint].abs() > limit * (1.0 + 1e-9) + rounding / dt_power {
             return Err(AbortReason::MotionLimit {
                 joint: joint + 1,
                 quantity,

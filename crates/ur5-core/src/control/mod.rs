@@ -35,7 +35,7 @@ pub use joint_move::{
 };
 pub use reference::{Polyline, Reference, StraightLine};
 pub use resolved_rate::{ResolvedRate, ResolvedRateRule};
-pub use shaper::JointShaper;
+pub(crate) use shaper::JointShaper;
 pub use stepper::{JacobianController, Rule};
 pub use transpose_jacobian::{StepSize, TransposeJacobian, TransposeJacobianRule};
 

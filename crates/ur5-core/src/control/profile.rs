@@ -31,7 +31,8 @@ impl TimeLaw {
     /// `dt`, with its number of ticks n ≥ 1: the quintic stretched to whole ticks when neither
     /// an acceleration nor a jerk limit is set; else Ruckig's time-optimal rest-to-rest profile
     /// of s within V/D, A/D and J/D (D = `distance`, so that every joint keeps V, A and J),
-    /// sampled at the ticks, or the quintic of [`quintic_duration`] if Ruckig finds none.
+    /// sampled at the ticks, or the quintic of [`quintic_duration`] if Ruckig finds none (or
+    /// one with a sample that is not finite).
     pub(crate) fn for_move(distance: f64, limits: &SafetyLimits, dt: f64) -> (Self, usize) {
         let quintic_law = || {
             let ticks = super::whole_ticks(quintic_duration(distance, limits).max(dt) / dt);
@@ -43,22 +44,24 @@ impl TimeLaw {
         if unlimited || distance == 0.0 {
             return quintic_law();
         }
-        match time_optimal(distance, limits) {
-            Some(trajectory) => {
-                let ticks = super::whole_ticks(trajectory.get_duration().max(dt) / dt);
-                let samples: Arc<[f64]> = (0..=ticks)
-                    .map(|k| {
-                        if k == ticks {
-                            1.0
-                        } else {
-                            trajectory.at_time(k as f64 * dt).0[0].clamp(0.0, 1.0)
-                        }
-                    })
-                    .collect();
-                (Self::Profile { dt, samples }, ticks)
-            }
-            None => quintic_law(),
+        let Some(trajectory) = time_optimal(distance, limits) else {
+            return quintic_law();
+        };
+        let ticks = super::whole_ticks(trajectory.get_duration().max(dt) / dt);
+        let samples: Arc<[f64]> = (0..=ticks)
+            .map(|k| {
+                if k == ticks {
+                    1.0
+                } else {
+                    // Ruckig's samples may pass 0 or 1 by rounding.
+                    trajectory.at_time(k as f64 * dt).0[0].clamp(0.0, 1.0)
+                }
+            })
+            .collect();
+        if !samples.iter().all(|s| s.is_finite()) {
+            return quintic_law();
         }
+        (Self::Profile { dt, samples }, ticks)
     }
 
     /// The progress at tick k of n: quintic(k/n), or the profile's sample.
@@ -81,11 +84,13 @@ impl TimeLaw {
                 }
             }
             Self::Profile { dt, samples } => {
+                // Not NaN (max drops it); compared before the cast, so that a huge or infinite
+                // t is past the end.
                 let x = (t / dt).max(0.0);
-                let k = x.floor() as usize;
-                if k + 1 >= samples.len() {
+                if x >= (samples.len() - 1) as f64 {
                     return 1.0;
                 }
+                let k = x.floor() as usize;
                 let f = x - k as f64;
                 samples[k] + (samples[k + 1] - samples[k]) * f
             }
@@ -107,4 +112,32 @@ fn time_optimal(distance: f64, limits: &SafetyLimits) -> Option<Trajectory> {
     let result = Ruckig::new_direct_and_offline(1).calculate(&mut input, &mut trajectory);
     let finished = matches!(result, ruckig::Result::Working | ruckig::Result::Finished);
     (finished && trajectory.get_duration().is_finite()).then_some(trajectory)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A profile's progress rises from 0 to 1 and stays there at any time after, however late.
+    #[test]
+    fn progress_is_defined_at_any_time() {
+        let limits = SafetyLimits {
+            max_joint_acceleration: 5.0,
+            max_joint_jerk: 50.0,
+            ..SafetyLimits::default()
+        };
+        let (law, ticks) = TimeLaw::for_move(0.7, &limits, 0.008);
+        assert!(matches!(law, TimeLaw::Profile { .. }));
+        let mut last = 0.0;
+        for k in 0..=ticks {
+            let s = law.progress(k as f64 * 0.008);
+            assert!((0.0..=1.0).contains(&s) && s >= last, "{k}: {s}");
+            last = s;
+        }
+        assert_eq!(law.progress(-1.0), 0.0);
+        for t in [ticks as f64 * 0.008, 1e300, f64::INFINITY] {
+            assert_eq!(law.progress(t), 1.0, "{t}");
+        }
+        assert_eq!(law.progress(f64::NAN), 0.0);
+    }
 }

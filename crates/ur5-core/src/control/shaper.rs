@@ -4,7 +4,8 @@ use crate::safety::LIMIT_MARGIN;
 use crate::{Joints, SafetyLimits};
 
 /// The velocity and acceleration last commanded to each joint, and the shaping of the next
-/// command.
+/// command. One shaper serves one run: its limits and tick must be the same on every call, and
+/// valid ([`crate::control::Settings::validate`]), for what follows to hold.
 ///
 /// A controller's raw command (the joint velocity its rule asks for) goes through it; it
 /// commands, joint by joint, the velocity nearest the raw one that a
@@ -31,7 +32,7 @@ use crate::{Joints, SafetyLimits};
 /// between that braking choice and E⁻¹(r) (E is monotonic), where E is within ±V. Every commanded velocity is therefore within ±V, every change of it within A·h, every
 /// change of the acceleration within J·h, to rounding.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct JointShaper {
+pub(crate) struct JointShaper {
     velocity: Joints,
     acceleration: Joints,
     /// The last raw velocity, clamped to ±V.
@@ -40,24 +41,24 @@ pub struct JointShaper {
 
 impl JointShaper {
     /// A shaper for an arm at rest.
-    pub fn at_rest() -> Self {
+    pub(crate) fn at_rest() -> Self {
         Self::default()
     }
 
     /// The last commanded joint velocity (rad/s).
-    pub fn velocity(&self) -> &Joints {
+    pub(crate) fn velocity(&self) -> &Joints {
         &self.velocity
     }
 
     /// The last commanded joint acceleration (rad/s²).
-    pub fn acceleration(&self) -> &Joints {
+    pub(crate) fn acceleration(&self) -> &Joints {
         &self.acceleration
     }
 
     /// Whether the arm can stop where it is: every velocity and acceleration zero, to a relative
     /// 1e-12 of the limits; always with neither an acceleration nor a jerk limit (it stops in
     /// no time).
-    pub fn is_at_rest(&self, limits: &SafetyLimits) -> bool {
+    pub(crate) fn is_at_rest(&self, limits: &SafetyLimits) -> bool {
         is_unlimited(limits)
             || (self.velocity.amax() <= 1e-12 * limits.max_joint_speed
                 && self.acceleration.amax() <= 1e-12 * limits.max_joint_acceleration)
@@ -68,10 +69,10 @@ impl JointShaper {
     /// commanded ones. A non-finite raw value commands braking on that joint. With neither an
     /// acceleration nor a jerk limit (both infinite), a raw step faster than V is scaled down
     /// as a whole instead, its direction kept: raw · min(1, V·h / maxᵢ|rawᵢ|).
-    pub fn shape(&mut self, raw: &Joints, limits: &SafetyLimits, h: f64) -> Joints {
+    pub(crate) fn shape(&mut self, raw: &Joints, limits: &SafetyLimits, h: f64) -> Joints {
         let raw = raw.map(|r| if r.is_finite() { r } else { 0.0 });
         let speed = limits.max_joint_speed;
-        let raw_velocity = (raw / h).map(|r| r.clamp(-speed, speed));
+        let raw_velocity = (raw / h).map(|r| r.max(-speed).min(speed));
         let step = if is_unlimited(limits) {
             let largest = raw.amax();
             let allowed = limits.max_joint_speed * h;
@@ -98,7 +99,8 @@ impl JointShaper {
         let acceleration = limits.max_joint_acceleration * inside;
         let jerk = limits.max_joint_jerk * inside;
         Joints::from_fn(|i, _| {
-            let target = raw[i].clamp(-speed, speed);
+            // max/min, not clamp: never a panic, whatever the state.
+            let target = raw[i].max(-speed).min(speed);
             let (v, a) = (self.velocity[i], self.acceleration[i]);
             let lo = f64::max(a - jerk * h, -acceleration);
             let hi = f64::min(a + jerk * h, acceleration);
@@ -113,7 +115,7 @@ impl JointShaper {
             {
                 direct
             } else {
-                braking_inverse(target - v, jerk, h).clamp(lo, hi)
+                braking_inverse(target - v, jerk, h).max(lo).min(hi)
             };
             v + next * h
         })

@@ -76,10 +76,12 @@ impl State {
 ///
 /// The rule is applied as soon as a state is known, while its Jacobian is at hand: each tick
 /// executes the command computed at the end of the previous one and computes the next. The
-/// command Δq is shaped into the joint speed, acceleration and jerk limits ([`JointShaper`],
-/// the raw velocity Δq/dt) before the safety checks see it; the run starts at rest and, once
-/// within its tolerances, brakes to rest before it ends [`Outcome::Converged`] (within its
-/// tolerances and at rest).
+/// command Δq is shaped into the joint speed, acceleration and jerk limits before the safety
+/// checks see it, joint by joint: the raw velocity Δq/dt itself where it is a motion within the
+/// limits, else the fastest approach to it that lands on it without overshoot, always keeping a
+/// way to stop within the speed limit (without acceleration and jerk limits, a step faster than
+/// the speed limit is scaled down as a whole). The run starts at rest and, once within its
+/// tolerances, brakes to rest before it ends [`Outcome::Converged`].
 pub struct JacobianController<R: Rule> {
     robot: Robot,
     reference: Box<dyn Reference>,
