@@ -328,7 +328,7 @@ fn default_tasks_keep_the_limits() {
     }
 }
 
-/// The sweep's pairs (the first 40, `UR5_LIMIT_PAIRS` for more) by ik, rr and dls with the
+/// The sweep's first 200 pairs (`UR5_LIMIT_PAIRS` for another count) by ik, rr and dls with the
 /// real-arm limits: every feasible task converges, and its commanded joints keep the limits
 /// from rest to rest.
 #[test]
@@ -340,7 +340,7 @@ fn sweep_pairs_keep_the_limits() {
     let pairs: usize = std::env::var("UR5_LIMIT_PAIRS")
         .ok()
         .and_then(|n| n.parse().ok())
-        .unwrap_or(40);
+        .unwrap_or(200);
     let sweep = Sweep {
         max_joint_acceleration: REAL_ARM_ACCELERATION,
         max_joint_jerk: REAL_ARM_JERK,
