@@ -21,9 +21,10 @@ example cost milliseconds.
 
 Environment variables:
 
-- UR5_RANDOM_EXAMPLES (default 800: about 40 s of CPU for the file, on one core): examples per
-  test; the tests of sweep, of write_mcap and plot, and of the calls without arguments take a
-  fifth of it (SWEEP_EXAMPLES, FILE_EXAMPLES, FEW_EXAMPLES below).
+- UR5_RANDOM_EXAMPLES (default 800: about 50 s of CPU for the file, on one core): examples per
+  test; the tests of sweep, of the result files (write_mcap, plot, to_csv, to_urscript) and of
+  the calls without arguments take a fifth of it (SWEEP_EXAMPLES, FILE_EXAMPLES, FEW_EXAMPLES
+  below).
   UR5_RANDOM_EXAMPLES=100000 for a long run.
 - UR5_RANDOM_SEED (default: none): without it the examples are derandomized (the same on every
   run, as CI needs); with it they are drawn from that seed, for a long run exploring afresh.
@@ -1215,6 +1216,8 @@ SETTING_RANGES = {
     "position_tolerance": st.floats(1e-6, 0.1),
     "rotation_tolerance": st.floats(1e-6, 0.5),
     "max_joint_speed": st.floats(0.01, 10.0),
+    "max_joint_acceleration": st.floats(0.5, 100.0),
+    "max_joint_jerk": st.floats(5.0, 1000.0),
     "singularity_threshold": st.floats(0.0, 0.1),
     "floor_margin": st.floats(-1.0, 0.1),
     "approach_height": st.floats(0.0, 0.3),
@@ -1253,10 +1256,19 @@ JACOBIAN_OPTIONS = [
     "rotation_tolerance",
     "max_steps",
     "max_joint_speed",
+    "max_joint_acceleration",
+    "max_joint_jerk",
     "singularity_threshold",
     "floor_margin",
 ]
-MOTION_OPTIONS = ["dt", "max_steps", "max_joint_speed", "floor_margin"]
+MOTION_OPTIONS = [
+    "dt",
+    "max_steps",
+    "max_joint_speed",
+    "max_joint_acceleration",
+    "max_joint_jerk",
+    "floor_margin",
+]
 PRESETS = ["precise", "course"]
 CONTROLLERS = {
     "ResolvedRate": settings_options(JACOBIAN_OPTIONS, {"preset": PRESETS}),
@@ -1308,6 +1320,7 @@ def check_step(step):
     assert isinstance(step.t, float)
     check_array(step.q, (6,))
     check_array(step.qd, (6,))
+    check_array(step.qdd, (6,))
     check_array(step.pose, (4, 4))
     check_array(step.xi, (6,))
     for value in (step.d_so3, step.d_r3, step.sigma_min, step.inverse_condition, step.det):
@@ -1556,6 +1569,8 @@ SWEEP_VALID = {
     "preset": omitted_or(st.sampled_from(PRESETS)),
     "home": omitted_or(st.sampled_from(["average", "upright", "best"])),
     "free_motion": omitted_or(st.sampled_from(["joint-path", "direct"])),
+    "max_joint_acceleration": omitted_or(SETTING_RANGES["max_joint_acceleration"]),
+    "max_joint_jerk": omitted_or(SETTING_RANGES["max_joint_jerk"]),
 }
 SWEEP_ODD = {
     # No valid n above 2: a sweep runs n tasks by each method.
@@ -1580,6 +1595,8 @@ SWEEP_ODD = {
     "preset": st.one_of(st.sampled_from(PRESETS), odd_words),
     "home": st.one_of(st.sampled_from(["average", "upright", "best"]), odd_words),
     "free_motion": st.one_of(st.sampled_from(["joint-path", "direct"]), odd_words),
+    "max_joint_acceleration": odd_floats,
+    "max_joint_jerk": odd_floats,
 }
 
 
@@ -1599,7 +1616,7 @@ def test_sweep(kwargs, args):
 
 
 # ----------------------------------------------------------------------------------------------
-# Files of the results: write_mcap and plot
+# Files of the results: write_mcap, plot, to_csv and to_urscript
 
 
 @pytest.fixture(scope="module")
@@ -1609,6 +1626,9 @@ def results():
         "move_place stopped": ur5.move_place(method="rr", max_steps=10, free_motion="direct"),
         "trace stopped": ur5.trace(method="ik", max_steps=10),
         "move_place": ur5.move_place(method="ik"),
+        "move_place limited": ur5.move_place(
+            method="ik", max_joint_acceleration=5.0, max_joint_jerk=50.0
+        ),
     }
 
 
@@ -1620,8 +1640,10 @@ def _empty(directory):
             os.remove(entry.path)
 
 
-@pytest.mark.parametrize("method", ["write_mcap", "plot"])
-@pytest.mark.parametrize("which", ["move_place stopped", "trace stopped", "move_place"])
+@pytest.mark.parametrize("method", ["write_mcap", "plot", "to_csv", "to_urscript"])
+@pytest.mark.parametrize(
+    "which", ["move_place stopped", "trace stopped", "move_place", "move_place limited"]
+)
 @FILE_SETTINGS
 @given(kind=path_kinds, name=names, odd=st.integers(0, 3), other=anything)
 @seeded
@@ -1629,5 +1651,23 @@ def test_result_files(results, scratch, method, which, kind, name, odd, other):
     path = other if odd == 3 else path_in(scratch / "out", kind, name)
     try:
         assert call(getattr(results[which], method), path) in (None, REFUSED)
+    finally:
+        _empty(scratch / "out")
+
+
+URSCRIPT_VALID = {
+    "lookahead_time": omitted_or(st.floats(0.03, 0.2)),
+    "gain": omitted_or(st.floats(100.0, 2000.0)),
+}
+URSCRIPT_ODD = {"lookahead_time": odd_floats, "gain": odd_floats}
+
+
+@FILE_SETTINGS
+@given(kwargs=one_odd(URSCRIPT_VALID, URSCRIPT_ODD))
+@seeded
+def test_urscript_options(results, scratch, kwargs):
+    path = scratch / "out" / "run.script"
+    try:
+        assert call(results["move_place limited"].to_urscript, path, **kwargs) in (None, REFUSED)
     finally:
         _empty(scratch / "out")
