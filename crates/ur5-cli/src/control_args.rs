@@ -57,7 +57,7 @@ pub fn limits_text(s: &ur5_core::SafetyLimits) -> String {
         }
     };
     let (a, j) = (s.max_joint_acceleration, s.max_joint_jerk);
-    if a.is_finite() || j.is_finite() {
+    if s.limits_acceleration_or_jerk() {
         format!(
             "max joint acceleration {}, jerk {}",
             limit(a, "rad/s²"),
@@ -90,14 +90,15 @@ impl SettingsArgs {
                 .map(|t| parse::positive(t, flag))
                 .transpose()
         };
+        let (acceleration, jerk) = self.limits.limits()?;
         let overrides = Overrides {
             gain: positive(&self.gain, "--gain")?,
             dt: positive(&self.dt, "--dt")?,
             position_tolerance: positive(&self.pos_tol, "--pos-tol")?,
             rotation_tolerance: positive(&self.rot_tol, "--rot-tol")?.map(f64::to_radians),
             max_joint_speed: positive(&self.max_speed, "--max-speed")?,
-            max_joint_acceleration: Some(self.limits.limits()?.0),
-            max_joint_jerk: Some(self.limits.limits()?.1),
+            max_joint_acceleration: Some(acceleration),
+            max_joint_jerk: Some(jerk),
             ..Overrides::default()
         };
         Ok(overrides.apply(Settings::preset(self.preset, method))?)

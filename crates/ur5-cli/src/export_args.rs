@@ -6,7 +6,7 @@ use clap::Args;
 use ur5_core::control::Settings;
 use ur5_files::{Replay, ServoOptions, write_csv, write_urscript};
 
-use crate::move_place::checked_path;
+use crate::move_place::{checked_path, distinct_outputs};
 use crate::{Failure, parse};
 
 /// The export options.
@@ -55,7 +55,7 @@ impl ExportArgs {
     pub fn validate(
         &self,
         settings: &Settings,
-        others: &[(&str, &Path)],
+        others: &[(&str, &str, &Path)],
     ) -> Result<Exports, Failure> {
         let options = ServoOptions {
             lookahead_time: parse::finite(&self.lookahead, "--lookahead")?,
@@ -80,33 +80,21 @@ impl ExportArgs {
             .clone()
             .map(|p| checked_path(p, "--csv"))
             .transpose()?;
-        let l = &settings.safety;
-        if urscript.is_some()
-            && !(l.max_joint_acceleration.is_finite() && l.max_joint_jerk.is_finite())
-        {
+        if urscript.is_some() && !settings.safety.limits_acceleration_and_jerk() {
             return Err(Failure::Input(
                 "--urscript needs --max-accel and --max-jerk (5 and 50 for a real arm): a UR \
                  controller stops on commands beyond what the arm can follow"
                     .into(),
             ));
         }
-        let mut outputs: Vec<(&str, &Path)> = others.to_vec();
-        for (flag, path) in [("--urscript", &urscript), ("--csv", &csv)] {
-            if let Some(path) = path {
-                for (other_flag, other) in &outputs {
-                    let same = ur5_files::same_file(path, other)
-                        .map_err(|e| Failure::Input(format!("{flag} {}: {e}", path.display())))?;
-                    if same {
-                        return Err(Failure::Input(format!(
-                            "{flag} {}: the same file as {other_flag} {}; give it another name",
-                            path.display(),
-                            other.display()
-                        )));
-                    }
-                }
-                outputs.push((flag, path));
-            }
-        }
+        let mut outputs: Vec<(&str, &str, &Path)> = others.to_vec();
+        outputs.extend(
+            urscript
+                .as_deref()
+                .map(|p| ("--urscript", "the program", p)),
+        );
+        outputs.extend(csv.as_deref().map(|p| ("--csv", "the table", p)));
+        distinct_outputs(&outputs)?;
         Ok(Exports {
             urscript,
             csv,

@@ -313,16 +313,27 @@ pub(crate) fn output_paths(
         return Ok((out, None));
     };
     let plot = checked_path(plot.clone(), "--plot")?;
-    let same = ur5_files::same_file(&out, &plot)
-        .map_err(|e| Failure::Input(format!("--plot {}: {e}", plot.display())))?;
-    if same {
-        return Err(Failure::Input(format!(
-            "--plot {}: the same file as --out {}; give the figure another name",
-            plot.display(),
-            out.display()
-        )));
-    }
+    distinct_outputs(&[("--out", "the log", &out), ("--plot", "the figure", &plot)])?;
     Ok((out, Some(plot)))
+}
+
+/// Refuses two of the output files (flag, what it is, path) that are one file under two names
+/// (links followed), which would leave only the last one written, naming the later one.
+pub(crate) fn distinct_outputs(outputs: &[(&str, &str, &Path)]) -> Result<(), Failure> {
+    for (k, (flag, what, path)) in outputs.iter().enumerate() {
+        for (earlier_flag, _, earlier) in &outputs[..k] {
+            let same = ur5_files::same_file(path, earlier)
+                .map_err(|e| Failure::Input(format!("{flag} {}: {e}", path.display())))?;
+            if same {
+                return Err(Failure::Input(format!(
+                    "{flag} {}: the same file as {earlier_flag} {}; give {what} another name",
+                    path.display(),
+                    earlier.display()
+                )));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Writes the log to `path`, then the plot if asked, before anything is printed: if either
@@ -352,8 +363,8 @@ pub fn run(args: &MovePlaceArgs, out: &mut impl Write) -> Result<Outcome, Failur
         args.out.clone().unwrap_or_else(|| log_name.into()),
         args.plot.as_ref(),
     )?;
-    let mut written = vec![("--out", path.as_path())];
-    written.extend(plot_path.as_deref().map(|p| ("--plot", p)));
+    let mut written = vec![("--out", "the log", path.as_path())];
+    written.extend(plot_path.as_deref().map(|p| ("--plot", "the figure", p)));
     let exports = args.export.validate(&request.task.settings, &written)?;
     let clock = Instant::now();
     // Planning refuses unreachable and unsafe goals before any motion.

@@ -108,6 +108,7 @@ impl SweepArgs {
         if let Some(path) = &self.csv {
             crate::move_place::checked_path(path.clone(), "--csv")?;
         }
+        let (max_joint_acceleration, max_joint_jerk) = self.limits.limits()?;
         Ok(Sweep {
             n,
             seed,
@@ -115,8 +116,8 @@ impl SweepArgs {
             preset: self.preset,
             home: self.home,
             free_motion: self.free_motion,
-            max_joint_acceleration: self.limits.limits()?.0,
-            max_joint_jerk: self.limits.limits()?.1,
+            max_joint_acceleration,
+            max_joint_jerk,
         })
     }
 }

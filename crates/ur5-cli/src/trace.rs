@@ -187,8 +187,8 @@ pub fn run(args: &TraceArgs, out: &mut impl Write) -> Result<Outcome, Failure> {
         args.out.clone().unwrap_or_else(|| log_name.into()),
         args.plot.as_ref(),
     )?;
-    let mut written = vec![("--out", path.as_path())];
-    written.extend(plot_path.as_deref().map(|p| ("--plot", p)));
+    let mut written = vec![("--out", "the log", path.as_path())];
+    written.extend(plot_path.as_deref().map(|p| ("--plot", "the figure", p)));
     let exports = args.export.validate(&trace.settings, &written)?;
     let clock = Instant::now();
     // Planning checks the whole outline before any motion.

@@ -212,6 +212,16 @@ impl Robot {
 }
 
 impl SafetyLimits {
+    /// Whether an acceleration or a jerk limit is set (either finite).
+    pub fn limits_acceleration_or_jerk(&self) -> bool {
+        self.max_joint_acceleration.is_finite() || self.max_joint_jerk.is_finite()
+    }
+
+    /// Whether both an acceleration and a jerk limit are set (both finite).
+    pub fn limits_acceleration_and_jerk(&self) -> bool {
+        self.max_joint_acceleration.is_finite() && self.max_joint_jerk.is_finite()
+    }
+
     /// Checks a proposed configuration: finite, within the joint limits, every point from the
     /// elbow outwards at least [`floor_margin`](Self::floor_margin) above z = 0, and the
     /// smallest manipulability measure at least the threshold. Returns the measures on success.

@@ -183,7 +183,7 @@ impl Replay<'_> {
             ));
         }
         let l = &self.settings.safety;
-        if !(l.max_joint_acceleration.is_finite() && l.max_joint_jerk.is_finite()) {
+        if !l.limits_acceleration_and_jerk() {
             return Err(ExportError::Refused(
                 "the run states no acceleration and jerk limits (--max-accel, --max-jerk; 5 \
                  rad/s^2 and 50 rad/s^3 for a real arm): a UR controller stops on commands \

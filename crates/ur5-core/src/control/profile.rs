@@ -39,9 +39,7 @@ impl TimeLaw {
             let duration = ticks as f64 * dt;
             (Self::Quintic { duration }, ticks)
         };
-        let unlimited = limits.max_joint_acceleration == f64::INFINITY
-            && limits.max_joint_jerk == f64::INFINITY;
-        if unlimited || distance == 0.0 {
+        if !limits.limits_acceleration_or_jerk() || distance == 0.0 {
             return quintic_law();
         }
         let Some(trajectory) = time_optimal(distance, limits) else {

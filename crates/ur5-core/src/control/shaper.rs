@@ -59,7 +59,7 @@ impl JointShaper {
     /// 1e-12 of the limits; always with neither an acceleration nor a jerk limit (it stops in
     /// no time).
     pub(crate) fn is_at_rest(&self, limits: &SafetyLimits) -> bool {
-        is_unlimited(limits)
+        !limits.limits_acceleration_or_jerk()
             || (self.velocity.amax() <= 1e-12 * limits.max_joint_speed
                 && self.acceleration.amax() <= 1e-12 * limits.max_joint_acceleration)
     }
@@ -73,7 +73,7 @@ impl JointShaper {
         let raw = raw.map(|r| if r.is_finite() { r } else { 0.0 });
         let speed = limits.max_joint_speed;
         let raw_velocity = (raw / h).map(|r| r.max(-speed).min(speed));
-        let step = if is_unlimited(limits) {
+        let step = if !limits.limits_acceleration_or_jerk() {
             let largest = raw.amax();
             let allowed = limits.max_joint_speed * h;
             if largest > allowed {
@@ -134,11 +134,6 @@ fn braked_change(a: f64, jerk: f64, h: f64) -> f64 {
     };
     let g = h * (n * x - step * n * (n + 1.0) / 2.0);
     a * h + g * a.signum()
-}
-
-/// Whether `limits` bound neither the acceleration nor the jerk.
-fn is_unlimited(limits: &SafetyLimits) -> bool {
-    limits.max_joint_acceleration == f64::INFINITY && limits.max_joint_jerk == f64::INFINITY
 }
 
 /// The acceleration a′ whose braking ends the velocity `change` away, E(a′) − v = `change`:

@@ -171,8 +171,7 @@ pub const FEEDBACK_HEADROOM: f64 = 0.8;
 /// `s` with its limits scaled by [`FEEDBACK_HEADROOM`] if it has acceleration or jerk limits;
 /// `s` itself if not.
 fn with_headroom(mut s: Settings) -> Settings {
-    let l = &s.safety;
-    if l.max_joint_acceleration == f64::INFINITY && l.max_joint_jerk == f64::INFINITY {
+    if !s.safety.limits_acceleration_or_jerk() {
         return s;
     }
     s.safety.max_joint_speed *= FEEDBACK_HEADROOM;
