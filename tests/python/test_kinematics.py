@@ -568,7 +568,7 @@ BAD_INPUTS = {
     "frames batch inf": (lambda: _robot.frames(_bad_row(2, 0, 5, np.inf)), "q[0]: joint 6"),
     "space nan": (lambda: _robot.space_jacobian(np.full(6, np.nan)), "q: joint 1"),
     "frames shape": (lambda: _robot.frames(np.zeros(7)), "q"),
-    "manipulability batch": (lambda: _robot.manipulability(np.zeros((2, 6))), "q"),
+    "manipulability shape": (lambda: _robot.manipulability(np.zeros((2, 5))), "q"),
     "manipulability nan": (lambda: _robot.manipulability([np.nan] * 6), "q: joint 1"),
     "ik 3x3": (lambda: _robot.ik(np.eye(3)), "pose"),
     "ik nan": (lambda: _robot.ik(_pose_with((1, 3), np.nan)), "pose"),

@@ -1030,15 +1030,21 @@ KINEMATICS = {
 }
 
 
+# The threads keyword of the batched calls: omitted, None, a count (valid or not) or anything.
+threads_like = st.one_of(
+    st.just({}),
+    st.sampled_from([None, 1, 2, 3]).map(lambda t: {"threads": t}),
+    st.one_of(ints, scalars, anything).map(lambda t: {"threads": t}),
+)
+q_batch_like = st.one_of(q_like, laid_out(float_arrays(st.integers(0, 4).map(lambda n: (n, 6)))))
+
+
 @pytest.mark.parametrize("method", KINEMATICS)
 @SETTINGS
-@given(
-    robot=robots,
-    q=st.one_of(q_like, laid_out(float_arrays(st.integers(0, 4).map(lambda n: (n, 6))))),
-)
+@given(robot=robots, q=q_batch_like, threads=threads_like)
 @seeded
-def test_robot_kinematics(method, robot, q):
-    out = call(getattr(robot, method), q)
+def test_robot_kinematics(method, robot, q, threads):
+    out = call(getattr(robot, method), q, **threads)
     if out is not REFUSED:
         check_array(out)
         lead = batch_of(q, (6,))
@@ -1047,13 +1053,69 @@ def test_robot_kinematics(method, robot, q):
 
 
 @SETTINGS
-@given(robot=robots, q=q_like, extra=st.lists(anything, max_size=1))
+@given(robot=robots, q=q_batch_like, threads=threads_like, extra=st.lists(anything, max_size=1))
 @seeded
-def test_robot_manipulability(robot, q, extra):
-    out = call(robot.manipulability, q, *extra)
+def test_robot_manipulability(robot, q, threads, extra):
+    out = call(robot.manipulability, q, *extra, **threads)
     if out is not REFUSED:
         assert set(out) == {"sigma_min", "inverse_condition", "det"}
-        assert all(isinstance(v, float) for v in out.values())
+        values = list(out.values())
+        if isinstance(values[0], float):
+            assert all(isinstance(v, float) for v in values)
+        else:
+            for v in values:
+                check_array(v)
+                assert v.shape == values[0].shape and v.ndim == 1
+
+
+@SETTINGS
+@given(
+    robot=robots,
+    q=q_batch_like,
+    threads=threads_like,
+    limits=st.fixed_dictionaries(
+        {},
+        optional={"floor_margin": st.one_of(floats, scalars), "singularity_threshold": st.one_of(floats, scalars)},
+    ),
+)
+@seeded
+def test_robot_check(robot, q, threads, limits):
+    out = call(robot.check, q, **threads, **limits)
+    if out is REFUSED:
+        return
+    assert len(out["floor_points"]) == 6
+    if isinstance(out["ok"], bool):
+        assert out["ok"] == (out["violation"] is None)
+    else:
+        assert out["ok"].dtype == bool and len(out["violation"]) == len(out["ok"])
+        for name in ("floor_heights", "joint_limit_margins", "det"):
+            check_array(out[name])
+
+
+@SETTINGS
+@given(robot=robots, poses=pose_batch_like, threads=threads_like)
+@seeded
+def test_robot_ik_array(robot, poses, threads):
+    out = call(robot.ik_array, poses, **threads)
+    if out is REFUSED:
+        return
+    n = out["valid"].shape[0]
+    assert out["q"].shape == (n, 8, 6) and out["valid"].dtype == bool
+    assert all(out[k].shape == (n, 8) for k in ("shoulder", "elbow", "wrist"))
+    assert not np.isnan(out["q"][out["valid"]]).any()
+
+
+SE3 = ["exp", "log", "adjoint", "inv", "hat", "vee"]
+
+
+@pytest.mark.parametrize("name", SE3)
+@SETTINGS
+@given(x=st.one_of(q_batch_like, pose_like, pose_batch_like, point_like, rotation_like, anything))
+@seeded
+def test_se3(name, x):
+    out = call(getattr(ur5.se3, name), x)
+    if out is not REFUSED:
+        check_array(out)
 
 
 q6_like = st.one_of(floats, scalars, any_arrays)
@@ -1571,6 +1633,7 @@ SWEEP_VALID = {
     "free_motion": omitted_or(st.sampled_from(["joint-path", "direct"])),
     "max_joint_acceleration": omitted_or(SETTING_RANGES["max_joint_acceleration"]),
     "max_joint_jerk": omitted_or(SETTING_RANGES["max_joint_jerk"]),
+    "threads": omitted_or(st.sampled_from([None, 1, 2])),
 }
 SWEEP_ODD = {
     # No valid n above 2: a sweep runs n tasks by each method.
@@ -1597,6 +1660,7 @@ SWEEP_ODD = {
     "free_motion": st.one_of(st.sampled_from(["joint-path", "direct"]), odd_words),
     "max_joint_acceleration": odd_floats,
     "max_joint_jerk": odd_floats,
+    "threads": st.one_of(ints, scalars, anything),
 }
 
 

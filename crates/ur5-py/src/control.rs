@@ -226,6 +226,16 @@ fn reason_parts<'py>(
             details.set_item("delta", delta)?;
             "branch_jump"
         }
+        AbortReason::MotionLimit {
+            joint,
+            quantity,
+            value,
+        } => {
+            details.set_item("joint", joint)?;
+            details.set_item("quantity", quantity)?;
+            details.set_item("value", value)?;
+            "motion_limit"
+        }
         AbortReason::Unreachable { t } => {
             details.set_item("t", t)?;
             "unreachable"
@@ -239,11 +249,12 @@ fn reason_parts<'py>(
 /// How a controller (or a segment of the task) ended.
 ///
 /// Attributes: `kind` ("converged", "aborted" or "step_budget"), `reason` (for "aborted" the
-/// short name of the cause: "singular", "floor", "joint_limit", "branch_jump", "unreachable",
-/// "non_finite", or "other" for a cause this binding does not name yet; None otherwise),
-/// `details` (the numbers of the cause as a dict: singular {"measure", "value"}, floor
-/// {"point", "z"}, joint_limit {"joint" (1-based), "value"}, branch_jump {"joint", "delta"},
-/// unreachable {"t"}; {} otherwise), `message` (one readable line), `steps` (steps yielded),
+/// short name of the cause: "singular", "floor", "joint_limit", "branch_jump",
+/// "motion_limit", "unreachable", "non_finite", or "other" for a cause this binding does not
+/// name yet; None otherwise), `details` (the numbers of the cause as a dict: singular
+/// {"measure", "value"}, floor {"point", "z"}, joint_limit {"joint" (1-based), "value"},
+/// branch_jump {"joint", "delta"}, motion_limit {"joint", "quantity" ("acceleration" or
+/// "jerk"), "value"}, unreachable {"t"}; {} otherwise), `message` (one readable line), `steps` (steps yielded),
 /// `d_so3` and `d_r3` (errors to the goal at the last configuration) and `converged`
 /// (kind == "converged").
 #[pyclass(frozen, name = "Outcome", module = "ur5")]

@@ -6,12 +6,15 @@
 //! `ValueError`) whose message starts with the argument's name; batched calls name the row
 //! (`q[3]: …`) and run without the GIL.
 
+mod checks;
 mod control;
 mod files;
 mod real;
+mod rigid;
 mod sweep;
 mod task;
 mod text;
+mod threads;
 mod trace;
 
 use std::borrow::Cow;
@@ -32,6 +35,7 @@ use ur5_core::nalgebra::{Matrix3, Matrix4, Vector3};
 use ur5_core::urdf::MAX_URDF_BYTES;
 
 use crate::text::{FsPath, Text};
+use crate::threads::Threads;
 use ur5_core::{
     Error, IkSolution, IkSolutions, Joints, Pose, Robot, UrModel, check_joints, frames, se3,
 };
@@ -348,13 +352,15 @@ struct PyRobot {
 /// Batches of at least this many rows are computed on all cores.
 const PARALLEL_BATCH: usize = 4096;
 
-/// Applies `f` to one configuration or to each row of a batch (without the GIL) and returns
-/// the results as an array of shape `item` or (N, *item); `f` writes the `SIZE` C-order entries
-/// of one result (a size known at compile time, so the copies are inlined).
+/// Applies `f` to one configuration or to each row of a batch (without the GIL, on the
+/// `threads` allowed) and returns the results as an array of shape `item` or (N, *item); `f`
+/// writes the `SIZE` C-order entries of one result (a size known at compile time, so the copies
+/// are inlined).
 fn map_joints<'py, const SIZE: usize>(
     py: Python<'py>,
     robot: &Robot,
     q: &Bound<'py, PyAny>,
+    threads: Threads,
     item: &[usize],
     f: fn(&Robot, &Joints, &mut [f64; SIZE]),
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
@@ -368,25 +374,72 @@ fn map_joints<'py, const SIZE: usize>(
             let n = qs.len() / 6;
             let out = py.detach(|| {
                 // Zeroed by the allocator (fresh pages need no clearing), then written in place,
-                // on all cores for large batches.
+                // in parallel for large batches.
                 let mut out = vec![[0.0; SIZE]; n];
                 let one = |(q, out): (&[f64], &mut [f64; SIZE])| {
                     f(robot, &Joints::from_column_slice(q), out)
                 };
-                if n >= PARALLEL_BATCH {
-                    qs.par_chunks_exact(6).zip(out.par_iter_mut()).for_each(one);
+                if threads.parallel(n, PARALLEL_BATCH) {
+                    threads.install(|| {
+                        qs.par_chunks_exact(6).zip(out.par_iter_mut()).for_each(one);
+                    })?;
                 } else {
                     qs.chunks_exact(6).zip(out.iter_mut()).for_each(one);
                 }
-                out.into_flattened()
-            });
+                PyResult::Ok(out.into_flattened())
+            })?;
             let shape = std::iter::once(n).chain(item.iter().copied()).collect();
             array(py, shape, out)
         }
     }
 }
 
+/// `f` of each row of the batch `qs` (6 N angles), without the GIL, in parallel for large
+/// batches on the `threads` allowed.
+fn map_rows<T: Send>(
+    py: Python<'_>,
+    qs: &[f64],
+    threads: Threads,
+    f: impl Fn(&Joints) -> T + Sync,
+) -> PyResult<Vec<T>> {
+    let one = |q: &[f64]| f(&Joints::from_column_slice(q));
+    py.detach(|| {
+        if threads.parallel(qs.len() / 6, PARALLEL_BATCH) {
+            threads.install(|| qs.par_chunks_exact(6).map(one).collect())
+        } else {
+            Ok(qs.chunks_exact(6).map(one).collect())
+        }
+    })
+}
+
+/// Entry `k` of each row.
+fn column<const N: usize>(rows: &[[f64; N]], k: usize) -> Vec<f64> {
+    rows.iter().map(|r| r[k]).collect()
+}
+
 impl PyRobot {
+    /// `ik` of each pose of the batch `poses` (N, 4, 4), without the GIL, in parallel for
+    /// large batches.
+    fn ik_many(
+        &self,
+        py: Python<'_>,
+        poses: &Bound<'_, PyAny>,
+        q6_preferred: f64,
+        threads: Threads,
+    ) -> PyResult<Vec<IkSolutions>> {
+        let goals = self::poses(poses, "poses")?;
+        let robot = &self.inner;
+        let solve = |g: &Pose| robot.ik(g, q6_preferred);
+        let solved: Result<Vec<IkSolutions>, Error> = py.detach(|| {
+            if threads.parallel(goals.len(), PARALLEL_BATCH / 8) {
+                threads.install(|| goals.par_iter().map(solve).collect())
+            } else {
+                Ok(goals.iter().map(solve).collect())
+            }
+        })?;
+        solved.map_err(core_error)
+    }
+
     fn ik_core(&self, pose_obj: &Bound<'_, PyAny>, q6_preferred: f64) -> PyResult<IkSolutions> {
         let g = pose(pose_obj, "pose")?;
         self.inner.ik(&g, q6_preferred).map_err(core_error)
@@ -611,12 +664,17 @@ impl PyRobot {
     ///
     /// q: joint angles (rad), shape (6,) -> (4, 4), or a batch (N, 6) -> (N, 4, 4) computed
     /// without the GIL.
+    /// threads: the threads a batch may use (None: every core; 1: the calling thread only; k: k
+    /// threads, the calling one among them).
+    #[pyo3(signature = (q, *, threads = None))]
     fn fk<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
+        threads: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        map_joints::<16>(py, &self.inner, q, &[4, 4], |r, q, out| {
+        let threads = Threads::from_arg(threads)?;
+        map_joints::<16>(py, &self.inner, q, threads, &[4, 4], |r, q, out| {
             write_pose(out, &r.fk(q))
         })
     }
@@ -626,12 +684,17 @@ impl PyRobot {
     /// V_b = J_b q̇ (the hat of V_b is g⁻¹ ġ).
     ///
     /// q: shape (6,) -> (6, 6), or a batch (N, 6) -> (N, 6, 6) computed without the GIL.
+    /// threads: the threads a batch may use (None: every core; 1: the calling thread only; k: k
+    /// threads, the calling one among them).
+    #[pyo3(signature = (q, *, threads = None))]
     fn body_jacobian<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
+        threads: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        map_joints::<36>(py, &self.inner, q, &[6, 6], |r, q, out| {
+        let threads = Threads::from_arg(threads)?;
+        map_joints::<36>(py, &self.inner, q, threads, &[6, 6], |r, q, out| {
             out.copy_from_slice(r.body_jacobian(q).transpose().as_slice());
         })
     }
@@ -641,12 +704,17 @@ impl PyRobot {
     /// spatial velocity is V_s = J_s q̇ (the hat of V_s is ġ g⁻¹).
     ///
     /// q: shape (6,) -> (6, 6), or a batch (N, 6) -> (N, 6, 6) computed without the GIL.
+    /// threads: the threads a batch may use (None: every core; 1: the calling thread only; k: k
+    /// threads, the calling one among them).
+    #[pyo3(signature = (q, *, threads = None))]
     fn space_jacobian<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
+        threads: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        map_joints::<36>(py, &self.inner, q, &[6, 6], |r, q, out| {
+        let threads = Threads::from_arg(threads)?;
+        map_joints::<36>(py, &self.inner, q, threads, &[6, 6], |r, q, out| {
             out.copy_from_slice(r.space_jacobian(q).transpose().as_slice());
         })
     }
@@ -655,32 +723,86 @@ impl PyRobot {
     /// frames 1…6, the last being `tool0`.
     ///
     /// q: shape (6,) -> (6, 4, 4), or a batch (N, 6) -> (N, 6, 4, 4) computed without the GIL.
+    /// threads: the threads a batch may use (None: every core; 1: the calling thread only; k: k
+    /// threads, the calling one among them).
+    #[pyo3(signature = (q, *, threads = None))]
     fn frames<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
+        threads: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        map_joints::<96>(py, &self.inner, q, &[6, 4, 4], |r, q, out| {
+        let threads = Threads::from_arg(threads)?;
+        map_joints::<96>(py, &self.inner, q, threads, &[6, 4, 4], |r, q, out| {
             for (g, out) in r.frames(q).iter().zip(out.as_chunks_mut::<16>().0) {
                 write_pose(out, g);
             }
         })
     }
 
-    /// The manipulability measures of the body Jacobian at q (shape (6,)), a dict with the
-    /// smallest singular value "sigma_min", the inverse condition number
-    /// "inverse_condition" = σ_min / σ_max and "det" = |det J_b|.
+    /// The manipulability measures of the body Jacobian, a dict with the smallest singular
+    /// value "sigma_min", the inverse condition number "inverse_condition" = σ_min / σ_max and
+    /// "det" = |det J_b|: floats for q of shape (6,), arrays (N,) for a batch (N, 6) (computed
+    /// without the GIL on the `threads` allowed, as `fk`).
+    #[pyo3(signature = (q, *, threads = None))]
     fn manipulability<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
+        threads: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let m = self.inner.manipulability(&joints(q, "q")?);
+        let threads = Threads::from_arg(threads)?;
+        let measures = |q: &Joints| {
+            let m = self.inner.manipulability(q);
+            [m.sigma_min, m.inverse_condition, m.det]
+        };
         let dict = PyDict::new(py);
-        dict.set_item("sigma_min", m.sigma_min)?;
-        dict.set_item("inverse_condition", m.inverse_condition)?;
-        dict.set_item("det", m.det)?;
+        let names = ["sigma_min", "inverse_condition", "det"];
+        match joints_batch(q, "q")? {
+            Batch::One(q) => {
+                for (name, value) in names.iter().zip(measures(&q)) {
+                    dict.set_item(name, value)?;
+                }
+            }
+            Batch::Many(qs) => {
+                let rows = map_rows(py, &qs, threads, measures)?;
+                for (k, name) in names.iter().enumerate() {
+                    dict.set_item(name, array(py, vec![rows.len()], column(&rows, k))?)?;
+                }
+            }
+        }
         Ok(dict)
+    }
+
+    /// The safety checks the controllers apply before they execute a configuration, and their
+    /// figures, as a dict: "floor_points" (the names of the six points checked against the
+    /// floor, from the elbow to the tool), "floor_heights" (their z in base, m),
+    /// "joint_limit_margins" (per joint, the distance to the nearer limit, rad, negative beyond
+    /// it), "sigma_min", "inverse_condition" and "det" (as `manipulability`), "ok" (whether
+    /// every check passes: within the joint limits, every point at least floor_margin above
+    /// z = 0, the smallest measure at least singularity_threshold) and "violation" (why not, in
+    /// the words of an abort, or None). For q (6,): arrays (6,), floats, a bool and a str or
+    /// None; for a batch (N, 6): arrays (N, 6), (N,), a bool array (N,) and a list of N.
+    ///
+    /// floor_margin (m, default 0.01) and singularity_threshold (default 0.003) are the
+    /// controllers' defaults unless given. Batches run without the GIL on the `threads`
+    /// allowed, as `fk`.
+    #[pyo3(signature = (q, *, floor_margin = None, singularity_threshold = None, threads = None))]
+    fn check<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        floor_margin: Option<real::Real>,
+        singularity_threshold: Option<real::Real>,
+        threads: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let threads = Threads::from_arg(threads)?;
+        let limits = checks::limits(floor_margin, singularity_threshold)?;
+        let one = |q: &Joints| checks::Checked::of(&self.inner, &limits, q);
+        match joints_batch(q, "q")? {
+            Batch::One(q) => one(&q).to_dict(py),
+            Batch::Many(qs) => checks::Checked::batch_dict(py, &map_rows(py, &qs, threads, one)?),
+        }
     }
 
     /// Every joint configuration q with fk(q) = pose (the 4×4 pose of `tool0` in the robot's
@@ -764,30 +886,38 @@ impl PyRobot {
             .map(|inner| PyIkSolution { inner }))
     }
 
-    /// `ik` of each pose of a batch of shape (N, 4, 4), computed without the GIL: a list of N
-    /// lists of IkSolution.
-    #[pyo3(signature = (poses, *, q6_preferred = 0.0))]
+    /// `ik` of each pose of a batch of shape (N, 4, 4), computed without the GIL on the
+    /// `threads` allowed (as `fk`): a list of N lists of IkSolution.
+    #[pyo3(signature = (poses, *, q6_preferred = 0.0, threads = None))]
     fn ik_batch(
         &self,
         py: Python<'_>,
         poses: &Bound<'_, PyAny>,
         #[pyo3(from_py_with = real::real)] q6_preferred: f64,
+        threads: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Vec<Vec<PyIkSolution>>> {
-        let goals = self::poses(poses, "poses")?;
-        let robot = &self.inner;
-        let solve = |g: &Pose| robot.ik(g, q6_preferred);
-        let solved: Result<Vec<IkSolutions>, Error> = py.detach(|| {
-            if goals.len() >= PARALLEL_BATCH / 8 {
-                goals.par_iter().map(solve).collect()
-            } else {
-                goals.iter().map(solve).collect()
-            }
-        });
+        let solved = self.ik_many(py, poses, q6_preferred, Threads::from_arg(threads)?)?;
         Ok(solved
-            .map_err(core_error)?
             .iter()
             .map(|s| s.iter().map(|&inner| PyIkSolution { inner }).collect())
             .collect())
+    }
+
+    /// `ik` of each pose of a batch (N, 4, 4) as arrays, computed as `ik_batch`: a dict with
+    /// "q" (N, 8, 6), the k-th solution of pose i in q[i, k] in the order of `ik` (NaN where
+    /// pose i has fewer than k + 1), "valid" (N, 8) (whether q[i, k] is a solution), and the
+    /// branch labels "shoulder" ("left"/"right"), "elbow" and "wrist" ("up"/"down"), string
+    /// arrays (N, 8), "" where no solution is.
+    #[pyo3(signature = (poses, *, q6_preferred = 0.0, threads = None))]
+    fn ik_array<'py>(
+        &self,
+        py: Python<'py>,
+        poses: &Bound<'py, PyAny>,
+        #[pyo3(from_py_with = real::real)] q6_preferred: f64,
+        threads: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let solved = self.ik_many(py, poses, q6_preferred, Threads::from_arg(threads)?)?;
+        checks::ik_arrays(py, &solved)
     }
 
     fn __repr__(&self) -> String {
@@ -969,6 +1099,12 @@ fn _ur5(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(gripper_pose, m)?)?;
     m.add_function(wrap_pyfunction!(from_ur_pose, m)?)?;
     m.add_function(wrap_pyfunction!(to_ur_pose, m)?)?;
+    m.add_function(wrap_pyfunction!(rigid::se3_exp, m)?)?;
+    m.add_function(wrap_pyfunction!(rigid::se3_log, m)?)?;
+    m.add_function(wrap_pyfunction!(rigid::se3_adjoint, m)?)?;
+    m.add_function(wrap_pyfunction!(rigid::se3_inv, m)?)?;
+    m.add_function(wrap_pyfunction!(rigid::se3_hat, m)?)?;
+    m.add_function(wrap_pyfunction!(rigid::se3_vee, m)?)?;
     m.add_function(wrap_pyfunction!(base_in_base_link, m)?)?;
     m.add_function(wrap_pyfunction!(to_base_link, m)?)?;
     m.add_function(wrap_pyfunction!(from_base_link, m)?)?;

@@ -17,6 +17,7 @@ use ur5_core::{Choice, Robot};
 use crate::control::{choice, setting_error};
 use crate::real::Real;
 use crate::text::Text;
+use crate::threads::Threads;
 use crate::{error, pose_array};
 
 // ---------------------------------------------------------------------------------------------
@@ -24,7 +25,7 @@ use crate::{error, pose_array};
 
 /// A whole number argument (not a bool) converted to `T`, or Ur5Error naming `what` and the
 /// range `range`.
-fn whole<T: for<'a, 'py> FromPyObject<'a, 'py>>(
+pub(crate) fn whole<T: for<'a, 'py> FromPyObject<'a, 'py>>(
     obj: &Bound<'_, PyAny>,
     what: &str,
     range: &str,
@@ -121,18 +122,19 @@ fn methods(obj: &Bound<'_, PyAny>) -> PyResult<Vec<Method>> {
 /// `free_motion` ("joint-path" or "direct", how "rr", "tj" and "dls" move between
 /// configurations; "joint-path"), `max_joint_acceleration` and `max_joint_jerk` (rad/s² and
 /// rad/s³ for every method; None: no limit), `robot` (a Robot with UR geometry, the UR5 by
-/// default; the radii and the separation scale with its reach over the UR5's). Bad input
-/// raises Ur5Error naming the argument.
+/// default; the radii and the separation scale with its reach over the UR5's), `threads` (the
+/// threads the pairs run on: None, every core; k, a pool of k; the calling thread only waits
+/// and watches for Ctrl-C). Bad input raises Ur5Error naming the argument.
 #[pyfunction]
 #[pyo3(
     signature = (
         *, n = None, seed = None, methods = None, preset = Text::from("precise"),
         home = Text::from("best"), free_motion = Text::from("joint-path"),
-        max_joint_acceleration = None, max_joint_jerk = None, robot = None
+        max_joint_acceleration = None, max_joint_jerk = None, robot = None, threads = None
     ),
     text_signature = "(*, n=1000, seed=1, methods=('ik', 'rr', 'tj', 'dls'), preset='precise', \
                       home='best', free_motion='joint-path', max_joint_acceleration=None, \
-                      max_joint_jerk=None, robot=None)"
+                      max_joint_jerk=None, robot=None, threads=None)"
 )]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn sweep(
@@ -146,7 +148,9 @@ pub(crate) fn sweep(
     max_joint_acceleration: Option<Real>,
     max_joint_jerk: Option<Real>,
     robot: Option<&Bound<'_, crate::PyRobot>>,
+    threads: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PySweepResult> {
+    let threads = Threads::from_arg(threads)?;
     let robot = robot.map_or_else(Robot::ur5, |r| r.get().inner.clone());
     let defaults = Sweep::default();
     // Checked as any controller's settings are, naming the keyword.
@@ -166,7 +170,7 @@ pub(crate) fn sweep(
         max_joint_acceleration: limits.max_joint_acceleration,
         max_joint_jerk: limits.max_joint_jerk,
     };
-    let result = run_interruptible(py, &sweep, &robot)?;
+    let result = run_interruptible(py, &sweep, &robot, threads)?;
     Ok(PySweepResult { inner: result })
 }
 
@@ -177,12 +181,17 @@ const SIGNAL_POLL: Duration = Duration::from_millis(50);
 /// thread, so it waits for the worker in slices of [`SIGNAL_POLL`] and looks for signals in between; on
 /// one (KeyboardInterrupt, or whatever a handler raises) it stops the sweep, waits for the pairs
 /// under way, and raises it.
-fn run_interruptible(py: Python<'_>, sweep: &Sweep, robot: &Robot) -> PyResult<SweepResult> {
+fn run_interruptible(
+    py: Python<'_>,
+    sweep: &Sweep,
+    robot: &Robot,
+    threads: Threads,
+) -> PyResult<SweepResult> {
     let stop = AtomicBool::new(false);
     let waiting = std::thread::current();
     std::thread::scope(|scope| {
         let worker = scope.spawn(|| {
-            let result = sweep.run_until(robot, &|_| {}, &stop);
+            let result = threads.install(|| sweep.run_until(robot, &|_| {}, &stop));
             waiting.unpark();
             result
         });
@@ -197,7 +206,7 @@ fn run_interruptible(py: Python<'_>, sweep: &Sweep, robot: &Robot) -> PyResult<S
             }
         }
         match worker.join() {
-            Ok(result) => result.map_err(setting_error),
+            Ok(result) => result.and_then(|r| r.map_err(setting_error)),
             Err(panic) => std::panic::resume_unwind(panic),
         }
     })

@@ -17,6 +17,12 @@ from numpy.typing import ArrayLike, NDArray
 __all__ = [
     "from_ur_pose",
     "to_ur_pose",
+    "se3_adjoint",
+    "se3_exp",
+    "se3_hat",
+    "se3_inv",
+    "se3_log",
+    "se3_vee",
     "GRIPPER_LENGTH",
     "MOVE_PLACE_SEGMENTS",
     "TRACE_SEGMENTS",
@@ -158,16 +164,44 @@ class Robot:
         """The maximum joint speeds (6,), rad/s."""
     def with_max_speeds(self, speeds: ArrayLike) -> Robot:
         """This robot with other maximum joint speeds (6,), rad/s."""
-    def fk(self, q: ArrayLike) -> NDArray[np.float64]:
-        """Pose of tool0 in the base frame: q (6,) -> (4, 4); q (N, 6) -> (N, 4, 4)."""
-    def body_jacobian(self, q: ArrayLike) -> NDArray[np.float64]:
-        """Body Jacobian, columns (v, w): q (6,) -> (6, 6); q (N, 6) -> (N, 6, 6)."""
-    def space_jacobian(self, q: ArrayLike) -> NDArray[np.float64]:
-        """Space Jacobian, columns (v, w): q (6,) -> (6, 6); q (N, 6) -> (N, 6, 6)."""
-    def frames(self, q: ArrayLike) -> NDArray[np.float64]:
-        """Link frames in the base frame: q (6,) -> (6, 4, 4); q (N, 6) -> (N, 6, 4, 4)."""
-    def manipulability(self, q: ArrayLike) -> dict[str, float]:
-        """{"sigma_min", "inverse_condition", "det"} of the body Jacobian at q (6,)."""
+    def fk(self, q: ArrayLike, *, threads: Optional[int] = None) -> NDArray[np.float64]:
+        """Pose of tool0 in the base frame: q (6,) -> (4, 4); q (N, 6) -> (N, 4, 4).
+
+        threads: None uses every core for large batches, 1 the calling thread only, k a pool
+        of k threads."""
+    def body_jacobian(self, q: ArrayLike, *, threads: Optional[int] = None) -> NDArray[np.float64]:
+        """Body Jacobian, columns (v, w): q (6,) -> (6, 6); q (N, 6) -> (N, 6, 6).
+
+        threads: None uses every core for large batches, 1 the calling thread only, k a pool
+        of k threads."""
+    def space_jacobian(self, q: ArrayLike, *, threads: Optional[int] = None) -> NDArray[np.float64]:
+        """Space Jacobian, columns (v, w): q (6,) -> (6, 6); q (N, 6) -> (N, 6, 6).
+
+        threads: None uses every core for large batches, 1 the calling thread only, k a pool
+        of k threads."""
+    def frames(self, q: ArrayLike, *, threads: Optional[int] = None) -> NDArray[np.float64]:
+        """Link frames in the base frame: q (6,) -> (6, 4, 4); q (N, 6) -> (N, 6, 4, 4).
+
+        threads: None uses every core for large batches, 1 the calling thread only, k a pool
+        of k threads."""
+    def manipulability(self, q: ArrayLike, *, threads: Optional[int] = None) -> dict[str, Any]:
+        """{"sigma_min", "inverse_condition", "det"} of the body Jacobian: floats for q (6,),
+        arrays (N,) for q (N, 6); threads as fk."""
+    def check(
+        self,
+        q: ArrayLike,
+        *,
+        floor_margin: Optional[float] = None,
+        singularity_threshold: Optional[float] = None,
+        threads: Optional[int] = None,
+    ) -> dict[str, Any]:
+        """The controllers' safety checks at q (6,) or each row of q (N, 6).
+
+        Keys: floor_points (the six point names), floor_heights ((6,) or (N, 6), m),
+        joint_limit_margins ((6,) or (N, 6), rad, negative beyond a limit), sigma_min,
+        inverse_condition, det (floats or (N,)), ok (bool or a bool array (N,)), violation (why
+        not, as an abort says it, or None; a list for a batch). floor_margin (default 0.01 m)
+        and singularity_threshold (default 0.003) as the controllers'; threads as fk."""
     def ik(self, pose: ArrayLike, *, q6_preferred: float = 0.0) -> list[IkSolution]:
         """Every solution of fk(q) = pose (at most 8); [] when unreachable."""
     def ik_reason(self, pose: ArrayLike, *, q6_preferred: float = 0.0) -> Optional[str]:
@@ -183,9 +217,15 @@ class Robot:
     ) -> Optional[IkSolution]:
         """The course project's selection among the solutions, or None."""
     def ik_batch(
-        self, poses: ArrayLike, *, q6_preferred: float = 0.0
+        self, poses: ArrayLike, *, q6_preferred: float = 0.0, threads: Optional[int] = None
     ) -> list[list[IkSolution]]:
-        """ik of each pose of (N, 4, 4), computed without the GIL."""
+        """ik of each pose of (N, 4, 4), computed without the GIL; threads as fk."""
+    def ik_array(
+        self, poses: ArrayLike, *, q6_preferred: float = 0.0, threads: Optional[int] = None
+    ) -> dict[str, NDArray[Any]]:
+        """ik of each pose of (N, 4, 4) as arrays: q (N, 8, 6) (solution k of pose i at
+        [i, k], in the order of ik; NaN where there is none), valid (N, 8) bool, and the labels
+        shoulder, elbow, wrist as string arrays (N, 8) ("" where there is none); threads as fk."""
 
 def d_so3(R: ArrayLike, Rd: ArrayLike) -> float:
     """Rotation distance ||R - Rd||_F of two rotation matrices (3, 3)."""
@@ -207,6 +247,24 @@ def from_ur_pose(p: ArrayLike) -> NDArray[np.float64]:
 
 def to_ur_pose(pose: ArrayLike) -> NDArray[np.float64]:
     """A pose (4, 4) as the pendant shows it, p[x, y, z, rx, ry, rz] (6,)."""
+
+def se3_exp(xi: ArrayLike) -> NDArray[np.float64]:
+    """e^(xi^) of twists (v, w): (6,) -> (4, 4), (N, 6) -> (N, 4, 4) (ur5.se3.exp)."""
+
+def se3_log(g: ArrayLike) -> NDArray[np.float64]:
+    """The twist (v, w) with e^(xi^) = g and |w| in [0, pi]: (4, 4) -> (6,), batched (ur5.se3.log)."""
+
+def se3_adjoint(g: ArrayLike) -> NDArray[np.float64]:
+    """Ad_g = [[R, p^ R], [0, R]]: (4, 4) -> (6, 6), batched (ur5.se3.adjoint)."""
+
+def se3_inv(g: ArrayLike) -> NDArray[np.float64]:
+    """The inverse rigid transform: (4, 4) -> (4, 4), batched (ur5.se3.inv)."""
+
+def se3_hat(x: ArrayLike) -> NDArray[np.float64]:
+    """(6,) -> the se(3) matrix (4, 4); (3,) -> the skew matrix (3, 3); batched (ur5.se3.hat)."""
+
+def se3_vee(m: ArrayLike) -> NDArray[np.float64]:
+    """The inverse of hat: (4, 4) -> (6,), (3, 3) -> (3,); batched (ur5.se3.vee)."""
 
 def base_in_base_link() -> NDArray[np.float64]:
     """g_base_link_base (4, 4): the rotation Rz(pi)."""
@@ -262,7 +320,8 @@ class Step:
         """|det J_b| at q."""
 
 _AbortReason = Literal[
-    "singular", "floor", "joint_limit", "branch_jump", "unreachable", "non_finite", "other"
+    "singular", "floor", "joint_limit", "branch_jump", "motion_limit", "unreachable",
+    "non_finite", "other",
 ]
 
 @final
@@ -276,6 +335,7 @@ class Outcome:
     - "floor": {"point": "elbow" | "wrist 1" | ... | "gripper", "z"}
     - "joint_limit": {"joint" (1-based), "value"}
     - "branch_jump": {"joint" (1-based), "delta"}
+    - "motion_limit": {"joint" (1-based), "quantity" ("acceleration" | "jerk"), "value"}
     - "unreachable": {"t"}
     - "non_finite": {}
     - "other": a cause this binding does not name yet ({}; message describes it)
@@ -715,12 +775,14 @@ def sweep(
     max_joint_acceleration: Optional[float] = None,
     max_joint_jerk: Optional[float] = None,
     robot: Optional[Robot] = None,
+    threads: Optional[int] = None,
 ) -> SweepResult:
     """Runs move_place over n random start/target pairs by each method, on all cores.
 
     The summary equals `ur5 sweep --json` with the same options. Pair i depends only on
-    (seed, i). Runs without the GIL; called from the main thread, Ctrl-C stops it within about
-    one pair and raises KeyboardInterrupt. Bad input raises Ur5Error naming the argument.
+    (seed, i). Runs without the GIL (threads: None every core, k a pool of k threads); called
+    from the main thread, Ctrl-C stops it within about one pair and raises KeyboardInterrupt.
+    Bad input raises Ur5Error naming the argument.
     """
 
 def sweep_pair(
