@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Runs every test of the project on a fresh machine: formatting, lints, the docs, the Rust
-# tests, then the Python binding built into a virtual environment (.venv) and its pytest suite.
+# tests and examples, then the Python binding built into a virtual environment (.venv) and its
+# pytest suite (with the Python examples).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -15,6 +16,11 @@ RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --locked --quiet
 
 echo "== cargo test"
 cargo test --workspace --locked
+
+echo "== the Rust examples (each exits non-zero if what it shows does not hold)"
+for example in crates/ur5-core/examples/*.rs; do
+    cargo run --quiet --locked -p ur5-core --example "$(basename "$example" .rs)"
+done
 
 echo "== Python: build the binding into .venv and run pytest"
 python3 -m venv .venv

@@ -3,11 +3,9 @@
 //! λ² = 0 while σ_min ≥ ε and λ² = λ_max²(1 − (σ_min/ε)²) inside the singular band σ_min < ε
 //! (Nakamura & Hanafusa; Chiaverini). Near a singularity the arm slows down instead of aborting.
 
-use nalgebra::Vector6;
-
-use super::stepper::{JacobianController, Rule};
+use super::stepper::{JacobianController, Rule, RuleInput};
 use super::{AbortReason, Reference, Settings};
-use crate::{Error, FactoredJacobian, Joints, Manipulability, Result, Robot};
+use crate::{Error, Joints, Result, Robot};
 
 /// The variable damping: the band ε on σ_min and the largest damping λ_max.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -46,16 +44,10 @@ pub struct DampedLeastSquaresRule {
 }
 
 impl Rule for DampedLeastSquaresRule {
-    fn delta(
-        &self,
-        j: &FactoredJacobian,
-        xi: &Vector6<f64>,
-        feedforward: &Vector6<f64>,
-        m: &Manipulability,
-        s: &Settings,
-    ) -> Result<Joints, AbortReason> {
-        let lambda_squared = self.damping.lambda_squared(m.sigma_min);
-        let b = xi * (-s.gain * s.dt) + feedforward;
+    fn delta(&mut self, input: &RuleInput<'_>, s: &Settings) -> Result<Joints, AbortReason> {
+        let j = input.jacobian;
+        let lambda_squared = self.damping.lambda_squared(input.manipulability.sigma_min);
+        let b = input.xi * (-s.gain * s.dt) + input.feedforward;
         // Undamped, Jᵀ(J Jᵀ)⁻¹ is J⁻¹ for the square regular J: one solve.
         let delta = if lambda_squared == 0.0 {
             j.solve(&b)

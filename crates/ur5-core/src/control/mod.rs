@@ -33,10 +33,10 @@ pub use joint_move::{
     JointMove, JointPath, QUINTIC_PEAK_ACCELERATION, QUINTIC_PEAK_JERK, QUINTIC_PEAK_VELOCITY,
     quintic, quintic_duration, ramp_duration,
 };
-pub use reference::{Polyline, Reference, StraightLine};
+pub use reference::{Polyline, Reference, StraightLine, Trajectory};
 pub use resolved_rate::{ResolvedRate, ResolvedRateRule};
 pub(crate) use shaper::JointShaper;
-pub use stepper::{JacobianController, Rule};
+pub use stepper::{JacobianController, Rule, RuleInput};
 pub use transpose_jacobian::{StepSize, TransposeJacobian, TransposeJacobianRule};
 
 use crate::safety::{ArmPoint, Measure, SafetyLimits, Violation};

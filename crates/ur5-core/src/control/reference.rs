@@ -2,13 +2,49 @@
 
 use nalgebra::{Rotation3, Vector3};
 
-use crate::se3::{exp_so3, log_so3, validate_pose};
+use crate::se3::{Twist, exp_so3, log_so3, validate_pose};
 use crate::{Error, Pose, Result};
 
 /// A desired tool0 pose as a function of time, reached at [`end_time`](Reference::end_time).
 ///
 /// A controller converges only at or after the end time, within its tolerances of
-/// `pose(t)`; before it, it follows the moving reference.
+/// `pose(t)`; before it, it follows the moving reference, its motion over each tick fed
+/// forward. Built in: a fixed [`Pose`], [`StraightLine`], [`Polyline`], [`Trajectory`] (sampled
+/// poses) and [`super::JointPath`] (the tool path of a joint move); implement it for a path of
+/// your own, here a circle of radius 5 cm in 10 s tracked by resolved rate:
+///
+/// ```
+/// use std::f64::consts::TAU;
+/// use ur5_core::control::{Controller, Outcome, Reference, ResolvedRate, Settings};
+/// use ur5_core::nalgebra::Vector3;
+/// use ur5_core::{Joints, Pose, Robot};
+///
+/// struct Circle {
+///     centre: Pose,
+///     radius: f64,
+///     period: f64,
+/// }
+///
+/// impl Reference for Circle {
+///     fn pose(&self, t: f64) -> Pose {
+///         let angle = TAU * t.clamp(0.0, self.period) / self.period;
+///         let offset = Vector3::new(angle.cos() - 1.0, angle.sin(), 0.0) * self.radius;
+///         Pose::from_parts((self.centre.translation.vector + offset).into(), self.centre.rotation)
+///     }
+///     fn end_time(&self) -> f64 {
+///         self.period
+///     }
+/// }
+///
+/// let robot = Robot::ur5();
+/// let q0 = Joints::new(0.3, -1.2, 1.2, -1.6, -1.5, 0.2);
+/// let circle = Circle { centre: robot.fk(&q0), radius: 0.05, period: 10.0 };
+/// let mut rr = ResolvedRate::new(robot, &q0, circle, Settings::default())?;
+/// let worst = rr.by_ref().map(|step| step.d_r3).fold(0.0, f64::max);
+/// assert_eq!(rr.finish().unwrap().outcome, Outcome::Converged);
+/// assert!(worst < 1e-4, "{worst}");
+/// # Ok::<(), ur5_core::Error>(())
+/// ```
 pub trait Reference: Send + Sync {
     /// The desired pose at time `t` (s).
     fn pose(&self, t: f64) -> Pose;
@@ -344,5 +380,84 @@ impl Reference for Polyline {
     fn end_time(&self) -> f64 {
         let runs = self.turns.len() - 1;
         self.length() / self.speed + runs as f64 * self.ramp
+    }
+}
+
+/// A trajectory of sampled poses: the pose gₖ at time tₖ, and between two samples the SE(3)
+/// geodesic g(t) = gₖ exp(s·ξ̂ₖ), ξₖ = log(gₖ⁻¹gₖ₊₁), s = (t − tₖ)/(tₖ₊₁ − tₖ) (a constant body
+/// twist, the screw motion from one sample to the next); the first pose before t₀, the last
+/// from the last time on, its end time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trajectory {
+    times: Vec<f64>,
+    poses: Vec<Pose>,
+    /// ξₖ of each interval.
+    twists: Vec<Twist>,
+}
+
+impl Trajectory {
+    /// The trajectory through `poses` (at least one, rigid) at `times` (as many, finite, at
+    /// least 0 and strictly increasing, in seconds from the start of the run).
+    pub fn new(times: Vec<f64>, poses: Vec<Pose>) -> Result<Self> {
+        let invalid = |requirement: &'static str, value: f64| Error::InvalidSetting {
+            name: "trajectory times",
+            value,
+            requirement,
+        };
+        if times.len() != poses.len() || times.is_empty() {
+            return Err(invalid(
+                "as many as the poses, at least one",
+                times.len() as f64,
+            ));
+        }
+        if let Some(&t) = times.iter().find(|t| !(t.is_finite() && **t >= 0.0)) {
+            return Err(invalid("finite and at least 0", t));
+        }
+        if let Some(pair) = times.windows(2).find(|w| w[1] <= w[0]) {
+            return Err(invalid("strictly increasing", pair[1]));
+        }
+        let poses = poses
+            .iter()
+            .map(|g| validate_pose(g, "trajectory pose"))
+            .collect::<Result<Vec<_>>>()?;
+        let twists = poses
+            .windows(2)
+            .map(|w| Twist::log(&w[0].inv_mul(&w[1])))
+            .collect();
+        Ok(Self {
+            times,
+            poses,
+            twists,
+        })
+    }
+
+    /// The sample times (s).
+    pub fn times(&self) -> &[f64] {
+        &self.times
+    }
+
+    /// The sampled poses.
+    pub fn poses(&self) -> &[Pose] {
+        &self.poses
+    }
+}
+
+impl Reference for Trajectory {
+    fn pose(&self, t: f64) -> Pose {
+        // The interval [tₖ, tₖ₊₁) holding t (k = 0 before t₀ is held at g₀ below).
+        let k = self.times.partition_point(|&tk| tk <= t);
+        if k == 0 {
+            return self.poses[0];
+        }
+        if k == self.times.len() {
+            return self.poses[k - 1];
+        }
+        let (t0, t1) = (self.times[k - 1], self.times[k]);
+        let s = (t - t0) / (t1 - t0);
+        self.poses[k - 1] * self.twists[k - 1].scale(s).exp()
+    }
+
+    fn end_time(&self) -> f64 {
+        self.times.last().copied().unwrap_or(0.0)
     }
 }

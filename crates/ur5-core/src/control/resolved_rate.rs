@@ -1,31 +1,25 @@
 //! Resolved-rate control: q ← q + J_b⁻¹(ζ − K·dt·ξ), by a solve of J_b Δq = ζ − K·dt·ξ
 //! with ζ the motion of a moving reference over the tick (zero for a fixed goal).
 
-use nalgebra::Vector6;
-
-use super::stepper::{JacobianController, Rule};
+use super::stepper::{JacobianController, Rule, RuleInput};
 use super::{AbortReason, Reference, Settings};
 use crate::safety::Measure;
-use crate::{FactoredJacobian, Joints, Manipulability, Result, Robot};
+use crate::{Joints, Result, Robot};
 
 /// The resolved-rate rule.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct ResolvedRateRule;
 
 impl Rule for ResolvedRateRule {
-    fn delta(
-        &self,
-        j: &FactoredJacobian,
-        xi: &Vector6<f64>,
-        feedforward: &Vector6<f64>,
-        m: &Manipulability,
-        s: &Settings,
-    ) -> Result<Joints, AbortReason> {
-        j.solve(&(xi * (-s.gain * s.dt) + feedforward))
+    fn delta(&mut self, input: &RuleInput<'_>, s: &Settings) -> Result<Joints, AbortReason> {
+        let b = input.xi * (-s.gain * s.dt) + input.feedforward;
+        input
+            .jacobian
+            .solve(&b)
             .filter(|d| d.iter().all(|x| x.is_finite()))
             .ok_or(AbortReason::Singular {
                 measure: Measure::Determinant,
-                value: m.det,
+                value: input.manipulability.det,
             })
     }
 }

@@ -13,17 +13,58 @@ use crate::{
     check_joints,
 };
 
-/// An update rule: the joint step for the error twist ξ at a configuration with body
-/// Jacobian J and its manipulability.
+/// What an update rule sees at a tick: the configuration, its body Jacobian and
+/// manipulability, the error twist to the reference and the reference's motion over the tick.
+#[derive(Debug, Clone, Copy)]
+pub struct RuleInput<'a> {
+    /// The joint angles q.
+    pub q: &'a Joints,
+    /// The body Jacobian J_b at q, factored for its solves and products.
+    pub jacobian: &'a FactoredJacobian,
+    /// The error twist ξ = (log(g_d⁻¹ g))^∨ from the reference at this tick to the tool, (v, ω).
+    pub xi: &'a Vector6<f64>,
+    /// The tool displacement (a body twist) that keeps up with a moving reference over the
+    /// next tick, zero for a fixed goal.
+    pub feedforward: &'a Vector6<f64>,
+    /// The manipulability of J_b.
+    pub manipulability: &'a Manipulability,
+}
+
+/// An update rule: the joint step of a tick from what the controller sees ([`RuleInput`]).
+///
+/// Implement it to run a control law of your own with the stepper of the built-in ones (the
+/// shaping into the motion limits, the safety checks, the [`Step`]s and the [`Finish`]); build
+/// the controller with [`JacobianController::with_rule`]. A rule may keep state across ticks.
+///
+/// ```
+/// use ur5_core::control::{
+///     AbortReason, Controller, JacobianController, Outcome, Rule, RuleInput, Settings,
+/// };
+/// use ur5_core::{Joints, Robot};
+///
+/// /// Resolved rate at half the gain.
+/// struct Gentle;
+///
+/// impl Rule for Gentle {
+///     fn delta(&mut self, input: &RuleInput<'_>, s: &Settings) -> Result<Joints, AbortReason> {
+///         let b = input.xi * (-0.5 * s.gain * s.dt) + input.feedforward;
+///         input.jacobian.solve(&b).ok_or(AbortReason::NonFinite)
+///     }
+/// }
+///
+/// let robot = Robot::ur5();
+/// let q0 = Joints::new(0.3, -1.2, 1.2, -1.6, -1.5, 0.2);
+/// let goal = robot.fk(&Joints::new(0.5, -1.0, 1.0, -1.5, -1.4, 0.4));
+/// let mut c = JacobianController::with_rule(robot, &q0, goal, Settings::default(), Gentle)?;
+/// c.by_ref().for_each(drop);
+/// assert_eq!(c.finish().unwrap().outcome, Outcome::Converged);
+/// # Ok::<(), ur5_core::Error>(())
+/// ```
 pub trait Rule {
-    /// Δq for one tick (before it is shaped within the motion limits), or why there is none; `feedforward` is the tool displacement (a body twist) that keeps up with a moving
-    /// reference over the tick, zero for a fixed goal.
+    /// Δq for one tick (before it is shaped within the motion limits), or why there is none.
     fn delta(
-        &self,
-        j: &FactoredJacobian,
-        xi: &Vector6<f64>,
-        feedforward: &Vector6<f64>,
-        m: &Manipulability,
+        &mut self,
+        input: &RuleInput<'_>,
         settings: &Settings,
     ) -> std::result::Result<Joints, AbortReason>;
 
@@ -42,11 +83,28 @@ struct State {
     desired: Pose,
     manipulability: Manipulability,
     xi: Twist,
+    /// ξ as a 6-vector (v, ω), for the rule.
+    xi_vector: Vector6<f64>,
     d_so3: f64,
     d_r3: f64,
 }
 
 impl State {
+    /// What the rule sees at this state with its Jacobian and the feedforward of the tick.
+    fn input<'a>(
+        &'a self,
+        jacobian: &'a FactoredJacobian,
+        feedforward: &'a Vector6<f64>,
+    ) -> RuleInput<'a> {
+        RuleInput {
+            q: &self.q,
+            jacobian,
+            xi: &self.xi_vector,
+            feedforward,
+            manipulability: &self.manipulability,
+        }
+    }
+
     /// The state at `q`, where tool0 is at `pose` with body Jacobian `jacobian`, for the goal
     /// `goal`.
     #[inline(always)]
@@ -65,6 +123,7 @@ impl State {
             desired: *goal,
             manipulability: tracker.measure(jacobian),
             xi,
+            xi_vector: xi.to_vector(),
             d_so3,
             d_r3,
         }
@@ -103,13 +162,25 @@ pub struct JacobianController<R: Rule> {
 }
 
 impl<R: Rule> JacobianController<R> {
+    /// A controller driving the arm from `q0` towards `reference` (a [`Pose`] or any
+    /// [`Reference`]) by `rule`, with the settings' limits and checks (see [`Rule`]).
+    pub fn with_rule(
+        robot: Robot,
+        q0: &Joints,
+        reference: impl Reference + 'static,
+        settings: Settings,
+        rule: R,
+    ) -> Result<Self> {
+        Self::build(robot, q0, Box::new(reference), settings, rule)
+    }
+
     /// Validates everything and places the arm at `q0`.
     pub(crate) fn build(
         robot: Robot,
         q0: &Joints,
         reference: Box<dyn Reference>,
         settings: Settings,
-        rule: R,
+        mut rule: R,
     ) -> Result<Self> {
         check_joints(q0, "q0")?;
         settings.validate_for(&robot)?;
@@ -128,13 +199,7 @@ impl<R: Rule> JacobianController<R> {
         let state = State::new(*q0, pose, &jacobian, &reference.pose(0.0), &mut tracker);
         let next_goal = reference.pose(settings.dt);
         let feedforward = feedforward(&state, &next_goal, 0.0 < end);
-        let command = rule.delta(
-            &jacobian,
-            &state.xi.to_vector(),
-            &feedforward,
-            &state.manipulability,
-            &settings,
-        );
+        let command = rule.delta(&state.input(&jacobian, &feedforward), &settings);
         Ok(Self {
             robot,
             reference,
@@ -238,13 +303,7 @@ impl<R: Rule> Iterator for JacobianController<R> {
         self.next_goal = self.reference.pose(t + s.dt);
         let moving = t < self.reference.end_time();
         let feedforward = feedforward(&next, &self.next_goal, moving);
-        self.command = self.rule.delta(
-            &jacobian,
-            &next.xi.to_vector(),
-            &feedforward,
-            &next.manipulability,
-            s,
-        );
+        self.command = self.rule.delta(&next.input(&jacobian, &feedforward), s);
         self.state = next;
         self.t = t;
         self.steps += 1;

@@ -5,9 +5,9 @@
 
 use nalgebra::Vector6;
 
-use super::stepper::{JacobianController, Rule};
+use super::stepper::{JacobianController, Rule, RuleInput};
 use super::{AbortReason, Reference, Settings};
-use crate::{FactoredJacobian, Joints, Manipulability, Result, Robot};
+use crate::{FactoredJacobian, Joints, Result, Robot};
 
 /// How the transpose-Jacobian step is scaled.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -26,14 +26,8 @@ pub struct TransposeJacobianRule {
 }
 
 impl Rule for TransposeJacobianRule {
-    fn delta(
-        &self,
-        j: &FactoredJacobian,
-        xi: &Vector6<f64>,
-        feedforward: &Vector6<f64>,
-        _m: &Manipulability,
-        s: &Settings,
-    ) -> Result<Joints, AbortReason> {
+    fn delta(&mut self, input: &RuleInput<'_>, s: &Settings) -> Result<Joints, AbortReason> {
+        let (j, xi, feedforward) = (input.jacobian, input.xi, input.feedforward);
         let jt_xi = j.tr_mul(xi);
         let alpha = match self.step {
             StepSize::Fixed => s.gain * s.dt,
