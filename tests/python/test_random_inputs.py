@@ -1344,21 +1344,58 @@ CONTROLLERS = {
     ),
     "JointMove": settings_options(MOTION_OPTIONS),
     "CartesianLine": settings_options(MOTION_OPTIONS + ["speed", "angular_speed"]),
+    "JacobianController": settings_options(
+        JACOBIAN_OPTIONS + ["aborts_near_singularity"],
+        {"preset": PRESETS, "aborts_near_singularity": [True, False]},
+    ),
 }
+
+
+def returning(values):
+    """Callables of any arguments that return a value drawn from `values` (fixed per callable)."""
+    return values.map(lambda v: (lambda *args: v))
+
+
+# Moving references: sampled poses at random times, waypoints, functions returning poses or
+# anything else (a function that raises propagates its own exception, by design).
+trajectories = st.tuples(
+    st.lists(st.floats(0.001, 0.2), min_size=1, max_size=4).map(np.cumsum),
+    st.lists(reachable_poses, min_size=4, max_size=4),
+).map(lambda tp: (tp[0], np.array(tp[1][: len(tp[0])])))
+references = st.one_of(
+    trajectories.map(lambda tp: ur5.Trajectory(*tp)),
+    st.tuples(float_arrays((3, 3), -1.0, 1.0), st.floats(0.01, 1.0)).map(
+        lambda pv: ur5.Waypoints(pv[0], pv[1])
+    ),
+    st.tuples(returning(st.one_of(poses, pose_like)), st.floats(0.0, 0.1)).map(
+        lambda fd: ur5.PoseFunction(*fd)
+    ),
+)
+# Rules: resolved rate, or a callable returning anything.
+rules = st.one_of(
+    st.just(lambda q, J, xi, ff: np.linalg.lstsq(J, ff - 0.016 * xi, rcond=None)[0]),
+    returning(st.one_of(plausible_q, q_like, anything)),
+)
 CONTROLLER_ARGUMENTS = {
     # name -> (valid, odd) strategies of robot, q0 and the goal (q1 of JointMove)
     "robot": (robots, st.one_of(robots, anything)),
     "q0": (plausible_q, q_like),
-    "goal": (st.one_of(poses, noisy(poses)), pose_like),
+    "goal": (st.one_of(poses, noisy(poses), references), st.one_of(pose_like, references)),
     "q1": (plausible_q, q_like),
+    "rule": (rules, st.one_of(rules, anything)),
 }
 
 
+def _targets(name):
+    """The positional arguments of a controller after robot and q0."""
+    return {"JointMove": ["q1"], "JacobianController": ["goal", "rule"]}.get(name, ["goal"])
+
+
 def _controller_kwargs(name):
-    target = "q1" if name == "JointMove" else "goal"
+    names = ["robot", "q0", *_targets(name)]
     valid, odd = CONTROLLERS[name]
-    valid = {**valid, **{k: CONTROLLER_ARGUMENTS[k][0] for k in ("robot", "q0", target)}}
-    odd = {**odd, **{k: CONTROLLER_ARGUMENTS[k][1] for k in ("robot", "q0", target)}}
+    valid = {**valid, **{k: CONTROLLER_ARGUMENTS[k][0] for k in names}}
+    odd = {**odd, **{k: CONTROLLER_ARGUMENTS[k][1] for k in names}}
     return one_odd(valid, odd)
 
 
@@ -1395,9 +1432,8 @@ def check_step(step):
 @given(data=st.data())
 @seeded
 def test_controller(name, data):
-    target = "q1" if name == "JointMove" else "goal"
     kwargs = data.draw(CONTROLLER_KWARGS[name], label="arguments")
-    args = [kwargs.pop(k) for k in ("robot", "q0", target)]
+    args = [kwargs.pop(k) for k in ("robot", "q0", *_targets(name))]
     controller = call(getattr(ur5, name), *args, **kwargs)
     if controller is REFUSED:
         return
@@ -1414,6 +1450,24 @@ def test_controller(name, data):
         check_outcome(controller.outcome)
     check_array(controller.q, (6,))
     repr(controller)
+
+
+@SETTINGS
+@given(
+    kind=st.sampled_from(["Trajectory", "Waypoints", "PoseFunction"]),
+    args=st.lists(st.one_of(anything, poses, pose_batch_like, returning(anything)), max_size=3),
+    t=st.one_of(floats, scalars),
+)
+@seeded
+def test_reference_constructors(kind, args, t):
+    reference = call(getattr(ur5, kind), *args)
+    if reference is REFUSED:
+        return
+    assert isinstance(reference.duration, float)
+    out = call(reference.pose, t)
+    if out is not REFUSED:
+        check_array(out, (4, 4))
+    repr(reference)
 
 
 # ----------------------------------------------------------------------------------------------

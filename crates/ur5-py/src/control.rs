@@ -8,12 +8,14 @@ use numpy::{PyArray1, PyArrayDyn};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use ur5_core::control::{
-    AbortReason, CartesianLine, Controller, DampedLeastSquares, Damping, Finish, JointMove, Method,
-    Outcome, Overrides, ResolvedRate, Settings, Step, StepSize, TransposeJacobian,
+    AbortReason, CartesianLine, Controller, DampedLeastSquares, Damping, Finish,
+    JacobianController, JointMove, Method, Outcome, Overrides, ResolvedRate, Settings, Step,
+    StepSize, TransposeJacobian,
 };
 use ur5_core::{Choice, Error, Robot};
 
 use crate::real::{Real, real};
+use crate::reference::{Callbacks, Goal, PyRule};
 use crate::text::Text;
 use crate::{PyRobot, core_error, error, joints, pose, pose_array};
 
@@ -390,6 +392,15 @@ fn path_settings(
     apply(&overrides, Settings::default())
 }
 
+/// The controller class of a built controller `inner` whose callables report to `callbacks`:
+/// their error first (a function or rule that raised while it was built), else the core's.
+fn built<C, P: From<(C, Callbacks)>>(inner: Result<C, Error>, callbacks: Callbacks) -> PyResult<P> {
+    if let Some(e) = callbacks.take() {
+        return Err(e);
+    }
+    Ok(P::from((inner.map_err(setting_error)?, callbacks)))
+}
+
 /// A class wrapping one controller type of the core, with the iterator protocol and the
 /// accessors all controllers share; `$new` is its constructor.
 macro_rules! controller {
@@ -398,6 +409,14 @@ macro_rules! controller {
         #[pyclass(name = $name, module = "ur5")]
         pub(crate) struct $py {
             inner: $inner,
+            /// The first error of a Python callable of its reference or rule.
+            callbacks: Callbacks,
+        }
+
+        impl From<($inner, Callbacks)> for $py {
+            fn from((inner, callbacks): ($inner, Callbacks)) -> Self {
+                Self { inner, callbacks }
+            }
         }
 
         #[pymethods]
@@ -408,8 +427,18 @@ macro_rules! controller {
                 slf
             }
 
-            fn __next__(&mut self) -> Option<PyStep> {
-                self.inner.next().map(|inner| PyStep { inner })
+            fn __next__(&mut self) -> PyResult<Option<PyStep>> {
+                let step = self.inner.next();
+                match self.callbacks.take() {
+                    Some(e) => {
+                        // The controller stops at the value that is not finite the failed
+                        // callable handed it (at most two ticks on): its outcome says so.
+                        let _ = self.inner.next().and_then(|_| self.inner.next());
+                        self.callbacks.take();
+                        Err(e)
+                    }
+                    None => Ok(step.map(|inner| PyStep { inner })),
+                }
             }
 
             /// How the run ended (an Outcome), or None while it has steps left.
@@ -448,7 +477,9 @@ controller!(
     /// acceleration and jerk) limits, and checked (joint limits, floor, singularity) before it
     /// is yielded; with limits it brakes to rest once within the tolerances.
     ///
-    /// `robot`: a Robot; `q0`: the start (6,); `goal`: the tool0 pose (4, 4) in base. Keyword
+    /// `robot`: a Robot; `q0`: the start (6,); `goal`: the tool0 pose (4, 4) in base, or a
+    /// moving reference to follow (a Trajectory, Waypoints or a PoseFunction), its motion over
+    /// each tick fed forward, converging at its end. Keyword
     /// options (None keeps the preset's value): `preset` ("precise": K = 2 /s, 0.1 mm and
     /// 0.01°; "course": K = 0.2 /s, 2 cm and 1°), `gain` K (1/s), `dt` (s, 0.008),
     /// `position_tolerance` (m), `rotation_tolerance` (rad, on the error angle ‖ω‖), `max_steps`
@@ -487,14 +518,14 @@ controller!(
             floor_margin: Option<Real>,
         ) -> PyResult<Self> {
             let q0 = joints(q0, "q0")?;
-            let goal = pose(goal, "goal")?;
+            let callbacks = Callbacks::default();
+            let goal = Goal::from_arg(goal, &callbacks)?;
             let settings = jacobian_settings(
                 Method::ResolvedRate, &preset, gain, dt, position_tolerance, rotation_tolerance,
                 max_steps, [max_joint_speed, max_joint_acceleration, max_joint_jerk], singularity_threshold, floor_margin,
             )?;
-            let inner = ResolvedRate::new(robot.get().inner.clone(), &q0, goal, settings)
-                .map_err(setting_error)?;
-            Ok(Self { inner })
+            let inner = ResolvedRate::new(robot.get().inner.clone(), &q0, goal, settings);
+            built(inner, callbacks)
         }
     }
 );
@@ -546,7 +577,8 @@ controller!(
             floor_margin: Option<Real>,
         ) -> PyResult<Self> {
             let q0 = joints(q0, "q0")?;
-            let goal = pose(goal, "goal")?;
+            let callbacks = Callbacks::default();
+            let goal = Goal::from_arg(goal, &callbacks)?;
             let step = step_size(&step)?;
             let settings = jacobian_settings(
                 Method::TransposeJacobian, &preset, gain, dt, position_tolerance,
@@ -554,9 +586,8 @@ controller!(
                 floor_margin,
             )?;
             let inner =
-                TransposeJacobian::new(robot.get().inner.clone(), &q0, goal, settings, step)
-                    .map_err(setting_error)?;
-            Ok(Self { inner })
+                TransposeJacobian::new(robot.get().inner.clone(), &q0, goal, settings, step);
+            built(inner, callbacks)
         }
     }
 );
@@ -597,7 +628,8 @@ controller!(
             #[pyo3(from_py_with = real)] damping_max: f64,
         ) -> PyResult<Self> {
             let q0 = joints(q0, "q0")?;
-            let goal = pose(goal, "goal")?;
+            let callbacks = Callbacks::default();
+            let goal = Goal::from_arg(goal, &callbacks)?;
             let settings = jacobian_settings(
                 Method::DampedLeastSquares, &preset, gain, dt, position_tolerance,
                 rotation_tolerance, max_steps, [max_joint_speed, max_joint_acceleration, max_joint_jerk], None, floor_margin,
@@ -607,9 +639,8 @@ controller!(
                 max: damping_max,
             };
             let inner =
-                DampedLeastSquares::new(robot.get().inner.clone(), &q0, goal, settings, damping)
-                    .map_err(setting_error)?;
-            Ok(Self { inner })
+                DampedLeastSquares::new(robot.get().inner.clone(), &q0, goal, settings, damping);
+            built(inner, callbacks)
         }
     }
 );
@@ -657,9 +688,8 @@ controller!(
                 )));
             }
             let settings = path_settings(dt, max_steps, [max_joint_speed, max_joint_acceleration, max_joint_jerk], floor_margin)?;
-            let inner = JointMove::new(robot.get().inner.clone(), &q0, &q1, settings)
-                .map_err(setting_error)?;
-            Ok(Self { inner })
+            let inner = JointMove::new(robot.get().inner.clone(), &q0, &q1, settings);
+            built(inner, Callbacks::default())
         }
 
         /// The duration T of the whole move (s), a whole number of ticks.
@@ -722,15 +752,82 @@ controller!(
             let goal = pose(goal, "goal")?;
             let settings = path_settings(dt, max_steps, [max_joint_speed, max_joint_acceleration, max_joint_jerk], floor_margin)?;
             let angular_speed = angular_speed.map_or(10.0 * speed, Real::get);
-            let inner = CartesianLine::new(robot, &q0, &goal, speed, angular_speed, settings)
-                .map_err(setting_error)?;
-            Ok(Self { inner })
+            let inner = CartesianLine::new(robot, &q0, &goal, speed, angular_speed, settings);
+            built(inner, Callbacks::default())
         }
 
         /// The duration of the whole path (s), a whole number of ticks.
         #[getter]
         fn duration(&self) -> f64 {
             self.inner.duration()
+        }
+    }
+);
+
+controller!(
+    /// A controller running a rule written in Python, with the stepper of the built-in ones:
+    /// each tick `rule(q, J, xi, feedforward)` returns the joint step Δq (6,) (rad) for the
+    /// configuration q (6,), its body Jacobian J (6, 6), the error twist xi (6,) from the goal
+    /// to the tool and the goal's motion over the tick as a body twist feedforward (6,) (zeros
+    /// for a fixed goal); the step is then shaped into the joint speed (and, given,
+    /// acceleration and jerk) limits, checked (joint limits, floor and, unless
+    /// `aborts_near_singularity=False`, singularity) and yielded as a Step. Resolved rate is
+    /// `lambda q, J, xi, ff: np.linalg.solve(J, ff - gain * dt * xi)`.
+    ///
+    /// `goal`: a tool0 pose (4, 4), a Trajectory, Waypoints or a PoseFunction. Options as
+    /// ResolvedRate (its presets). An exception the rule raises, or a return value that is not
+    /// six finite numbers (Ur5Error "rule: the value returned: …"), stops the run and is raised
+    /// from the iteration (or the constructor, which asks for the first step).
+    PyJacobianController, "JacobianController", JacobianController<PyRule>, {
+        #[new]
+        #[pyo3(signature = (
+            robot, q0, goal, rule, *, preset = Text::from("precise"), gain = None, dt = None,
+            position_tolerance = None, rotation_tolerance = None, max_steps = None,
+            max_joint_speed = None, max_joint_acceleration = None, max_joint_jerk = None,
+            singularity_threshold = None, floor_margin = None, aborts_near_singularity = true
+        ), text_signature = "(robot, q0, goal, rule, *, preset='precise', gain=None, dt=None, \
+            position_tolerance=None, rotation_tolerance=None, max_steps=None, \
+            max_joint_speed=None, max_joint_acceleration=None, max_joint_jerk=None, \
+            singularity_threshold=None, floor_margin=None, aborts_near_singularity=True)")]
+        #[allow(clippy::too_many_arguments)]
+        fn new(
+            robot: &Bound<'_, PyRobot>,
+            q0: &Bound<'_, PyAny>,
+            goal: &Bound<'_, PyAny>,
+            rule: &Bound<'_, PyAny>,
+            preset: Text,
+            gain: Option<Real>,
+            dt: Option<Real>,
+            position_tolerance: Option<Real>,
+            rotation_tolerance: Option<Real>,
+            max_steps: Option<&Bound<'_, PyAny>>,
+            max_joint_speed: Option<Real>,
+            max_joint_acceleration: Option<Real>,
+            max_joint_jerk: Option<Real>,
+            singularity_threshold: Option<Real>,
+            floor_margin: Option<Real>,
+            aborts_near_singularity: bool,
+        ) -> PyResult<Self> {
+            if !rule.is_callable() {
+                return Err(error("rule: expected a callable (q, J, xi, feedforward) -> dq"));
+            }
+            let q0 = joints(q0, "q0")?;
+            let callbacks = Callbacks::default();
+            let goal = Goal::from_arg(goal, &callbacks)?;
+            let settings = jacobian_settings(
+                Method::ResolvedRate, &preset, gain, dt, position_tolerance, rotation_tolerance,
+                max_steps, [max_joint_speed, max_joint_acceleration, max_joint_jerk],
+                singularity_threshold, floor_margin,
+            )?;
+            let rule = PyRule {
+                function: rule.clone().unbind(),
+                aborts_near_singularity,
+                callbacks: callbacks.clone(),
+            };
+            let inner = JacobianController::with_rule(
+                robot.get().inner.clone(), &q0, goal, settings, rule,
+            );
+            built(inner, callbacks)
         }
     }
 );

@@ -10,6 +10,7 @@ mod checks;
 mod control;
 mod files;
 mod real;
+mod reference;
 mod rigid;
 mod sweep;
 mod task;
@@ -1115,6 +1116,10 @@ fn _ur5(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<control::PyDampedLeastSquares>()?;
     m.add_class::<control::PyJointMove>()?;
     m.add_class::<control::PyCartesianLine>()?;
+    m.add_class::<control::PyJacobianController>()?;
+    m.add_class::<reference::PyTrajectory>()?;
+    m.add_class::<reference::PyWaypoints>()?;
+    m.add_class::<reference::PyPoseFunction>()?;
     m.add_class::<task::PySegmentReport>()?;
     m.add_class::<task::PyMovePlaceResult>()?;
     m.add_function(wrap_pyfunction!(task::move_place, m)?)?;

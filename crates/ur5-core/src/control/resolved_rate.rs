@@ -13,14 +13,15 @@ pub struct ResolvedRateRule;
 impl Rule for ResolvedRateRule {
     fn delta(&mut self, input: &RuleInput<'_>, s: &Settings) -> Result<Joints, AbortReason> {
         let b = input.xi * (-s.gain * s.dt) + input.feedforward;
-        input
-            .jacobian
-            .solve(&b)
-            .filter(|d| d.iter().all(|x| x.is_finite()))
-            .ok_or(AbortReason::Singular {
+        match input.jacobian.solve(&b) {
+            Some(d) if d.iter().all(|x| x.is_finite()) => Ok(d),
+            // A reference or error that is not finite, else a Jacobian too near singular.
+            _ if !b.iter().all(|x| x.is_finite()) => Err(AbortReason::NonFinite),
+            _ => Err(AbortReason::Singular {
                 measure: Measure::Determinant,
                 value: input.manipulability.det,
-            })
+            }),
+        }
     }
 }
 

@@ -1,7 +1,9 @@
 """UR5 kinematics and control, a binding of the Rust crate ur5-core.
 
-Controllers (ResolvedRate, TransposeJacobian, DampedLeastSquares, JointMove, CartesianLine) are
-iterators of Step with an Outcome at the end; move_place runs the move-and-place task, trace
+Controllers (ResolvedRate, TransposeJacobian, DampedLeastSquares, JointMove, CartesianLine, and
+JacobianController running a rule written in Python) are iterators of Step with an Outcome at
+the end; the Jacobian controllers head for a pose or follow a moving reference (Trajectory,
+Waypoints, PoseFunction); move_place runs the move-and-place task, trace
 draws an outline with the gripper tip, and sweep runs the task over many random start/target
 pairs by each method with the summary of `ur5 sweep --json`.
 
@@ -24,9 +26,11 @@ from ._ur5 import (
     CartesianLine,
     DampedLeastSquares,
     IkSolution,
+    JacobianController,
     JointMove,
     MovePlaceResult,
     Outcome,
+    PoseFunction,
     ResolvedRate,
     Robot,
     SegmentReport,
@@ -34,8 +38,10 @@ from ._ur5 import (
     SweepResult,
     TraceResult,
     TraceSegment,
+    Trajectory,
     TransposeJacobian,
     Ur5Error,
+    Waypoints,
     __version__,
     base_in_base_link,
     d_r3,
@@ -63,9 +69,11 @@ __all__ = [
     "CartesianLine",
     "DampedLeastSquares",
     "IkSolution",
+    "JacobianController",
     "JointMove",
     "MovePlaceResult",
     "Outcome",
+    "PoseFunction",
     "ResolvedRate",
     "Robot",
     "SegmentReport",
@@ -73,8 +81,10 @@ __all__ = [
     "SweepResult",
     "TraceResult",
     "TraceSegment",
+    "Trajectory",
     "TransposeJacobian",
     "Ur5Error",
+    "Waypoints",
     "__version__",
     "base_in_base_link",
     "d_r3",

@@ -8,7 +8,7 @@ Array results are fresh float64 arrays.
 """
 
 import os
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any, ClassVar, Final, Literal, Optional, Union, final
 
 import numpy as np
@@ -30,9 +30,11 @@ __all__ = [
     "CartesianLine",
     "DampedLeastSquares",
     "IkSolution",
+    "JacobianController",
     "JointMove",
     "MovePlaceResult",
     "Outcome",
+    "PoseFunction",
     "ResolvedRate",
     "Robot",
     "SegmentReport",
@@ -40,8 +42,10 @@ __all__ = [
     "SweepResult",
     "TraceResult",
     "TraceSegment",
+    "Trajectory",
     "TransposeJacobian",
     "Ur5Error",
+    "Waypoints",
     "__version__",
     "base_in_base_link",
     "d_r3",
@@ -367,6 +371,56 @@ class Outcome:
         """d_R3 to the goal at the last configuration (m)."""
 
 @final
+class Trajectory:
+    """Sampled tool0 poses (N, 4, 4) at times (N,) (s, at least 0, strictly increasing) for a
+    controller to follow; between samples the SE(3) geodesic g_k exp(s log(g_k^-1 g_k+1)), the
+    first pose held before the first time and the last from the last time (its end) on."""
+
+    def __new__(cls, times: ArrayLike, poses: ArrayLike) -> Trajectory: ...
+    @property
+    def times(self) -> NDArray[np.float64]:
+        """The sample times (s), shape (N,)."""
+    @property
+    def poses(self) -> NDArray[np.float64]:
+        """The sampled poses, shape (N, 4, 4)."""
+    @property
+    def duration(self) -> float:
+        """The last time (s)."""
+    def pose(self, t: float) -> NDArray[np.float64]:
+        """The pose (4, 4) at time t (s)."""
+
+@final
+class Waypoints:
+    """A Cartesian tool0 path through points (N, 3) at speed (m/s), with the fixed rotation
+    (3, 3; default pointing down, tool0's z along -z of base)."""
+
+    def __new__(
+        cls, points: ArrayLike, speed: float, rotation: Optional[ArrayLike] = None
+    ) -> Waypoints: ...
+    @property
+    def points(self) -> NDArray[np.float64]:
+        """The points, shape (N, 3)."""
+    @property
+    def duration(self) -> float:
+        """The time the path takes (s)."""
+    def pose(self, t: float) -> NDArray[np.float64]:
+        """The pose (4, 4) at time t (s)."""
+
+@final
+class PoseFunction:
+    """A reference given by function(t) -> tool0 pose (4, 4), for t from 0 to duration (s)."""
+
+    def __new__(cls, function: Callable[[float], ArrayLike], duration: float) -> PoseFunction: ...
+    @property
+    def duration(self) -> float:
+        """The time the reference moves (s)."""
+    def pose(self, t: float) -> NDArray[np.float64]:
+        """The checked pose function(min(t, duration))."""
+
+_Goal = Union[ArrayLike, Trajectory, Waypoints, PoseFunction]
+"""A fixed tool0 pose (4, 4) or a moving reference."""
+
+@final
 class ResolvedRate:
     """Resolved-rate control towards a fixed tool0 goal: q <- q - K dt J_b^-1 xi per tick.
 
@@ -382,7 +436,7 @@ class ResolvedRate:
         cls,
         robot: Robot,
         q0: ArrayLike,
-        goal: ArrayLike,
+        goal: _Goal,
         *,
         preset: Literal["precise", "course"] = "precise",
         gain: Optional[float] = None,
@@ -421,7 +475,7 @@ class TransposeJacobian:
         cls,
         robot: Robot,
         q0: ArrayLike,
-        goal: ArrayLike,
+        goal: _Goal,
         *,
         step: Literal["fixed", "adaptive"] = "fixed",
         preset: Literal["precise", "course"] = "precise",
@@ -461,7 +515,7 @@ class DampedLeastSquares:
         cls,
         robot: Robot,
         q0: ArrayLike,
-        goal: ArrayLike,
+        goal: _Goal,
         *,
         preset: Literal["precise", "course"] = "precise",
         gain: Optional[float] = None,
@@ -563,6 +617,51 @@ class CartesianLine:
     @property
     def duration(self) -> float:
         """The duration of the whole path (s), a whole number of ticks."""
+
+@final
+class JacobianController:
+    """A rule written in Python run by the stepper of the built-in controllers: each tick
+    rule(q, J, xi, feedforward) -> dq (6,), then shaped into the limits, checked and yielded.
+
+    goal as ResolvedRate's; options as ResolvedRate (its presets). An exception of the rule, or
+    a value that is not six finite numbers (Ur5Error "rule: the value returned: ..."), is
+    raised from the iteration (or the constructor, which asks for the first step).
+    """
+
+    def __new__(
+        cls,
+        robot: Robot,
+        q0: ArrayLike,
+        goal: _Goal,
+        rule: Callable[
+            [NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]],
+            ArrayLike,
+        ],
+        *,
+        preset: Literal["precise", "course"] = "precise",
+        gain: Optional[float] = None,
+        dt: Optional[float] = None,
+        position_tolerance: Optional[float] = None,
+        rotation_tolerance: Optional[float] = None,
+        max_steps: Optional[int] = None,
+        max_joint_speed: Optional[float] = None,
+        max_joint_acceleration: Optional[float] = None,
+        max_joint_jerk: Optional[float] = None,
+        singularity_threshold: Optional[float] = None,
+        floor_margin: Optional[float] = None,
+        aborts_near_singularity: bool = True,
+    ) -> JacobianController: ...
+    def __iter__(self) -> JacobianController: ...
+    def __next__(self) -> Step: ...
+    @property
+    def outcome(self) -> Optional[Outcome]:
+        """How the run ended, or None while it has steps left."""
+    @property
+    def q(self) -> NDArray[np.float64]:
+        """The current joint angles (rad), shape (6,): q0 before the first step."""
+    @property
+    def settings(self) -> dict[str, float]:
+        """The settings in use, by keyword name (rotation_tolerance in radians)."""
 
 # ----------------------------------------------------------------------------------------------
 # Move and place
