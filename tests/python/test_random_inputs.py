@@ -1470,6 +1470,27 @@ def test_reference_constructors(kind, args, t):
     repr(reference)
 
 
+PICKLED = ["Robot", "IkSolution", "Step", "Outcome", "Trajectory", "Waypoints", "SegmentReport",
+           "MovePlaceResult", "TraceSegment", "TraceResult", "SweepResult"]
+
+
+@pytest.mark.parametrize("kind", PICKLED)
+@SETTINGS
+@given(state=st.one_of(st.binary(max_size=64), st.binary(max_size=8).map(lambda b: b"\x050.1.0" + b), anything))
+@seeded
+def test_unpickling_any_state(kind, state):
+    call(getattr(ur5, kind)._from_state, state)
+
+
+@SETTINGS
+@given(robot=robots)
+@seeded
+def test_pickling_robots(robot):
+    import pickle
+
+    assert pickle.loads(pickle.dumps(robot)) == robot
+
+
 # ----------------------------------------------------------------------------------------------
 # Tasks: move_place, trace and sweep
 

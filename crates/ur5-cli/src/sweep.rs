@@ -186,7 +186,7 @@ fn csv_text(result: &SweepResult) -> String {
                 for t in tasks {
                     let outcome = match &t.end {
                         TaskEnd::Converged => "converged".to_owned(),
-                        TaskEnd::Failed(reason) => (*reason).to_owned(),
+                        TaskEnd::Failed(reason) => reason.clone(),
                         TaskEnd::Unplannable(_) => "unplannable".to_owned(),
                     };
                     let [start, target] = t.errors;

@@ -52,6 +52,7 @@ pub const MAX_CALIBRATION_DEPTH: usize = 16;
 
 /// The origin of one joint in the frame of the joint before it (metres, radians).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct JointOrigin {
     /// x, y, z, roll, pitch, yaw.
     pub values: [f64; 6],
@@ -70,6 +71,7 @@ impl JointOrigin {
 
 /// A UR arm's kinematics as its calibration file gives them.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Calibration {
     /// The six joint origins, base to tip ([`CALIBRATION_JOINTS`]).
     pub joints: [JointOrigin; 6],

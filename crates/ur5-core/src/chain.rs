@@ -14,6 +14,7 @@ use crate::{Jacobian, Joints, Pose, Twist};
 
 /// The fixed transforms of a chain of six joints turning about z (see the [module docs](self)).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub(crate) struct JointChain {
     /// Oᵢ: joint i's frame at qᵢ = 0 in the frame of joint i − 1 (in the base for joint 1).
     origins: [Pose; 6],

@@ -25,6 +25,7 @@ pub fn pose_distance(g: &Pose, g_desired: &Pose) -> (f64, f64) {
 
 /// The three manipulability measures of a Jacobian.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Manipulability {
     /// The smallest singular value σ_min.
     pub sigma_min: f64,

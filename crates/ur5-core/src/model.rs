@@ -27,6 +27,7 @@ use crate::ur::UrGeometry;
 
 /// A Universal Robots arm model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum UrModel {
     /// UR3 (CB3).
     Ur3,

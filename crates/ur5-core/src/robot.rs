@@ -6,6 +6,7 @@ use crate::{Choice, Error, Pose, Result, Twist, UrGeometry, UrModel};
 
 /// Lower and upper bound of a joint, radians.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct JointLimit {
     /// Smallest allowed angle.
     pub lower: f64,
@@ -27,6 +28,7 @@ impl JointLimit {
 /// axes at q = 0. A model built by [`Robot::ur`] (or [`Robot::from_ur_geometry`]) also carries
 /// its [`UrGeometry`], which enables the closed-form kinematics and the analytic inverse.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Robot {
     pub(crate) name: String,
     pub(crate) base_frame: String,

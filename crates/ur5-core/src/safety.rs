@@ -9,6 +9,7 @@ use crate::{Joints, Manipulability, Pose, Robot};
 
 /// The thresholds of the checks.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct SafetyLimits {
     /// Smallest allowed value of the smallest manipulability measure
     /// ([`Manipulability::smallest`]). Default 0.003.
@@ -57,6 +58,7 @@ impl Default for SafetyLimits {
 /// A point of the arm whose height is checked against the floor: the joint centres from the
 /// elbow outwards, the flange and the gripper point.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum ArmPoint {
     /// The elbow, joint 3 (DH frame 2's origin).
     Elbow,
@@ -89,6 +91,7 @@ impl ArmPoint {
 
 /// Which manipulability measure fell below the threshold.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum Measure {
     /// The smallest singular value σ_min of J_b.
     SigmaMin,

@@ -41,6 +41,7 @@ pub const HOMOGENEOUS_TOL: f64 = 1e-9;
 /// As a 6-vector (see [`Twist::to_vector`]) the linear part is in entries 0..3.
 /// Modern Robotics orders (ω, v): swap the halves when comparing with it.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Twist {
     /// Linear part v.
     pub v: Vector3<f64>,

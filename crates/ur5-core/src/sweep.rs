@@ -30,6 +30,7 @@ pub const MIN_SEPARATION: f64 = 0.2;
 
 /// What a sweep runs.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Sweep {
     /// The number of random pairs.
     pub n: usize,
@@ -114,18 +115,20 @@ pub fn pair(seed: u64, index: usize, scale: f64) -> Pair {
 
 /// How one task of a sweep ended.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum TaskEnd {
     /// Every segment converged.
     Converged,
     /// A segment aborted, spent its step budget or could not start; the reason's short name
     /// ([`crate::control::AbortReason::name`], `step_budget`, `start_error`).
-    Failed(&'static str),
+    Failed(String),
     /// The plan was refused although the goals are feasible (e.g. no safe home).
     Unplannable(String),
 }
 
 /// One task of a sweep: a method on a pair.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct TaskResult {
     /// The pair's index.
     pub index: usize,
@@ -146,6 +149,7 @@ pub struct TaskResult {
 
 /// The result of a sweep: one entry per pair, the tasks of the feasible ones.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct SweepResult {
     /// What was run.
     pub sweep: Sweep,
@@ -270,11 +274,12 @@ fn run_task(robot: &Robot, task: &MovePlace, index: usize) -> TaskResult {
                 let failed = reports
                     .iter()
                     .find(|r| r.finish.outcome != Outcome::Converged);
-                result.end = TaskEnd::Failed(match failed.map(|r| r.finish.outcome) {
+                let reason = match failed.map(|r| r.finish.outcome) {
                     Some(Outcome::Aborted { reason }) => reason.name(),
                     Some(_) => "step_budget",
                     None => "start_error",
-                });
+                };
+                result.end = TaskEnd::Failed(reason.to_owned());
             }
         }
     }
@@ -393,7 +398,7 @@ impl SweepResult {
         for t in &tasks {
             let reason = match &t.end {
                 TaskEnd::Converged => continue,
-                TaskEnd::Failed(r) => (*r).to_owned(),
+                TaskEnd::Failed(r) => r.clone(),
                 TaskEnd::Unplannable(_) => "unplannable".to_owned(),
             };
             *aborts.entry(reason).or_insert(0) += 1;

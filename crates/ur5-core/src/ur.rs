@@ -25,6 +25,7 @@ use crate::{ArmPoint, Jacobian, Joints, Pose};
 /// The six DH lengths of a UR arm (metres); the twist angles are fixed at
 /// α = (π/2, 0, 0, π/2, −π/2, 0) and the other lengths (a₁, a₄, a₅, a₆, d₂, d₃) are zero.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct UrGeometry {
     /// Height of the shoulder axis above the base, d₁.
     pub d1: f64,
@@ -42,6 +43,7 @@ pub struct UrGeometry {
 
 /// One row of a standard DH table: A = Rz(θ + offset) · Tz(d) · Tx(a) · Rx(α).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct DhRow {
     /// Link length a (m).
     pub a: f64,

@@ -248,7 +248,7 @@ fn ik_along_a_path_stops_before_breaking_a_limit() {
     match follower.finish().expect("finished").outcome {
         Outcome::Aborted {
             reason: AbortReason::MotionLimit { quantity, .. },
-        } => assert!(["acceleration", "jerk"].contains(&quantity)),
+        } => assert!(["acceleration", "jerk"].contains(&quantity.as_str())),
         other => panic!("{other:?}"),
     }
     assert!(steps.is_empty());

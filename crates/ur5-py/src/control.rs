@@ -111,13 +111,27 @@ pub(crate) fn settings_dict<'py>(py: Python<'py>, s: &Settings) -> PyResult<Boun
 /// ξ = (log(g_d⁻¹ g))^∨ to the goal at `t`, (v, ω), (6,)), `d_so3` and `d_r3` (m) to the goal,
 /// and the manipulability of the body Jacobian at `q`: `sigma_min`, `inverse_condition`, `det`.
 /// Arrays are fresh float64 copies.
-#[pyclass(frozen, name = "Step", module = "ur5")]
+#[pyclass(frozen, eq, name = "Step", module = "ur5")]
+#[derive(PartialEq)]
 pub(crate) struct PyStep {
     pub(crate) inner: Step,
 }
 
 #[pymethods]
 impl PyStep {
+    /// Pickling and copying: `ur5._pickle.restore` of the kind and the state.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
+        crate::pickling::reduce(py, "Step", &self.inner)
+    }
+
+    /// The object of a pickled state (see `__reduce__`).
+    #[staticmethod]
+    fn _from_state(state: &[u8]) -> PyResult<Self> {
+        Ok(Self {
+            inner: crate::pickling::restore("Step", state)?,
+        })
+    }
+
     /// Time since the controller started (s).
     #[getter]
     fn t(&self) -> f64 {
@@ -234,7 +248,7 @@ fn reason_parts<'py>(
             value,
         } => {
             details.set_item("joint", joint)?;
-            details.set_item("quantity", quantity)?;
+            details.set_item("quantity", quantity.as_str())?;
             details.set_item("value", value)?;
             "motion_limit"
         }
@@ -259,13 +273,27 @@ fn reason_parts<'py>(
 /// "jerk"), "value"}, unreachable {"t"}; {} otherwise), `message` (one readable line), `steps` (steps yielded),
 /// `d_so3` and `d_r3` (errors to the goal at the last configuration) and `converged`
 /// (kind == "converged").
-#[pyclass(frozen, name = "Outcome", module = "ur5")]
+#[pyclass(frozen, eq, name = "Outcome", module = "ur5")]
+#[derive(PartialEq)]
 pub(crate) struct PyOutcome {
     pub(crate) inner: Finish,
 }
 
 #[pymethods]
 impl PyOutcome {
+    /// Pickling and copying: `ur5._pickle.restore` of the kind and the state.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
+        crate::pickling::reduce(py, "Outcome", &self.inner)
+    }
+
+    /// The object of a pickled state (see `__reduce__`).
+    #[staticmethod]
+    fn _from_state(state: &[u8]) -> PyResult<Self> {
+        Ok(Self {
+            inner: crate::pickling::restore("Outcome", state)?,
+        })
+    }
+
     /// "converged", "aborted" or "step_budget".
     #[getter]
     fn kind(&self) -> &'static str {

@@ -9,6 +9,7 @@
 mod checks;
 mod control;
 mod files;
+mod pickling;
 mod real;
 mod reference;
 mod rigid;
@@ -345,7 +346,8 @@ fn pose_array<'py>(py: Python<'py>, g: &Pose) -> PyResult<Bound<'py, PyArrayDyn<
 ///
 /// Forward kinematics is the product of exponentials (Murray, Li & Sastry eq. 3.3)
 /// g_st(q) = exp(ξ̂₁q₁) ··· exp(ξ̂₆q₆) g_st(0).
-#[pyclass(frozen, name = "Robot", module = "ur5")]
+#[pyclass(frozen, eq, name = "Robot", module = "ur5")]
+#[derive(PartialEq)]
 struct PyRobot {
     inner: Robot,
 }
@@ -449,6 +451,19 @@ impl PyRobot {
 
 #[pymethods]
 impl PyRobot {
+    /// Pickling and copying: `ur5._pickle.restore` of the kind and the state.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
+        crate::pickling::reduce(py, "Robot", &self.inner)
+    }
+
+    /// The object of a pickled state (see `__reduce__`).
+    #[staticmethod]
+    fn _from_state(state: &[u8]) -> PyResult<Self> {
+        Ok(Self {
+            inner: crate::pickling::restore("Robot", state)?,
+        })
+    }
+
     /// The UR5 from Universal Robots' published DH table, in the `base` frame (UR's DH frame
     /// 0, z up), with closed-form kinematics and analytic inverse kinematics.
     #[staticmethod]
@@ -949,6 +964,19 @@ struct PyIkSolution {
 
 #[pymethods]
 impl PyIkSolution {
+    /// Pickling and copying: `ur5._pickle.restore` of the kind and the state.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
+        crate::pickling::reduce(py, "IkSolution", &self.inner)
+    }
+
+    /// The object of a pickled state (see `__reduce__`).
+    #[staticmethod]
+    fn _from_state(state: &[u8]) -> PyResult<Self> {
+        Ok(Self {
+            inner: crate::pickling::restore("IkSolution", state)?,
+        })
+    }
+
     /// The joint angles, radians, a float64 array of shape (6,) (a fresh copy).
     #[getter]
     fn q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {

@@ -62,6 +62,19 @@ pub(crate) struct PyTrajectory {
 
 #[pymethods]
 impl PyTrajectory {
+    /// Pickling and copying: `ur5._pickle.restore` of the kind and the state.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
+        crate::pickling::reduce(py, "Trajectory", &self.inner)
+    }
+
+    /// The object of a pickled state (see `__reduce__`).
+    #[staticmethod]
+    fn _from_state(state: &[u8]) -> PyResult<Self> {
+        Ok(Self {
+            inner: crate::pickling::restore("Trajectory", state)?,
+        })
+    }
+
     #[new]
     fn new(times: &Bound<'_, PyAny>, poses: &Bound<'_, PyAny>) -> PyResult<Self> {
         let (shape, times) = read(times, "times")?;
@@ -132,6 +145,19 @@ pub(crate) struct PyWaypoints {
 
 #[pymethods]
 impl PyWaypoints {
+    /// Pickling and copying: `ur5._pickle.restore` of the kind and the state.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
+        crate::pickling::reduce(py, "Waypoints", &self.inner)
+    }
+
+    /// The object of a pickled state (see `__reduce__`).
+    #[staticmethod]
+    fn _from_state(state: &[u8]) -> PyResult<Self> {
+        Ok(Self {
+            inner: crate::pickling::restore("Waypoints", state)?,
+        })
+    }
+
     #[new]
     #[pyo3(signature = (points, speed, rotation = None))]
     fn new(
@@ -208,6 +234,13 @@ pub(crate) struct PyPoseFunction {
 
 #[pymethods]
 impl PyPoseFunction {
+    /// Pickling and copying: the class and its arguments (the function must pickle too).
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, FunctionArgs)> {
+        let me = slf.get();
+        let function = me.function.clone_ref(slf.py());
+        Ok((slf.get_type().into_any(), (function, me.duration)))
+    }
+
     #[new]
     fn new(function: &Bound<'_, PyAny>, duration: Real) -> PyResult<Self> {
         if !function.is_callable() {
@@ -239,6 +272,9 @@ impl PyPoseFunction {
         )
     }
 }
+
+/// The arguments of PoseFunction: the function and the duration.
+type FunctionArgs = (Py<PyAny>, f64);
 
 /// The checked pose `function(t)`.
 fn call_pose(py: Python<'_>, function: &Py<PyAny>, t: f64) -> PyResult<Pose> {

@@ -284,7 +284,7 @@ fn method_dict<'py>(py: Python<'py>, m: &MethodSummary) -> PyResult<Bound<'py, P
 }
 
 /// The outcome of a task as in the CSV of `ur5 sweep`.
-fn outcome(t: &TaskResult) -> &'static str {
+fn outcome(t: &TaskResult) -> &str {
     match &t.end {
         TaskEnd::Converged => "converged",
         TaskEnd::Failed(reason) => reason,
@@ -316,6 +316,19 @@ fn task_dict<'py>(py: Python<'py>, t: &TaskResult) -> PyResult<Bound<'py, PyDict
 
 #[pymethods]
 impl PySweepResult {
+    /// Pickling and copying: `ur5._pickle.restore` of the kind and the state.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
+        crate::pickling::reduce(py, "SweepResult", &self.inner)
+    }
+
+    /// The object of a pickled state (see `__reduce__`).
+    #[staticmethod]
+    fn _from_state(state: &[u8]) -> PyResult<Self> {
+        Ok(Self {
+            inner: crate::pickling::restore("SweepResult", state)?,
+        })
+    }
+
     /// The summary of `ur5 sweep --json` as a fresh dict (see the class).
     #[getter]
     fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {

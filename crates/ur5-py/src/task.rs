@@ -187,6 +187,19 @@ fn error_dict<'py>(py: Python<'py>, e: GoalError) -> PyResult<Bound<'py, PyDict>
 
 #[pymethods]
 impl PySegmentReport {
+    /// Pickling and copying: `ur5._pickle.restore` of the kind and the state.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
+        crate::pickling::reduce(py, "SegmentReport", &self.inner)
+    }
+
+    /// The object of a pickled state (see `__reduce__`).
+    #[staticmethod]
+    fn _from_state(state: &[u8]) -> PyResult<Self> {
+        Ok(Self {
+            inner: crate::pickling::restore("SegmentReport", state)?,
+        })
+    }
+
     /// The segment's index, 0…6, as in MovePlaceResult.segment.
     #[getter]
     fn index(&self) -> usize {
@@ -318,6 +331,41 @@ impl PyMovePlaceResult {
 
 #[pymethods]
 impl PyMovePlaceResult {
+    /// Pickling and copying: `ur5._pickle.restore` of the kind and the state.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
+        crate::pickling::reduce(
+            py,
+            "MovePlaceResult",
+            &(
+                &self.robot,
+                &self.preset,
+                &self.task,
+                &self.home,
+                &self.plan,
+                &self.steps,
+                &self.reports,
+                &self.summary,
+            ),
+        )
+    }
+
+    /// The object of a pickled state (see `__reduce__`).
+    #[staticmethod]
+    fn _from_state(state: &[u8]) -> PyResult<Self> {
+        let (robot, preset, task, home, plan, steps, reports, summary) =
+            crate::pickling::restore("MovePlaceResult", state)?;
+        Ok(Self {
+            robot,
+            preset,
+            task,
+            home,
+            plan,
+            steps,
+            reports,
+            summary,
+        })
+    }
+
     /// Time of each tick from the start of the task (s), shape (N,).
     #[getter]
     fn t<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {

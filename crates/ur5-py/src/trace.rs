@@ -272,6 +272,19 @@ pub(crate) struct PyTraceSegment {
 
 #[pymethods]
 impl PyTraceSegment {
+    /// Pickling and copying: `ur5._pickle.restore` of the kind and the state.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
+        crate::pickling::reduce(py, "TraceSegment", &self.inner)
+    }
+
+    /// The object of a pickled state (see `__reduce__`).
+    #[staticmethod]
+    fn _from_state(state: &[u8]) -> PyResult<Self> {
+        Ok(Self {
+            inner: crate::pickling::restore("TraceSegment", state)?,
+        })
+    }
+
     /// The segment's index, 0…4, as in TraceResult.segment.
     #[getter]
     fn index(&self) -> usize {
@@ -374,6 +387,41 @@ fn mm(x: f64) -> String {
 
 #[pymethods]
 impl PyTraceResult {
+    /// Pickling and copying: `ur5._pickle.restore` of the kind and the state.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
+        crate::pickling::reduce(
+            py,
+            "TraceResult",
+            &(
+                &self.robot,
+                &self.preset,
+                &self.task,
+                &self.home,
+                &self.plan,
+                &self.corners,
+                &self.steps,
+                &self.report,
+            ),
+        )
+    }
+
+    /// The object of a pickled state (see `__reduce__`).
+    #[staticmethod]
+    fn _from_state(state: &[u8]) -> PyResult<Self> {
+        let (robot, preset, task, home, plan, corners, steps, report) =
+            crate::pickling::restore("TraceResult", state)?;
+        Ok(Self {
+            robot,
+            preset,
+            task,
+            home,
+            plan,
+            corners,
+            steps,
+            report,
+        })
+    }
+
     /// Time of each tick from the start of the task (s), shape (N,).
     #[getter]
     fn t<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {

@@ -5,7 +5,7 @@
 //! [`JointMove`]: super::JointMove
 //! [`IkFollower`]: super::IkFollower
 
-use super::{AbortReason, Finish, Outcome, Settings, Step};
+use super::{AbortReason, Finish, MotionQuantity, Outcome, Settings, Step};
 use crate::metrics::pose_distance;
 use crate::{Joints, ManipulabilityTracker, Pose, Robot, Twist};
 
@@ -150,12 +150,17 @@ fn commanded_step(
     let rounding = 16.0 * f64::EPSILON * (1.0 + q.amax());
     let limits = [
         (
-            "acceleration",
+            MotionQuantity::Acceleration,
             &qdd,
             s.safety.max_joint_acceleration,
             s.dt.powi(2),
         ),
-        ("jerk", &jerk, s.safety.max_joint_jerk, s.dt.powi(3)),
+        (
+            MotionQuantity::Jerk,
+            &jerk,
+            s.safety.max_joint_jerk,
+            s.dt.powi(3),
+        ),
     ];
     for (quantity, values, limit, dt_power) in limits {
         let joint = values.iamax();

@@ -9,6 +9,7 @@ use crate::{Error, Joints, Result, Robot};
 
 /// The variable damping: the band ε on σ_min and the largest damping λ_max.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Damping {
     /// Width ε of the singular band on σ_min. Default 0.05.
     pub band: f64,

@@ -44,6 +44,7 @@ use crate::{Error, Joints, Manipulability, Pose, Result, Robot, Twist};
 
 /// One control tick: the configuration reached at time `t` and how far it is from the goal.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Step {
     /// Time since the controller started (s).
     pub t: f64,
@@ -68,6 +69,7 @@ pub struct Step {
 
 /// Why a controller stopped before reaching its goal.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[non_exhaustive]
 pub enum AbortReason {
     /// The next configuration would be too close to a singularity.
@@ -102,8 +104,8 @@ pub enum AbortReason {
     MotionLimit {
         /// Joint index, 1-based.
         joint: usize,
-        /// `acceleration` or `jerk`.
-        quantity: &'static str,
+        /// Which: acceleration or jerk.
+        quantity: MotionQuantity,
         /// The value the next sample would need (rad/s² or rad/s³).
         value: f64,
     },
@@ -114,6 +116,32 @@ pub enum AbortReason {
     },
     /// The update produced a non-finite value.
     NonFinite,
+}
+
+/// A quantity of joint motion with a limit beyond the speed's ([`AbortReason::MotionLimit`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum MotionQuantity {
+    /// The joint acceleration (rad/s²).
+    Acceleration,
+    /// The joint jerk (rad/s³).
+    Jerk,
+}
+
+impl MotionQuantity {
+    /// Its name: `acceleration` or `jerk`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Acceleration => "acceleration",
+            Self::Jerk => "jerk",
+        }
+    }
+}
+
+impl std::fmt::Display for MotionQuantity {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
 }
 
 impl From<Violation> for AbortReason {
@@ -184,6 +212,7 @@ impl std::fmt::Display for AbortReason {
 
 /// How a controller ended.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum Outcome {
     /// Within both tolerances of the goal (at or after the reference's end).
     Converged,
@@ -242,6 +271,7 @@ pub trait Controller: Iterator<Item = Step> + Send {
 
 /// The end of a run: its outcome, the errors at the last configuration, and the step count.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Finish {
     /// Why the controller stopped.
     pub outcome: Outcome,
@@ -255,6 +285,7 @@ pub struct Finish {
 
 /// Settings shared by the controllers. Defaults: the `precise` preset of resolved-rate control.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Settings {
     /// Gain K (1/s).
     pub gain: f64,
@@ -288,6 +319,7 @@ pub const MAX_DT: f64 = 1.0;
 
 /// How the arm is driven: the controller of a run, and whose settings a preset gives.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum Method {
     /// Analytic inverse kinematics: joint moves between IK solutions ([`JointMove`]), IK at
     /// every tick along Cartesian lines ([`CartesianLine`], [`IkFollower`]); its settings are
@@ -332,6 +364,7 @@ crate::choice::choice_words!(Method);
 
 /// A named set of controller settings ([`Settings::preset`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum Preset {
     /// [`Settings::precise`]: tight tolerances.
     #[default]

@@ -89,6 +89,7 @@ pub(crate) fn ramped_progress(t: f64, cruise: f64, ramp: f64) -> f64 {
 /// a start and a stop ramp of τ seconds ([`StraightLine::with_ramp`]; none by default,
 /// s = min(t/T, 1)). The path takes T + τ.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct StraightLine {
     from: Pose,
     to: Pose,
@@ -184,6 +185,7 @@ impl Reference for StraightLine {
 /// it turns: each straight run between two such corners is a [`StraightLine`]'s timing,
 /// from rest to rest.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Polyline {
     corners: Vec<Vector3<f64>>,
     /// Arc length at each corner, from 0 to the total length.
@@ -388,6 +390,7 @@ impl Reference for Polyline {
 /// twist, the screw motion from one sample to the next); the first pose before t₀, the last
 /// from the last time on, its end time.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Trajectory {
     times: Vec<f64>,
     poses: Vec<Pose>,

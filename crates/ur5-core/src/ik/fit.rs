@@ -68,6 +68,7 @@ pub const FIT_CONFIGURATIONS: [[f64; 6]; 4] = [
 /// A UR arm fitted to a chain: g(q) ≈ B · fk_G(S q) · T for the geometry G, the pose B of its
 /// DH frame 0 in the chain's base, the tip T in its DH frame 6 and the signs S of the joints.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct UrFit {
     geometry: UrGeometry,
     base: Pose,

@@ -74,6 +74,7 @@ pub const COURSE_WRIST_RADIUS: f64 = 0.3;
 /// facing from the base axis towards the wrist centre, that offset points to the **left**
 /// (a left arm) or to the **right** (a right arm). At q = 0 the UR5 is a left arm.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum Shoulder {
     /// Offset to the left of the reach.
     Left,
@@ -87,6 +88,7 @@ pub enum Shoulder {
 /// side, **up** means the elbow (joint 3) lies above the line from the shoulder (joint 2) to
 /// wrist 1 (joint 4).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum Elbow {
     /// Elbow above the shoulder–wrist line.
     Up,
@@ -101,6 +103,7 @@ pub enum Elbow {
 /// pointing straight down, **up** means wrist 3 lies farther out along the arm's reach than
 /// wrist 2 ("wrist out").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum Wrist {
     /// Wrist 3 above (or, level, outside) wrist 2.
     Up,
@@ -110,6 +113,7 @@ pub enum Wrist {
 
 /// The branch of an inverse-kinematics solution.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Branch {
     /// Shoulder left or right.
     pub shoulder: Shoulder,
@@ -261,6 +265,7 @@ impl std::fmt::Display for Branch {
 
 /// One solution: joint angles in [−π, π] and the branch they lie on.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct IkSolution {
     /// Joint angles, radians.
     pub q: Joints,

@@ -34,6 +34,7 @@ use crate::{Error, Joints, Pose, Result, Robot, wrap_angle};
 /// How the Jacobian methods move between the configurations of a task (the segments that are
 /// not straight lines).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum FreeMotion {
     /// Follow the tool path of the joint move between the configurations
     /// ([`crate::control::JointPath`]): the arm keeps the goals' branch and the joint move's
@@ -70,6 +71,7 @@ crate::choice::choice_words!(FreeMotion);
 /// One tick of the task: the segment it belongs to and the controller's step (time from the
 /// start of the task).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct TaskStep {
     /// Segment index into [`SEGMENTS`].
     pub segment: usize,
@@ -79,6 +81,7 @@ pub struct TaskStep {
 
 /// What one segment of a task does.
 #[derive(Debug, Clone)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub(crate) enum Motion {
     /// To a configuration: a joint move for `ik`; the Jacobian methods follow the joint
     /// move's tool path ([`crate::control::JointPath`]).

@@ -53,6 +53,7 @@ pub fn gripper_down(x: f64, y: f64, z: f64, yaw: f64) -> Pose {
 /// (−0.30, −0.45, 0.05) m, both pointing down; approach height 0.10 m; tool speed on the
 /// vertical lines [`MovePlace::default_line_speed`]; the precise preset of the method.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct MovePlace {
     /// Gripper pose at the start, in base.
     pub start: Pose,
@@ -74,6 +75,7 @@ pub struct MovePlace {
 
 /// How a move-and-place task chooses its home configuration.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum HomeRule {
     /// The course project's rule: the wrapped mean of the above-pose configurations, lifted by
     /// [`HOME_LIFT`](super::HOME_LIFT).
@@ -182,6 +184,7 @@ pub const DEFAULT_GOAL: [f64; 3] = [0.30, -0.45, 0.05];
 /// A checked plan: the tool0 goal of every segment's end, the IK configurations of the
 /// above-poses, and home.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Plan {
     /// tool0 goal at the end of each segment (the last is home's pose).
     pub goals: [Pose; 7],
@@ -403,6 +406,7 @@ impl MovePlace {
 
 /// How one segment ended.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct SegmentReport {
     /// Segment index into [`SEGMENTS`].
     pub segment: usize,

@@ -7,6 +7,7 @@ use crate::{Error, Result};
 
 /// A plane of the base frame to draw in: the drawing's x and y axes and the plane's normal.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum Plane {
     /// Vertical, facing along base y: drawing x = base x, drawing y = base z.
     #[default]
@@ -53,6 +54,7 @@ crate::choice::choice_words!(Plane);
 /// An outline: at least two finite points, either in a drawing plane (x, y in metres, placed
 /// in the base frame by [`Outline::place`]) or already in the base frame (x, y, z).
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Outline {
     points: Vec<Vector3<f64>>,
     planar: bool,

@@ -10,6 +10,7 @@ use crate::control::{Finish, Method, Outcome};
 
 /// How one segment of a task ended.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct SegmentEnd {
     /// Segment index into the task's segment names.
     pub segment: usize,
@@ -85,6 +86,7 @@ pub fn stop_message(
 
 /// d_SO(3) and d_R3 of the gripper to its goal.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct GoalError {
     /// d_SO3 = ‖R − R_d‖_F.
     pub d_so3: f64,
@@ -101,6 +103,7 @@ pub struct GoalError {
 ///   gst_2     -            -            (target)
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct ErrorTable {
     /// At the end of the segment into the start.
     pub start: Option<GoalError>,
@@ -127,6 +130,7 @@ impl fmt::Display for ErrorTable {
 
 /// The figures of a move-and-place run, from its segment reports.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct MovePlaceSummary {
     /// How the arm was driven.
     pub method: Method,

@@ -62,6 +62,7 @@ fn floor_to_digits(x: f64, digits: i32) -> f64 {
 
 /// The trace task's inputs.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Trace {
     /// The outline to draw.
     pub outline: Outline,
@@ -459,6 +460,7 @@ impl Trace {
 
 /// A checked trace plan.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct TracePlan {
     /// The gripper's path along the outline, in base.
     pub gripper_path: Polyline,
@@ -479,6 +481,7 @@ pub struct TracePlan {
 
 /// The figures of merit of a trace run, taken over the outline segment.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct TraceReport {
     /// How each segment ended, in order.
     pub segments: Vec<SegmentEnd>,

@@ -102,7 +102,7 @@ _Model = Literal[
 
 @final
 class Robot:
-    """A six-joint serial arm of revolute joints (immutable).
+    """A six-joint serial arm of revolute joints (immutable; equal when built alike; pickles).
 
     Forward kinematics is the product of exponentials
     g_st(q) = exp(xi_1^ q1) ... exp(xi_6^ q6) g_st(0).
@@ -220,6 +220,9 @@ class Robot:
         self, pose: ArrayLike, *, q6_preferred: float = 0.0
     ) -> Optional[IkSolution]:
         """The course project's selection among the solutions, or None."""
+    def __eq__(self, other: object, /) -> bool: ...
+    def __ne__(self, other: object, /) -> bool: ...
+    __hash__: ClassVar[None]  # type: ignore[assignment]
     def ik_batch(
         self, poses: ArrayLike, *, q6_preferred: float = 0.0, threads: Optional[int] = None
     ) -> list[list[IkSolution]]:
@@ -322,6 +325,9 @@ class Step:
     @property
     def det(self) -> float:
         """|det J_b| at q."""
+    def __eq__(self, other: object, /) -> bool: ...
+    def __ne__(self, other: object, /) -> bool: ...
+    __hash__: ClassVar[None]  # type: ignore[assignment]
 
 _AbortReason = Literal[
     "singular", "floor", "joint_limit", "branch_jump", "motion_limit", "unreachable",
@@ -369,6 +375,9 @@ class Outcome:
     @property
     def d_r3(self) -> float:
         """d_R3 to the goal at the last configuration (m)."""
+    def __eq__(self, other: object, /) -> bool: ...
+    def __ne__(self, other: object, /) -> bool: ...
+    __hash__: ClassVar[None]  # type: ignore[assignment]
 
 @final
 class Trajectory:

@@ -1,0 +1,40 @@
+//! Pickling and copying of the binding's objects: `__reduce__` gives `ur5._pickle.restore`
+//! and the object's kind and state, its core values serialized by serde in postcard's binary
+//! form (floats bit for bit) behind the version of ur5 that wrote them.
+
+use pyo3::prelude::*;
+use pyo3::types::PyBytes;
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+
+use crate::error;
+
+/// What `__reduce__` returns: the function that rebuilds, and its arguments (kind, state).
+pub(crate) type Reduced<'py> = (Bound<'py, PyAny>, (&'static str, Bound<'py, PyBytes>));
+
+/// The reduction of an object of class `kind` whose state is `value`.
+pub(crate) fn reduce<'py, T: Serialize>(
+    py: Python<'py>,
+    kind: &'static str,
+    value: &T,
+) -> PyResult<Reduced<'py>> {
+    let bytes = postcard::to_stdvec(&(env!("CARGO_PKG_VERSION"), value))
+        .map_err(|e| error(format!("pickle: cannot store a {kind}: {e}")))?;
+    let restore = py.import("ur5._pickle")?.getattr("restore")?;
+    Ok((restore, (kind, PyBytes::new(py, &bytes))))
+}
+
+/// The state of a `kind` stored by [`reduce`]; Ur5Error for bytes that are not one, or were
+/// written by another version of ur5.
+pub(crate) fn restore<T: DeserializeOwned>(kind: &str, state: &[u8]) -> PyResult<T> {
+    let not_one = |e: postcard::Error| error(format!("state: not a pickled ur5.{kind} ({e})"));
+    // The version first: another version's layout is not read.
+    let (version, rest): (String, &[u8]) = postcard::take_from_bytes(state).map_err(not_one)?;
+    if version != env!("CARGO_PKG_VERSION") {
+        return Err(error(format!(
+            "state: a ur5.{kind} pickled by ur5 {version}, this is ur5 {}",
+            env!("CARGO_PKG_VERSION")
+        )));
+    }
+    postcard::from_bytes(rest).map_err(not_one)
+}
