@@ -25,7 +25,7 @@ done
 echo "== Python: build the binding into .venv and run pytest"
 python3 -m venv .venv
 .venv/bin/python -m pip install --quiet --upgrade pip
-.venv/bin/python -m pip install --quiet "maturin>=1.9.4,<2" numpy pytest mypy mcap mcap-protobuf-support hypothesis
+.venv/bin/python -m pip install --quiet "maturin>=1.9.4,<2" numpy pytest mypy mcap mcap-protobuf-support hypothesis "dask[distributed]"
 # Build in the shared target directory so the Rust crates compiled above are reused.
 CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$PWD/target}" .venv/bin/python -m pip install --quiet --force-reinstall --no-deps --no-build-isolation ./crates/ur5-py
 # The sweep tests compare ur5.sweep with `ur5 sweep --json` of the program cargo test built.

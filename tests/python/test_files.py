@@ -9,6 +9,7 @@ import struct
 import sys
 import threading
 
+import numpy as np
 import pytest
 from mcap.reader import make_reader
 from mcap_protobuf.decoder import DecoderFactory
@@ -244,3 +245,77 @@ def test_writes_from_threads_release_the_gil(results, tmp_path):
     sizes = {(tmp_path / f"{k}.mcap").stat().st_size for k in range(3)}
     assert len(sizes) == 1
     assert all(png_size(tmp_path / f"{k}.png") == (1600, 900) for k in range(3))
+
+
+# ----------------------------------------------------------------------------------------------
+# Logs and figures of any trajectory: ur5.write_mcap and ur5.plot
+
+
+def my_trajectory(n=200):
+    """Joint configurations of one's own: a wave of every joint, 8 ms apart."""
+    t = 0.008 * np.arange(n)
+    q = np.array([0.1, -1.2, 1.4, -1.8, -1.5, 0.3]) + 0.2 * np.sin(np.outer(t, [1, 2, 3, 1, 2, 3]))
+    return t, q
+
+
+def test_a_trajectory_of_ones_own_is_logged(tmp_path):
+    t, q = my_trajectory()
+    robot = ur5.Robot.ur("ur10e")
+    goal = robot.fk(q[100])
+    path = tmp_path / "mine.mcap"
+    ur5.write_mcap(path, t, q, robot=robot, goal=goal, desired=np.array([[0.0, 0.5, 0.2], [0.1, 0.5, 0.2]]))
+    channels, messages = read_log(path)
+    assert set(channels) == set(SCHEMAS)
+    states = [m for topic, _, _, m in messages if topic == "/ur5/state"]
+    # One state per configuration after the first (the start, at rest).
+    assert [s.t for s in states] == list(t[1:])
+    assert [list(s.q) for s in states] == q[1:].tolist()
+    for k, s in enumerate(states, start=1):
+        assert np.allclose(s.qd, (q[k] - q[k - 1]) / (t[k] - t[k - 1]), rtol=1e-12, atol=0)
+        assert math.isclose(s.d_r3, np.linalg.norm(robot.fk(q[k])[:3, 3] - goal[:3, 3]), abs_tol=1e-12)
+        assert s.method == "trajectory" and s.segment_name == "trajectory"
+    assert states[99].d_r3 < 1e-12
+    joints = [m for topic, _, _, m in messages if topic == "/joint_states"]
+    assert [j.name for j in joints[0].joints] == robot.joint_names
+
+
+def test_a_trajectory_of_ones_own_is_plotted(tmp_path):
+    t, q = my_trajectory()
+    path = tmp_path / "mine.png"
+    ur5.plot(path, t, q)
+    data = path.read_bytes()
+    assert data[:8] == PNG_SIGNATURE
+    assert struct.unpack(">II", data[16:24]) == (1600, 900)
+
+
+@pytest.mark.parametrize(
+    "kwargs,message",
+    [
+        (dict(t=[0.0]), "t: expected shape (N,) with N >= 2"),
+        (dict(t=[0.0, 0.0] + [0.1] * 198), "t: expected finite times, strictly increasing"),
+        (dict(q=np.zeros(6)), "q: expected shape (N, 6)"),
+        (dict(q=np.zeros((3, 6))), "q: 3 configurations for 200 times"),
+        (dict(goal=np.ones((4, 4))), "goal: last row"),
+        (dict(desired=np.ones((2, 2))), "desired: expected finite points (M, 3)"),
+    ],
+)
+@pytest.mark.parametrize("writer", ["write_mcap", "plot"])
+def test_bad_trajectories_raise_naming_the_argument(tmp_path, writer, kwargs, message):
+    t, q = my_trajectory()
+    arguments = {"t": t, "q": q, **kwargs}
+    t, q = arguments.pop("t"), arguments.pop("q")
+    with pytest.raises(ur5.Ur5Error) as raised:
+        getattr(ur5, writer)(tmp_path / "x", t, q, **arguments)
+    assert str(raised.value).startswith(message), str(raised.value)
+    assert not (tmp_path / "x").exists()
+
+
+@pytest.mark.parametrize("writer", ["write_mcap", "plot"])
+def test_a_trajectory_file_is_written_whole_or_not_at_all(tmp_path, writer):
+    t, q = my_trajectory()
+    with pytest.raises(FileNotFoundError):
+        getattr(ur5, writer)(tmp_path / "missing" / "x", t, q)
+    (tmp_path / "dir").mkdir()
+    with pytest.raises(IsADirectoryError):
+        getattr(ur5, writer)(tmp_path / "dir", t, q)
+    assert (tmp_path / "dir").is_dir()

@@ -32,6 +32,7 @@ Environment variables:
   prints every thread's stack to the terminal and ends the process with status 1.
 """
 
+import concurrent.futures
 import faulthandler
 import itertools
 import math
@@ -1699,6 +1700,8 @@ def test_trace(scratch, kwargs, positional):
         check_trace(result)
 
 
+# An executor for the sweep's chunks (ur5.sweep(executor=...)).
+THREAD_POOL = concurrent.futures.ThreadPoolExecutor(2)
 SWEEP_VALID = {
     "n": st.integers(1, 2),
     "seed": omitted_or(st.integers(0, 2**64 - 1)),
@@ -1709,6 +1712,8 @@ SWEEP_VALID = {
     "max_joint_acceleration": omitted_or(SETTING_RANGES["max_joint_acceleration"]),
     "max_joint_jerk": omitted_or(SETTING_RANGES["max_joint_jerk"]),
     "threads": omitted_or(st.sampled_from([None, 1, 2])),
+    "executor": omitted_or(st.sampled_from([None, THREAD_POOL])),
+    "chunk_size": omitted_or(st.integers(1, 3)),
 }
 SWEEP_ODD = {
     # No valid n above 2: a sweep runs n tasks by each method.
@@ -1736,6 +1741,8 @@ SWEEP_ODD = {
     "max_joint_acceleration": odd_floats,
     "max_joint_jerk": odd_floats,
     "threads": st.one_of(ints, scalars, anything),
+    "executor": anything,
+    "chunk_size": st.one_of(ints, scalars, anything),
 }
 
 

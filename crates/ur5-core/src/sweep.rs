@@ -181,8 +181,27 @@ impl Sweep {
                 requirement: "at least one",
             });
         }
+        let pairs = self.run_range(robot, 0..self.n, progress, stop)?;
+        Ok(SweepResult {
+            sweep: self.clone(),
+            pairs,
+        })
+    }
+
+    /// The pairs `range` of the sweep (in parallel, in index order), as [`Sweep::run_until`]
+    /// runs them: a share of the sweep for one machine of many, each pair the same wherever it
+    /// runs (its randomness comes from the seed and its index). Assemble the shares with
+    /// [`SweepResult::from_shares`].
+    pub fn run_range(
+        &self,
+        robot: &Robot,
+        range: std::ops::Range<usize>,
+        progress: &(dyn Fn(usize) + Sync),
+        stop: &AtomicBool,
+    ) -> Result<Vec<Option<Vec<TaskResult>>>> {
+        let total = range.len();
         let done = AtomicUsize::new(0);
-        let pairs: Option<Vec<_>> = (0..self.n)
+        let pairs: Option<Vec<_>> = range
             .into_par_iter()
             .map(|i| {
                 if stop.load(Ordering::Relaxed) {
@@ -193,17 +212,11 @@ impl Sweep {
                 Some(result)
             })
             .collect();
-        match pairs {
-            Some(pairs) => Ok(SweepResult {
-                sweep: self.clone(),
-                pairs,
-            }),
-            None => Err(Error::Stopped {
-                done: done.into_inner(),
-                total: self.n,
-                unit: "pairs",
-            }),
-        }
+        pairs.ok_or(Error::Stopped {
+            done: done.into_inner(),
+            total,
+            unit: "pairs",
+        })
     }
 
     /// Pair `index` by every method, or `None` if it is infeasible.
@@ -365,6 +378,27 @@ impl std::fmt::Display for MethodSummary {
 }
 
 impl SweepResult {
+    /// The result of `sweep` from the results of its pairs run in shares ([`Sweep::run_range`]),
+    /// given in index order, every pair once; refused when they do not add up to its `n` pairs.
+    pub fn from_shares(
+        sweep: Sweep,
+        shares: impl IntoIterator<Item = Vec<Option<Vec<TaskResult>>>>,
+    ) -> Result<Self> {
+        let pairs: Vec<_> = shares.into_iter().flatten().collect();
+        let in_order = pairs.iter().enumerate().all(|(i, p)| {
+            p.as_ref()
+                .is_none_or(|tasks| tasks.iter().all(|t| t.index == i))
+        });
+        if pairs.len() != sweep.n || !in_order {
+            return Err(Error::InvalidSetting {
+                name: "sweep shares",
+                value: pairs.len() as f64,
+                requirement: "the sweep's pairs, each once, in index order",
+            });
+        }
+        Ok(Self { sweep, pairs })
+    }
+
     /// The number of feasible pairs.
     pub fn feasible(&self) -> usize {
         self.pairs.iter().filter(|p| p.is_some()).count()

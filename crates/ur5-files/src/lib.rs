@@ -19,5 +19,8 @@ pub use export::{ExportError, Replay, ServoOptions, write_csv, write_urscript};
 pub use log::{LogError, write_mcap, write_mcap_to};
 pub use plot::{
     PLOT_SIZE, PlotError, write_plot, write_plot_to, write_trace_plot, write_trace_plot_to,
+    write_trajectory_plot,
 };
-pub use run::{RunLog, RunView, SegmentOutcome, TraceLog};
+pub use run::{
+    RunLog, RunView, SegmentOutcome, TRAJECTORY_SEGMENTS, TraceLog, TrajectoryLog, trajectory_steps,
+};

@@ -42,7 +42,7 @@ use ur5_core::task::{OUTLINE_SEGMENT, Plane, SegmentReport, TaskStep, TraceRepor
 use ur5_core::{Joints, Pose, Robot};
 
 use crate::atomic::{self, Output};
-use crate::run::{RunLog, RunView, TraceLog};
+use crate::run::{RunLog, RunView, TraceLog, TrajectoryLog};
 
 /// Width and height of the figure (pixels).
 pub const PLOT_SIZE: (u32, u32) = (1600, 900);
@@ -238,6 +238,43 @@ fn render_trace(
             "The arm, the gripper path, the outline and the goal frames",
         )
     })
+}
+
+/// The figure of a trajectory of one's own, errors to its goal within `settings`' tolerances.
+fn render_trajectory(
+    log: &TrajectoryLog,
+    start: Joints,
+    steps: &[TaskStep],
+    settings: &Settings,
+) -> Result<Vec<u8>, PlotError> {
+    let view = log.view(start, steps);
+    canvas(&title(&view, steps, ""), |body| {
+        let (left, right) = body.split_horizontally(900);
+        let moments = moments(&view, &TRAJECTORY_MOMENTS, steps);
+        draw_arm(
+            &left,
+            &view,
+            &moments,
+            steps,
+            "The arm at the start and the end, the tool path and the goal",
+        )?;
+        draw_errors(&right, settings, view.segments, steps)
+    })
+}
+
+/// Writes the figure of a trajectory of one's own (see [`TrajectoryLog`]) to `path` as a PNG,
+/// atomically, as [`write_plot`]; the error plots mark `settings`' tolerances.
+pub fn write_trajectory_plot(
+    path: &Path,
+    log: &TrajectoryLog,
+    start: Joints,
+    steps: &[TaskStep],
+    settings: &Settings,
+) -> Result<(), PlotError> {
+    if atomic::split(path).is_none() {
+        return Err(PlotError::Path(path.display().to_string()));
+    }
+    write_png(path, &render_trajectory(log, start, steps, settings)?)
 }
 
 /// The figure's title: the task and method, the steps and simulated time, how the run ended,
@@ -447,6 +484,12 @@ const MOMENTS: [MomentSpec; 6] = [
     ("above target", RGBColor(255, 127, 14), 3, At::End(3)),
     ("at target", RGBColor(214, 39, 40), 3, At::End(4)),
     ("home again", RGBColor(148, 103, 189), 3, At::End(6)),
+];
+
+/// The key moments of a trajectory: its start and its end.
+const TRAJECTORY_MOMENTS: [MomentSpec; 2] = [
+    ("start", RGBColor(0, 0, 0), 7, At::Home),
+    ("end", RGBColor(214, 39, 40), 3, At::End(0)),
 ];
 
 /// The key moments of a trace.

@@ -1,13 +1,14 @@
 //! What the log and the figure show of a run, whatever the task: [`RunView`], made from a
-//! move-and-place run ([`RunLog::view`]) or a trace ([`TraceLog::view`]).
+//! move-and-place run ([`RunLog::view`]), a trace ([`TraceLog::view`]) or any trajectory of
+//! joint configurations ([`TrajectoryLog::view`]).
 
-use ur5_core::control::Finish;
+use ur5_core::control::{Finish, Step};
 use ur5_core::nalgebra::Vector3;
 use ur5_core::task::{
-    MovePlace, OUTLINE_SEGMENT, Plan, SEGMENTS, SegmentReport, TRACE_SEGMENTS, Trace, TracePlan,
-    TraceReport,
+    MovePlace, OUTLINE_SEGMENT, Plan, SEGMENTS, SegmentReport, TRACE_SEGMENTS, TaskStep, Trace,
+    TracePlan, TraceReport,
 };
-use ur5_core::{Joints, Pose, Robot};
+use ur5_core::{Joints, Pose, Robot, Twist};
 
 /// The goal frames of move-and-place (children of `base`) and the plan's gripper goal index of
 /// each.
@@ -48,6 +49,98 @@ pub struct TraceLog<'a> {
     pub plan: &'a TracePlan,
     /// The method's name, written in every `/ur5/state` message.
     pub method: &'a str,
+}
+
+/// The one segment of a trajectory of one's own.
+pub const TRAJECTORY_SEGMENTS: [&str; 1] = ["trajectory"];
+
+/// What is logged besides the steps of a trajectory made outside the tasks (the steps of any
+/// controller, or joint configurations of one's own, [`trajectory_steps`]): the robot, the
+/// method's name, the goal the steps' errors are to and the desired tool path, if any.
+pub struct TrajectoryLog<'a> {
+    /// The robot that ran.
+    pub robot: &'a Robot,
+    /// The method's name, written in every `/ur5/state` message.
+    pub method: &'a str,
+    /// The goal (a tool pose in `base`) drawn as a frame, if any.
+    pub goal: Option<Pose>,
+    /// The desired tool path in `base` (a polyline), drawn beside the one run; empty for none.
+    pub path: Vec<Vector3<f64>>,
+}
+
+impl<'a> TrajectoryLog<'a> {
+    /// The run's view: one segment, converged, of `steps` (from rest at `start`).
+    pub fn view(&self, start: Joints, steps: &[TaskStep]) -> RunView<'a> {
+        let last = steps.last().map(|s| s.step);
+        let finish = Finish {
+            outcome: ur5_core::control::Outcome::Converged,
+            d_so3: last.map_or(0.0, |s| s.d_so3),
+            d_r3: last.map_or(0.0, |s| s.d_r3),
+            steps: steps.len(),
+        };
+        RunView {
+            robot: self.robot,
+            task: "trajectory",
+            method: self.method,
+            segments: &TRAJECTORY_SEGMENTS,
+            home: start,
+            goals: self.goal.map(|g| ("goal", g)).into_iter().collect(),
+            paths: if self.path.is_empty() {
+                Vec::new()
+            } else {
+                vec![self.path.clone()]
+            },
+            outcomes: vec![SegmentOutcome {
+                segment: 0,
+                finish,
+                sim_time: last.map_or(0.0, |s| s.t),
+                detail: String::new(),
+            }],
+            metadata: Vec::new(),
+        }
+    }
+}
+
+/// The steps of joint configurations `q` at times `t` (s, as many, finite and increasing) on
+/// `robot`, from rest at `q[0]` (the first step at `t[1]`): the velocity and acceleration as
+/// the finite differences (qₖ − qₖ₋₁)/(tₖ − tₖ₋₁) and of those, tool0's pose by fk, the
+/// manipulability, and the errors (ξ, d_SO3, d_R3) of tool0 to `goal` (a tool0 pose), or to
+/// the last configuration's pose without one. `None` when the times are not finite and
+/// increasing or the lengths differ.
+pub fn trajectory_steps(
+    robot: &Robot,
+    t: &[f64],
+    q: &[Joints],
+    goal: Option<&Pose>,
+) -> Option<Vec<TaskStep>> {
+    let increasing = t.windows(2).all(|w| w[1] > w[0]) && t.iter().all(|x| x.is_finite());
+    if t.len() != q.len() || t.is_empty() || !increasing {
+        return None;
+    }
+    let goal = goal.copied().unwrap_or_else(|| robot.fk(&q[q.len() - 1]));
+    let (mut qd, mut steps) = (Joints::zeros(), Vec::with_capacity(q.len()));
+    for k in 1..q.len() {
+        let dt = t[k] - t[k - 1];
+        let next_qd = (q[k] - q[k - 1]) / dt;
+        let pose = robot.fk(&q[k]);
+        let (d_so3, d_r3) = ur5_core::metrics::pose_distance(&pose, &goal);
+        steps.push(TaskStep {
+            segment: 0,
+            step: Step {
+                t: t[k],
+                q: q[k],
+                qd: next_qd,
+                qdd: (next_qd - qd) / dt,
+                pose,
+                xi: Twist::log(&goal.inv_mul(&pose)),
+                d_so3,
+                d_r3,
+                manipulability: robot.manipulability(&q[k]),
+            },
+        });
+        qd = next_qd;
+    }
+    Some(steps)
 }
 
 /// How one segment ended, as the log tells it.

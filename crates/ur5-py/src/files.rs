@@ -112,3 +112,139 @@ pub(crate) fn plot_error(path: &Path, e: &PlotError) -> PyErr {
         _ => error(format!("path: {}: {e}", path.display())),
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// A trajectory of one's own
+
+/// The inputs of `write_mcap` and `plot` of a trajectory: the robot, the steps and their view.
+struct Trajectory {
+    robot: ur5_core::Robot,
+    start: ur5_core::Joints,
+    steps: Vec<ur5_core::task::TaskStep>,
+    goal: Option<ur5_core::Pose>,
+    desired: Vec<ur5_core::nalgebra::Vector3<f64>>,
+}
+
+impl Trajectory {
+    /// The arguments of `write_mcap` / `plot`, checked.
+    fn of(
+        t: &Bound<'_, PyAny>,
+        q: &Bound<'_, PyAny>,
+        robot: Option<&Bound<'_, crate::PyRobot>>,
+        goal: Option<&Bound<'_, PyAny>>,
+        desired: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let robot = robot.map_or_else(ur5_core::Robot::ur5, |r| r.get().inner.clone());
+        let (shape, times) = crate::read(t, "t")?;
+        if shape.len() != 1 || times.len() < 2 {
+            return Err(error(format!(
+                "t: expected shape (N,) with N >= 2, got {}",
+                crate::shape_text(&shape)
+            )));
+        }
+        let joints: Vec<ur5_core::Joints> = match crate::joints_batch(q, "q")? {
+            crate::Batch::Many(qs) => qs
+                .chunks_exact(6)
+                .map(ur5_core::Joints::from_column_slice)
+                .collect(),
+            crate::Batch::One(_) => return Err(error("q: expected shape (N, 6), got (6,)")),
+        };
+        if joints.len() != times.len() {
+            return Err(error(format!(
+                "q: {} configurations for {} times, expected one per time",
+                joints.len(),
+                times.len()
+            )));
+        }
+        let goal = goal.map(|g| crate::pose(g, "goal")).transpose()?;
+        let desired = match desired {
+            None => Vec::new(),
+            Some(d) => {
+                let (shape, data) = crate::read(d, "desired")?;
+                if !matches!(shape[..], [_, 3]) || data.iter().any(|x| !x.is_finite()) {
+                    return Err(error(format!(
+                        "desired: expected finite points (M, 3), got shape {}",
+                        crate::shape_text(&shape)
+                    )));
+                }
+                data.chunks_exact(3)
+                    .map(ur5_core::nalgebra::Vector3::from_column_slice)
+                    .collect()
+            }
+        };
+        let steps = ur5_files::trajectory_steps(&robot, &times, &joints, goal.as_ref())
+            .ok_or_else(|| error("t: expected finite times, strictly increasing"))?;
+        Ok(Self {
+            robot,
+            start: joints[0],
+            steps,
+            goal,
+            desired,
+        })
+    }
+
+    fn log(&self) -> ur5_files::TrajectoryLog<'_> {
+        ur5_files::TrajectoryLog {
+            robot: &self.robot,
+            method: "trajectory",
+            goal: self.goal.map(|g| self.robot.tool_pose(&g)),
+            path: self.desired.clone(),
+        }
+    }
+}
+
+/// Writes the MCAP log of a trajectory of one's own to `path`, as the tasks' logs (topics
+/// /tf, /scene/arm, /scene/path, /targets, /ur5/state, /joint_states, /events): joint
+/// configurations `q` (N, 6) at times `t` (N,) (s, increasing) of `robot` (the UR5 by
+/// default), their velocities and accelerations the finite differences from rest at q[0],
+/// tool0's errors to `goal` (a tool0 pose (4, 4); the last configuration's pose by default),
+/// and `desired` (M, 3), a tool path in base drawn beside the one run. Whole or not at all,
+/// without the GIL; OSError for file faults, Ur5Error naming the argument for bad input.
+#[pyfunction]
+#[pyo3(signature = (path, t, q, *, robot = None, goal = None, desired = None))]
+pub(crate) fn write_mcap(
+    py: Python<'_>,
+    path: crate::text::FsPath,
+    t: &Bound<'_, PyAny>,
+    q: &Bound<'_, PyAny>,
+    robot: Option<&Bound<'_, crate::PyRobot>>,
+    goal: Option<&Bound<'_, PyAny>>,
+    desired: Option<&Bound<'_, PyAny>>,
+) -> PyResult<()> {
+    let run = Trajectory::of(t, q, robot, goal, desired)?;
+    let path = path.0;
+    py.detach(|| {
+        let view = run.log().view(run.start, &run.steps);
+        ur5_files::write_mcap(&path, &view, &run.steps)
+    })
+    .map_err(|e| log_error(&path, &e))
+}
+
+/// Writes the figure of a trajectory of one's own to `path` as a PNG of 1600×900 pixels: the
+/// arm at the start and the end with the tool's path (and `desired`, and the goal frame) in
+/// 3-D, and tool0's errors to the goal against time, the tolerances of the precise preset of
+/// resolved rate marked. Arguments as `write_mcap`; whole or not at all, without the GIL.
+#[pyfunction]
+#[pyo3(signature = (path, t, q, *, robot = None, goal = None, desired = None))]
+pub(crate) fn plot(
+    py: Python<'_>,
+    path: crate::text::FsPath,
+    t: &Bound<'_, PyAny>,
+    q: &Bound<'_, PyAny>,
+    robot: Option<&Bound<'_, crate::PyRobot>>,
+    goal: Option<&Bound<'_, PyAny>>,
+    desired: Option<&Bound<'_, PyAny>>,
+) -> PyResult<()> {
+    let run = Trajectory::of(t, q, robot, goal, desired)?;
+    let path = path.0;
+    py.detach(|| {
+        ur5_files::write_trajectory_plot(
+            &path,
+            &run.log(),
+            run.start,
+            &run.steps,
+            &ur5_core::control::Settings::default(),
+        )
+    })
+    .map_err(|e| plot_error(&path, &e))
+}

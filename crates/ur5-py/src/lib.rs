@@ -1166,6 +1166,11 @@ fn _ur5(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sweep::PySweepResult>()?;
     m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep_pair, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::_sweep_job, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::_sweep_chunk, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::_sweep_merge, m)?)?;
+    m.add_function(wrap_pyfunction!(files::write_mcap, m)?)?;
+    m.add_function(wrap_pyfunction!(files::plot, m)?)?;
     m.add("UR5_URDF", ur5_core::urdf::UR5_URDF)?;
     m.add("GRIPPER_LENGTH", frames::GRIPPER_LENGTH)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

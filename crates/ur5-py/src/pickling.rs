@@ -18,10 +18,15 @@ pub(crate) fn reduce<'py, T: Serialize>(
     kind: &'static str,
     value: &T,
 ) -> PyResult<Reduced<'py>> {
-    let bytes = postcard::to_stdvec(&(env!("CARGO_PKG_VERSION"), value))
-        .map_err(|e| error(format!("pickle: cannot store a {kind}: {e}")))?;
+    let bytes = state(kind, value)?;
     let restore = py.import("ur5._pickle")?.getattr("restore")?;
     Ok((restore, (kind, PyBytes::new(py, &bytes))))
+}
+
+/// The stored state of `value` (a `kind`): the version of ur5, then the value.
+pub(crate) fn state<T: Serialize>(kind: &str, value: &T) -> PyResult<Vec<u8>> {
+    postcard::to_stdvec(&(env!("CARGO_PKG_VERSION"), value))
+        .map_err(|e| error(format!("pickle: cannot store a {kind}: {e}")))
 }
 
 /// The state of a `kind` stored by [`reduce`]; Ur5Error for bytes that are not one, or were

@@ -9,7 +9,7 @@ use std::time::Duration;
 
 use numpy::PyArrayDyn;
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyDict, PyList, PyString};
+use pyo3::types::{PyBool, PyBytes, PyDict, PyList, PyString};
 use ur5_core::control::{Method, Overrides, Settings};
 use ur5_core::sweep::{MethodSummary, Quantiles, Sweep, SweepResult, TaskEnd, TaskResult};
 use ur5_core::{Choice, Robot};
@@ -151,6 +151,30 @@ pub(crate) fn sweep(
     threads: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PySweepResult> {
     let threads = Threads::from_arg(threads)?;
+    let (sweep, robot) = job_of(
+        n,
+        seed,
+        methods,
+        &[preset, home, free_motion],
+        [max_joint_acceleration, max_joint_jerk],
+        robot,
+    )?;
+    let result = run_interruptible(py, &sweep, &robot, threads)?;
+    Ok(PySweepResult { inner: result })
+}
+
+/// The sweep and the robot of `sweep`'s keyword arguments, validated; the words are preset,
+/// home and free_motion, the limits acceleration and jerk.
+fn job_of(
+    n: Option<&Bound<'_, PyAny>>,
+    seed: Option<&Bound<'_, PyAny>>,
+    methods: Option<&Bound<'_, PyAny>>,
+    words: &[Text; 3],
+    limits: [Option<Real>; 2],
+    robot: Option<&Bound<'_, crate::PyRobot>>,
+) -> PyResult<(Sweep, Robot)> {
+    let [preset, home, free_motion] = words;
+    let [max_joint_acceleration, max_joint_jerk] = limits;
     let robot = robot.map_or_else(Robot::ur5, |r| r.get().inner.clone());
     let defaults = Sweep::default();
     // Checked as any controller's settings are, naming the keyword.
@@ -170,8 +194,92 @@ pub(crate) fn sweep(
         max_joint_acceleration: limits.max_joint_acceleration,
         max_joint_jerk: limits.max_joint_jerk,
     };
-    let result = run_interruptible(py, &sweep, &robot, threads)?;
-    Ok(PySweepResult { inner: result })
+    Ok((sweep, robot))
+}
+
+/// The job of a sweep shared out to an executor (`ur5.sweep(executor=...)`): the sweep and
+/// its robot as bytes, from the keyword arguments of `sweep` (checked alike).
+#[pyfunction]
+#[pyo3(
+    signature = (
+        *, n = None, seed = None, methods = None, preset = Text::from("precise"),
+        home = Text::from("best"), free_motion = Text::from("joint-path"),
+        max_joint_acceleration = None, max_joint_jerk = None, robot = None
+    ),
+    text_signature = "(*, n=1000, seed=1, methods=('ik', 'rr', 'tj', 'dls'), preset='precise', \
+                      home='best', free_motion='joint-path', max_joint_acceleration=None, \
+                      max_joint_jerk=None, robot=None)"
+)]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn _sweep_job<'py>(
+    py: Python<'py>,
+    n: Option<&Bound<'py, PyAny>>,
+    seed: Option<&Bound<'py, PyAny>>,
+    methods: Option<&Bound<'py, PyAny>>,
+    preset: Text,
+    home: Text,
+    free_motion: Text,
+    max_joint_acceleration: Option<Real>,
+    max_joint_jerk: Option<Real>,
+    robot: Option<&Bound<'py, crate::PyRobot>>,
+) -> PyResult<(usize, Bound<'py, PyBytes>)> {
+    let job = job_of(
+        n,
+        seed,
+        methods,
+        &[preset, home, free_motion],
+        [max_joint_acceleration, max_joint_jerk],
+        robot,
+    )?;
+    let bytes = crate::pickling::state("sweep job", &job)?;
+    Ok((job.0.n, PyBytes::new(py, &bytes)))
+}
+
+/// The pairs `start..stop` of a sweep job (see `_sweep_job`), run without the GIL on the
+/// `threads` allowed: their results as bytes, for `_sweep_merge`.
+#[pyfunction]
+#[pyo3(signature = (job, start, stop, *, threads = None))]
+pub(crate) fn _sweep_chunk<'py>(
+    py: Python<'py>,
+    job: &[u8],
+    start: &Bound<'py, PyAny>,
+    stop: &Bound<'py, PyAny>,
+    threads: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyBytes>> {
+    let threads = Threads::from_arg(threads)?;
+    let (sweep, robot): (Sweep, Robot) = crate::pickling::restore("sweep job", job)?;
+    let range = format!("from 0 to n = {}", sweep.n);
+    let start: usize = whole(start, "start", &range)?;
+    let stop: usize = whole(stop, "stop", &range)?;
+    if !(start <= stop && stop <= sweep.n) {
+        return Err(error(format!(
+            "start, stop: {start}..{stop} is not a range of the sweep's {} pairs",
+            sweep.n
+        )));
+    }
+    let pairs = py.detach(|| {
+        threads.install(|| sweep.run_range(&robot, start..stop, &|_| {}, &AtomicBool::new(false)))
+    })?;
+    let pairs = pairs.map_err(setting_error)?;
+    let bytes = crate::pickling::state("sweep chunk", &(start, pairs))?;
+    Ok(PyBytes::new(py, &bytes))
+}
+
+/// The result of a sweep job from the results of its chunks (`_sweep_chunk`), in any order,
+/// which must cover its pairs once each.
+#[pyfunction]
+pub(crate) fn _sweep_merge(job: &[u8], chunks: Vec<Vec<u8>>) -> PyResult<PySweepResult> {
+    let (sweep, _robot): (Sweep, Robot) = crate::pickling::restore("sweep job", job)?;
+    let mut shares = chunks
+        .iter()
+        .map(|c| {
+            crate::pickling::restore::<(usize, Vec<Option<Vec<TaskResult>>>)>("sweep chunk", c)
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    shares.sort_by_key(|(start, _)| *start);
+    let inner = SweepResult::from_shares(sweep, shares.into_iter().map(|(_, pairs)| pairs))
+        .map_err(|e| error(format!("chunks: {e}")))?;
+    Ok(PySweepResult { inner })
 }
 
 /// How often a running sweep looks for Ctrl-C.

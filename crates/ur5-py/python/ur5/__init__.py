@@ -50,15 +50,17 @@ from ._ur5 import (
     gripper_in_tool0,
     gripper_pose,
     move_place,
-    sweep,
     sweep_pair,
     to_base_link,
     tool0_goal,
     trace,
     tree_outline,
+    write_mcap,
+    plot,
 )
 
 from . import se3
+from ._sweep import sweep
 
 __all__ = [
     "se3",
@@ -99,4 +101,6 @@ __all__ = [
     "tool0_goal",
     "trace",
     "tree_outline",
+    "write_mcap",
+    "plot",
 ]

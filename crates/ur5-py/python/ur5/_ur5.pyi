@@ -23,6 +23,11 @@ __all__ = [
     "se3_inv",
     "se3_log",
     "se3_vee",
+    "_sweep_chunk",
+    "_sweep_job",
+    "_sweep_merge",
+    "write_mcap",
+    "plot",
     "GRIPPER_LENGTH",
     "MOVE_PLACE_SEGMENTS",
     "TRACE_SEGMENTS",
@@ -898,6 +903,26 @@ def sweep_pair(
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """The gripper's start and target poses (4, 4) in base of pair index of the sweep with seed."""
 
+def _sweep_job(
+    *,
+    n: int = 1000,
+    seed: int = 1,
+    methods: Sequence[_Method] = ("ik", "rr", "tj", "dls"),
+    preset: Literal["precise", "course"] = "precise",
+    home: Literal["average", "upright", "best"] = "best",
+    free_motion: Literal["joint-path", "direct"] = "joint-path",
+    max_joint_acceleration: Optional[float] = None,
+    max_joint_jerk: Optional[float] = None,
+    robot: Optional[Robot] = None,
+) -> tuple[int, bytes]:
+    """The pair count and the job (bytes) of a sweep shared out to an executor."""
+
+def _sweep_chunk(job: bytes, start: int, stop: int, *, threads: Optional[int] = None) -> bytes:
+    """The results (bytes) of pairs start..stop of a sweep job."""
+
+def _sweep_merge(job: bytes, chunks: Sequence[bytes]) -> SweepResult:
+    """The SweepResult of a job from its chunks' results, covering its pairs once each."""
+
 # ----------------------------------------------------------------------------------------------
 # Trace
 
@@ -1055,6 +1080,35 @@ def trace(
     Ur5Error (naming the CSV line, or the points out of reach); a file that cannot be read
     raises its OSError (FileNotFoundError). A run that stops returns with converged False.
     """
+
+# ----------------------------------------------------------------------------------------------
+# Logs and figures of any trajectory
+
+def write_mcap(
+    path: Union[str, os.PathLike[str]],
+    t: ArrayLike,
+    q: ArrayLike,
+    *,
+    robot: Optional[Robot] = None,
+    goal: Optional[ArrayLike] = None,
+    desired: Optional[ArrayLike] = None,
+) -> None:
+    """Writes the MCAP log of joint configurations q (N, 6) at times t (N,) (increasing) of
+    robot (the UR5 by default), as the tasks' logs: velocities and accelerations the finite
+    differences from rest at q[0], errors of tool0 to goal (4, 4; the last pose by default),
+    desired (M, 3) a tool path drawn beside. Whole or not at all; OSError for file faults."""
+
+def plot(
+    path: Union[str, os.PathLike[str]],
+    t: ArrayLike,
+    q: ArrayLike,
+    *,
+    robot: Optional[Robot] = None,
+    goal: Optional[ArrayLike] = None,
+    desired: Optional[ArrayLike] = None,
+) -> None:
+    """Writes the figure (PNG, 1600x900) of the trajectory of write_mcap's arguments: the arm
+    at the start and the end with the tool path in 3-D, and tool0's errors to the goal."""
 
 def tree_outline() -> NDArray[np.float64]:
     """The built-in Christmas tree: 25 corners of a closed polygon (m), shape (25, 2)."""
