@@ -188,9 +188,9 @@ fn job_of(
         n: n.map_or(Ok(defaults.n), pair_count)?,
         seed: seed.map_or(Ok(defaults.seed), |s| self::seed(s, "seed"))?,
         methods: methods.map_or(Ok(defaults.methods), self::methods)?,
-        preset: choice(&preset, "preset")?,
-        home: choice(&home, "home")?,
-        free_motion: choice(&free_motion, "free_motion")?,
+        preset: choice(preset, "preset")?,
+        home: choice(home, "home")?,
+        free_motion: choice(free_motion, "free_motion")?,
         max_joint_acceleration: limits.max_joint_acceleration,
         max_joint_jerk: limits.max_joint_jerk,
     };
