@@ -88,3 +88,15 @@ def test_chunks_that_do_not_cover_the_sweep_are_refused():
             ur5._ur5._sweep_merge(job, chunks)
     with pytest.raises(ur5.Ur5Error, match="^start, stop: 4..7"):
         ur5._ur5._sweep_chunk(job, 4, 7)
+    # Chunks of another job of as many pairs, or that overlap, are refused.
+    _, other = ur5._ur5._sweep_job(n=6, seed=2, methods=["ik"])
+    with pytest.raises(ur5.Ur5Error, match="^chunks: the chunk of pairs 0..3"):
+        ur5._ur5._sweep_merge(job, [ur5._ur5._sweep_chunk(other, 0, 3), last])
+    middle = ur5._ur5._sweep_chunk(job, 2, 6)
+    with pytest.raises(ur5.Ur5Error, match="^chunks: the chunk of pairs 2..6"):
+        ur5._ur5._sweep_merge(job, [first, middle])
+
+
+def test_bad_threads_are_refused_before_anything_is_submitted():
+    with pytest.raises(ur5.Ur5Error, match="^threads: "):
+        ur5.sweep(**OPTIONS, executor=Refusing(), threads=0)

@@ -293,6 +293,8 @@ def test_a_trajectory_of_ones_own_is_plotted(tmp_path):
     [
         (dict(t=[0.0]), "t: expected shape (N,) with N >= 2"),
         (dict(t=[0.0, 0.0] + [0.1] * 198), "t: expected finite times, strictly increasing"),
+        (dict(t=np.arange(200) - 1.0), "t: expected times from 0 to"),
+        (dict(t=np.arange(200) * 1e8), "t: expected times from 0 to"),
         (dict(q=np.zeros(6)), "q: expected shape (N, 6)"),
         (dict(q=np.zeros((3, 6))), "q: 3 configurations for 200 times"),
         (dict(goal=np.ones((4, 4))), "goal: last row"),

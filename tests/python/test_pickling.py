@@ -122,3 +122,23 @@ def test_a_state_that_is_not_one_raises(kind):
         getattr(ur5, kind)._from_state(b"\x05ur5")
     with pytest.raises(ur5.Ur5Error, match=f"^state: a ur5.{kind} pickled by ur5 0.0.0"):
         getattr(ur5, kind)._from_state(b"\x050.0.0")
+
+
+def test_a_damaged_state_is_refused():
+    state = pickle.dumps(ur5.Robot.ur5())
+    kind, data = ur5.Robot.ur5().__reduce__()[1]
+    for k in (len(data) // 2, len(data) - 1, len(data) - 9):
+        damaged = bytearray(data)
+        damaged[k] ^= 0x40
+        with pytest.raises(ur5.Ur5Error, match="^state: not a pickled ur5.Robot"):
+            ur5.Robot._from_state(bytes(damaged))
+    with pytest.raises(ur5.Ur5Error, match="^state: not a pickled ur5.Robot"):
+        ur5.Robot._from_state(data + b"\x00")
+    assert pickle.loads(state) == ur5.Robot.ur5()
+
+
+def test_equal_robots_hash_alike():
+    robot = ur5.Robot.ur("ur5e", kinematics=CALIBRATION)
+    assert hash(pickle.loads(pickle.dumps(robot))) == hash(robot)
+    assert {robot: 1}[ur5.Robot.ur("ur5e", kinematics=CALIBRATION)] == 1
+    assert len({ur5.Robot.ur5(), ur5.Robot.ur5(), robot}) == 2

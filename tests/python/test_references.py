@@ -128,10 +128,22 @@ def test_a_function_that_raises_stops_the_run_with_its_exception():
             raise KeyError("no pose here")
         return circle_pose(t)
 
-    controller = ur5.ResolvedRate(ROBOT, Q0, ur5.PoseFunction(fails_later, 10.0))
+    calls = []
+
+    def counted(t):
+        calls.append(t)
+        return fails_later(t)
+
+    controller = ur5.ResolvedRate(ROBOT, Q0, ur5.PoseFunction(counted, 10.0))
+    steps = []
     with pytest.raises(KeyError, match="no pose here"):
-        list(controller)
-    assert controller.outcome.reason == "non_finite" and list(controller) == []
+        for step in controller:
+            steps.append(step)
+    # Every step run was yielded; the function is not called again after it raised.
+    assert controller.outcome.reason == "non_finite" and controller.outcome.steps == len(steps)
+    assert np.array_equal(controller.q, steps[-1].q)
+    assert calls[-1] > 0.5 and len([t for t in calls if 0.5 < t < 9.0]) == 1
+    assert list(controller) == []
     with pytest.raises(ZeroDivisionError):
         ur5.ResolvedRate(ROBOT, Q0, ur5.PoseFunction(lambda t: 1 / 0, 1.0))
 

@@ -125,6 +125,7 @@ def test_twist_order_is_linear_first():
         (lambda: se3.hat(np.ones(4)), "x: expected shape (3,), (6,), (N, 3) or (N, 6)"),
         (lambda: se3.vee(np.ones((2, 2))), "m: expected shape (3, 3), (4, 4)"),
         (lambda: se3.exp(np.ones(6, dtype=complex)), "xi: expected real numbers"),
+        (lambda: se3.exp([0, 0, 0, 1e200, 0, 0]), "xi:"),
     ],
 )
 def test_bad_input_raises_ur5_error_naming_the_argument(call, message):

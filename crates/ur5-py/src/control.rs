@@ -439,11 +439,32 @@ macro_rules! controller {
             inner: $inner,
             /// The first error of a Python callable of its reference or rule.
             callbacks: Callbacks,
+            /// How the run ended when a callable failed (the core is not stepped again).
+            failed: Option<Finish>,
+            /// The error of a callable to raise at the next call, after its step.
+            pending: Option<PyErr>,
+            /// The last step yielded and the number yielded.
+            last: Option<Step>,
+            yielded: usize,
         }
 
         impl From<($inner, Callbacks)> for $py {
             fn from((inner, callbacks): ($inner, Callbacks)) -> Self {
-                Self { inner, callbacks }
+                Self { inner, callbacks, failed: None, pending: None, last: None, yielded: 0 }
+            }
+        }
+
+        impl $py {
+            /// Ends the run on a callable's error `e` (an abort, `non_finite`): the error to
+            /// raise.
+            fn fail(&mut self, e: PyErr) -> PyErr {
+                self.failed = Some(Finish {
+                    outcome: Outcome::Aborted { reason: AbortReason::NonFinite },
+                    d_so3: self.last.map_or(f64::NAN, |s| s.d_so3),
+                    d_r3: self.last.map_or(f64::NAN, |s| s.d_r3),
+                    steps: self.yielded,
+                });
+                e
             }
         }
 
@@ -455,24 +476,33 @@ macro_rules! controller {
                 slf
             }
 
+            /// The next step. When a callable of the reference or the rule raises (while the
+            /// step after this one is prepared), this step is still yielded, the error raised
+            /// at the next call, and the run ends there, aborted (`non_finite`).
             fn __next__(&mut self) -> PyResult<Option<PyStep>> {
-                let step = self.inner.next();
-                match self.callbacks.take() {
-                    Some(e) => {
-                        // The controller stops at the value that is not finite the failed
-                        // callable handed it (at most two ticks on): its outcome says so.
-                        let _ = self.inner.next().and_then(|_| self.inner.next());
-                        self.callbacks.take();
-                        Err(e)
-                    }
-                    None => Ok(step.map(|inner| PyStep { inner })),
+                if let Some(e) = self.pending.take() {
+                    return Err(self.fail(e));
                 }
+                if self.failed.is_some() {
+                    return Ok(None);
+                }
+                let step = self.inner.next();
+                match (self.callbacks.take(), step) {
+                    (Some(e), Some(_)) => self.pending = Some(e),
+                    (Some(e), None) => return Err(self.fail(e)),
+                    (None, _) => {}
+                }
+                if let Some(step) = step {
+                    self.last = Some(step);
+                    self.yielded += 1;
+                }
+                Ok(step.map(|inner| PyStep { inner }))
             }
 
             /// How the run ended (an Outcome), or None while it has steps left.
             #[getter]
             fn outcome(&self) -> Option<PyOutcome> {
-                self.inner.finish().map(|inner| PyOutcome { inner })
+                self.failed.or_else(|| self.inner.finish()).map(|inner| PyOutcome { inner })
             }
 
             /// The current joint angles (rad), shape (6,): q0 before the first step.

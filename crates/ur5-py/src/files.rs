@@ -116,6 +116,9 @@ pub(crate) fn plot_error(path: &Path, e: &PlotError) -> PyErr {
 // ---------------------------------------------------------------------------------------------
 // A trajectory of one's own
 
+/// The latest time of a trajectory's log (s): a timestamp's whole seconds are 32 bits.
+const MAX_LOG_SECONDS: f64 = u32::MAX as f64;
+
 /// The inputs of `write_mcap` and `plot` of a trajectory: the robot, the steps and their view.
 struct Trajectory {
     robot: ur5_core::Robot,
@@ -172,6 +175,12 @@ impl Trajectory {
                     .collect()
             }
         };
+        // The log's times are nanoseconds from 0 in 64 bits, its /tf stamps seconds in 32.
+        if times.iter().any(|&x| !(0.0..MAX_LOG_SECONDS).contains(&x)) {
+            return Err(error(format!(
+                "t: expected times from 0 to {MAX_LOG_SECONDS} s"
+            )));
+        }
         let steps = ur5_files::trajectory_steps(&robot, &times, &joints, goal.as_ref())
             .ok_or_else(|| error("t: expected finite times, strictly increasing"))?;
         Ok(Self {
@@ -195,11 +204,15 @@ impl Trajectory {
 
 /// Writes the MCAP log of a trajectory of one's own to `path`, as the tasks' logs (topics
 /// /tf, /scene/arm, /scene/path, /targets, /ur5/state, /joint_states, /events): joint
-/// configurations `q` (N, 6) at times `t` (N,) (s, increasing) of `robot` (the UR5 by
-/// default), their velocities and accelerations the finite differences from rest at q[0],
-/// tool0's errors to `goal` (a tool0 pose (4, 4); the last configuration's pose by default),
-/// and `desired` (M, 3), a tool path in base drawn beside the one run. Whole or not at all,
-/// without the GIL; OSError for file faults, Ur5Error naming the argument for bad input.
+/// configurations `q` (N, 6) at times `t` (N,) (s, increasing, from 0) of `robot` (the UR5 by
+/// default), one step per configuration after the first; their velocities
+/// qd_k = (q_k − q_k−1)/(t_k − t_k−1) and accelerations (qd_k − qd_k−1)/(t_k − t_k−1) from
+/// rest at q[0] (as `Step.qdd`, exact differences for evenly spaced times); tool0's errors to
+/// `goal` (a tool0 pose (4, 4); the last configuration's pose by default), whose tool frame is
+/// drawn; `desired` (M, 3), a path of the tool's centre point (`robot.tool`) in base, drawn
+/// beside the one the tool's point ran (as the tasks draw the gripper's). The run is logged as
+/// one segment, "trajectory", that ended. Whole or not at all, without the GIL; OSError for file
+/// faults, Ur5Error naming the argument for bad input.
 #[pyfunction]
 #[pyo3(signature = (path, t, q, *, robot = None, goal = None, desired = None))]
 pub(crate) fn write_mcap(

@@ -680,8 +680,8 @@ impl PyRobot {
     ///
     /// q: joint angles (rad), shape (6,) -> (4, 4), or a batch (N, 6) -> (N, 4, 4) computed
     /// without the GIL.
-    /// threads: the threads a batch may use (None: every core; 1: the calling thread only; k: k
-    /// threads, the calling one among them).
+    /// threads: the threads a batch may use (None: every core; 1: the calling thread only; k: a
+    /// pool of at most k threads), large batches only (4096 rows or more) in parallel.
     #[pyo3(signature = (q, *, threads = None))]
     fn fk<'py>(
         &self,
@@ -700,8 +700,8 @@ impl PyRobot {
     /// V_b = J_b q̇ (the hat of V_b is g⁻¹ ġ).
     ///
     /// q: shape (6,) -> (6, 6), or a batch (N, 6) -> (N, 6, 6) computed without the GIL.
-    /// threads: the threads a batch may use (None: every core; 1: the calling thread only; k: k
-    /// threads, the calling one among them).
+    /// threads: the threads a batch may use (None: every core; 1: the calling thread only; k: a
+    /// pool of at most k threads), large batches only (4096 rows or more) in parallel.
     #[pyo3(signature = (q, *, threads = None))]
     fn body_jacobian<'py>(
         &self,
@@ -720,8 +720,8 @@ impl PyRobot {
     /// spatial velocity is V_s = J_s q̇ (the hat of V_s is ġ g⁻¹).
     ///
     /// q: shape (6,) -> (6, 6), or a batch (N, 6) -> (N, 6, 6) computed without the GIL.
-    /// threads: the threads a batch may use (None: every core; 1: the calling thread only; k: k
-    /// threads, the calling one among them).
+    /// threads: the threads a batch may use (None: every core; 1: the calling thread only; k: a
+    /// pool of at most k threads), large batches only (4096 rows or more) in parallel.
     #[pyo3(signature = (q, *, threads = None))]
     fn space_jacobian<'py>(
         &self,
@@ -739,8 +739,8 @@ impl PyRobot {
     /// frames 1…6, the last being `tool0`.
     ///
     /// q: shape (6,) -> (6, 4, 4), or a batch (N, 6) -> (N, 6, 4, 4) computed without the GIL.
-    /// threads: the threads a batch may use (None: every core; 1: the calling thread only; k: k
-    /// threads, the calling one among them).
+    /// threads: the threads a batch may use (None: every core; 1: the calling thread only; k: a
+    /// pool of at most k threads), large batches only (4096 rows or more) in parallel.
     #[pyo3(signature = (q, *, threads = None))]
     fn frames<'py>(
         &self,
@@ -934,6 +934,11 @@ impl PyRobot {
     ) -> PyResult<Bound<'py, PyDict>> {
         let solved = self.ik_many(py, poses, q6_preferred, Threads::from_arg(threads)?)?;
         checks::ik_arrays(py, &solved)
+    }
+
+    /// A hash of the robot's whole state, so that equal robots hash alike (dict keys, sets).
+    fn __hash__(&self) -> PyResult<u64> {
+        Ok(crate::pickling::checksum(&crate::pickling::state("Robot", &self.inner)?))
     }
 
     fn __repr__(&self) -> String {

@@ -1,6 +1,8 @@
 //! Pickling and copying of the binding's objects: `__reduce__` gives `ur5._pickle.restore`
 //! and the object's kind and state, its core values serialized by serde in postcard's binary
-//! form (floats bit for bit) behind the version of ur5 that wrote them.
+//! form (floats bit for bit) behind the version of ur5 that wrote them and followed by a
+//! checksum of them, so that damaged bytes are refused rather than read. (Like any pickle, a
+//! state crafted on purpose is not safe to load: pickle itself runs what it is given.)
 
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
@@ -23,10 +25,22 @@ pub(crate) fn reduce<'py, T: Serialize>(
     Ok((restore, (kind, PyBytes::new(py, &bytes))))
 }
 
-/// The stored state of `value` (a `kind`): the version of ur5, then the value.
+/// The stored state of `value` (a `kind`): the version of ur5, the value, and the
+/// [`checksum`] of the value's bytes (8 bytes, little-endian).
 pub(crate) fn state<T: Serialize>(kind: &str, value: &T) -> PyResult<Vec<u8>> {
-    postcard::to_stdvec(&(env!("CARGO_PKG_VERSION"), value))
-        .map_err(|e| error(format!("pickle: cannot store a {kind}: {e}")))
+    let fault = |e: postcard::Error| error(format!("pickle: cannot store a {kind}: {e}"));
+    let mut bytes = postcard::to_stdvec(env!("CARGO_PKG_VERSION")).map_err(fault)?;
+    let value = postcard::to_stdvec(value).map_err(fault)?;
+    bytes.extend_from_slice(&value);
+    bytes.extend_from_slice(&checksum(&value).to_le_bytes());
+    Ok(bytes)
+}
+
+/// FNV-1a (64 bits) of `bytes`: a check against damage, not against intent.
+pub(crate) fn checksum(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+    })
 }
 
 /// The state of a `kind` stored by [`reduce`]; Ur5Error for bytes that are not one, or were
@@ -41,5 +55,13 @@ pub(crate) fn restore<T: DeserializeOwned>(kind: &str, state: &[u8]) -> PyResult
             env!("CARGO_PKG_VERSION")
         )));
     }
-    postcard::from_bytes(rest).map_err(not_one)
+    let damaged = || error(format!("state: not a pickled ur5.{kind} (damaged)"));
+    let (value, sum) = rest.split_at_checked(rest.len().wrapping_sub(8)).ok_or_else(damaged)?;
+    if sum != checksum(value).to_le_bytes() {
+        return Err(damaged());
+    }
+    match postcard::take_from_bytes(value).map_err(not_one)? {
+        (value, []) => Ok(value),
+        _ => Err(damaged()),
+    }
 }

@@ -99,9 +99,9 @@ pub(crate) fn se3_exp<'py>(
     xi: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     map_items::<16>(py, xi, "xi", &[6], &[4, 4], |x| {
-        Ok(pose_entries(
-            &Twist::from_vector(&Vector6::from_column_slice(x)).exp(),
-        ))
+        let g = Twist::from_vector(&Vector6::from_column_slice(x)).exp();
+        // Finite entries whose squares overflow (|w| beyond 1e154) give no rotation.
+        se3::validate_pose(&g, "xi").map(|g| pose_entries(&g))
     })
 }
 

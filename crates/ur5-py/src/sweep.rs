@@ -9,6 +9,7 @@ use std::time::Duration;
 
 use numpy::PyArrayDyn;
 use pyo3::prelude::*;
+use pyo3::pybacked::PyBackedBytes;
 use pyo3::types::{PyBool, PyBytes, PyDict, PyList, PyString};
 use ur5_core::control::{Method, Overrides, Settings};
 use ur5_core::sweep::{MethodSummary, Quantiles, Sweep, SweepResult, TaskEnd, TaskResult};
@@ -261,23 +262,36 @@ pub(crate) fn _sweep_chunk<'py>(
         threads.install(|| sweep.run_range(&robot, start..stop, &|_| {}, &AtomicBool::new(false)))
     })?;
     let pairs = pairs.map_err(setting_error)?;
-    let bytes = crate::pickling::state("sweep chunk", &(start, pairs))?;
+    let chunk = (crate::pickling::checksum(job), start, stop, pairs);
+    let bytes = crate::pickling::state("sweep chunk", &chunk)?;
     Ok(PyBytes::new(py, &bytes))
 }
 
-/// The result of a sweep job from the results of its chunks (`_sweep_chunk`), in any order,
-/// which must cover its pairs once each.
+/// What a chunk holds: its job's checksum, its range of pairs and their results.
+type Chunk = (u64, usize, usize, Vec<Option<Vec<TaskResult>>>);
+
+/// The result of a sweep job from the results of its chunks (`_sweep_chunk`), in any order:
+/// chunks of this job that tile its pairs, each pair once.
 #[pyfunction]
-pub(crate) fn _sweep_merge(job: &[u8], chunks: Vec<Vec<u8>>) -> PyResult<PySweepResult> {
-    let (sweep, _robot): (Sweep, Robot) = crate::pickling::restore("sweep job", job)?;
+pub(crate) fn _sweep_merge(job: &[u8], chunks: Vec<PyBackedBytes>) -> PyResult<PySweepResult> {
+    let (sweep, _): (Sweep, Robot) = crate::pickling::restore("sweep job", job)?;
     let mut shares = chunks
         .iter()
-        .map(|c| {
-            crate::pickling::restore::<(usize, Vec<Option<Vec<TaskResult>>>)>("sweep chunk", c)
-        })
+        .map(|c| crate::pickling::restore::<Chunk>("sweep chunk", c))
         .collect::<PyResult<Vec<_>>>()?;
-    shares.sort_by_key(|(start, _)| *start);
-    let inner = SweepResult::from_shares(sweep, shares.into_iter().map(|(_, pairs)| pairs))
+    shares.sort_by_key(|&(_, start, _, _)| start);
+    let ours = crate::pickling::checksum(job);
+    let mut next = 0;
+    for &(sum, start, stop, ref pairs) in &shares {
+        if sum != ours || start != next || pairs.len() != stop - start {
+            return Err(error(format!(
+                "chunks: the chunk of pairs {start}..{stop} is not the next of this job's \
+                 (pairs {next}.. expected)"
+            )));
+        }
+        next = stop;
+    }
+    let inner = SweepResult::from_shares(sweep, shares.into_iter().map(|(.., pairs)| pairs))
         .map_err(|e| error(format!("chunks: {e}")))?;
     Ok(PySweepResult { inner })
 }

@@ -9,14 +9,14 @@ use crate::sweep::whole;
 /// The most threads a call may ask for.
 const MAX_THREADS: usize = 1024;
 
-/// How many threads a batched call may use: every core (rayon's global pool, for batches large
-/// enough to gain from it), or `k` (a pool of its own for `k` ≥ 2, the calling thread waiting;
-/// the calling thread only for 1).
+/// How many threads a batched call may use: every core (rayon's global pool), or at most `k`
+/// (a pool of its own of `k` threads, the calling thread waiting; the calling thread alone for
+/// 1); either in parallel only for batches large enough to gain from it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Threads {
     /// Every core, for a large enough batch.
     All,
-    /// This many threads: the calling one for 1, a pool of its own beyond.
+    /// At most this many threads: the calling one for 1, a pool of its own beyond.
     Exactly(usize),
 }
 
@@ -53,11 +53,11 @@ impl Threads {
     }
 
     /// Whether a batch of `n` items runs in parallel ([`Threads::install`]) when `threshold`
-    /// items are the least that gain from it: never on one thread, always on a count beyond.
+    /// items are the least that gain from it: never on one thread.
     pub(crate) fn parallel(self, n: usize, threshold: usize) -> bool {
         match self {
             Self::All => n >= threshold,
-            Self::Exactly(k) => k > 1,
+            Self::Exactly(k) => k > 1 && n >= threshold,
         }
     }
 }

@@ -81,6 +81,7 @@ def sweep(
     )
     chunks = math.ceil(total / chunk_size)
     chunk_threads = 1 if threads is None else threads
+    _ur5._sweep_chunk(job, 0, 0, threads=chunk_threads)  # checks threads before any submission
     futures: list[Future[bytes]] = []
     try:
         for k in range(chunks):

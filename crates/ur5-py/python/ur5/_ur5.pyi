@@ -227,7 +227,7 @@ class Robot:
         """The course project's selection among the solutions, or None."""
     def __eq__(self, other: object, /) -> bool: ...
     def __ne__(self, other: object, /) -> bool: ...
-    __hash__: ClassVar[None]  # type: ignore[assignment]
+    def __hash__(self) -> int: ...
     def ik_batch(
         self, poses: ArrayLike, *, q6_preferred: float = 0.0, threads: Optional[int] = None
     ) -> list[list[IkSolution]]:
@@ -1093,10 +1093,11 @@ def write_mcap(
     goal: Optional[ArrayLike] = None,
     desired: Optional[ArrayLike] = None,
 ) -> None:
-    """Writes the MCAP log of joint configurations q (N, 6) at times t (N,) (increasing) of
-    robot (the UR5 by default), as the tasks' logs: velocities and accelerations the finite
-    differences from rest at q[0], errors of tool0 to goal (4, 4; the last pose by default),
-    desired (M, 3) a tool path drawn beside. Whole or not at all; OSError for file faults."""
+    """Writes the MCAP log of joint configurations q (N, 6) at times t (N,) (increasing, from
+    0) of robot (the UR5 by default), as the tasks' logs: velocities and accelerations the
+    finite differences from rest at q[0], errors of tool0 to goal (a tool0 pose (4, 4); the
+    last pose by default), desired (M, 3) a path of the tool's centre point drawn beside the
+    one it ran. Whole or not at all; OSError for file faults."""
 
 def plot(
     path: Union[str, os.PathLike[str]],
