@@ -938,7 +938,10 @@ impl PyRobot {
 
     /// A hash of the robot's whole state, so that equal robots hash alike (dict keys, sets).
     fn __hash__(&self) -> PyResult<u64> {
-        Ok(crate::pickling::checksum(&crate::pickling::state("Robot", &self.inner)?))
+        Ok(crate::pickling::checksum(&crate::pickling::state(
+            "Robot",
+            &self.inner,
+        )?))
     }
 
     fn __repr__(&self) -> String {

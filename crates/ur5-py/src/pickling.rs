@@ -56,7 +56,9 @@ pub(crate) fn restore<T: DeserializeOwned>(kind: &str, state: &[u8]) -> PyResult
         )));
     }
     let damaged = || error(format!("state: not a pickled ur5.{kind} (damaged)"));
-    let (value, sum) = rest.split_at_checked(rest.len().wrapping_sub(8)).ok_or_else(damaged)?;
+    let (value, sum) = rest
+        .split_at_checked(rest.len().wrapping_sub(8))
+        .ok_or_else(damaged)?;
     if sum != checksum(value).to_le_bytes() {
         return Err(damaged());
     }
