@@ -181,8 +181,7 @@ def test_urdf_models_drive_the_jacobian_controllers():
 LIMITS = dict(max_joint_acceleration=5.0, max_joint_jerk=50.0)
 
 
-# Transpose Jacobian does not settle within these limits yet (its gains ring against them).
-@pytest.mark.parametrize("name", ["rr", "dls", "joint move", "cartesian line"])
+@pytest.mark.parametrize("name", ["rr", "tj", "tj adaptive", "dls", "joint move", "cartesian line"])
 def test_motion_limits_hold_on_the_commanded_joints(name):
     """From rest at q0 to rest at the end (the last joints held), the finite differences of the
     commanded joints within the limits, each step's qd and qdd those differences."""

@@ -199,6 +199,15 @@ impl FactoredJacobian {
         }
     }
 
+    /// ‖J_b‖²_F, the sum of its squared entries (= Σσᵢ², and the same for J₁ = diag(R, R)·J_b,
+    /// whose blocks hold every nonzero entry).
+    pub fn frobenius_norm_squared(&self) -> f64 {
+        match &self.form {
+            Form::Ur(b) => b.x.norm_squared() + b.y.norm_squared() + b.z.norm_squared(),
+            Form::General(g) => g.j.norm_squared(),
+        }
+    }
+
     /// |det J_b| (0 for a general J_b that LU finds singular or not finite).
     pub fn abs_determinant(&self) -> f64 {
         match &self.form {

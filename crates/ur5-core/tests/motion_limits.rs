@@ -7,10 +7,11 @@ mod common;
 use proptest::prelude::*;
 use ur5_core::control::{
     AbortReason, CartesianLine, Controller, DampedLeastSquares, Damping, IkFollower, JointMove,
-    Outcome, Polyline, QUINTIC_PEAK_ACCELERATION, QUINTIC_PEAK_JERK, QUINTIC_PEAK_VELOCITY,
-    ResolvedRate, Settings, Step, StraightLine, ramp_duration,
+    Method, Outcome, Polyline, QUINTIC_PEAK_ACCELERATION, QUINTIC_PEAK_JERK, QUINTIC_PEAK_VELOCITY,
+    ResolvedRate, Settings, Step, StepSize, StraightLine, TransposeJacobian, ramp_duration,
 };
 use ur5_core::nalgebra::Vector3;
+use ur5_core::task::TaskStep;
 use ur5_core::{Error, Joints, Pose, REAL_ARM_ACCELERATION, REAL_ARM_JERK, Robot};
 
 const Q0: [f64; 6] = [0.3, -1.2, 1.2, -1.6, -1.5, 0.2];
@@ -183,6 +184,30 @@ fn jacobian_controllers_keep_the_limits() {
             ),
         ),
         (
+            "tj",
+            Box::new(
+                TransposeJacobian::new(robot.clone(), &q0, goal, s, StepSize::Adaptive)
+                    .expect("valid"),
+            ),
+        ),
+        (
+            "tj on a line",
+            Box::new(
+                TransposeJacobian::new(
+                    robot.clone(),
+                    &q0,
+                    // From and to rest within the limits, as the tasks' lines: tj's capped step
+                    // cannot make up for a reference that jumps to speed.
+                    StraightLine::new(&start, &goal, 0.05, 0.5)
+                        .expect("a line")
+                        .with_ramp(ramp_duration(&s.safety)),
+                    s,
+                    StepSize::Adaptive,
+                )
+                .expect("valid"),
+            ),
+        ),
+        (
             "rr on a line",
             Box::new(
                 ResolvedRate::new(
@@ -199,15 +224,19 @@ fn jacobian_controllers_keep_the_limits() {
         let steps: Vec<Step> = run.by_ref().collect();
         let finish = run.finish().expect("finished");
         assert_eq!(finish.outcome, Outcome::Converged, "{name}");
-        assert!(
-            finish.d_r3 <= s.position_tolerance,
-            "{name}: {}",
-            finish.d_r3
-        );
+        let tolerance = if name.starts_with("tj") {
+            Settings::precise(Method::TransposeJacobian).position_tolerance
+        } else {
+            s.position_tolerance
+        };
+        assert!(finish.d_r3 <= tolerance, "{name}: {}", finish.d_r3);
         let peak = peaks(&q0, &steps, s.dt);
         assert!(within(peak, &s), "{name}: {peak:?}");
-        // The limits bind: the raw commands would go faster.
-        assert!(peak[1] > 0.5 * REAL_ARM_ACCELERATION, "{name}: {peak:?}");
+        // The limits bind: the raw commands would go faster (tj hands a fixed goal to a line
+        // whose ramps keep within them).
+        if !name.starts_with("tj") {
+            assert!(peak[1] > 0.5 * REAL_ARM_ACCELERATION, "{name}: {peak:?}");
+        }
         // Braked: the last command is at rest.
         let n = steps.len();
         assert!((steps[n - 1].q - steps[n - 2].q).amax() <= 1e-12, "{name}");
@@ -277,36 +306,75 @@ fn limits_out_of_range_are_refused() {
     assert!(s.validate().is_ok());
 }
 
-/// The whole default tasks of ik, rr and dls within the real-arm limits, across every segment
+/// The largest |q̈| (rad/s²) of a tick-to-tick sign swing of a joint's acceleration (three
+/// ticks of `segments` in a row alternating in sign, the smallest of the three) in a task's
+/// `steps` after `q0`, the accelerations the finite differences from rest; 0 for none.
+fn largest_swing(q0: &Joints, steps: &[TaskStep], segments: &[usize], dt: f64) -> f64 {
+    let mut q = vec![*q0];
+    q.extend(steps.iter().map(|s| s.step.q));
+    let qd: Vec<Joints> = q.windows(2).map(|w| (w[1] - w[0]) / dt).collect();
+    let mut qdd = vec![qd[0] / dt];
+    qdd.extend(qd.windows(2).map(|w| (w[1] - w[0]) / dt));
+    let mut largest = 0.0_f64;
+    for (k, w) in qdd.windows(3).enumerate() {
+        if !(k..k + 3).all(|t| segments.contains(&steps[t].segment)) {
+            continue;
+        }
+        for ((a, b), c) in w[0].iter().zip(w[1].iter()).zip(w[2].iter()) {
+            if a * b < 0.0 && b * c < 0.0 {
+                largest = largest.max(a.abs().min(b.abs()).min(c.abs()));
+            }
+        }
+    }
+    largest
+}
+
+/// The whole default tasks of every method within the real-arm limits, across every segment
 /// and boundary (the differences of the task's joints from rest to rest), with the error
-/// tables' goals: move-and-place (ik 1e-9, rr and dls 0.1 mm at both goals, vertical
-/// deviation 0.1 mm) and the tree (rr and dls 0.05 mm).
+/// tables' goals: move-and-place (ik 1e-9, rr and dls 0.1 mm, tj 1 mm at both goals; vertical
+/// deviation 0.1 mm, tj 1 mm) and the tree (rr and dls 0.05 mm, tj 1 mm); tj's accelerations
+/// on the lines without a tick-to-tick swing (none of all three ticks above 1e-3 rad/s²).
 #[test]
 fn default_tasks_keep_the_limits() {
-    use ur5_core::control::Method;
     use ur5_core::task::{MovePlace, Trace};
     let robot = Robot::ur5();
-    for method in [Method::Ik, Method::ResolvedRate, Method::DampedLeastSquares] {
+    for method in [
+        Method::Ik,
+        Method::ResolvedRate,
+        Method::TransposeJacobian,
+        Method::DampedLeastSquares,
+    ] {
+        let tj = method == Method::TransposeJacobian;
         let mut task = MovePlace::new(method);
         task.settings.safety.max_joint_acceleration = REAL_ARM_ACCELERATION;
         task.settings.safety.max_joint_jerk = REAL_ARM_JERK;
         let q0 = task.plan(&robot).expect("plans").home;
         let mut run = task.run(&robot).expect("runs");
-        let steps: Vec<Step> = run.by_ref().map(|s| s.step).collect();
+        let task_steps: Vec<TaskStep> = run.by_ref().collect();
+        let steps: Vec<Step> = task_steps.iter().map(|s| s.step).collect();
         let summary = run.summary();
         assert!(summary.converged, "{method}: {:?}", summary.stopped);
         assert!(
             within(peaks(&q0, &steps, task.settings.dt), &task.settings),
             "{method}"
         );
-        let goal = if method == Method::Ik { 1e-9 } else { 1e-4 };
+        let goal = match method {
+            Method::Ik => 1e-9,
+            Method::TransposeJacobian => 1e-3,
+            _ => 1e-4,
+        };
         for end in [summary.errors.start, summary.errors.target] {
             assert!(end.expect("reached").d_r3 <= goal, "{method}");
         }
+        let vertical = if tj { 1e-3 } else { 1e-4 };
         assert!(
-            summary.max_vertical_deviation.expect("lines") <= 1e-4,
+            summary.max_vertical_deviation.expect("lines") <= vertical,
             "{method}"
         );
+        if tj {
+            let swing = largest_swing(&q0, &task_steps, &[1, 2, 4, 5], task.settings.dt);
+            assert!(swing <= 1e-3, "tj swings by {swing} rad/s² on the lines");
+        }
 
         let mut tree = Trace::tree(method);
         tree.settings.safety.max_joint_acceleration = REAL_ARM_ACCELERATION;
@@ -320,20 +388,20 @@ fn default_tasks_keep_the_limits() {
             within(peaks(&q0, &steps, tree.settings.dt), &tree.settings),
             "{method}"
         );
+        let deviation = if tj { 1e-3 } else { 5e-5 };
         assert!(
-            report.max_deviation <= 5e-5,
+            report.max_deviation <= deviation,
             "{method}: {}",
             report.max_deviation
         );
     }
 }
 
-/// The sweep's first 200 pairs (`UR5_LIMIT_PAIRS` for another count) by ik, rr and dls with the
+/// The sweep's first 200 pairs (`UR5_LIMIT_PAIRS` for another count) by every method with the
 /// real-arm limits: every feasible task converges, and its commanded joints keep the limits
 /// from rest to rest.
 #[test]
 fn sweep_pairs_keep_the_limits() {
-    use ur5_core::control::Method;
     use ur5_core::sweep::{Sweep, pair};
     use ur5_core::task::MovePlace;
     let robot = Robot::ur5();
@@ -349,7 +417,12 @@ fn sweep_pairs_keep_the_limits() {
     let mut tasks = 0;
     for index in 0..pairs {
         let p = pair(sweep.seed, index, 1.0);
-        for method in [Method::Ik, Method::ResolvedRate, Method::DampedLeastSquares] {
+        for method in [
+            Method::Ik,
+            Method::ResolvedRate,
+            Method::TransposeJacobian,
+            Method::DampedLeastSquares,
+        ] {
             let task = MovePlace {
                 start: p.start,
                 target: p.target,
@@ -372,5 +445,5 @@ fn sweep_pairs_keep_the_limits() {
             tasks += 1;
         }
     }
-    assert!(tasks >= pairs * 3 * 9 / 10, "{tasks} tasks");
+    assert!(tasks >= pairs * 4 * 9 / 10, "{tasks} tasks");
 }

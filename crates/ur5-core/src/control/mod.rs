@@ -37,7 +37,9 @@ pub use reference::{Polyline, Reference, StraightLine, Trajectory};
 pub use resolved_rate::{ResolvedRate, ResolvedRateRule};
 pub(crate) use shaper::JointShaper;
 pub use stepper::{JacobianController, Rule, RuleInput};
-pub use transpose_jacobian::{StepSize, TransposeJacobian, TransposeJacobianRule};
+pub use transpose_jacobian::{
+    FIXED_GOAL_LINE_SPEEDS, StepSize, TransposeJacobian, TransposeJacobianRule,
+};
 
 use crate::safety::{ArmPoint, Measure, SafetyLimits, Violation};
 use crate::{Error, Joints, Manipulability, Pose, Result, Robot, Twist};
