@@ -65,10 +65,15 @@ fn ticks(c: &mut Criterion) {
                 .expect("valid")
         })
     });
-    let (rr, dls) = (limited(rr), limited(dls));
+    let (rr, tj, dls) = (limited(rr), limited(tj), limited(dls));
     c.bench_function("rr_step/limited", |b| {
         run_ticks(b, || {
             ResolvedRate::new(robot.clone(), &q0, goal, rr).expect("valid")
+        })
+    });
+    c.bench_function("tj_step/limited", |b| {
+        run_ticks(b, || {
+            TransposeJacobian::new(robot.clone(), &q0, goal, tj, StepSize::Fixed).expect("valid")
         })
     });
     c.bench_function("dls_step/limited", |b| {

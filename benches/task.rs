@@ -30,8 +30,13 @@ fn move_place(c: &mut Criterion) {
             b.iter(|| task.run(&robot).expect("the default task plans").count())
         });
     }
-    // With the real-arm acceleration and jerk limits (tj does not settle within them yet).
-    for method in [Method::Ik, Method::ResolvedRate, Method::DampedLeastSquares] {
+    // With the real-arm acceleration and jerk limits.
+    for method in [
+        Method::Ik,
+        Method::ResolvedRate,
+        Method::TransposeJacobian,
+        Method::DampedLeastSquares,
+    ] {
         let mut task = MovePlace::new(method);
         task.settings.safety.max_joint_acceleration = ur5::REAL_ARM_ACCELERATION;
         task.settings.safety.max_joint_jerk = ur5::REAL_ARM_JERK;
