@@ -165,3 +165,43 @@ fn quantiles_by_nearest_rank() {
     let one = Quantiles::of(vec![2.5]).expect("a value");
     assert_eq!((one.median, one.p95, one.max), (2.5, 2.5, 2.5));
 }
+
+/// The pairs of the first 200 whose vertical lines pass nearest the elbow's singularity (61, 91
+/// and 150: σ_min 0.037–0.047 on the lines, inside damped least squares' band): damped least
+/// squares keeps them within 0.5 mm of the vertical (9.6 mm while it damped the line's motion
+/// too), with and without the real-arm limits, and reaches both goals within its tolerance.
+#[test]
+fn damped_least_squares_keeps_its_lines_near_the_elbow_singularity() {
+    use ur5_core::task::MovePlace;
+    let robot = Robot::ur5();
+    for limits in [false, true] {
+        let mut sweep = Sweep::default();
+        if limits {
+            sweep.max_joint_acceleration = ur5_core::REAL_ARM_ACCELERATION;
+            sweep.max_joint_jerk = ur5_core::REAL_ARM_JERK;
+        }
+        for index in [61, 91, 150] {
+            let p = pair(sweep.seed, index, 1.0);
+            let task = MovePlace {
+                start: p.start,
+                target: p.target,
+                settings: sweep.settings(Method::DampedLeastSquares),
+                home: sweep.home,
+                free_motion: sweep.free_motion,
+                ..MovePlace::new(Method::DampedLeastSquares)
+            };
+            let mut run = task.run(&robot).expect("plans");
+            run.by_ref().for_each(drop);
+            let summary = run.summary();
+            assert!(summary.converged, "pair {index}: {:?}", summary.stopped);
+            let vertical = summary.max_vertical_deviation.expect("lines");
+            assert!(
+                vertical <= 5e-4,
+                "pair {index} (limits {limits}): {vertical}"
+            );
+            for end in [summary.errors.start, summary.errors.target] {
+                assert!(end.expect("reached").d_r3 <= 1e-4, "pair {index}");
+            }
+        }
+    }
+}

@@ -1,7 +1,11 @@
-//! Damped least squares with variable damping: q ← q + J_bᵀ(J_b J_bᵀ + λ²I)⁻¹(ζ − K·dt·ξ)
+//! Damped least squares with variable damping: q ← q − K·dt·J_bᵀ(J_b J_bᵀ + λ²I)⁻¹ξ + J_b⁻¹ζ
 //! (ζ the motion of a moving reference over the tick, zero for a fixed goal), with
 //! λ² = 0 while σ_min ≥ ε and λ² = λ_max²(1 − (σ_min/ε)²) inside the singular band σ_min < ε
-//! (Nakamura & Hanafusa; Chiaverini). Near a singularity the arm slows down instead of aborting.
+//! (Nakamura & Hanafusa; Chiaverini). Near a singularity the correction of an error slows down
+//! instead of aborting. The reference's motion is fed forward undamped while J_b is regular
+//! (damped where it is singular): damped, it pulled the tool off a line passing near the
+//! elbow's singularity by up to 9.6 mm on the sweep's pairs, 0.27 mm undamped (BENCHMARKS.md,
+//! "fourth session"). Outside the band the update is one solve of J_b, as resolved rate's.
 
 use super::stepper::{JacobianController, Rule, RuleInput};
 use super::{AbortReason, Reference, Settings};
@@ -48,12 +52,18 @@ impl Rule for DampedLeastSquaresRule {
     fn delta(&mut self, input: &RuleInput<'_>, s: &Settings) -> Result<Joints, AbortReason> {
         let j = input.jacobian;
         let lambda_squared = self.damping.lambda_squared(input.manipulability.sigma_min);
-        let b = input.xi * (-s.gain * s.dt) + input.feedforward;
+        let correction = input.xi * (-s.gain * s.dt);
         // Undamped, Jᵀ(J Jᵀ)⁻¹ is J⁻¹ for the square regular J: one solve.
         let delta = if lambda_squared == 0.0 {
-            j.solve(&b)
+            j.solve(&(correction + input.feedforward))
         } else {
-            j.damped_solve(&b, lambda_squared)
+            // The correction damped, the reference's motion fed forward undamped (module docs).
+            let feedback = j.damped_solve(&correction, lambda_squared);
+            let feedforward = j
+                .solve(input.feedforward)
+                .filter(|d| d.iter().all(|x| x.is_finite()))
+                .or_else(|| j.damped_solve(input.feedforward, lambda_squared));
+            feedback.zip(feedforward).map(|(a, b)| a + b)
         };
         delta
             .filter(|d| d.iter().all(|x| x.is_finite()))
