@@ -3,37 +3,25 @@
 use numpy::{PyArray1, PyArrayMethods, PyFixedUnicode};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use ur5_core::control::AbortReason;
+use ur5_core::control::{AbortReason, Overrides, Settings};
 use ur5_core::safety::ArmPoint;
 use ur5_core::{IkSolutions, Joints, Robot, SafetyLimits};
 
+use crate::array;
 use crate::real::Real;
-use crate::{array, error};
 
 /// The controllers' default safety limits with `floor_margin` and `singularity_threshold`
-/// replaced where given; Ur5Error for a margin that is not finite or a threshold that is not
-/// finite and at least 0.
+/// replaced where given, checked as any controller's settings are (Ur5Error naming the keyword).
 pub(crate) fn limits(
     floor_margin: Option<Real>,
     singularity_threshold: Option<Real>,
 ) -> PyResult<SafetyLimits> {
-    let mut limits = SafetyLimits::default();
-    if let Some(m) = floor_margin {
-        if !m.get().is_finite() {
-            return Err(error(format!("floor_margin: {} is not finite", m.get())));
-        }
-        limits.floor_margin = m.get();
-    }
-    if let Some(t) = singularity_threshold {
-        if !(t.get().is_finite() && t.get() >= 0.0) {
-            return Err(error(format!(
-                "singularity_threshold: {} is not finite and at least 0",
-                t.get()
-            )));
-        }
-        limits.singularity_threshold = t.get();
-    }
-    Ok(limits)
+    let overrides = Overrides {
+        floor_margin: floor_margin.map(Real::get),
+        singularity_threshold: singularity_threshold.map(Real::get),
+        ..Overrides::default()
+    };
+    Ok(crate::control::apply(&overrides, Settings::default())?.safety)
 }
 
 /// The checks of one configuration and their figures.

@@ -112,7 +112,7 @@ pub(crate) fn settings_dict<'py>(py: Python<'py>, s: &Settings) -> PyResult<Boun
 /// and the manipulability of the body Jacobian at `q`: `sigma_min`, `inverse_condition`, `det`.
 /// Arrays are fresh float64 copies.
 #[pyclass(frozen, eq, name = "Step", module = "ur5")]
-#[derive(PartialEq)]
+#[derive(PartialEq, serde::Serialize, serde::Deserialize)]
 pub(crate) struct PyStep {
     pub(crate) inner: Step,
 }
@@ -121,15 +121,13 @@ pub(crate) struct PyStep {
 impl PyStep {
     /// Pickling and copying: `ur5._pickle.restore` of the kind and the state.
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
-        crate::pickling::reduce(py, "Step", &self.inner)
+        crate::pickling::reduce(py, "Step", self)
     }
 
     /// The object of a pickled state (see `__reduce__`).
     #[staticmethod]
     fn _from_state(state: &[u8]) -> PyResult<Self> {
-        Ok(Self {
-            inner: crate::pickling::restore("Step", state)?,
-        })
+        crate::pickling::restore("Step", state)
     }
 
     /// Time since the controller started (s).
@@ -274,7 +272,7 @@ fn reason_parts<'py>(
 /// `d_so3` and `d_r3` (errors to the goal at the last configuration) and `converged`
 /// (kind == "converged").
 #[pyclass(frozen, eq, name = "Outcome", module = "ur5")]
-#[derive(PartialEq)]
+#[derive(PartialEq, serde::Serialize, serde::Deserialize)]
 pub(crate) struct PyOutcome {
     pub(crate) inner: Finish,
 }
@@ -283,15 +281,13 @@ pub(crate) struct PyOutcome {
 impl PyOutcome {
     /// Pickling and copying: `ur5._pickle.restore` of the kind and the state.
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
-        crate::pickling::reduce(py, "Outcome", &self.inner)
+        crate::pickling::reduce(py, "Outcome", self)
     }
 
     /// The object of a pickled state (see `__reduce__`).
     #[staticmethod]
     fn _from_state(state: &[u8]) -> PyResult<Self> {
-        Ok(Self {
-            inner: crate::pickling::restore("Outcome", state)?,
-        })
+        crate::pickling::restore("Outcome", state)
     }
 
     /// "converged", "aborted" or "step_budget".

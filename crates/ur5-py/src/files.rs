@@ -119,8 +119,9 @@ pub(crate) fn plot_error(path: &Path, e: &PlotError) -> PyErr {
 /// The latest time of a trajectory's log (s): a timestamp's whole seconds are 32 bits.
 const MAX_LOG_SECONDS: f64 = u32::MAX as f64;
 
-/// The inputs of `write_mcap` and `plot` of a trajectory: the robot, the steps and their view.
-struct Trajectory {
+/// The inputs of `write_mcap` and `plot` of a trajectory of joint configurations: the robot,
+/// the steps and what the log draws besides.
+struct JointTrajectory {
     robot: ur5_core::Robot,
     start: ur5_core::Joints,
     steps: Vec<ur5_core::task::TaskStep>,
@@ -128,7 +129,7 @@ struct Trajectory {
     desired: Vec<ur5_core::nalgebra::Vector3<f64>>,
 }
 
-impl Trajectory {
+impl JointTrajectory {
     /// The arguments of `write_mcap` / `plot`, checked.
     fn of(
         t: &Bound<'_, PyAny>,
@@ -224,7 +225,7 @@ pub(crate) fn write_mcap(
     goal: Option<&Bound<'_, PyAny>>,
     desired: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<()> {
-    let run = Trajectory::of(t, q, robot, goal, desired)?;
+    let run = JointTrajectory::of(t, q, robot, goal, desired)?;
     let path = path.0;
     py.detach(|| {
         let view = run.log().view(run.start, &run.steps);
@@ -248,7 +249,7 @@ pub(crate) fn plot(
     goal: Option<&Bound<'_, PyAny>>,
     desired: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<()> {
-    let run = Trajectory::of(t, q, robot, goal, desired)?;
+    let run = JointTrajectory::of(t, q, robot, goal, desired)?;
     let path = path.0;
     py.detach(|| {
         ur5_files::write_trajectory_plot(

@@ -347,7 +347,7 @@ fn pose_array<'py>(py: Python<'py>, g: &Pose) -> PyResult<Bound<'py, PyArrayDyn<
 /// Forward kinematics is the product of exponentials (Murray, Li & Sastry eq. 3.3)
 /// g_st(q) = exp(ξ̂₁q₁) ··· exp(ξ̂₆q₆) g_st(0).
 #[pyclass(frozen, eq, name = "Robot", module = "ur5")]
-#[derive(PartialEq)]
+#[derive(PartialEq, serde::Serialize, serde::Deserialize)]
 struct PyRobot {
     inner: Robot,
 }
@@ -453,15 +453,13 @@ impl PyRobot {
 impl PyRobot {
     /// Pickling and copying: `ur5._pickle.restore` of the kind and the state.
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
-        crate::pickling::reduce(py, "Robot", &self.inner)
+        crate::pickling::reduce(py, "Robot", self)
     }
 
     /// The object of a pickled state (see `__reduce__`).
     #[staticmethod]
     fn _from_state(state: &[u8]) -> PyResult<Self> {
-        Ok(Self {
-            inner: crate::pickling::restore("Robot", state)?,
-        })
+        crate::pickling::restore("Robot", state)
     }
 
     /// The UR5 from Universal Robots' published DH table, in the `base` frame (UR's DH frame
@@ -965,7 +963,7 @@ impl PyRobot {
 /// above or below the shoulder–wrist line), `wrist` ("up" or "down": wrist 3, the wrist centre,
 /// above or below wrist 2; when level, "up" means farther out along the reach).
 #[pyclass(frozen, eq, name = "IkSolution", module = "ur5")]
-#[derive(PartialEq)]
+#[derive(PartialEq, serde::Serialize, serde::Deserialize)]
 struct PyIkSolution {
     inner: IkSolution,
 }
@@ -974,15 +972,13 @@ struct PyIkSolution {
 impl PyIkSolution {
     /// Pickling and copying: `ur5._pickle.restore` of the kind and the state.
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
-        crate::pickling::reduce(py, "IkSolution", &self.inner)
+        crate::pickling::reduce(py, "IkSolution", self)
     }
 
     /// The object of a pickled state (see `__reduce__`).
     #[staticmethod]
     fn _from_state(state: &[u8]) -> PyResult<Self> {
-        Ok(Self {
-            inner: crate::pickling::restore("IkSolution", state)?,
-        })
+        crate::pickling::restore("IkSolution", state)
     }
 
     /// The joint angles, radians, a float64 array of shape (6,) (a fresh copy).

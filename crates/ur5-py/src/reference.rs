@@ -56,6 +56,7 @@ fn not_finite() -> Pose {
 /// before the first time, the last from the last time on (the reference's end). Raises
 /// Ur5Error naming the argument for invalid input.
 #[pyclass(frozen, name = "Trajectory", module = "ur5")]
+#[derive(serde::Serialize, serde::Deserialize)]
 pub(crate) struct PyTrajectory {
     inner: Trajectory,
 }
@@ -64,15 +65,13 @@ pub(crate) struct PyTrajectory {
 impl PyTrajectory {
     /// Pickling and copying: `ur5._pickle.restore` of the kind and the state.
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
-        crate::pickling::reduce(py, "Trajectory", &self.inner)
+        crate::pickling::reduce(py, "Trajectory", self)
     }
 
     /// The object of a pickled state (see `__reduce__`).
     #[staticmethod]
     fn _from_state(state: &[u8]) -> PyResult<Self> {
-        Ok(Self {
-            inner: crate::pickling::restore("Trajectory", state)?,
-        })
+        crate::pickling::restore("Trajectory", state)
     }
 
     #[new]
@@ -139,6 +138,7 @@ impl PyTrajectory {
 /// `rotation` (3, 3; default pointing down, tool0's z along −z of base). Raises Ur5Error
 /// naming the argument for invalid input.
 #[pyclass(frozen, name = "Waypoints", module = "ur5")]
+#[derive(serde::Serialize, serde::Deserialize)]
 pub(crate) struct PyWaypoints {
     inner: Polyline,
 }
@@ -147,15 +147,13 @@ pub(crate) struct PyWaypoints {
 impl PyWaypoints {
     /// Pickling and copying: `ur5._pickle.restore` of the kind and the state.
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
-        crate::pickling::reduce(py, "Waypoints", &self.inner)
+        crate::pickling::reduce(py, "Waypoints", self)
     }
 
     /// The object of a pickled state (see `__reduce__`).
     #[staticmethod]
     fn _from_state(state: &[u8]) -> PyResult<Self> {
-        Ok(Self {
-            inner: crate::pickling::restore("Waypoints", state)?,
-        })
+        crate::pickling::restore("Waypoints", state)
     }
 
     #[new]

@@ -369,6 +369,7 @@ pub(crate) fn sweep_pair<'py>(
 /// sweep. `tasks` lists every task of the feasible pairs; `n`, `seed`, `feasible`, `methods`,
 /// `infeasible` as named. `repr` shows each method's success rate and failures.
 #[pyclass(frozen, name = "SweepResult", module = "ur5")]
+#[derive(serde::Serialize, serde::Deserialize)]
 pub(crate) struct PySweepResult {
     inner: SweepResult,
 }
@@ -440,15 +441,13 @@ fn task_dict<'py>(py: Python<'py>, t: &TaskResult) -> PyResult<Bound<'py, PyDict
 impl PySweepResult {
     /// Pickling and copying: `ur5._pickle.restore` of the kind and the state.
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
-        crate::pickling::reduce(py, "SweepResult", &self.inner)
+        crate::pickling::reduce(py, "SweepResult", self)
     }
 
     /// The object of a pickled state (see `__reduce__`).
     #[staticmethod]
     fn _from_state(state: &[u8]) -> PyResult<Self> {
-        Ok(Self {
-            inner: crate::pickling::restore("SweepResult", state)?,
-        })
+        crate::pickling::restore("SweepResult", state)
     }
 
     /// The summary of `ur5 sweep --json` as a fresh dict (see the class).

@@ -174,6 +174,7 @@ pub(crate) fn move_place(
 /// the gripper from the vertical line through its goal, m; None for the others) and
 /// `min_manipulability` (the smallest of the three measures over the segment's steps).
 #[pyclass(frozen, name = "SegmentReport", module = "ur5")]
+#[derive(serde::Serialize, serde::Deserialize)]
 pub(crate) struct PySegmentReport {
     inner: SegmentReport,
 }
@@ -189,15 +190,13 @@ fn error_dict<'py>(py: Python<'py>, e: GoalError) -> PyResult<Bound<'py, PyDict>
 impl PySegmentReport {
     /// Pickling and copying: `ur5._pickle.restore` of the kind and the state.
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
-        crate::pickling::reduce(py, "SegmentReport", &self.inner)
+        crate::pickling::reduce(py, "SegmentReport", self)
     }
 
     /// The object of a pickled state (see `__reduce__`).
     #[staticmethod]
     fn _from_state(state: &[u8]) -> PyResult<Self> {
-        Ok(Self {
-            inner: crate::pickling::restore("SegmentReport", state)?,
-        })
+        crate::pickling::restore("SegmentReport", state)
     }
 
     /// The segment's index, 0…6, as in MovePlaceResult.segment.
@@ -281,6 +280,7 @@ impl PySegmentReport {
 /// segments and the error table as `ur5 move-place` prints them. `write_mcap(path)` and
 /// `plot(path)` write the log and the figure of `ur5 move-place --out --plot`.
 #[pyclass(frozen, name = "MovePlaceResult", module = "ur5")]
+#[derive(serde::Serialize, serde::Deserialize)]
 pub(crate) struct PyMovePlaceResult {
     robot: Robot,
     preset: Preset,
@@ -333,37 +333,13 @@ impl PyMovePlaceResult {
 impl PyMovePlaceResult {
     /// Pickling and copying: `ur5._pickle.restore` of the kind and the state.
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
-        crate::pickling::reduce(
-            py,
-            "MovePlaceResult",
-            &(
-                &self.robot,
-                &self.preset,
-                &self.task,
-                &self.home,
-                &self.plan,
-                &self.steps,
-                &self.reports,
-                &self.summary,
-            ),
-        )
+        crate::pickling::reduce(py, "MovePlaceResult", self)
     }
 
     /// The object of a pickled state (see `__reduce__`).
     #[staticmethod]
     fn _from_state(state: &[u8]) -> PyResult<Self> {
-        let (robot, preset, task, home, plan, steps, reports, summary) =
-            crate::pickling::restore("MovePlaceResult", state)?;
-        Ok(Self {
-            robot,
-            preset,
-            task,
-            home,
-            plan,
-            steps,
-            reports,
-            summary,
-        })
+        crate::pickling::restore("MovePlaceResult", state)
     }
 
     /// Time of each tick from the start of the task (s), shape (N,).

@@ -266,6 +266,7 @@ pub(crate) fn tree_outline(py: Python<'_>) -> PyResult<Bound<'_, PyArrayDyn<f64>
 /// Attributes: `index` (0…4), `name` (e.g. "outline"), `outcome` (an Outcome; its errors are
 /// tool0's to the segment's tool0 goal), `steps`, `sim_time` (simulated seconds).
 #[pyclass(frozen, name = "TraceSegment", module = "ur5")]
+#[derive(serde::Serialize, serde::Deserialize)]
 pub(crate) struct PyTraceSegment {
     inner: SegmentEnd,
 }
@@ -274,15 +275,13 @@ pub(crate) struct PyTraceSegment {
 impl PyTraceSegment {
     /// Pickling and copying: `ur5._pickle.restore` of the kind and the state.
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
-        crate::pickling::reduce(py, "TraceSegment", &self.inner)
+        crate::pickling::reduce(py, "TraceSegment", self)
     }
 
     /// The object of a pickled state (see `__reduce__`).
     #[staticmethod]
     fn _from_state(state: &[u8]) -> PyResult<Self> {
-        Ok(Self {
-            inner: crate::pickling::restore("TraceSegment", state)?,
-        })
+        crate::pickling::restore("TraceSegment", state)
     }
 
     /// The segment's index, 0…4, as in TraceResult.segment.
@@ -344,6 +343,7 @@ impl PyTraceSegment {
 /// `to_dict()` gives the figures of merit under the JSON keys of `ur5 trace`; `write_mcap(path)`
 /// and `plot(path)` write the log and the figure of `ur5 trace --out --plot`.
 #[pyclass(frozen, name = "TraceResult", module = "ur5")]
+#[derive(serde::Serialize, serde::Deserialize)]
 pub(crate) struct PyTraceResult {
     robot: Robot,
     preset: Preset,
@@ -389,37 +389,13 @@ fn mm(x: f64) -> String {
 impl PyTraceResult {
     /// Pickling and copying: `ur5._pickle.restore` of the kind and the state.
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
-        crate::pickling::reduce(
-            py,
-            "TraceResult",
-            &(
-                &self.robot,
-                &self.preset,
-                &self.task,
-                &self.home,
-                &self.plan,
-                &self.corners,
-                &self.steps,
-                &self.report,
-            ),
-        )
+        crate::pickling::reduce(py, "TraceResult", self)
     }
 
     /// The object of a pickled state (see `__reduce__`).
     #[staticmethod]
     fn _from_state(state: &[u8]) -> PyResult<Self> {
-        let (robot, preset, task, home, plan, corners, steps, report) =
-            crate::pickling::restore("TraceResult", state)?;
-        Ok(Self {
-            robot,
-            preset,
-            task,
-            home,
-            plan,
-            corners,
-            steps,
-            report,
-        })
+        crate::pickling::restore("TraceResult", state)
     }
 
     /// Time of each tick from the start of the task (s), shape (N,).
