@@ -22,7 +22,9 @@ RADIUS, PERIOD = 0.05, 10.0
 def point(t: float) -> NDArray[np.float64]:
     """The circle's point at time t (s), starting at the tool's position."""
     angle = 2 * np.pi * min(max(t, 0.0), PERIOD) / PERIOD
-    return START[:3, 3] + RADIUS * np.array([np.cos(angle) - 1.0, np.sin(angle), 0.0])
+    offset = np.array([np.cos(angle) - 1.0, np.sin(angle), 0.0])
+    p: NDArray[np.float64] = START[:3, 3] + RADIUS * offset
+    return p
 
 
 def pose(t: float) -> NDArray[np.float64]:

@@ -14,6 +14,7 @@ RUNS = {
     "circle.py": ["--out", "{tmp}/circle.mcap", "--plot", "{tmp}/circle.png"],
     "custom_rule.py": [],
     "sweep_on_dask.py": ["--pairs", "12", "--workers", "2", "--chunk", "3", "--methods", "ik,rr"],
+    "tasks_with_your_paths.py": ["--plot", "{tmp}/eight.png"],
 }
 
 
@@ -36,6 +37,8 @@ def test_an_example_runs(name, tmp_path):
     if name == "circle.py":
         assert (tmp_path / "circle.mcap").stat().st_size > 0
         assert (tmp_path / "circle.png").read_bytes()[:4] == b"\x89PNG"
+    if name == "tasks_with_your_paths.py":
+        assert (tmp_path / "eight.png").read_bytes()[:4] == b"\x89PNG"
 
 
 def test_the_examples_pass_mypy_strict(tmp_path):

@@ -282,3 +282,89 @@ def test_a_run_stops_at_its_task_tick_cap():
     result = ur5.move_place(method="rr", max_task_steps=cap)
     assert result.steps == cap and not result.converged
     assert result.segments[-1].outcome.kind == "step_budget"
+
+
+# ----------------------------------------------------------------------------------------------
+# A transfer of your own
+
+TRANSFER_DURATION = 12.0
+
+
+def arc_over(t):
+    """The user's transfer in closed form: from above the default start to above the default
+    target (gripper down at z = 0.15 m) along a half ellipse 0.1 m higher in the middle, the
+    gripper turning 0.4 rad about its pen and back, from rest to rest (a smoothstep)."""
+    u = min(max(t / TRANSFER_DURATION, 0.0), 1.0)
+    half_turn = math.pi * u * u * (3.0 - 2.0 * u)
+    yaw = 0.4 * math.sin(half_turn)
+    c, s = math.cos(-yaw), math.sin(-yaw)
+    g = np.eye(4)
+    g[:3, :3] = np.diag([1.0, -1.0, -1.0]) @ np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    g[:3, 3] = [0.3 * math.cos(half_turn), -0.45, 0.15 + 0.1 * math.sin(half_turn)]
+    return g
+
+
+def transfer_ticks(result, dt):
+    """The joints and the transfer's time at each tick of its segment (k·dt from its start)."""
+    on = result.segment == 3
+    t = result.t[on]
+    return result.q[on], t - (t[0] - dt)
+
+
+@pytest.mark.parametrize("method, goal", [("ik", 1e-9), ("rr", 1e-4), ("dls", 1e-4)])
+def test_a_transfer_function_is_followed_by_every_method(method, goal):
+    result = ur5.move_place(method=method, transfer=ur5.PoseFunction(arc_over, TRANSFER_DURATION))
+    assert result.converged, result.failure
+    q, t = transfer_ticks(result, result.settings["dt"])
+    assert t[-1] == pytest.approx(TRANSFER_DURATION, abs=result.settings["dt"] * 1.001)
+    worst_position = worst_turn = 0.0
+    for qk, tk in zip(q, t):
+        gripper, wanted = ROBOT.tool_pose(ROBOT.fk(qk)), arc_over(tk)
+        worst_position = max(worst_position, np.linalg.norm(gripper[:3, 3] - wanted[:3, 3]))
+        cos = (np.trace(wanted[:3, :3].T @ gripper[:3, :3]) - 1.0) / 2.0
+        worst_turn = max(worst_turn, math.acos(min(1.0, cos)))
+    assert worst_position <= goal
+    assert worst_turn <= max(goal, 1e-7)  # acos resolves angles to about 1e-8 rad
+
+
+def test_a_transfer_trajectory_runs_as_the_function_sampled_at_the_ticks():
+    by_function = ur5.move_place(method="rr", transfer=ur5.PoseFunction(arc_over, TRANSFER_DURATION))
+    dt = by_function.settings["dt"]
+    times = np.arange(0.0, TRANSFER_DURATION + dt / 2, dt)
+    times[-1] = TRANSFER_DURATION
+    sampled = ur5.Trajectory(times, np.array([arc_over(t) for t in times]))
+    assert np.array_equal(ur5.move_place(method="rr", transfer=sampled).q, by_function.q)
+
+
+def test_a_transfer_through_waypoints_keeps_their_rotation():
+    points = [[0.3, -0.45, 0.15], [0.3, -0.45, 0.25], [-0.3, -0.45, 0.25], [-0.3, -0.45, 0.15]]
+    result = ur5.move_place(method="ik", transfer=ur5.Waypoints(points, 0.05))
+    assert result.converged, result.failure
+    q, t = transfer_ticks(result, result.settings["dt"])
+    assert t[-1] == pytest.approx(0.8 / 0.05, abs=result.settings["dt"] * 1.001)
+    for qk in q:
+        gripper = ROBOT.tool_pose(ROBOT.fk(qk))
+        assert np.allclose(gripper[:3, :3], np.diag([1.0, -1.0, -1.0]), atol=1e-9)
+        # On the path: above the goals' line and between them.
+        x, y, z = gripper[:3, 3]
+        assert abs(y + 0.45) < 1e-9 and 0.15 - 1e-9 <= z <= 0.25 + 1e-9 and abs(x) <= 0.3 + 1e-9
+
+
+def test_bad_transfers_raise_before_any_motion():
+    def shifted(t):
+        g = arc_over(t)
+        g[1, 3] += 1e-3
+        return g
+
+    with pytest.raises(ur5.Ur5Error, match=re.escape("transfer: cannot plan the task: the transfer starts 1.000e-3 m")):
+        ur5.move_place(transfer=ur5.PoseFunction(shifted, TRANSFER_DURATION))
+    with pytest.raises(ur5.Ur5Error, match="transfer: expected a Trajectory, Waypoints or PoseFunction, got ndarray"):
+        ur5.move_place(transfer=np.eye(4))
+    with pytest.raises(ur5.Ur5Error, match=r"transfer: .*cannot be followed: at its timing a joint would pass the speed limit"):
+        ur5.move_place(method="rr", transfer=ur5.PoseFunction(lambda t: arc_over(t * 24.0), 0.5))
+
+    def failing(t):
+        raise KeyError("the user's bug")
+
+    with pytest.raises(KeyError, match="the user's bug"):
+        ur5.move_place(transfer=ur5.PoseFunction(failing, 1.0))

@@ -216,11 +216,11 @@ TRACE_ERRORS = {
     "shape": (lambda: ur5.trace(shape="star"), "shape: expected 'tree', got 'star'"),
     "two sources": (
         lambda: ur5.trace("tree.csv", points=[[0, 0], [1, 0]]),
-        "shape, path, points: give at most one of them, got path and points",
+        "shape, path, points, reference: give at most one of them, got path and points",
     ),
     "shape and points": (
         lambda: ur5.trace(shape="tree", points=[[0, 0], [1, 0]]),
-        "shape, path, points: give at most one of them, got shape and points",
+        "shape, path, points, reference: give at most one of them, got shape and points",
     ),
     "nan point": (
         lambda: ur5.trace(points=[[0, 0], [0.1, np.nan], [0, 0.1]]),
@@ -283,3 +283,127 @@ def test_runs_from_threads_agree(runs):
         thread.join()
     for method, result in zip(methods, results):
         np.testing.assert_array_equal(result.q, runs[method].q)
+
+
+# ----------------------------------------------------------------------------------------------
+# A reference of your own traced instead of an outline
+
+REFERENCE_DURATION = 6.0
+
+
+def tilted_circle(t):
+    """The user's reference in closed form: a 3 cm circle about (0.3, -0.45, 0.25) in base, the
+    pen tilted 0.2 rad off straight down and the gripper turning 0.6 rad about it, from rest to
+    rest (the progress a smoothstep)."""
+    u = min(max(t / REFERENCE_DURATION, 0.0), 1.0)
+    s = u * u * (3.0 - 2.0 * u)
+    angle, yaw = 2 * math.pi * s, 0.6 * s
+    down = np.diag([1.0, -1.0, -1.0])  # Rx(pi)
+    c, n = math.cos(-yaw), math.sin(-yaw)
+    rz = np.array([[c, -n, 0.0], [n, c, 0.0], [0.0, 0.0, 1.0]])
+    c, n = math.cos(0.2), math.sin(0.2)
+    rx = np.array([[1.0, 0.0, 0.0], [0.0, c, -n], [0.0, n, c]])
+    g = np.eye(4)
+    g[:3, :3] = down @ rz @ rx
+    g[:3, 3] = [0.3 + 0.03 * math.cos(angle), -0.45 + 0.03 * math.sin(angle), 0.25]
+    return g
+
+
+def traced_ticks(result, dt):
+    """The tip and the reference's time at each tick of the traced segment (k·dt from its start)."""
+    on = result.segment == 2
+    t = result.t[on]
+    return result.tip[on], result.q[on], t - (t[0] - dt)
+
+
+@pytest.fixture(scope="module")
+def reference_run():
+    return ur5.trace(reference=ur5.PoseFunction(tilted_circle, REFERENCE_DURATION))
+
+
+def test_a_reference_function_is_traced_within_0_1_mm(reference_run):
+    r = reference_run
+    assert r.converged, r.failure
+    tip, q, t = traced_ticks(r, r.settings["dt"])
+    wanted = np.array([tilted_circle(x)[:3, 3] for x in t])
+    off = np.linalg.norm(tip - wanted, axis=1)
+    assert r.max_deviation < 1e-4
+    assert r.max_deviation == pytest.approx(off.max(), abs=1e-9)
+    assert r.rms_deviation == pytest.approx(np.sqrt(np.mean(off**2)), abs=1e-9)
+    # The orientation follows the reference's too, from the joints alone.
+    turns = []
+    for qk, tk in zip(q, t):
+        relative = tilted_circle(tk)[:3, :3].T @ ROBOT.tool_pose(ROBOT.fk(qk))[:3, :3]
+        turns.append(math.acos(min(1.0, (np.trace(relative) - 1.0) / 2.0)))
+    assert max(turns) < 1e-4
+    assert r.max_rot_error == pytest.approx(max(turns), abs=1e-7)
+    # The outline is the samples' positions, one per tick and the end.
+    assert len(r.outline) == r.points
+    assert np.allclose(r.outline[0], tilted_circle(0.0)[:3, 3], atol=1e-15)
+
+
+def test_a_sampled_reference_runs_as_the_function_sampled_at_the_ticks(reference_run):
+    dt = reference_run.settings["dt"]
+    times = np.arange(0.0, REFERENCE_DURATION + dt / 2, dt)
+    times[-1] = REFERENCE_DURATION
+    poses = np.array([tilted_circle(t) for t in times])
+    sampled = ur5.trace(reference=ur5.Trajectory(times, poses))
+    assert np.array_equal(sampled.q, reference_run.q)
+    assert sampled.max_deviation == reference_run.max_deviation
+
+
+def test_waypoints_are_traced_at_their_speed_and_rotation():
+    points = np.array([[0.3, -0.45, 0.2], [0.3, -0.40, 0.2], [0.25, -0.40, 0.2]])
+    rotation = tilted_circle(0.0)[:3, :3]
+    r = ur5.trace(reference=ur5.Waypoints(points, 0.02, rotation), method="ik")
+    assert r.converged, r.failure
+    assert np.array_equal(r.outline, points)
+    tip, q, t = traced_ticks(r, r.settings["dt"])
+    # 10 cm of edges at 2 cm/s, with its ramps.
+    assert t[-1] >= 0.1 / 0.02
+    for qk in q:
+        tool = ROBOT.tool_pose(ROBOT.fk(qk))
+        assert np.allclose(tool[:3, :3], rotation, atol=1e-9)
+    assert r.max_deviation < 1e-9
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        ({"points": [[0.3, -0.45, 0.2]] * 2}, "give at most one of them, got points and reference"),
+        ({"origin": [0.0, -0.45, 0.15]}, "origin: not used with a reference"),
+        ({"closed": True}, "closed: not used with a reference"),
+    ],
+)
+def test_a_reference_refuses_the_outline_arguments(kwargs, message):
+    reference = ur5.PoseFunction(tilted_circle, REFERENCE_DURATION)
+    with pytest.raises(ur5.Ur5Error, match=re.escape(message)):
+        ur5.trace(reference=reference, **kwargs)
+
+
+def test_bad_references_raise_before_any_motion():
+    with pytest.raises(ur5.Ur5Error, match="reference: expected a Trajectory, Waypoints or PoseFunction, got str"):
+        ur5.trace(reference="tree")
+    waypoints = ur5.Waypoints([[0.3, -0.45, 0.2], [0.3, -0.4, 0.2]], 0.02)
+    with pytest.raises(ur5.Ur5Error, match="speed: Waypoints carry their own speed"):
+        ur5.trace(reference=waypoints, speed=0.05)
+    with pytest.raises(ur5.Ur5Error, match="needs at least two"):
+        ur5.trace(reference=ur5.PoseFunction(tilted_circle, 0.0))
+    with pytest.raises(ur5.Ur5Error, match=re.escape("reference: function(t=0): expected shape (4, 4), got (3, 3)")):
+        ur5.trace(reference=ur5.PoseFunction(lambda t: np.eye(3), 1.0))
+    calls = []
+
+    def failing(t):
+        calls.append(t)
+        if t > 0.5:
+            raise ZeroDivisionError("the user's bug")
+        return tilted_circle(t)
+
+    with pytest.raises(ZeroDivisionError, match="the user's bug"):
+        ur5.trace(reference=ur5.PoseFunction(failing, 1.0))
+    assert max(calls) > 0.5 and max(calls) < 0.52
+    # Out of reach: the samples are named.
+    far = np.array([tilted_circle(0.0)] * 4)
+    far[1:3, 0, 3] = 2.0
+    with pytest.raises(ur5.Ur5Error, match=r"reference: cannot trace the outline: .* at points 2, 3"):
+        ur5.trace(reference=ur5.Trajectory([0.0, 1.0, 2.0, 3.0], far))

@@ -1,5 +1,8 @@
 //! The move-and-place task: every method on the default task, the vertical approaches, the
-//! continuity of the segments, home, the course preset and the refused plans.
+//! continuity of the segments, home, the course preset, the refused plans and a transfer of
+//! the user's own.
+
+mod common;
 
 use ur5_core::control::{Method, Outcome, Settings};
 use ur5_core::frames::gripper_pose;
@@ -273,4 +276,132 @@ fn a_run_stops_at_its_task_tick_cap() {
     let last = run.reports().last().unwrap();
     assert_eq!(last.finish.outcome, Outcome::StepBudget);
     assert!(run.summary().stopped.is_some());
+}
+
+// ---------------------------------------------------------------------------------------------
+// A transfer of your own
+
+/// The user's transfer in closed form (the oracle): from above the default start to above the
+/// default target (gripper down at z = 0.15 m) along a half ellipse 0.1 m higher in the middle,
+/// the gripper turning 0.4 rad about its pen and back, from rest to rest over `duration`
+/// seconds (the progress a smoothstep 3u² − 2u³).
+fn arc_over(t: f64, duration: f64) -> ur5_core::Pose {
+    let u = (t / duration).clamp(0.0, 1.0);
+    let s = u * u * (3.0 - 2.0 * u);
+    let half_turn = std::f64::consts::PI * s;
+    gripper_down(
+        0.3 * half_turn.cos(),
+        -0.45,
+        0.15 + 0.1 * half_turn.sin(),
+        0.4 * half_turn.sin(),
+    )
+}
+
+#[test]
+fn every_method_follows_a_transfer_of_your_own() {
+    use ur5_core::task::TRANSFER_SEGMENT;
+    let robot = Robot::ur5();
+    let duration = 16.0;
+    let transfer = common::sampled(|t| arc_over(t, duration), duration, 0.002);
+    for (method, goal) in [
+        (Method::Ik, 1e-6),
+        (Method::ResolvedRate, 1e-4),
+        (Method::DampedLeastSquares, 1e-4),
+        // Transpose-Jacobian control lags a moving reference in proportion to its speed, here
+        // up to 0.09 m/s (9.1 mm behind).
+        (Method::TransposeJacobian, 1e-2),
+    ] {
+        let task = MovePlace {
+            transfer: Some(transfer.clone()),
+            ..MovePlace::new(method)
+        };
+        let mut run = task.run(&robot).expect("the transfer plans");
+        let steps: Vec<TaskStep> = run.by_ref().collect();
+        assert!(run.converged(), "{method:?}: {:?}", run.reports());
+        let over: Vec<&TaskStep> = steps
+            .iter()
+            .filter(|s| s.segment == TRANSFER_SEGMENT)
+            .collect();
+        let start = over[0].step.t - task.settings.dt;
+        let worst = over
+            .iter()
+            .map(|s| {
+                let wanted = arc_over(s.step.t - start, duration);
+                (gripper_pose(&s.step.pose).translation.vector - wanted.translation.vector).norm()
+            })
+            .fold(0.0_f64, f64::max);
+        assert!(worst <= goal, "{method:?}: {worst:.3e} m off the transfer");
+        let last = over[over.len() - 1].step.t - start;
+        assert!(
+            (last - duration).abs() <= 1.001 * task.settings.dt,
+            "{method:?}: {last}"
+        );
+        // The rest of the task is unchanged: the goals reached within the default task's goals.
+        let tolerance = if method == Method::TransposeJacobian {
+            2e-3
+        } else {
+            2e-4
+        };
+        for i in GOAL_SEGMENTS {
+            let (d_so3, d_r3) = run.reports()[i].gripper_error;
+            assert!(
+                d_r3 <= tolerance && d_so3 <= tolerance,
+                "{method:?}: {d_r3:e}"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_transfer_must_join_the_above_poses() {
+    let robot = Robot::ur5();
+    let duration = 8.0;
+    let shifted = |t: f64| {
+        let mut g = arc_over(t, duration);
+        g.translation.vector.y += 1e-3;
+        g
+    };
+    let task = MovePlace {
+        transfer: Some(common::sampled(shifted, duration, 0.01)),
+        ..MovePlace::new(Method::ResolvedRate)
+    };
+    match task.plan(&robot) {
+        Err(Error::Unplannable { reason }) => assert!(
+            reason.starts_with(
+                "the transfer starts 1.000e-3 m and 0.000e0 rad from the above start pose"
+            ),
+            "{reason}"
+        ),
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn a_transfer_too_fast_names_its_samples_and_a_slowdown_that_works() {
+    let robot = Robot::ur5();
+    let plan = |duration: f64| {
+        let task = MovePlace {
+            transfer: Some(common::sampled(|t| arc_over(t, duration), duration, 0.01)),
+            ..MovePlace::new(Method::DampedLeastSquares)
+        };
+        task.plan(&robot)
+    };
+    let reason = match plan(0.5) {
+        Err(Error::Unplannable { reason }) => reason,
+        other => panic!("{other:?}"),
+    };
+    assert!(
+        reason.starts_with(
+            "the transfer cannot be followed: at its timing a joint would pass the speed limit"
+        ),
+        "{reason}"
+    );
+    assert!(reason.contains(" at samples "), "{reason}");
+    let factor: f64 = reason
+        .split_once("rad/s (")
+        .and_then(|(_, rest)| rest.split_once(" times slower keeps it)"))
+        .and_then(|(f, _)| f.parse().ok())
+        .unwrap_or_else(|| panic!("a factor in {reason}"));
+    plan(0.5 * factor * 1.01).expect("slowed down as named, it plans");
+    assert!(plan(0.5 * factor * 0.95).is_err());
 }

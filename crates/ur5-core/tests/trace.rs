@@ -1,5 +1,8 @@
 //! The trace task: the built-in tree traced by every method within its goal, the outline
-//! checks before motion, the CSV form and its bad inputs, and the polyline path.
+//! checks before motion, the CSV form and its bad inputs, the polyline path, and a user's
+//! reference traced instead of an outline.
+
+mod common;
 
 use ur5_core::Error;
 use ur5_core::Robot;
@@ -308,4 +311,156 @@ fn a_trace_too_fast_for_the_joints_names_the_speed_limit_and_a_speed_that_works(
             .is_some_and(|m| m.contains("speed limit")),
         "{message:?}"
     );
+}
+
+// ---------------------------------------------------------------------------------------------
+// A user's reference traced instead of an outline
+
+/// The user's reference, in closed form (the oracle): a 3 cm circle about (0.3, −0.45, 0.25)
+/// in base, the pen tilted 0.2 rad off straight down and the gripper turning 0.6 rad about it,
+/// from rest to rest over `duration` seconds (the progress a smoothstep 3u² − 2u³).
+fn tilted_circle(t: f64, duration: f64) -> ur5_core::Pose {
+    let u = (t / duration).clamp(0.0, 1.0);
+    let s = u * u * (3.0 - 2.0 * u);
+    let angle = std::f64::consts::TAU * s;
+    let down = ur5_core::task::gripper_down(
+        0.3 + 0.03 * angle.cos(),
+        -0.45 + 0.03 * angle.sin(),
+        0.25,
+        0.6 * s,
+    );
+    down * Rotation3::from_axis_angle(&Vector3::x_axis(), 0.2)
+}
+
+#[test]
+fn every_method_traces_a_reference_that_turns_and_tilts_within_its_goal() {
+    let robot = Robot::ur5();
+    let duration = 6.0;
+    let reference = common::sampled(|t| tilted_circle(t, duration), duration, 0.002);
+    for (method, goal) in [
+        (Method::Ik, 1e-6),
+        (Method::ResolvedRate, 1e-4),
+        (Method::DampedLeastSquares, 1e-4),
+        // Transpose-Jacobian control lags a moving reference in proportion to its speed
+        // (Trace::default_speed), here up to 4.7 cm/s.
+        (Method::TransposeJacobian, 6e-3),
+    ] {
+        let trace = Trace::following(reference.clone(), method).expect("a trace");
+        let mut run = trace.run(&robot).expect("the reference plans");
+        let steps: Vec<_> = run.by_ref().collect();
+        let report = run.report();
+        assert!(report.converged, "{method:?}: {:?}", report.stopped);
+        // The figures again, from the steps and the closed form: the traced segment's ticks
+        // are k·dt from its start.
+        let traced: Vec<_> = steps
+            .iter()
+            .filter(|s| s.segment == OUTLINE_SEGMENT)
+            .collect();
+        let start = traced[0].step.t - trace.settings.dt;
+        let (mut worst, mut worst_turn, mut squares) = (0.0_f64, 0.0_f64, 0.0);
+        for s in &traced {
+            let tip = ur5_core::frames::gripper_pose(&s.step.pose);
+            let wanted = tilted_circle(s.step.t - start, duration);
+            let d = (tip.translation.vector - wanted.translation.vector).norm();
+            worst = worst.max(d);
+            squares += d * d;
+            worst_turn = worst_turn.max((wanted.rotation.inverse() * tip.rotation).angle());
+        }
+        let rms = (squares / traced.len() as f64).sqrt();
+        // The sampled reference lies within 1e-7 m and rad of the closed form.
+        assert!((report.max_deviation - worst).abs() < 1e-7, "{method:?}");
+        assert!((report.rms_deviation - rms).abs() < 1e-7, "{method:?}");
+        assert!(
+            (report.max_rot_error - worst_turn).abs() < 1e-7,
+            "{method:?}"
+        );
+        assert!(worst <= goal, "{method:?}: {worst:.3e} m off the reference");
+        assert!(
+            worst_turn <= 10.0 * goal,
+            "{method:?}: {worst_turn:.3e} rad"
+        );
+        // The traced segment lasts the reference's duration, to the tick.
+        let last = traced[traced.len() - 1].step.t - start;
+        assert!(
+            (last - duration).abs() <= trace.settings.dt * 1.001,
+            "{method:?}: {last}"
+        );
+    }
+}
+
+#[test]
+fn a_reference_is_approached_and_left_along_its_own_pen() {
+    let robot = Robot::ur5();
+    let duration = 4.0;
+    let trace = Trace::following(
+        common::sampled(|t| tilted_circle(t, duration), duration, 0.01),
+        Method::ResolvedRate,
+    )
+    .expect("a trace");
+    let plan = trace.plan(&robot).expect("plans");
+    for (pose, end) in [
+        (&plan.approach, tilted_circle(0.0, duration)),
+        (&plan.retreat, tilted_circle(duration, duration)),
+    ] {
+        let backed_off = end.translation.vector - end.rotation * Vector3::z() * 0.05;
+        assert!((pose.translation.vector - backed_off).norm() < 1e-12);
+        assert!((pose.rotation.inverse() * end.rotation).angle() < 1e-12);
+    }
+    // The outline drawn is the samples' positions.
+    assert_eq!(trace.outline.len(), 401);
+    assert!(!trace.outline.is_planar());
+}
+
+#[test]
+fn a_reference_too_fast_for_the_joints_names_a_slowdown_that_works() {
+    let robot = Robot::ur5();
+    // Half a turn about the pen in 0.4 s at a fixed point: joint 6 at about 7.9 rad/s.
+    let turn = |t: f64| ur5_core::task::gripper_down(0.3, -0.45, 0.2, std::f64::consts::PI * t);
+    let at = |duration: f64| {
+        let reference = common::sampled(|t| turn(t / duration), duration, 0.01);
+        Trace::following(reference, Method::ResolvedRate)
+            .expect("a trace")
+            .plan(&robot)
+    };
+    let message = match at(0.4).err() {
+        Some(e @ Error::OutlineUnreachable { .. }) => e.to_string(),
+        other => panic!("{other:?}"),
+    };
+    let factor: f64 = message
+        .split_once("rad/s (")
+        .and_then(|(_, rest)| rest.split_once(" times slower keeps it)"))
+        .and_then(|(f, _)| f.parse().ok())
+        .unwrap_or_else(|| panic!("a factor in {message}"));
+    assert!(factor > 1.0, "{message}");
+    at(0.4 * factor * 1.01).expect("slowed down as named, it plans");
+    let slower = at(0.4 * factor * 0.95).err().map(|e| e.to_string());
+    assert!(
+        slower.as_deref().is_some_and(|m| m.contains("speed limit")),
+        "{slower:?}"
+    );
+}
+
+#[test]
+fn a_reference_partly_out_of_reach_is_refused_with_its_samples() {
+    let down = |x: f64| ur5_core::task::gripper_down(x, -0.45, 0.2, 0.0);
+    let poses = vec![
+        down(0.3),
+        down(0.31),
+        down(2.0),
+        down(2.1),
+        down(0.33),
+        down(0.34),
+    ];
+    let times = (0..poses.len()).map(|k| k as f64).collect();
+    let reference = ur5_core::control::Trajectory::new(times, poses).unwrap();
+    let trace = Trace::following(reference, Method::ResolvedRate).unwrap();
+    match trace.plan(&Robot::ur5()) {
+        Err(Error::OutlineUnreachable { points, .. }) => assert_eq!(points, vec![3, 4]),
+        other => panic!("{other:?}"),
+    }
+    let single = ur5_core::control::Trajectory::new(vec![0.0], vec![down(0.3)]).unwrap();
+    assert!(matches!(
+        Trace::following(single, Method::ResolvedRate),
+        Err(Error::Outline { .. })
+    ));
 }

@@ -14,8 +14,9 @@
 //! tolerances of convergence.
 //!
 //! A trace ([`write_trace_plot`]): left, the drawing plane along its first two axes
-//! ([`Plane::axes`]) from the drawing's origin (mm, equal scales; an outline given in base is
-//! seen along base y from base's origin), with the desired outline
+//! ([`Plane::axes`]) from the drawing's origin (mm, equal scales; an outline given in base, or
+//! a reference's, is seen from base's origin across the base axis it spreads least along),
+//! with the desired outline
 //! (point 1 marked) and the gripper tip's path over the outline segment; right, the 3D view as above,
 //! with the arm at home, at the first point, half way along the outline and at the last point,
 //! and the desired outline.
@@ -347,6 +348,25 @@ fn equal_aspect(points: &[(f64, f64)], size: (u32, u32)) -> (Range<f64>, Range<f
     )
 }
 
+/// The base plane that shows `points` best: the one across the axis along which they spread
+/// least (xz, facing the gripper's default pen along −y, of equals).
+fn facing_plane(points: &[Vector3<f64>]) -> Plane {
+    let spread = |plane: &Plane| {
+        let normal = plane.axes()[2];
+        let (low, high) = points
+            .iter()
+            .map(|p| p.dot(&normal))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), x| {
+                (l.min(x), h.max(x))
+            });
+        high - low
+    };
+    [Plane::Xz, Plane::Yz, Plane::Xy]
+        .into_iter()
+        .min_by(|a, b| spread(a).total_cmp(&spread(b)))
+        .unwrap_or(Plane::Xz)
+}
+
 /// The drawing plane of a trace: the desired outline and the gripper tip's path over the
 /// outline segment, in mm along the plane's axes from the drawing's origin, with equal scales.
 fn draw_plane(
@@ -357,12 +377,12 @@ fn draw_plane(
     report: &TraceReport,
 ) -> Result<(), PlotError> {
     let trace = log.trace;
-    // An outline given in base is drawn facing the gripper's default pen (along −y), from base's
-    // origin.
+    // An outline given in base is drawn from base's origin, facing it across the axis it
+    // spreads least along.
     let (plane, origin) = if trace.outline.is_planar() {
         (trace.plane, trace.origin)
     } else {
-        (Plane::Xz, Vector3::zeros())
+        (facing_plane(trace.outline.points()), Vector3::zeros())
     };
     let [u, v, _] = plane.axes();
     let project = |p: &Vector3<f64>| ((p - origin).dot(&u) * 1e3, (p - origin).dot(&v) * 1e3);
@@ -383,7 +403,8 @@ fn draw_plane(
             plane, origin.x, origin.y, origin.z
         )
     } else {
-        "The outline in base, seen along y".to_owned()
+        let along = ["x", "y", "z"][plane.axes()[2].iamax()];
+        format!("The outline in base, seen along {along}")
     };
     if !outline_steps.is_empty() {
         caption.push_str(&format!(
@@ -985,6 +1006,21 @@ mod tests {
         let mut task = MovePlace::new(Method::ResolvedRate);
         task.settings.max_steps = 50;
         MovePlaceRun::run(task)
+    }
+
+    #[test]
+    fn base_outlines_are_seen_across_their_flattest_axis() {
+        let points = |spread: [f64; 3]| -> Vec<Vector3<f64>> {
+            vec![
+                Vector3::zeros(),
+                Vector3::from(spread),
+                Vector3::from(spread) * 0.5,
+            ]
+        };
+        assert_eq!(facing_plane(&points([0.1, 0.2, 0.001])), Plane::Xy);
+        assert_eq!(facing_plane(&points([0.001, 0.2, 0.1])), Plane::Yz);
+        assert_eq!(facing_plane(&points([0.1, 0.001, 0.2])), Plane::Xz);
+        assert_eq!(facing_plane(&points([0.1, 0.1, 0.1])), Plane::Xz);
     }
 
     fn decode(png: &[u8]) -> image::RgbImage {

@@ -266,7 +266,7 @@ impl PyPoseFunction {
     fn pose<'py>(&self, py: Python<'py>, t: Real) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         pose_array(
             py,
-            &call_pose(py, &self.function, t.get().min(self.duration))?,
+            &call_pose(py, &self.function, t.get().min(self.duration), "goal")?,
         )
     }
 }
@@ -274,14 +274,91 @@ impl PyPoseFunction {
 /// The arguments of PoseFunction: the function and the duration.
 type FunctionArgs = (Py<PyAny>, f64);
 
-/// The checked pose `function(t)`.
-fn call_pose(py: Python<'_>, function: &Py<PyAny>, t: f64) -> PyResult<Pose> {
+/// The checked pose `function(t)`, of the argument `name` (for errors).
+fn call_pose(py: Python<'_>, function: &Py<PyAny>, t: f64, name: &'static str) -> PyResult<Pose> {
     let value = function.call1(py, (t,))?;
-    pose(value.bind(py), "goal").map_err(|e| {
+    pose(value.bind(py), name).map_err(|e| {
         let message = e.value(py).to_string();
-        let rest = message.strip_prefix("goal: ").unwrap_or(&message);
-        error(format!("goal: function(t={t}): {rest}"))
+        let rest = message
+            .strip_prefix(&format!("{name}: "))
+            .unwrap_or(&message);
+        error(format!("{name}: function(t={t}): {rest}"))
     })
+}
+
+/// What a task traces of the `reference` argument: a Trajectory, or Waypoints' path.
+pub(crate) enum Traced {
+    /// Poses at their own timing.
+    Trajectory(Trajectory),
+    /// A path at a speed with a fixed orientation.
+    Waypoints(Polyline),
+}
+
+impl Traced {
+    /// The reference argument `name` of a task: a Trajectory, Waypoints, or a PoseFunction sampled
+    /// at the ticks k·`dt` with the last sample at its end (the times at which the task's
+    /// controller asks for it); an error the function raises is raised here, before any
+    /// motion.
+    pub(crate) fn from_arg(
+        py: Python<'_>,
+        reference: &Bound<'_, PyAny>,
+        dt: f64,
+        name: &'static str,
+    ) -> PyResult<Self> {
+        if let Ok(t) = reference.cast::<PyTrajectory>() {
+            return Ok(Self::Trajectory(t.get().inner.clone()));
+        }
+        if let Ok(w) = reference.cast::<PyWaypoints>() {
+            return Ok(Self::Waypoints(w.get().inner.clone()));
+        }
+        let Ok(f) = reference.cast::<PyPoseFunction>() else {
+            return Err(error(format!(
+                "{name}: expected a Trajectory, Waypoints or PoseFunction, got {}",
+                reference.get_type().name()?
+            )));
+        };
+        let f = f.get();
+        let ticks = ((f.duration / dt * (1.0 - 1e-12)).ceil() as usize).max(1);
+        let times: Vec<f64> = (0..=ticks)
+            .map(|k| {
+                if k == ticks {
+                    f.duration
+                } else {
+                    k as f64 * dt
+                }
+            })
+            .collect();
+        let poses = times
+            .iter()
+            .map(|&t| call_pose(py, &f.function, t, name))
+            .collect::<PyResult<Vec<_>>>()?;
+        // One sample for a duration of 0: the trace refuses it, naming the argument.
+        let (times, poses) = if f.duration == 0.0 {
+            (vec![0.0], vec![poses[0]])
+        } else {
+            (times, poses)
+        };
+        Trajectory::new(times, poses)
+            .map(Self::Trajectory)
+            .map_err(|e| error(format!("{name}: {e}")))
+    }
+
+    /// The trajectory of the reference: a Trajectory as it is, Waypoints' path sampled at
+    /// the ticks k·`dt`, the last sample at its end (where the controller asks for it).
+    pub(crate) fn into_trajectory(self, dt: f64) -> PyResult<Trajectory> {
+        match self {
+            Self::Trajectory(t) => Ok(t),
+            Self::Waypoints(path) => {
+                let end = path.end_time();
+                let ticks = ((end / dt * (1.0 - 1e-12)).ceil() as usize).max(1);
+                let times: Vec<f64> = (0..=ticks)
+                    .map(|k| if k == ticks { end } else { k as f64 * dt })
+                    .collect();
+                let poses = times.iter().map(|&t| path.pose(t)).collect();
+                Trajectory::new(times, poses).map_err(core_error)
+            }
+        }
+    }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -298,7 +375,7 @@ pub(crate) struct FunctionReference {
 impl Reference for FunctionReference {
     fn pose(&self, t: f64) -> Pose {
         Python::attach(|py| {
-            call_pose(py, &self.function, t.min(self.duration)).unwrap_or_else(|e| {
+            call_pose(py, &self.function, t.min(self.duration), "goal").unwrap_or_else(|e| {
                 self.callbacks.keep(e);
                 not_finite()
             })

@@ -16,6 +16,7 @@ use crate::control::{
     PyOutcome, apply, choice, max_steps, setting_error, settings_dict, step_count,
 };
 use crate::real::{Real, real};
+use crate::reference::Traced;
 use crate::text::{FsPath, Text};
 use crate::{array, error, pose, read, wrong_shape};
 
@@ -38,6 +39,9 @@ fn gripper_goal(obj: &Bound<'_, PyAny>, what: &'static str) -> PyResult<Pose> {
 /// A core error of planning or starting the task, prefixed with the argument at fault.
 fn task_error(e: Error) -> PyErr {
     match &e {
+        Error::Unplannable { reason } if reason.starts_with("the transfer") => {
+            error(format!("transfer: {e}"))
+        }
         Error::Unplannable { reason } => {
             let argument = match (reason.contains("start"), reason.contains("target")) {
                 (true, false) => "start",
@@ -72,6 +76,15 @@ fn task_error(e: Error) -> PyErr {
 /// "direct" straight for the next pose as the course project did), `robot` (a Robot with UR
 /// geometry, e.g. `Robot.ur("ur10e")`; None: the UR5).
 ///
+/// `transfer`: your own way over from above the start to above the target, followed instead
+/// of the free motion by every method: gripper poses in base as a Trajectory, Waypoints or a
+/// PoseFunction (both sampled at every tick before any motion; what the function raises is
+/// raised then), t = 0 where the segment starts, its first pose the above-start pose (the
+/// start raised by `approach_height`) and its last the above-target pose, within 1e-6 m and
+/// rad. It is checked before any motion as the trace's outline is (reachable on the goals' IK
+/// branch, no joint past the speed limit, above the floor, clear of singularities: the
+/// failing samples named). With acceleration or jerk limits it should start and end at rest.
+///
 /// Planning refuses unreachable or unsafe goals with Ur5Error before any motion; a run that
 /// stops on the way returns normally with `converged` False. The run takes place without the GIL.
 #[pyfunction]
@@ -83,12 +96,13 @@ fn task_error(e: Error) -> PyErr {
     singularity_threshold = None, floor_margin = None,
     approach_height = 0.10, line_speed = None, home = Text::from("average"),
     free_motion = Text::from("joint-path"),
-    robot = None
+    robot = None, transfer = None
 ), text_signature = "(start=None, target=None, method='tj', *, preset='precise', gain=None, \
     dt=None, position_tolerance=None, rotation_tolerance=None, max_steps=None, \
     max_task_steps=None, max_joint_speed=None, max_joint_acceleration=None, \
     max_joint_jerk=None, singularity_threshold=None, floor_margin=None, \
-    approach_height=0.1, line_speed=None, home='average', free_motion='joint-path', robot=None)")]
+    approach_height=0.1, line_speed=None, home='average', free_motion='joint-path', robot=None, \
+    transfer=None)")]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn move_place(
     py: Python<'_>,
@@ -112,6 +126,7 @@ pub(crate) fn move_place(
     home: Text,
     free_motion: Text,
     robot: Option<&Bound<'_, crate::PyRobot>>,
+    transfer: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PyMovePlaceResult> {
     let robot = robot.map_or_else(Robot::ur5, |r| r.get().inner.clone());
     let method: Method = choice(&method, "method")?;
@@ -135,6 +150,9 @@ pub(crate) fn move_place(
         floor_margin: floor_margin.map(Real::get),
     };
     let settings = apply(&overrides, Settings::preset(preset, method))?;
+    let transfer = transfer
+        .map(|t| Traced::from_arg(py, t, settings.dt, "transfer")?.into_trajectory(settings.dt))
+        .transpose()?;
     let task = MovePlace {
         start,
         target,
@@ -144,6 +162,7 @@ pub(crate) fn move_place(
         settings,
         home,
         free_motion,
+        transfer,
     };
     let ran = py.detach(|| -> Result<PyMovePlaceResult, Error> {
         let mut run = task.run(&robot)?;

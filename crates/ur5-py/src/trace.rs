@@ -19,6 +19,7 @@ use ur5_files::TraceLog;
 
 use crate::control::{PyOutcome, apply, choice, max_steps, setting_error, step_count};
 use crate::real::{Real, real};
+use crate::reference::Traced;
 use crate::text::{FsPath, Text};
 use crate::{array, error, read, read_capped, vector3, wrong_shape};
 
@@ -28,6 +29,7 @@ enum Source {
     Shape,
     Path,
     Points,
+    Reference,
 }
 
 impl Source {
@@ -36,6 +38,7 @@ impl Source {
             Self::Shape => "shape",
             Self::Path => "path",
             Self::Points => "points",
+            Self::Reference => "reference",
         }
     }
 }
@@ -82,32 +85,77 @@ fn outline_from_points(obj: &Bound<'_, PyAny>) -> PyResult<Outline> {
     outline.map_err(|e| error(format!("points: {}", outline_problem(&e))))
 }
 
-/// The outline to trace from the one source given (the tree when none is).
+/// The outline to trace from the one source given (the tree when none is); `None` for a
+/// reference, which [`reference_task`] traces.
 fn outline(
     shape: Option<&str>,
     path: Option<PathBuf>,
     points: Option<&Bound<'_, PyAny>>,
-) -> PyResult<(Outline, Source)> {
-    match (shape, path, points) {
-        (None, Some(path), None) => Ok((outline_from_file(&path)?, Source::Path)),
-        (None, None, Some(points)) => Ok((outline_from_points(points)?, Source::Points)),
-        (None | Some("tree"), None, None) => Ok((tree(), Source::Shape)),
-        (Some(name), None, None) => Err(error(format!("shape: expected 'tree', got '{name}'"))),
-        (shape, path, points) => {
+    reference: bool,
+) -> PyResult<(Option<Outline>, Source)> {
+    match (shape, path, points, reference) {
+        (None, Some(path), None, false) => Ok((Some(outline_from_file(&path)?), Source::Path)),
+        (None, None, Some(points), false) => {
+            Ok((Some(outline_from_points(points)?), Source::Points))
+        }
+        (None, None, None, true) => Ok((None, Source::Reference)),
+        (None | Some("tree"), None, None, false) => Ok((Some(tree()), Source::Shape)),
+        (Some(name), None, None, false) => {
+            Err(error(format!("shape: expected 'tree', got '{name}'")))
+        }
+        (shape, path, points, reference) => {
             let given: Vec<&str> = [
                 ("shape", shape.is_some()),
                 ("path", path.is_some()),
                 ("points", points.is_some()),
+                ("reference", reference),
             ]
             .into_iter()
             .filter_map(|(name, given)| given.then_some(name))
             .collect();
             Err(error(format!(
-                "shape, path, points: give at most one of them, got {}",
+                "shape, path, points, reference: give at most one of them, got {}",
                 given.join(" and ")
             )))
         }
     }
+}
+
+/// The trace of the `reference` argument by `method`: a Trajectory or a sampled PoseFunction
+/// at its own timing ([`Trace::following`]), Waypoints as base points at their speed and
+/// rotation. The placement of a planar outline does not apply to it; `speed` is the approach
+/// lines' (a Trajectory's, a PoseFunction's) and is the Waypoints' own for Waypoints.
+fn reference_task(
+    py: Python<'_>,
+    reference: &Bound<'_, PyAny>,
+    method: Method,
+    dt: f64,
+    placement: [(&str, bool); 3],
+    speed: Option<f64>,
+) -> PyResult<Trace> {
+    if let Some((name, _)) = placement.iter().find(|(_, given)| *given) {
+        return Err(error(format!(
+            "{name}: not used with a reference, whose poses are in base and open"
+        )));
+    }
+    let refused = |e: Error| error(format!("reference: {}", outline_problem(&e)));
+    let mut task = match Traced::from_arg(py, reference, dt, "reference")? {
+        Traced::Trajectory(r) => Trace::following(r, method).map_err(refused)?,
+        Traced::Waypoints(path) => {
+            if speed.is_some() {
+                return Err(error("speed: Waypoints carry their own speed"));
+            }
+            let points: Vec<[f64; 3]> = path.corners().iter().map(|&p| p.into()).collect();
+            let mut task = Trace::new(Outline::spatial(&points).map_err(refused)?, false, method);
+            task.orientation = Some(*path.rotation());
+            task.speed = path.speed();
+            task
+        }
+    };
+    if let Some(speed) = speed {
+        task.speed = speed;
+    }
+    Ok(task)
 }
 
 /// A core error of planning or starting the trace, prefixed with the arguments at fault: the
@@ -135,7 +183,8 @@ fn trace_error(e: Error, source: Source, planar: bool) -> PyErr {
 
 /// Traces an outline with the gripper tip, its orientation held fixed: from home to an approach
 /// pose backed off from the first point, straight in, along the outline at a constant speed
-/// with sharp corners, straight back out from the last point, and home again.
+/// with sharp corners, straight back out from the last point, and home again. Or traces a
+/// moving reference of your own the same way (`reference`).
 ///
 /// The outline (give at most one): `path`, a CSV file of `x,y` (drawing plane) or `x,y,z`
 /// (base) lines in metres (`#` comments, blank lines skipped); `points`, an (N, 2) or (N, 3)
@@ -145,6 +194,15 @@ fn trace_error(e: Error, source: Source, planar: bool) -> PyErr {
 /// tree's place and size for `robot`, (0, −0.45, 0.15) m and 1 on the UR5; `Trace::tree_for` in
 /// the Rust docs gives the rule for other models); base-frame points are used as they are. The gripper's z axis (the pen) stays
 /// perpendicular to the plane, pointing away from the base (along −y for base points).
+///
+/// `reference` (instead of an outline): gripper poses (the robot's tool, like the outline) in
+/// base as a Trajectory or a PoseFunction, traced at its own timing from t = 0 at its first
+/// pose (a PoseFunction is called at every tick before any motion; what it raises is raised
+/// then), approached and left along the pen (z) axis of its first and last poses; or
+/// Waypoints, traced like base `points` at the Waypoints' speed with their rotation. The
+/// figures of merit are then the tip's distance and angle from where the reference is at each
+/// tick; `outline` holds its samples' positions. `closed`, `origin` and `scale` do not apply.
+/// With acceleration or jerk limits a reference should start and end at rest.
 ///
 /// `method`: "ik", "rr" (resolved rate, the default), "tj" or "dls"; `speed` the tool speed
 /// along the outline and the approach lines (m/s; None: 0.05, 0.005 for "tj");
@@ -159,14 +217,16 @@ fn trace_error(e: Error, source: Source, planar: bool) -> PyErr {
 /// with `converged` False. The run takes place without the GIL.
 #[pyfunction]
 #[pyo3(signature = (
-    path = None, *, shape = None, points = None, closed = None, plane = Text::from("xz"),
+    path = None, *, shape = None, points = None, reference = None, closed = None,
+    plane = Text::from("xz"),
     origin = None, scale = None, method = Text::from("rr"), speed = None,
     approach_distance = 0.05, preset = Text::from("precise"),
     gain = None, dt = None, position_tolerance = None, rotation_tolerance = None,
     max_steps = None, max_task_steps = None, max_joint_speed = None,
     max_joint_acceleration = None, max_joint_jerk = None, singularity_threshold = None,
     floor_margin = None, robot = None
-), text_signature = "(path=None, *, shape=None, points=None, closed=None, plane='xz', \
+), text_signature = "(path=None, *, shape=None, points=None, reference=None, closed=None, \
+    plane='xz', \
     origin=None, scale=None, method='rr', speed=None, approach_distance=0.05, \
     preset='precise', gain=None, dt=None, position_tolerance=None, rotation_tolerance=None, \
     max_steps=None, max_task_steps=None, max_joint_speed=None, max_joint_acceleration=None, \
@@ -177,6 +237,7 @@ pub(crate) fn trace(
     path: Option<FsPath>,
     shape: Option<Text>,
     points: Option<&Bound<'_, PyAny>>,
+    reference: Option<&Bound<'_, PyAny>>,
     closed: Option<bool>,
     plane: Text,
     origin: Option<&Bound<'_, PyAny>>,
@@ -202,7 +263,12 @@ pub(crate) fn trace(
     let method: Method = choice(&method, "method")?;
     let plane: Plane = choice(&plane, "plane")?;
     let origin = origin.map(|o| vector3(o, "origin")).transpose()?;
-    let (outline, source) = self::outline(shape.as_deref(), path.map(|p| p.0), points)?;
+    let (outline, source) = self::outline(
+        shape.as_deref(),
+        path.map(|p| p.0),
+        points,
+        reference.is_some(),
+    )?;
     let preset: Preset = choice(&preset, "preset")?;
     let overrides = Overrides {
         gain: gain.map(Real::get),
@@ -218,17 +284,35 @@ pub(crate) fn trace(
         floor_margin: floor_margin.map(Real::get),
     };
     let settings = apply(&overrides, Settings::preset(preset, method))?;
-    let planar = outline.is_planar();
-    let closed = closed.unwrap_or(source == Source::Shape);
-    // Planned only when a default is needed (it tries the tree's placements).
-    let defaults = std::cell::LazyCell::new(|| Trace::tree_for(&robot, method));
-    let mut task = Trace::new(outline, closed, method);
-    task.plane = plane;
-    task.origin = origin.unwrap_or_else(|| defaults.origin);
-    task.scale = scale.map_or_else(|| defaults.scale, Real::get);
-    if let Some(speed) = speed {
-        task.speed = speed.get();
-    }
+    let mut task = match (outline, reference) {
+        (Some(outline), _) => {
+            let closed = closed.unwrap_or(source == Source::Shape);
+            // Planned only when a default is needed (it tries the tree's placements).
+            let defaults = std::cell::LazyCell::new(|| Trace::tree_for(&robot, method));
+            let mut task = Trace::new(outline, closed, method);
+            task.plane = plane;
+            task.origin = origin.unwrap_or_else(|| defaults.origin);
+            task.scale = scale.map_or_else(|| defaults.scale, Real::get);
+            if let Some(speed) = speed {
+                task.speed = speed.get();
+            }
+            task
+        }
+        (None, Some(reference)) => reference_task(
+            py,
+            reference,
+            method,
+            settings.dt,
+            [
+                ("closed", closed.is_some()),
+                ("origin", origin.is_some()),
+                ("scale", scale.is_some()),
+            ],
+            speed.map(Real::get),
+        )?,
+        (None, None) => return Err(error("reference: none given")),
+    };
+    let planar = task.outline.is_planar();
     task.approach_distance = approach_distance;
     task.settings = settings;
     let ran = py.detach(|| -> Result<PyTraceResult, Error> {

@@ -9,10 +9,12 @@ mod move_place;
 mod outline;
 mod summary;
 mod trace;
+mod walk;
 
 pub use move_place::{
     DEFAULT_GOAL, GOAL_SEGMENTS, HOME_CLEARANCE, HomeRule, MovePlace, MovePlaceRun, Plan, SEGMENTS,
-    SegmentReport, UPRIGHT_POSTURE, VERTICAL_SEGMENTS, gripper_down, upright_home,
+    SegmentReport, TRANSFER_SEGMENT, TRANSFER_TOLERANCE, UPRIGHT_POSTURE, VERTICAL_SEGMENTS,
+    gripper_down, upright_home,
 };
 pub use outline::{MAX_OUTLINE_BYTES, MAX_OUTLINE_POINTS, Outline, Plane, tree};
 pub use summary::{
@@ -25,7 +27,7 @@ pub use trace::{
 
 use crate::control::{
     CartesianLine, Controller, DampedLeastSquares, Damping, Finish, IkFollower, JointMove, Method,
-    Outcome, Polyline, Reference, ResolvedRate, Settings, Step, StepSize, StraightLine,
+    Outcome, Polyline, Reference, ResolvedRate, Settings, Step, StepSize, StraightLine, Trajectory,
     TransposeJacobian, quintic_duration, ramp_duration, whole_ticks,
 };
 use crate::error::short;
@@ -100,6 +102,8 @@ pub(crate) enum Motion {
     },
     /// Along a polyline of tool0 poses.
     Path(Polyline),
+    /// Along a user's trajectory of tool0 poses, at its own timing.
+    Trajectory(Trajectory),
 }
 
 /// The controller of one segment.
@@ -163,6 +167,10 @@ pub(crate) fn start_segment(
                 _ => moving(robot, method, s, q, path)?,
             }
         }
+        Motion::Trajectory(reference) => match method {
+            Method::Ik => Box::new(IkFollower::follow(robot, q, reference.clone(), s)?),
+            _ => moving(robot, method, s, q, reference.clone())?,
+        },
     })
 }
 
@@ -245,6 +253,18 @@ fn joint_speed(
     }
     // The largest turn per sample over a sample's time.
     Some(largest * samples as f64 / (length / speed).max(f64::MIN_POSITIVE))
+}
+
+/// tool0's reference of a gripper reference: each sample gₖ·g_tool⁻¹ ([`Robot::tool0_goal`]),
+/// at the same times (the geodesic between samples carries over: gₖ·exp(sξ̂)·T⁻¹ is the geodesic
+/// from gₖT⁻¹ to gₖ₊₁T⁻¹, since exp(s·Ad_T ξ) = T exp(sξ̂) T⁻¹).
+pub(crate) fn tool_reference(robot: &Robot, gripper: &Trajectory) -> Result<Trajectory> {
+    let poses = gripper
+        .poses()
+        .iter()
+        .map(|g| robot.tool0_goal(g))
+        .collect();
+    Trajectory::new(gripper.times().to_vec(), poses)
 }
 
 /// A Jacobian controller following a moving reference.
@@ -430,6 +450,14 @@ fn estimated_ticks(robot: &Robot, s: &Settings, q: &Joints, motion: &Motion) -> 
                 short(path.speed())
             ),
         ),
+        Motion::Trajectory(reference) => (
+            reference.end_time() / dt,
+            format!(
+                "dt = {} s and the reference's duration of {} s",
+                short(dt),
+                short(reference.end_time())
+            ),
+        ),
     }
 }
 
@@ -528,6 +556,11 @@ impl Runner {
     /// The configuration reached.
     pub(crate) fn q(&self) -> &Joints {
         &self.q
+    }
+
+    /// When the current segment started, in the task's time (s).
+    pub(crate) fn segment_start(&self) -> f64 {
+        self.segment_start
     }
 
     /// The segment that could not be started after its predecessor converged, and why.

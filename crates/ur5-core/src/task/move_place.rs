@@ -6,15 +6,19 @@
 //! base z. The vertical segments follow a straight line ([`StraightLine`]) so the last motion
 //! into each goal is strictly vertical; the `ik` method drives them by analytic IK at every tick
 //! ([`CartesianLine`]), the Jacobian methods by following the line as a moving reference.
+//! The way over from above the start to above the target may be a user's moving reference
+//! ([`MovePlace::transfer`]), checked before any motion and followed by every method.
 
 use nalgebra::{Rotation3, Vector3};
 
 use super::summary::{MovePlaceSummary, SegmentEnd};
+use super::tool_reference;
+use super::walk::{BRANCH_JUMP, reference_samples, walk};
 use super::{
     FreeMotion, HOME_LIFT, Method, Motion, Runner, TaskRun, TaskStep, lifted_home, lifted_home_by,
     next_step,
 };
-use crate::control::{Finish, Outcome, Settings, Step};
+use crate::control::{Finish, Outcome, Settings, Step, Trajectory};
 use crate::ik::Elbow;
 use crate::metrics::pose_distance;
 use crate::se3::validate_pose;
@@ -49,10 +53,18 @@ pub fn gripper_down(x: f64, y: f64, z: f64, yaw: f64) -> Pose {
     Pose::from_parts(Vector3::new(x, y, z).into(), r)
 }
 
+/// The segment a transfer ([`MovePlace::transfer`]) replaces: above start -> above target.
+pub const TRANSFER_SEGMENT: usize = 3;
+
+/// How far a transfer's first and last poses may lie from the above-poses: in metres (d_R3)
+/// and in radians (d_SO3).
+pub const TRANSFER_TOLERANCE: f64 = 1e-6;
+
 /// The task's inputs. Defaults: start gripper at (0.30, −0.45, 0.05) m and target at
 /// (−0.30, −0.45, 0.05) m, both pointing down; approach height 0.10 m; tool speed on the
-/// vertical lines [`MovePlace::default_line_speed`]; the precise preset of the method.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// vertical lines [`MovePlace::default_line_speed`]; the precise preset of the method; no
+/// transfer.
+#[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct MovePlace {
     /// Gripper pose at the start, in base.
@@ -71,6 +83,12 @@ pub struct MovePlace {
     pub home: HomeRule,
     /// How the Jacobian methods move between configurations.
     pub free_motion: FreeMotion,
+    /// A moving reference from above start to above target followed instead of the free
+    /// motion of [`TRANSFER_SEGMENT`], by every method: gripper poses in base over time,
+    /// t = 0 where the segment starts, its first pose the above-start pose and its last the
+    /// above-target one (within [`TRANSFER_TOLERANCE`]), at the goals' IK branch all the way.
+    /// `None`: the free motion.
+    pub transfer: Option<Trajectory>,
 }
 
 /// How a move-and-place task chooses its home configuration.
@@ -158,6 +176,7 @@ impl MovePlace {
             settings: Settings::precise(method),
             home: HomeRule::Average,
             free_motion: FreeMotion::JointPath,
+            transfer: None,
         }
     }
 }
@@ -207,6 +226,9 @@ impl MovePlace {
         let gripper = self.gripper_goals()?;
         let tool = gripper.map(|g| robot.tool0_goal(&g));
         let configurations = self.branch(robot, &tool)?;
+        if let Some(transfer) = &self.transfer {
+            self.check_transfer(robot, transfer, &gripper, &configurations)?;
+        }
         let home = self.home(robot, &configurations, &gripper)?;
         let home_gripper = robot.tool_pose(&robot.fk(&home));
         let gripper_goals = [
@@ -330,6 +352,63 @@ impl MovePlace {
         }
     }
 
+    /// Refuses a transfer that does not start at above start and end at above target, or
+    /// that IK cannot follow at the ticks from the above-start configuration to the
+    /// above-target one (out of reach, a branch jump or a joint faster than the speed limit,
+    /// below the floor, near a singularity: the samples named).
+    fn check_transfer(
+        &self,
+        robot: &Robot,
+        transfer: &Trajectory,
+        gripper: &[Pose; 4],
+        q: &[Joints; 4],
+    ) -> Result<()> {
+        let unplannable = |reason: String| Error::Unplannable {
+            reason: format!("the transfer {reason}"),
+        };
+        let poses = transfer.poses();
+        let ends = [
+            ("starts", &poses[0], "above start", &gripper[0]),
+            ("ends", &poses[poses.len() - 1], "above target", &gripper[2]),
+        ];
+        for (verb, pose, name, goal) in ends {
+            let (d_so3, d_r3) = pose_distance(pose, goal);
+            if !(d_r3 <= TRANSFER_TOLERANCE && d_so3 <= TRANSFER_TOLERANCE) {
+                return Err(unplannable(format!(
+                    "{verb} {d_r3:.3e} m and {d_so3:.3e} rad from the {name} pose, not within {TRANSFER_TOLERANCE}"
+                )));
+            }
+        }
+        let tool = tool_reference(robot, transfer)?;
+        let safety = &self.settings.safety;
+        let walked = walk(
+            robot,
+            safety,
+            &q[0],
+            reference_samples(&tool, self.settings.dt),
+        )?
+        .reference_verdict(safety)
+        .map_err(|e| match e {
+            Error::OutlineUnreachable { points, reason } => unplannable(format!(
+                "cannot be followed: {reason} at sample{} {}",
+                if points.len() == 1 { "" } else { "s" },
+                points
+                    .iter()
+                    .map(|p| p.to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )),
+            e => e,
+        })?;
+        let off = (walked.last - q[2]).map(crate::wrap_angle).amax();
+        if off > BRANCH_JUMP {
+            return Err(unplannable(format!(
+                "ends on another IK branch than the goals' ({off:.3} rad from it)"
+            )));
+        }
+        Ok(())
+    }
+
     /// Checks a home: its gripper at least [`HOME_CLEARANCE`] above the above-poses, above
     /// the floor, clear of singularities; returns its smallest manipulability measure.
     fn check_home(&self, robot: &Robot, home: &Joints, gripper: &[Pose; 4]) -> Result<f64> {
@@ -362,7 +441,7 @@ impl MovePlace {
             self.method,
             &self.settings,
             &plan.home,
-            self.motions(&plan),
+            self.motions(robot, &plan)?,
             &SEGMENTS,
         )?;
         Ok(MovePlaceRun {
@@ -377,12 +456,18 @@ impl MovePlace {
     }
 
     /// The seven segments: joint-space (or controller) moves between the configurations,
-    /// straight lines into and out of the goals.
-    fn motions(&self, plan: &Plan) -> Vec<Motion> {
-        (0..SEGMENTS.len())
+    /// straight lines into and out of the goals, the transfer's reference if there is one.
+    fn motions(&self, robot: &Robot, plan: &Plan) -> Result<Vec<Motion>> {
+        let transfer = match &self.transfer {
+            Some(t) => Some(tool_reference(robot, t)?),
+            None => None,
+        };
+        Ok((0..SEGMENTS.len())
             .map(|i| {
                 let goal = plan.goals[i];
-                if VERTICAL_SEGMENTS.contains(&i) {
+                if let (TRANSFER_SEGMENT, Some(t)) = (i, &transfer) {
+                    Motion::Trajectory(t.clone())
+                } else if VERTICAL_SEGMENTS.contains(&i) {
                     Motion::Line {
                         from: plan.goals[i - 1],
                         to: goal,
@@ -400,7 +485,7 @@ impl MovePlace {
                     }
                 }
             })
-            .collect()
+            .collect())
     }
 }
 

@@ -8,17 +8,22 @@
 //! Before any motion the whole outline is checked (reachable with the fixed orientation, on
 //! one IK branch without a jump, above the floor, clear of singularities); what fails is
 //! reported with the points' numbers.
+//!
+//! Instead of an outline the task traces a user's moving reference ([`Trace::following`]): a
+//! [`Trajectory`] of gripper poses at its own timing, checked the same way at every tick and
+//! approached along each end's own pen axis.
 
 use nalgebra::{Rotation3, Vector3};
 
 use super::outline::{Outline, Plane, tree};
 use super::summary::{SegmentEnd, SegmentTable, stop_message};
+use super::walk::{floor_to_digits, reference_samples, walk};
 use super::{Method, Motion, Runner, TaskRun, TaskStep, lifted_home, next_step};
-use crate::control::{Finish, Polyline, Settings, Step};
+use crate::control::{Finish, Polyline, Reference, Settings, Step, Trajectory};
 use crate::error::short;
 use crate::ik::Elbow;
 use crate::se3::{log_so3, validate_pose};
-use crate::{Error, Joints, ManipulabilityTracker, Pose, Result, Robot};
+use crate::{Error, Joints, Pose, Result, Robot};
 
 /// The segment names, in order.
 pub const TRACE_SEGMENTS: [&str; 5] = [
@@ -49,17 +54,6 @@ pub const TREE_DISTANCE_FACTORS: [f64; 6] = [1.0, 1.1, 1.2, 1.3, 1.4, 1.5];
 /// Spacing (m) of the samples at which the path is checked before any motion.
 pub const CHECK_SPACING: f64 = 0.002;
 
-/// Largest joint step (rad) between two samples of the outline check that still follows one IK
-/// branch; a larger one is a jump to another branch, which no tracing speed makes smooth.
-pub const BRANCH_JUMP: f64 = 0.5;
-
-/// `x > 0` rounded down to `digits` significant digits, so that the printed figure still holds
-/// as a bound.
-fn floor_to_digits(x: f64, digits: i32) -> f64 {
-    let unit = 10f64.powi(x.log10().floor() as i32 - digits + 1);
-    (x / unit).floor() * unit
-}
-
 /// The trace task's inputs.
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -84,6 +78,11 @@ pub struct Trace {
     pub method: Method,
     /// Controller settings.
     pub settings: Settings,
+    /// A moving reference traced instead of the outline ([`Trace::following`]): gripper poses
+    /// in base over time, t = 0 where the traced segment starts. With one, `outline` holds the
+    /// reference's positions (what the logs and figures draw), `closed`, `plane`, `origin`,
+    /// `scale` and `orientation` are not used, and `speed` is the approach and retreat lines'.
+    pub reference: Option<Trajectory>,
 }
 
 impl Trace {
@@ -135,7 +134,49 @@ impl Trace {
             approach_distance: APPROACH_DISTANCE,
             method,
             settings: Settings::precise(method),
+            reference: None,
         }
+    }
+
+    /// The trace of `reference`, gripper poses in base at its own timing (at least two
+    /// samples), with the default approach distance and approach speed, by `method` with its
+    /// precise preset. The approach and retreat poses are backed off from its first and last
+    /// poses along their own pen (z) axes; the figures of merit are the gripper's distance and
+    /// angle from where the reference is at each tick.
+    ///
+    /// ```
+    /// use ur5_core::control::{Method, Reference, StraightLine, Trajectory};
+    /// use ur5_core::task::{Trace, gripper_down};
+    /// use ur5_core::Robot;
+    ///
+    /// // A 5 cm line with the gripper turning by 0.5 rad about its pen on the way, in 2 s.
+    /// let (from, to) = (gripper_down(0.3, -0.45, 0.2, 0.0), gripper_down(0.3, -0.4, 0.2, 0.5));
+    /// let line = StraightLine::new(&from, &to, 0.025, 0.25).unwrap();
+    /// let times: Vec<f64> = (0..=100).map(|k| k as f64 * 0.02).collect();
+    /// let poses = times.iter().map(|&t| line.pose(t)).collect();
+    /// let trace = Trace::following(Trajectory::new(times, poses).unwrap(), Method::ResolvedRate)
+    ///     .unwrap();
+    /// let mut run = trace.run(&Robot::ur5()).unwrap();
+    /// run.by_ref().count();
+    /// let report = run.report();
+    /// assert!(report.converged && report.max_deviation < 1e-4);
+    /// ```
+    pub fn following(reference: Trajectory, method: Method) -> Result<Self> {
+        let poses = reference.poses();
+        if poses.len() < 2 {
+            return Err(Error::Outline {
+                line: None,
+                problem: format!(
+                    "{} samples, a reference to trace needs at least two",
+                    poses.len()
+                ),
+            });
+        }
+        let points: Vec<[f64; 3]> = poses.iter().map(|g| g.translation.vector.into()).collect();
+        Ok(Self {
+            reference: Some(reference),
+            ..Self::new(Outline::spatial(&points)?, false, method)
+        })
     }
 
     /// The default tool speed: [`TRACE_SPEED`], and 5 mm/s for transpose-Jacobian control,
@@ -182,8 +223,9 @@ impl Trace {
         corners
     }
 
-    /// Validates the inputs and plans the task, refusing an outline that cannot be traced
-    /// ([`Error::OutlineUnreachable`] lists the points) or unsafe approach poses or home.
+    /// Validates the inputs and plans the task, refusing an outline or reference that cannot
+    /// be traced ([`Error::OutlineUnreachable`] lists the points, a reference's samples) or
+    /// unsafe approach poses or home.
     pub fn plan(&self, robot: &Robot) -> Result<TracePlan> {
         self.settings.validate()?;
         crate::error::check_positive(&[
@@ -191,6 +233,43 @@ impl Trace {
             ("speed", self.speed),
             ("approach distance", self.approach_distance),
         ])?;
+        let traced = match &self.reference {
+            None => self.outline_path(robot)?,
+            Some(reference) => self.reference_path(robot, reference)?,
+        };
+        let off = |g: &Pose| {
+            let pen = g.rotation * Vector3::z();
+            Pose::from_parts(
+                (g.translation.vector - pen * self.approach_distance).into(),
+                g.rotation,
+            )
+        };
+        let (approach, retreat) = (off(&traced.ends[0]), off(&traced.ends[1]));
+        let q_approach = self.off_plane(robot, &approach, &traced.configurations[0], "approach")?;
+        let q_retreat = self.off_plane(robot, &retreat, &traced.configurations[1], "retreat")?;
+        let home = self.home(robot, &q_approach, &q_retreat)?;
+        let goals = [
+            robot.tool0_goal(&approach),
+            robot.tool0_goal(&traced.ends[0]),
+            robot.tool0_goal(&traced.ends[1]),
+            robot.tool0_goal(&retreat),
+            robot.fk(&home),
+        ];
+        let [first, last] = traced.configurations;
+        Ok(TracePlan {
+            gripper_path: traced.gripper_path,
+            tool_path: traced.tool_path,
+            tool_reference: traced.tool_reference,
+            approach,
+            retreat,
+            home,
+            configurations: [q_approach, first, last, q_retreat],
+            goals,
+        })
+    }
+
+    /// The outline's part of the plan: its paths, checked.
+    fn outline_path(&self, robot: &Robot) -> Result<Traced> {
         let rotation = match &self.orientation {
             Some(r) => {
                 validate_pose(
@@ -214,32 +293,53 @@ impl Trace {
             self.speed,
         )?;
         let branch = self.branch(robot, &tool_corners, &number)?;
-        self.check_path(robot, &tool_path, &branch[0], &number)?;
-        let pen = rotation * Vector3::z();
-        let off = |p: &Vector3<f64>| {
-            Pose::from_parts((p - pen * self.approach_distance).into(), rotation)
-        };
-        let first = corners[0];
-        let last = corners[corners.len() - 1];
-        let (approach, retreat) = (off(&first), off(&last));
-        let q_approach = self.off_plane(robot, &approach, &branch[0], "approach")?;
-        let q_retreat = self.off_plane(robot, &retreat, &branch[branch.len() - 1], "retreat")?;
-        let home = self.home(robot, &q_approach, &q_retreat)?;
-        let goals = [
-            robot.tool0_goal(&approach),
-            tool_corners[0],
-            tool_corners[tool_corners.len() - 1],
-            robot.tool0_goal(&retreat),
-            robot.fk(&home),
-        ];
-        Ok(TracePlan {
+        let samples = (tool_path.length() / CHECK_SPACING).ceil().max(1.0) as usize;
+        let spacing = tool_path.length() / samples as f64;
+        let walk = walk(
+            robot,
+            &self.settings.safety,
+            &branch[0],
+            (1..=samples).map(|k| {
+                let s = spacing * k as f64;
+                let goal = Pose::from_parts(tool_path.point_at(s).into(), *tool_path.rotation());
+                (goal, spacing / self.speed, number(tool_path.edge_at(s)))
+            }),
+        )?;
+        walk.verdict(|slack| {
+            format!(
+                "at {} m/s a joint would pass the speed limit of {} rad/s ({} m/s or slower keeps it)",
+                short(self.speed),
+                short(self.settings.safety.max_joint_speed),
+                short(floor_to_digits(self.speed * slack, 3)),
+            )
+        })?;
+        let at = |p: &Vector3<f64>| Pose::from_parts((*p).into(), rotation);
+        Ok(Traced {
+            ends: [at(&corners[0]), at(&corners[corners.len() - 1])],
+            configurations: [branch[0], branch[branch.len() - 1]],
             gripper_path,
             tool_path,
-            approach,
-            retreat,
-            home,
-            configurations: [q_approach, branch[0], branch[branch.len() - 1], q_retreat],
-            goals,
+            tool_reference: None,
+        })
+    }
+
+    /// The reference's part of the plan: tool0's reference, checked at every tick, and the
+    /// paths through its samples.
+    fn reference_path(&self, robot: &Robot, reference: &Trajectory) -> Result<Traced> {
+        let gripper = reference.poses();
+        let tool_poses: Vec<Pose> = gripper.iter().map(|g| robot.tool0_goal(g)).collect();
+        let branch = self.branch(robot, &tool_poses, &|i| i + 1)?;
+        let tool_reference = super::tool_reference(robot, reference)?;
+        let safety = &self.settings.safety;
+        let samples = reference_samples(&tool_reference, self.settings.dt);
+        walk(robot, safety, &branch[0], samples)?.reference_verdict(safety)?;
+        let positions = |poses: &[Pose]| poses.iter().map(|g| g.translation.vector).collect();
+        Ok(Traced {
+            ends: [gripper[0], gripper[gripper.len() - 1]],
+            configurations: [branch[0], branch[branch.len() - 1]],
+            gripper_path: Polyline::new(positions(gripper), gripper[0].rotation, self.speed)?,
+            tool_path: Polyline::new(positions(&tool_poses), tool_poses[0].rotation, self.speed)?,
+            tool_reference: Some(tool_reference),
         })
     }
 
@@ -311,73 +411,6 @@ impl Trace {
         })
     }
 
-    /// Follows the tool path by IK every [`CHECK_SPACING`] from `q0`: each sample must have a
-    /// solution near the last (no joint faster than the speed limit at the tracing speed, no
-    /// jump of [`BRANCH_JUMP`] to another branch), within the limits, above the floor and clear
-    /// of singularities. Errors name the points that start the failing edges; where only the
-    /// speed limit fails, the error gives the fastest speed that would work.
-    fn check_path(
-        &self,
-        robot: &Robot,
-        path: &Polyline,
-        q0: &Joints,
-        number: &impl Fn(usize) -> usize,
-    ) -> Result<()> {
-        let safety = &self.settings.safety;
-        let samples = (path.length() / CHECK_SPACING).ceil().max(1.0) as usize;
-        let spacing = path.length() / samples as f64;
-        let largest_step = safety.max_joint_speed * spacing / self.speed;
-        let mut tracker = ManipulabilityTracker::new();
-        let mut q = *q0;
-        let (mut too_fast, mut blocked) = (Vec::new(), Vec::new());
-        // The fastest tracing speed at which every sample's joint step keeps the speed limit.
-        let mut fastest = f64::INFINITY;
-        for k in 1..=samples {
-            let s = spacing * k as f64;
-            let goal = Pose::from_parts(path.point_at(s).into(), *path.rotation());
-            let ok = match robot.ik_nearest(&goal, &q)? {
-                Some(next) if (next.q - q).amax() <= BRANCH_JUMP => {
-                    let step = (next.q - q).amax();
-                    fastest = fastest.min(safety.max_joint_speed * spacing / step);
-                    if step > largest_step {
-                        too_fast.push(number(path.edge_at(s)));
-                    }
-                    q = next.q;
-                    safety.checked_kinematics(robot, &q).is_ok_and(|(_, j)| {
-                        safety.check_manipulability(&tracker.measure(&j)).is_ok()
-                    })
-                }
-                _ => false,
-            };
-            if !ok {
-                blocked.push(number(path.edge_at(s)));
-            }
-        }
-        let (points, reason) = if !blocked.is_empty() {
-            (
-                blocked,
-                "the edge that starts here needs a branch jump, goes below the floor or near a singularity"
-                    .to_owned(),
-            )
-        } else if !too_fast.is_empty() {
-            (
-                too_fast,
-                format!(
-                    "at {} m/s a joint would pass the speed limit of {} rad/s ({} m/s or slower keeps it)",
-                    short(self.speed),
-                    short(safety.max_joint_speed),
-                    short(floor_to_digits(fastest, 3)),
-                ),
-            )
-        } else {
-            return Ok(());
-        };
-        let mut points = points;
-        points.sort_unstable();
-        points.dedup();
-        Err(Error::OutlineUnreachable { points, reason })
-    }
-
     /// The configuration at an approach or retreat pose, on the branch of `near`, if safe.
     fn off_plane(
         &self,
@@ -428,7 +461,10 @@ impl Trace {
                 to: plan.goals[1],
                 speed: self.speed,
             },
-            Motion::Path(plan.tool_path.clone()),
+            match &plan.tool_reference {
+                Some(reference) => Motion::Trajectory(reference.clone()),
+                None => Motion::Path(plan.tool_path.clone()),
+            },
             Motion::Line {
                 from: plan.goals[2],
                 to: plan.goals[3],
@@ -458,6 +494,17 @@ impl Trace {
     }
 }
 
+/// The traced segment's part of a plan.
+struct Traced {
+    /// The gripper's first and last poses.
+    ends: [Pose; 2],
+    /// The configurations there (one branch).
+    configurations: [Joints; 2],
+    gripper_path: Polyline,
+    tool_path: Polyline,
+    tool_reference: Option<Trajectory>,
+}
+
 /// A checked trace plan.
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -466,6 +513,9 @@ pub struct TracePlan {
     pub gripper_path: Polyline,
     /// tool0's path along the outline.
     pub tool_path: Polyline,
+    /// tool0's reference on the traced segment when the trace follows one
+    /// ([`Trace::following`]; then the paths above run through its samples' positions).
+    pub tool_reference: Option<Trajectory>,
     /// The gripper pose backed off from the first point.
     pub approach: Pose,
     /// The gripper pose backed off from the last point.
@@ -487,11 +537,14 @@ pub struct TraceReport {
     pub segments: Vec<SegmentEnd>,
     /// Whether every segment converged.
     pub converged: bool,
-    /// The largest distance of the gripper tip from the outline (m).
+    /// The largest distance of the gripper tip from the outline (m); from where the reference
+    /// is at the same tick, for a reference.
     pub max_deviation: f64,
-    /// The root-mean-square distance of the gripper tip from the outline over the ticks (m).
+    /// The root-mean-square distance of the gripper tip from the outline over the ticks (m);
+    /// from the reference's position at each tick, for a reference.
     pub rms_deviation: f64,
-    /// The largest angle between the gripper's orientation and the fixed one (rad).
+    /// The largest angle between the gripper's orientation and the fixed one (rad); the
+    /// reference's at the same tick, for a reference.
     pub max_rot_error: f64,
     /// Ticks of the whole run.
     pub steps: usize,
@@ -567,12 +620,25 @@ impl TaskRun for TraceRun {
         if segment != OUTLINE_SEGMENT {
             return;
         }
-        let gripper = self.runner.robot.tool_pose(&step.pose);
-        let d = self.plan.gripper_path.distance(&gripper.translation.vector);
+        let robot = &self.runner.robot;
+        let gripper = robot.tool_pose(&step.pose);
+        let (d, turn) = match &self.plan.tool_reference {
+            None => (
+                self.plan.gripper_path.distance(&gripper.translation.vector),
+                self.plan.gripper_path.rotation().inverse() * gripper.rotation,
+            ),
+            Some(reference) => {
+                let t = step.t - self.runner.segment_start();
+                let wanted = robot.tool_pose(&reference.pose(t));
+                (
+                    (gripper.translation.vector - wanted.translation.vector).norm(),
+                    wanted.rotation.inverse() * gripper.rotation,
+                )
+            }
+        };
         self.max_deviation = self.max_deviation.max(d);
         self.sum_squared += d * d;
         self.samples += 1;
-        let turn = self.plan.gripper_path.rotation().inverse() * gripper.rotation;
         self.max_rot_error = self.max_rot_error.max(log_so3(&turn).norm());
     }
 

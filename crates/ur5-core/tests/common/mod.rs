@@ -1,5 +1,6 @@
 //! Helpers shared by the integration tests: seeded proptest settings, joint strategies and an
-//! independent forward kinematics (the plain standard-DH product).
+//! independent forward kinematics (the plain standard-DH product), a closed-form reference
+//! sampled into a trajectory.
 #![allow(dead_code)]
 
 use std::f64::consts::PI;
@@ -125,4 +126,16 @@ pub fn labels_from_geometry(
         if above > 0.0 { Elbow::Up } else { Elbow::Down },
         if wrist_up { Wrist::Up } else { Wrist::Down },
     ))
+}
+
+/// `f` sampled every `spacing` seconds over `duration`, the last sample at the end.
+pub fn sampled(
+    f: impl Fn(f64) -> ur5_core::Pose,
+    duration: f64,
+    spacing: f64,
+) -> ur5_core::control::Trajectory {
+    let n = (duration / spacing).round() as usize;
+    let times: Vec<f64> = (0..=n).map(|k| duration * k as f64 / n as f64).collect();
+    let poses = times.iter().map(|&t| f(t)).collect();
+    ur5_core::control::Trajectory::new(times, poses).expect("a trajectory")
 }

@@ -387,7 +387,7 @@ class Outcome:
 @final
 class Trajectory:
     """Sampled tool0 poses (N, 4, 4) at times (N,) (s, at least 0, strictly increasing) for a
-    controller to follow; between samples the SE(3) geodesic g_k exp(s log(g_k^-1 g_k+1)), the
+    controller to follow (the gripper's, for trace's reference); between samples the SE(3) geodesic g_k exp(s log(g_k^-1 g_k+1)), the
     first pose held before the first time and the last from the last time (its end) on."""
 
     def __new__(cls, times: ArrayLike, poses: ArrayLike) -> Trajectory: ...
@@ -819,6 +819,7 @@ def move_place(
     home: Literal["average", "upright", "best"] = "average",
     free_motion: Literal["joint-path", "direct"] = "joint-path",
     robot: Optional[Robot] = None,
+    transfer: Union[Trajectory, Waypoints, PoseFunction, None] = None,
 ) -> MovePlaceResult:
     """Plans and runs the move-and-place task with the CLI's defaults (without the GIL).
 
@@ -831,6 +832,11 @@ def move_place(
     max_task_steps (default 1,000,000) bounds the ticks of the whole task: a task estimated to
     take more raises Ur5Error before any motion, a run that reaches it stops. Planning errors
     raise Ur5Error; a run that stops on the way returns with converged False.
+
+    transfer: your own way from above the start to above the target (gripper poses in base,
+    t = 0 at the segment's start, its ends the above-poses within 1e-6 m and rad), followed by
+    every method instead of the free motion; Waypoints and a PoseFunction are sampled at every
+    tick before any motion. Checked before motion like the trace's outline.
     """
 
 # ----------------------------------------------------------------------------------------------
@@ -1049,6 +1055,7 @@ def trace(
     *,
     shape: Optional[Literal["tree"]] = None,
     points: Optional[ArrayLike] = None,
+    reference: Union[Trajectory, Waypoints, PoseFunction, None] = None,
     closed: Optional[bool] = None,
     plane: Literal["xz", "yz", "xy"] = "xz",
     origin: Optional[ArrayLike] = None,
@@ -1079,6 +1086,12 @@ def trace(
     is the UR5) x, y of the origin and the scale are multiplied by its reach over the UR5's. speed None: 0.05 m/s, 0.005 for "tj". Bad input raises
     Ur5Error (naming the CSV line, or the points out of reach); a file that cannot be read
     raises its OSError (FileNotFoundError). A run that stops returns with converged False.
+
+    reference, instead of an outline: gripper poses in base as a Trajectory or a PoseFunction
+    (called at every tick before any motion), traced at its own timing and approached along
+    the pen axes of its ends, the figures of merit taken from where the reference is at each
+    tick; or Waypoints, traced like base points at their speed and rotation. closed, origin
+    and scale do not apply to it.
     """
 
 # ----------------------------------------------------------------------------------------------

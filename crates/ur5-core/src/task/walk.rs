@@ -1,0 +1,133 @@
+//! Checking a path before any motion: following its samples by IK, each from the last, and
+//! naming the points where the arm would jump branches, meet the floor, come near a singularity
+//! or pass the joint-speed limit.
+
+use crate::control::{Reference, Trajectory, whole_ticks};
+use crate::error::short;
+use crate::safety::SafetyLimits;
+use crate::{Error, Joints, ManipulabilityTracker, Pose, Result, Robot};
+
+/// Largest joint step (rad) between two samples of a path check that still follows one IK
+/// branch; a larger one is a jump to another branch, which no speed makes smooth.
+pub(crate) const BRANCH_JUMP: f64 = 0.5;
+
+/// What [`walk`] found: the points (1-based, as the samples name them) where a sample is
+/// blocked (out of reach, a branch jump, below the floor, near a singularity) or too fast for
+/// the speed limit, the slack min v_max·Δt / max|Δq| over the samples (below 1 where a joint is
+/// too fast), and the configuration at the last sample.
+#[derive(Debug, Clone)]
+pub(crate) struct Walk {
+    blocked: Vec<usize>,
+    too_fast: Vec<usize>,
+    slack: f64,
+    /// The configuration reached at the last sample.
+    pub(crate) last: Joints,
+}
+
+/// Follows `samples` (a tool0 goal, the time Δt from the last sample, the number of the point
+/// it belongs to) by IK from `q0`: each sample must have a solution near the last (no jump of
+/// [`BRANCH_JUMP`]), within the limits, above the floor and clear of singularities; it is too
+/// fast where a joint turns by more than v_max·Δt.
+pub(crate) fn walk(
+    robot: &Robot,
+    safety: &SafetyLimits,
+    q0: &Joints,
+    samples: impl Iterator<Item = (Pose, f64, usize)>,
+) -> Result<Walk> {
+    let mut tracker = ManipulabilityTracker::new();
+    let mut walk = Walk {
+        blocked: Vec::new(),
+        too_fast: Vec::new(),
+        slack: f64::INFINITY,
+        last: *q0,
+    };
+    for (goal, dt, point) in samples {
+        let q = walk.last;
+        let ok = match robot.ik_nearest(&goal, &q)? {
+            Some(next) if (next.q - q).amax() <= BRANCH_JUMP => {
+                let step = (next.q - q).amax();
+                walk.slack = walk.slack.min(safety.max_joint_speed * dt / step);
+                if step > safety.max_joint_speed * dt {
+                    walk.too_fast.push(point);
+                }
+                walk.last = next.q;
+                safety
+                    .checked_kinematics(robot, &next.q)
+                    .is_ok_and(|(_, j)| safety.check_manipulability(&tracker.measure(&j)).is_ok())
+            }
+            _ => false,
+        };
+        if !ok {
+            walk.blocked.push(point);
+        }
+    }
+    Ok(walk)
+}
+
+/// The samples of following `reference` at the ticks k·`dt` of a controller, the last at its
+/// end ([`Trajectory::end_time`]), each numbered by the sample (1-based) that starts the
+/// interval holding it.
+pub(crate) fn reference_samples(
+    reference: &Trajectory,
+    dt: f64,
+) -> impl Iterator<Item = (Pose, f64, usize)> + '_ {
+    let end = reference.end_time();
+    let ticks = whole_ticks(end / dt);
+    let times = reference.times();
+    let number = move |t: f64| {
+        times
+            .partition_point(|&tk| tk <= t)
+            .clamp(1, times.len().saturating_sub(1).max(1))
+    };
+    (1..=ticks).map(move |k| {
+        let t = if k == ticks { end } else { k as f64 * dt };
+        (reference.pose(t), dt, number(t))
+    })
+}
+
+/// `x > 0` rounded down to `digits` significant digits, so that the printed figure still holds
+/// as a bound below.
+pub(crate) fn floor_to_digits(x: f64, digits: i32) -> f64 {
+    let unit = 10f64.powi(x.log10().floor() as i32 - digits + 1);
+    (x / unit).floor() * unit
+}
+
+/// `x > 0` rounded up to `digits` significant digits, so that the printed figure still holds
+/// as a bound above.
+fn ceil_to_digits(x: f64, digits: i32) -> f64 {
+    let unit = 10f64.powi(x.log10().floor() as i32 - digits + 1);
+    (x / unit).ceil() * unit
+}
+
+impl Walk {
+    /// `Ok` if no sample failed, else [`Error::OutlineUnreachable`] naming the points: the
+    /// blocked ones if any, else the too fast ones with `too_fast(slack)` as the reason.
+    pub(crate) fn verdict(self, too_fast: impl FnOnce(f64) -> String) -> Result<Self> {
+        let (mut points, reason) = if !self.blocked.is_empty() {
+            (
+                self.blocked,
+                "the edge that starts here needs a branch jump, goes below the floor or near a singularity"
+                    .to_owned(),
+            )
+        } else if !self.too_fast.is_empty() {
+            (self.too_fast, too_fast(self.slack))
+        } else {
+            return Ok(self);
+        };
+        points.sort_unstable();
+        points.dedup();
+        Err(Error::OutlineUnreachable { points, reason })
+    }
+
+    /// [`Walk::verdict`] of a reference at its own timing: too fast names how many times
+    /// slower it keeps the speed limit.
+    pub(crate) fn reference_verdict(self, safety: &SafetyLimits) -> Result<Self> {
+        self.verdict(|slack| {
+            format!(
+                "at its timing a joint would pass the speed limit of {} rad/s ({} times slower keeps it)",
+                short(safety.max_joint_speed),
+                short(ceil_to_digits(1.0 / slack, 3)),
+            )
+        })
+    }
+}
