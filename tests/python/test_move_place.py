@@ -368,3 +368,7 @@ def test_bad_transfers_raise_before_any_motion():
 
     with pytest.raises(KeyError, match="the user's bug"):
         ur5.move_place(transfer=ur5.PoseFunction(failing, 1.0))
+    with pytest.raises(ur5.Ur5Error, match="transfer: the Waypoints|transfer: .*strictly increasing|transfer: cannot plan"):
+        ur5.move_place(transfer=ur5.Waypoints([[0.3, -0.45, 0.15], [0.3, -0.45, 0.15]], 0.05))
+    with pytest.raises(ur5.Ur5Error, match="transfer: 1000000000000 s at dt = 0.008 s takes more than max_task_steps"):
+        ur5.move_place(transfer=ur5.PoseFunction(failing, 1e12))

@@ -337,9 +337,11 @@ def test_a_reference_function_is_traced_within_0_1_mm(reference_run):
         turns.append(math.acos(min(1.0, (np.trace(relative) - 1.0) / 2.0)))
     assert max(turns) < 1e-4
     assert r.max_rot_error == pytest.approx(max(turns), abs=1e-7)
-    # The outline is the samples' positions, one per tick and the end.
-    assert len(r.outline) == r.points
+    # The outline is the samples' positions, one per tick from 0 to the end.
+    ticks = round(REFERENCE_DURATION / r.settings["dt"])
+    assert len(r.outline) == r.points == ticks + 1
     assert np.allclose(r.outline[0], tilted_circle(0.0)[:3, 3], atol=1e-15)
+    assert np.allclose(r.outline[-1], tilted_circle(REFERENCE_DURATION)[:3, 3], atol=1e-15)
 
 
 def test_a_sampled_reference_runs_as_the_function_sampled_at_the_ticks(reference_run):
@@ -402,6 +404,13 @@ def test_bad_references_raise_before_any_motion():
     with pytest.raises(ZeroDivisionError, match="the user's bug"):
         ur5.trace(reference=ur5.PoseFunction(failing, 1.0))
     assert max(calls) > 0.5 and max(calls) < 0.52
+    # Longer than the task's tick cap: refused before the function is called.
+    calls.clear()
+    with pytest.raises(ur5.Ur5Error, match="reference: 1000000000000 s at dt = 0.008 s takes more than max_task_steps"):
+        ur5.trace(reference=ur5.PoseFunction(failing, 1e12))
+    assert calls == []
+    with pytest.raises(ur5.Ur5Error, match="cannot trace the outline: .*max_task_steps|more than"):
+        ur5.trace(reference=ur5.Trajectory([0.0, 1e12], np.array([tilted_circle(0.0)] * 2)))
     # Out of reach: the samples are named.
     far = np.array([tilted_circle(0.0)] * 4)
     far[1:3, 0, 3] = 2.0

@@ -464,3 +464,43 @@ fn a_reference_partly_out_of_reach_is_refused_with_its_samples() {
         Err(Error::Outline { .. })
     ));
 }
+
+#[test]
+fn a_reference_too_fast_between_two_samples_names_the_first_of_them() {
+    // Samples a second apart, the gripper turning 3 rad about its pen between samples 3 and 4:
+    // the fastest joint at a little over 3 rad/s there, three times the speed limit.
+    let yaw = [0.0, 0.0, 0.0, 3.0, 3.0, 3.0];
+    let poses = yaw
+        .iter()
+        .map(|&y| ur5_core::task::gripper_down(0.3, -0.45, 0.2, y))
+        .collect();
+    let times = (0..yaw.len()).map(|k| k as f64).collect();
+    let reference = ur5_core::control::Trajectory::new(times, poses).unwrap();
+    let trace = Trace::following(reference, Method::ResolvedRate).unwrap();
+    match trace.plan(&Robot::ur5()) {
+        Err(Error::OutlineUnreachable { points, reason }) => {
+            assert_eq!(points, vec![3], "{reason}");
+            let factor: f64 = reason
+                .split_once("rad/s (")
+                .and_then(|(_, rest)| rest.split_once(" times slower keeps it)"))
+                .and_then(|(f, _)| f.parse().ok())
+                .unwrap_or_else(|| panic!("a factor in {reason}"));
+            assert!((3.0..3.1).contains(&factor), "{reason}");
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn a_reference_longer_than_the_task_cap_is_refused_before_it_is_sampled() {
+    let still = ur5_core::task::gripper_down(0.3, -0.45, 0.2, 0.0);
+    let reference = ur5_core::control::Trajectory::new(vec![0.0, 1e300], vec![still, still]);
+    let trace = Trace::following(reference.unwrap(), Method::ResolvedRate).unwrap();
+    assert!(matches!(
+        trace.plan(&Robot::ur5()),
+        Err(Error::TooManySteps {
+            segment: "outline",
+            ..
+        })
+    ));
+}

@@ -49,7 +49,8 @@ fn not_finite() -> Pose {
 // ---------------------------------------------------------------------------------------------
 // The reference classes
 
-/// A trajectory of sampled tool0 poses for a controller to follow: `poses` (N, 4, 4) at
+/// A trajectory of sampled tool0 poses for a controller to follow (the gripper's for the
+/// tasks' `reference` and `transfer`): `poses` (N, 4, 4) at
 /// `times` (N,) seconds from the start of the run (finite, at least 0, strictly increasing).
 /// Between samples the pose moves along the SE(3) geodesic, g(t) = gₖ·exp(s·log(gₖ⁻¹gₖ₊₁)),
 /// s = (t − tₖ)/(tₖ₊₁ − tₖ) (the screw motion at a constant body twist); the first pose is held
@@ -135,7 +136,8 @@ impl PyTrajectory {
 
 /// A Cartesian path of tool0 through `points` (N, 3) in base (at least two), at `speed` (m/s)
 /// along its straight edges, turning sharply at the corners, with the fixed orientation
-/// `rotation` (3, 3; default pointing down, tool0's z along −z of base). Raises Ur5Error
+/// `rotation` (3, 3; default pointing down, tool0's z along −z of base); of the gripper (the
+/// robot's tool) for the tasks' `reference` and `transfer`. Raises Ur5Error
 /// naming the argument for invalid input.
 #[pyclass(frozen, name = "Waypoints", module = "ur5")]
 #[derive(serde::Serialize, serde::Deserialize)]
@@ -218,7 +220,7 @@ impl PyWaypoints {
 }
 
 /// A reference given by a Python callable: `function(t)` returns the tool0 pose (4, 4) in
-/// base at time t (s), called at every tick from 0 to `duration` (s, finite and at least 0;
+/// base (the gripper's for the tasks' `reference` and `transfer`) at time t (s), called at every tick from 0 to `duration` (s, finite and at least 0;
 /// the reference holds `function(duration)` from then on, where the controller converges).
 /// An exception the function raises, or a value that is not a rigid transform, stops the
 /// controller and is raised from its iteration (Ur5Error "goal: function(t=…): …" for a
@@ -295,14 +297,15 @@ pub(crate) enum Traced {
 }
 
 impl Traced {
-    /// The reference argument `name` of a task: a Trajectory, Waypoints, or a PoseFunction sampled
-    /// at the ticks k·`dt` with the last sample at its end (the times at which the task's
-    /// controller asks for it); an error the function raises is raised here, before any
-    /// motion.
+    /// The reference argument `name` of a task: a Trajectory, Waypoints, or a PoseFunction
+    /// sampled at the ticks k·`dt` with the last sample at its end (the times at which the
+    /// task's controller asks for it); an error the function raises is raised here, before any
+    /// motion. A function of more than `cap` ticks is refused before it is called.
     pub(crate) fn from_arg(
         py: Python<'_>,
         reference: &Bound<'_, PyAny>,
         dt: f64,
+        cap: usize,
         name: &'static str,
     ) -> PyResult<Self> {
         if let Ok(t) = reference.cast::<PyTrajectory>() {
@@ -318,47 +321,52 @@ impl Traced {
             )));
         };
         let f = f.get();
-        let ticks = ((f.duration / dt * (1.0 - 1e-12)).ceil() as usize).max(1);
-        let times: Vec<f64> = (0..=ticks)
-            .map(|k| {
-                if k == ticks {
-                    f.duration
-                } else {
-                    k as f64 * dt
-                }
-            })
-            .collect();
+        let times = tick_times(f.duration, dt, cap, name)?;
         let poses = times
             .iter()
             .map(|&t| call_pose(py, &f.function, t, name))
             .collect::<PyResult<Vec<_>>>()?;
-        // One sample for a duration of 0: the trace refuses it, naming the argument.
-        let (times, poses) = if f.duration == 0.0 {
-            (vec![0.0], vec![poses[0]])
-        } else {
-            (times, poses)
-        };
         Trajectory::new(times, poses)
             .map(Self::Trajectory)
             .map_err(|e| error(format!("{name}: {e}")))
     }
 
-    /// The trajectory of the reference: a Trajectory as it is, Waypoints' path sampled at
-    /// the ticks k·`dt`, the last sample at its end (where the controller asks for it).
-    pub(crate) fn into_trajectory(self, dt: f64) -> PyResult<Trajectory> {
+    /// The trajectory of the reference `name`: a Trajectory as it is, Waypoints' path sampled
+    /// at the ticks k·`dt`, the last sample at its end (where the controller asks for it), at
+    /// most `cap` ticks.
+    pub(crate) fn into_trajectory(
+        self,
+        dt: f64,
+        cap: usize,
+        name: &'static str,
+    ) -> PyResult<Trajectory> {
         match self {
             Self::Trajectory(t) => Ok(t),
             Self::Waypoints(path) => {
-                let end = path.end_time();
-                let ticks = ((end / dt * (1.0 - 1e-12)).ceil() as usize).max(1);
-                let times: Vec<f64> = (0..=ticks)
-                    .map(|k| if k == ticks { end } else { k as f64 * dt })
-                    .collect();
+                let times = tick_times(path.end_time(), dt, cap, name)?;
                 let poses = times.iter().map(|&t| path.pose(t)).collect();
-                Trajectory::new(times, poses).map_err(core_error)
+                Trajectory::new(times, poses).map_err(|e| error(format!("{name}: {e}")))
             }
         }
     }
+}
+
+/// The ticks 0, dt, 2·dt, … of a reference `name` of `duration` (s), the last at its end (0
+/// alone for a duration of 0); an error naming `max_task_steps` when that is more than `cap`
+/// ticks.
+fn tick_times(duration: f64, dt: f64, cap: usize, name: &str) -> PyResult<Vec<f64>> {
+    if duration / dt > cap as f64 {
+        return Err(error(format!(
+            "{name}: {duration} s at dt = {dt} s takes more than max_task_steps = {cap} ticks"
+        )));
+    }
+    if duration == 0.0 {
+        return Ok(vec![0.0]);
+    }
+    let ticks = ((duration / dt * (1.0 - 1e-12)).ceil() as usize).max(1);
+    Ok((0..=ticks)
+        .map(|k| if k == ticks { duration } else { k as f64 * dt })
+        .collect())
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -151,7 +151,10 @@ pub(crate) fn move_place(
     };
     let settings = apply(&overrides, Settings::preset(preset, method))?;
     let transfer = transfer
-        .map(|t| Traced::from_arg(py, t, settings.dt, "transfer")?.into_trajectory(settings.dt))
+        .map(|t| {
+            let (dt, cap) = (settings.dt, settings.max_task_steps);
+            Traced::from_arg(py, t, dt, cap, "transfer")?.into_trajectory(dt, cap, "transfer")
+        })
         .transpose()?;
     let task = MovePlace {
         start,

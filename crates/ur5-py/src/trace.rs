@@ -129,7 +129,7 @@ fn reference_task(
     py: Python<'_>,
     reference: &Bound<'_, PyAny>,
     method: Method,
-    dt: f64,
+    settings: &Settings,
     placement: [(&str, bool); 3],
     speed: Option<f64>,
 ) -> PyResult<Trace> {
@@ -139,7 +139,8 @@ fn reference_task(
         )));
     }
     let refused = |e: Error| error(format!("reference: {}", outline_problem(&e)));
-    let mut task = match Traced::from_arg(py, reference, dt, "reference")? {
+    let (dt, cap) = (settings.dt, settings.max_task_steps);
+    let mut task = match Traced::from_arg(py, reference, dt, cap, "reference")? {
         Traced::Trajectory(r) => Trace::following(r, method).map_err(refused)?,
         Traced::Waypoints(path) => {
             if speed.is_some() {
@@ -201,7 +202,8 @@ fn trace_error(e: Error, source: Source, planar: bool) -> PyErr {
 /// then), approached and left along the pen (z) axis of its first and last poses; or
 /// Waypoints, traced like base `points` at the Waypoints' speed with their rotation. The
 /// figures of merit are then the tip's distance and angle from where the reference is at each
-/// tick; `outline` holds its samples' positions. `closed`, `origin` and `scale` do not apply.
+/// tick; `outline` holds its samples' positions (at most 100,000). `plane`, `closed`, `origin`
+/// and `scale` do not apply.
 /// With acceleration or jerk limits a reference should start and end at rest.
 ///
 /// `method`: "ik", "rr" (resolved rate, the default), "tj" or "dls"; `speed` the tool speed
@@ -302,7 +304,7 @@ pub(crate) fn trace(
             py,
             reference,
             method,
-            settings.dt,
+            &settings,
             [
                 ("closed", closed.is_some()),
                 ("origin", origin.is_some()),

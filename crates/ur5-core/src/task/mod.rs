@@ -31,7 +31,7 @@ use crate::control::{
     TransposeJacobian, quintic_duration, ramp_duration, whole_ticks,
 };
 use crate::error::short;
-use crate::{Error, Joints, Pose, Result, Robot, wrap_angle};
+use crate::{Error, Joints, Pose, Result, Robot, SafetyLimits, wrap_angle};
 
 /// How the Jacobian methods move between the configurations of a task (the segments that are
 /// not straight lines).
@@ -151,11 +151,14 @@ pub(crate) fn start_segment(
         },
         Motion::Line { from, to, speed } => match method {
             Method::Ik => {
-                let speed = followable_speed(&robot, q, to, *speed, &s);
+                let speed = followable_speed(&robot, q, to, *speed, &s.safety, s.dt);
                 Box::new(CartesianLine::new(robot, q, to, speed, 10.0 * speed, s)?)
             }
             _ => {
-                let line = StraightLine::new(from, to, *speed, 10.0 * speed)?
+                // The reference within the feedback's headroom of the limits.
+                let limits = with_headroom(s).safety;
+                let speed = followable_speed(&robot, q, to, *speed, &limits, s.dt);
+                let line = StraightLine::new(from, to, speed, 10.0 * speed)?
                     .with_ramp(ramp_duration(&s.safety));
                 moving(robot, method, s, q, line)?
             }
@@ -198,61 +201,94 @@ const LINE_PROBES: usize = 6;
 const LINE_COARSE_SPACING: f64 = 0.005;
 
 /// The tool speed, at most `speed`, at which IK can follow the straight line from fk(`q`) to
-/// `to` with no joint faster than `max_joint_speed`. Unless a coarse look (every
-/// [`LINE_COARSE_SPACING`]) finds the joints at less than half the limit, the line is probed at the spacing of its
-/// ticks (speed·dt) by the IK solution nearest the last; where a joint turns by r rad per
-/// metre at most, the speed becomes 0.9·max_joint_speed / r and the line is probed again at the
-/// new spacing (near a singularity the rate grows as the spacing shrinks), up to
-/// [`LINE_PROBES`] times. Near a singularity (the elbow nearly stretched) the line is then
-/// followed more slowly instead of aborting with a branch jump; a true jump (a branch change)
-/// needs more than any speed can give, and a sample out of reach leaves the speed as it is,
-/// for the line to report.
-fn followable_speed(robot: &Robot, q: &Joints, to: &Pose, speed: f64, settings: &Settings) -> f64 {
+/// `to` within `limits`: no joint faster than `max_joint_speed`, nor (when they are set)
+/// accelerating or jerking past `max_joint_acceleration` and `max_joint_jerk` along the line at
+/// its constant speed (the ramps at its ends are [`ramp_duration`]'s). Unless a coarse look
+/// (every [`LINE_COARSE_SPACING`]) finds every rate under half its limit, the line is probed at
+/// the spacing of its ticks (speed·dt) by the IK solution nearest the last, the rates taken as
+/// finite differences over the samples' time; where a rate passes its limit the speed is scaled
+/// by 0.9 of what brings it back (the speed, acceleration and jerk grow as the speed, its square
+/// and its cube) and the line is probed again at the new spacing (near a singularity the rates
+/// grow as the spacing shrinks), up to [`LINE_PROBES`] times. Near a singularity (the elbow
+/// nearly stretched) the line is then followed more slowly instead of breaking a limit or
+/// leaving the line; a true jump (a branch change) needs more than any speed can give, and a
+/// sample out of reach leaves the speed as it is, for the line to report.
+fn followable_speed(
+    robot: &Robot,
+    q: &Joints,
+    to: &Pose,
+    speed: f64,
+    limits: &SafetyLimits,
+    dt: f64,
+) -> f64 {
     let from = robot.fk(q);
     let length = (to.translation.vector - from.translation.vector).norm();
     let Ok(line) = StraightLine::new(&from, to, 1.0, 10.0) else {
         return speed;
     };
-    let limit = settings.safety.max_joint_speed;
+    let limit = [
+        limits.max_joint_speed,
+        limits.max_joint_acceleration,
+        limits.max_joint_jerk,
+    ];
     let mut speed = speed;
     // A coarse look first: far from any singularity the joints turn slowly enough at any
     // spacing, and the fine probes are not needed.
     let coarse = (length / LINE_COARSE_SPACING).ceil().max(1.0) as usize;
-    if joint_speed(robot, q, &line, length, coarse, speed).is_some_and(|v| v <= 0.5 * limit) {
+    let rates = joint_rates(robot, q, &line, length, coarse, speed);
+    if rates.is_some_and(|r| (0..3).all(|i| r[i] <= 0.5 * limit[i])) {
         return speed;
     }
     for _ in 0..LINE_PROBES {
-        let samples = (length / (speed * settings.dt)).ceil().max(1.0) as usize;
-        let Some(joint_speed) = joint_speed(robot, q, &line, length, samples, speed) else {
+        let samples = (length / (speed * dt)).ceil().max(1.0) as usize;
+        let Some(rates) = joint_rates(robot, q, &line, length, samples, speed) else {
             return speed;
         };
-        if joint_speed <= limit {
+        // The rates grow as the speed to the powers 1, 2, 3.
+        let scale = (0..3)
+            .filter(|&i| rates[i] > limit[i])
+            .map(|i| (0.9 * limit[i] / rates[i]).powf(1.0 / (i + 1) as f64))
+            .fold(1.0, f64::min);
+        if scale >= 1.0 {
             return speed;
         }
-        speed *= 0.9 * limit / joint_speed;
+        speed *= scale;
     }
     speed
 }
 
-/// The largest joint speed (rad/s) of following `line` (of `length`, at unit speed) from `q`
-/// at `speed` by IK at `samples` evenly spaced points; `None` if a point is out of reach.
-fn joint_speed(
+/// The largest joint speed, acceleration and jerk (rad/s, rad/s², rad/s³) of following `line`
+/// (of `length`, at unit speed) from `q` at `speed` by IK at `samples` evenly spaced points:
+/// the first, second and third finite differences of the joints over the samples' time, `q`
+/// the first sample; `None` if a point is out of reach.
+fn joint_rates(
     robot: &Robot,
     q: &Joints,
     line: &StraightLine,
     length: f64,
     samples: usize,
     speed: f64,
-) -> Option<f64> {
-    let (mut last, mut largest) = (*q, 0.0_f64);
+) -> Option<[f64; 3]> {
+    let h = (length / speed).max(f64::MIN_POSITIVE) / samples as f64;
+    let (mut last, mut largest) = (*q, [0.0_f64; 3]);
+    let (mut velocity, mut acceleration): (Option<Joints>, Option<Joints>) = (None, None);
     for k in 1..=samples {
         let t = line.duration() * k as f64 / samples as f64;
         let next = robot.ik_nearest(&line.pose(t), &last).ok()??;
-        largest = largest.max((next.q - last).amax());
+        let v = (next.q - last) / h;
+        largest[0] = largest[0].max(v.amax());
+        if let Some(v0) = velocity {
+            let a = (v - v0) / h;
+            largest[1] = largest[1].max(a.amax());
+            if let Some(a0) = acceleration {
+                largest[2] = largest[2].max(((a - a0) / h).amax());
+            }
+            acceleration = Some(a);
+        }
+        velocity = Some(v);
         last = next.q;
     }
-    // The largest turn per sample over a sample's time.
-    Some(largest * samples as f64 / (length / speed).max(f64::MIN_POSITIVE))
+    Some(largest)
 }
 
 /// tool0's reference of a gripper reference: each sample gₖ·g_tool⁻¹ ([`Robot::tool0_goal`]),
@@ -494,6 +530,36 @@ fn check_length(
     })
 }
 
+/// How much tighter than the settings' tolerances a free motion (to a configuration)
+/// converges when a straight line or a path starts where it ends: the line then starts on
+/// itself, and the arm's distance from it stays within the tolerances from the first tick
+/// (not up to them plus the tracking error).
+pub const LINE_ENTRY_TOLERANCE: f64 = 0.1;
+
+/// The settings of segment `i` of `motions`: `settings`, with the position and rotation
+/// tolerances scaled by [`LINE_ENTRY_TOLERANCE`] when it is a free motion and the next segment
+/// is a line, a path or a trajectory, but for transpose-Jacobian control.
+fn entry(method: Method, settings: &Settings, motions: &[Motion], i: usize) -> Settings {
+    let mut s = *settings;
+    // Transpose-Jacobian control converges too slowly near singularities to reach a tenth of
+    // its tolerance within the step budget; its lines keep within 1 mm without it.
+    let free = method != Method::TransposeJacobian
+        && matches!(
+            motions.get(i),
+            Some(Motion::Configuration(_) | Motion::Direct(..))
+        );
+    if free
+        && matches!(
+            motions.get(i + 1),
+            Some(Motion::Line { .. } | Motion::Path(_) | Motion::Trajectory(_))
+        )
+    {
+        s.position_tolerance *= LINE_ENTRY_TOLERANCE;
+        s.rotation_tolerance *= LINE_ENTRY_TOLERANCE;
+    }
+    s
+}
+
 /// The segments of a task run one after the other, each from where the last one ended.
 pub(crate) struct Runner {
     pub(crate) robot: Robot,
@@ -529,7 +595,7 @@ impl Runner {
         settings.validate_for(robot)?;
         check_length(robot, settings, q0, &motions, names)?;
         let first = match motions.first() {
-            Some(m) => start_segment(robot, method, settings, q0, m)?,
+            Some(m) => start_segment(robot, method, &entry(method, settings, &motions, 0), q0, m)?,
             None => {
                 return Err(Error::Unplannable {
                     reason: "a task needs at least one segment".into(),
@@ -606,7 +672,8 @@ impl Runner {
         if finish.outcome == Outcome::Converged && self.segment + 1 < self.motions.len() {
             self.segment += 1;
             let motion = &self.motions[self.segment];
-            match start_segment(&self.robot, self.method, &self.settings, &self.q, motion) {
+            let settings = entry(self.method, &self.settings, &self.motions, self.segment);
+            match start_segment(&self.robot, self.method, &settings, &self.q, motion) {
                 Ok(c) => self.current = Some(c),
                 Err(e) => self.start_error = Some((self.segment, e)),
             }

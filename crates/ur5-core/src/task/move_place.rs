@@ -381,25 +381,22 @@ impl MovePlace {
         }
         let tool = tool_reference(robot, transfer)?;
         let safety = &self.settings.safety;
-        let walked = walk(
-            robot,
-            safety,
-            &q[0],
-            reference_samples(&tool, self.settings.dt),
-        )?
-        .reference_verdict(safety)
-        .map_err(|e| match e {
-            Error::OutlineUnreachable { points, reason } => unplannable(format!(
-                "cannot be followed: {reason} at sample{} {}",
-                if points.len() == 1 { "" } else { "s" },
-                points
-                    .iter()
-                    .map(|p| p.to_string())
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            )),
-            e => e,
-        })?;
+        let (dt, cap) = (self.settings.dt, self.settings.max_task_steps);
+        let samples = reference_samples(&tool, dt, cap, SEGMENTS[TRANSFER_SEGMENT])?;
+        let walked = walk(robot, safety, &q[0], samples)?
+            .reference_verdict(safety)
+            .map_err(|e| match e {
+                Error::OutlineUnreachable { points, reason } => unplannable(format!(
+                    "cannot be followed: {reason} at sample{} {}",
+                    if points.len() == 1 { "" } else { "s" },
+                    points
+                        .iter()
+                        .map(|p| p.to_string())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )),
+                e => e,
+            })?;
         let off = (walked.last - q[2]).map(crate::wrap_angle).amax();
         if off > BRANCH_JUMP {
             return Err(unplannable(format!(

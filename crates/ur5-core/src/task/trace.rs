@@ -139,7 +139,8 @@ impl Trace {
     }
 
     /// The trace of `reference`, gripper poses in base at its own timing (at least two
-    /// samples), with the default approach distance and approach speed, by `method` with its
+    /// samples, at most [`MAX_OUTLINE_POINTS`](super::MAX_OUTLINE_POINTS), which become the
+    /// outline), with the default approach distance and approach speed, by `method` with its
     /// precise preset. The approach and retreat poses are backed off from its first and last
     /// poses along their own pen (z) axes; the figures of merit are the gripper's distance and
     /// angle from where the reference is at each tick.
@@ -292,7 +293,8 @@ impl Trace {
             tool_corners[0].rotation,
             self.speed,
         )?;
-        let branch = self.branch(robot, &tool_corners, &number)?;
+        let reach = "out of reach with the fixed orientation";
+        let branch = self.branch(robot, &tool_corners, &number, reach)?;
         let samples = (tool_path.length() / CHECK_SPACING).ceil().max(1.0) as usize;
         let spacing = tool_path.length() / samples as f64;
         let walk = walk(
@@ -328,10 +330,11 @@ impl Trace {
     fn reference_path(&self, robot: &Robot, reference: &Trajectory) -> Result<Traced> {
         let gripper = reference.poses();
         let tool_poses: Vec<Pose> = gripper.iter().map(|g| robot.tool0_goal(g)).collect();
-        let branch = self.branch(robot, &tool_poses, &|i| i + 1)?;
+        let branch = self.branch(robot, &tool_poses, &|i| i + 1, "out of reach")?;
         let tool_reference = super::tool_reference(robot, reference)?;
         let safety = &self.settings.safety;
-        let samples = reference_samples(&tool_reference, self.settings.dt);
+        let (dt, cap) = (self.settings.dt, self.settings.max_task_steps);
+        let samples = reference_samples(&tool_reference, dt, cap, TRACE_SEGMENTS[OUTLINE_SEGMENT])?;
         walk(robot, safety, &branch[0], samples)?.reference_verdict(safety)?;
         let positions = |poses: &[Pose]| poses.iter().map(|g| g.translation.vector).collect();
         Ok(Traced {
@@ -345,12 +348,13 @@ impl Trace {
 
     /// One IK configuration per corner, all on one branch clear of the floor and of
     /// singularities: the course selection at the first corner if it works everywhere, else
-    /// the first elbow-up branch that does.
+    /// the first elbow-up branch that does. Corners without IK are refused as `out_of_reach`.
     fn branch(
         &self,
         robot: &Robot,
         tool_corners: &[Pose],
         number: &impl Fn(usize) -> usize,
+        out_of_reach: &str,
     ) -> Result<Vec<Joints>> {
         let mut solutions = Vec::with_capacity(tool_corners.len());
         let mut unreachable = Vec::new();
@@ -365,7 +369,7 @@ impl Trace {
             unreachable.dedup();
             return Err(Error::OutlineUnreachable {
                 points: unreachable,
-                reason: "out of reach with the fixed orientation".into(),
+                reason: out_of_reach.into(),
             });
         }
         let safety = &self.settings.safety;

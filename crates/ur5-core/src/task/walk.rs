@@ -11,12 +11,13 @@ use crate::{Error, Joints, ManipulabilityTracker, Pose, Result, Robot};
 /// branch; a larger one is a jump to another branch, which no speed makes smooth.
 pub(crate) const BRANCH_JUMP: f64 = 0.5;
 
-/// What [`walk`] found: the points (1-based, as the samples name them) where a sample is
-/// blocked (out of reach, a branch jump, below the floor, near a singularity) or too fast for
-/// the speed limit, the slack min v_max·Δt / max|Δq| over the samples (below 1 where a joint is
-/// too fast), and the configuration at the last sample.
+/// What [`walk`] found: the points (1-based, as the samples name them) where a sample is out of
+/// reach, blocked (a branch jump, below the floor, near a singularity) or too fast for the
+/// speed limit, the slack min v_max·Δt / max|Δq| over the samples (below 1 where a joint is too
+/// fast), and the configuration at the last sample.
 #[derive(Debug, Clone)]
 pub(crate) struct Walk {
+    unreachable: Vec<usize>,
     blocked: Vec<usize>,
     too_fast: Vec<usize>,
     slack: f64,
@@ -36,6 +37,7 @@ pub(crate) fn walk(
 ) -> Result<Walk> {
     let mut tracker = ManipulabilityTracker::new();
     let mut walk = Walk {
+        unreachable: Vec::new(),
         blocked: Vec::new(),
         too_fast: Vec::new(),
         slack: f64::INFINITY,
@@ -44,6 +46,10 @@ pub(crate) fn walk(
     for (goal, dt, point) in samples {
         let q = walk.last;
         let ok = match robot.ik_nearest(&goal, &q)? {
+            None => {
+                walk.unreachable.push(point);
+                continue;
+            }
             Some(next) if (next.q - q).amax() <= BRANCH_JUMP => {
                 let step = (next.q - q).amax();
                 walk.slack = walk.slack.min(safety.max_joint_speed * dt / step);
@@ -66,23 +72,40 @@ pub(crate) fn walk(
 
 /// The samples of following `reference` at the ticks k·`dt` of a controller, the last at its
 /// end ([`Trajectory::end_time`]), each numbered by the sample (1-based) that starts the
-/// interval holding it.
-pub(crate) fn reference_samples(
-    reference: &Trajectory,
+/// interval (tₖ, tₖ₊₁] holding it (the step to a tick on a sample's time belongs to the edge
+/// that ends there). Refuses a reference longer than `cap` ticks before any is sampled
+/// ([`Error::TooManySteps`], naming `segment`).
+pub(crate) fn reference_samples<'a>(
+    reference: &'a Trajectory,
     dt: f64,
-) -> impl Iterator<Item = (Pose, f64, usize)> + '_ {
+    cap: usize,
+    segment: &'static str,
+) -> Result<impl Iterator<Item = (Pose, f64, usize)> + 'a> {
     let end = reference.end_time();
+    if end / dt > cap as f64 {
+        return Err(Error::TooManySteps {
+            ticks: end / dt,
+            cap,
+            segment,
+            segment_ticks: end / dt,
+            cause: format!(
+                "dt = {} s and the reference's duration of {} s",
+                short(dt),
+                short(end)
+            ),
+        });
+    }
     let ticks = whole_ticks(end / dt);
     let times = reference.times();
     let number = move |t: f64| {
         times
-            .partition_point(|&tk| tk <= t)
+            .partition_point(|&tk| tk < t)
             .clamp(1, times.len().saturating_sub(1).max(1))
     };
-    (1..=ticks).map(move |k| {
+    Ok((1..=ticks).map(move |k| {
         let t = if k == ticks { end } else { k as f64 * dt };
         (reference.pose(t), dt, number(t))
-    })
+    }))
 }
 
 /// `x > 0` rounded down to `digits` significant digits, so that the printed figure still holds
@@ -101,9 +124,12 @@ fn ceil_to_digits(x: f64, digits: i32) -> f64 {
 
 impl Walk {
     /// `Ok` if no sample failed, else [`Error::OutlineUnreachable`] naming the points: the
-    /// blocked ones if any, else the too fast ones with `too_fast(slack)` as the reason.
+    /// ones out of reach if any, else the blocked ones, else the too fast ones with
+    /// `too_fast(slack)` as the reason.
     pub(crate) fn verdict(self, too_fast: impl FnOnce(f64) -> String) -> Result<Self> {
-        let (mut points, reason) = if !self.blocked.is_empty() {
+        let (mut points, reason) = if !self.unreachable.is_empty() {
+            (self.unreachable, "out of reach".to_owned())
+        } else if !self.blocked.is_empty() {
             (
                 self.blocked,
                 "the edge that starts here needs a branch jump, goes below the floor or near a singularity"

@@ -387,7 +387,7 @@ class Outcome:
 @final
 class Trajectory:
     """Sampled tool0 poses (N, 4, 4) at times (N,) (s, at least 0, strictly increasing) for a
-    controller to follow (the gripper's, for trace's reference); between samples the SE(3) geodesic g_k exp(s log(g_k^-1 g_k+1)), the
+    controller to follow (the gripper's for the tasks' reference and transfer); between samples the SE(3) geodesic g_k exp(s log(g_k^-1 g_k+1)), the
     first pose held before the first time and the last from the last time (its end) on."""
 
     def __new__(cls, times: ArrayLike, poses: ArrayLike) -> Trajectory: ...
@@ -406,7 +406,8 @@ class Trajectory:
 @final
 class Waypoints:
     """A Cartesian tool0 path through points (N, 3) at speed (m/s), with the fixed rotation
-    (3, 3; default pointing down, tool0's z along -z of base)."""
+    (3, 3; default pointing down, tool0's z along -z of base); the gripper's for the tasks'
+    reference and transfer."""
 
     def __new__(
         cls, points: ArrayLike, speed: float, rotation: Optional[ArrayLike] = None
@@ -422,7 +423,8 @@ class Waypoints:
 
 @final
 class PoseFunction:
-    """A reference given by function(t) -> tool0 pose (4, 4), for t from 0 to duration (s)."""
+    """A reference given by function(t) -> tool0 pose (4, 4), for t from 0 to duration (s);
+    the gripper's pose for the tasks' reference and transfer."""
 
     def __new__(cls, function: Callable[[float], ArrayLike], duration: float) -> PoseFunction: ...
     @property
@@ -1090,8 +1092,8 @@ def trace(
     reference, instead of an outline: gripper poses in base as a Trajectory or a PoseFunction
     (called at every tick before any motion), traced at its own timing and approached along
     the pen axes of its ends, the figures of merit taken from where the reference is at each
-    tick; or Waypoints, traced like base points at their speed and rotation. closed, origin
-    and scale do not apply to it.
+    tick; or Waypoints, traced like base points at their speed and rotation. plane, closed,
+    origin and scale do not apply to it.
     """
 
 # ----------------------------------------------------------------------------------------------
