@@ -398,8 +398,9 @@ fn default_tasks_keep_the_limits() {
 }
 
 /// The sweep's first 200 pairs (`UR5_LIMIT_PAIRS` for another count) by every method with the
-/// real-arm limits: every feasible task converges, and its commanded joints keep the limits
-/// from rest to rest.
+/// real-arm limits: every feasible task converges within the default task's goals (the
+/// vertical lines within 0.1 mm, 1 mm for transpose-Jacobian control; both goals within
+/// 1e-4 m, 1e-3 m), and its commanded joints keep the limits from rest to rest.
 #[test]
 fn sweep_pairs_keep_the_limits() {
     use ur5_core::sweep::{Sweep, pair};
@@ -436,7 +437,19 @@ fn sweep_pairs_keep_the_limits() {
             };
             let mut run = task.run(&robot).expect("plans");
             let steps: Vec<Step> = run.by_ref().map(|s| s.step).collect();
-            assert!(run.summary().converged, "pair {index} by {method}");
+            let summary = run.summary();
+            assert!(summary.converged, "pair {index} by {method}");
+            let goal = if method == Method::TransposeJacobian {
+                1e-3
+            } else {
+                1e-4
+            };
+            let vertical = summary.max_vertical_deviation.expect("lines");
+            assert!(vertical <= goal, "pair {index} by {method}: {vertical:e} m");
+            for end in [summary.errors.start, summary.errors.target] {
+                let d_r3 = end.expect("reached").d_r3;
+                assert!(d_r3 <= goal, "pair {index} by {method}: {d_r3:e} m");
+            }
             let peak = peaks(&plan.home, &steps, task.settings.dt);
             assert!(
                 within(peak, &task.settings),

@@ -167,11 +167,13 @@ fn quantiles_by_nearest_rank() {
 }
 
 /// The pairs of the first 200 whose vertical lines pass nearest the elbow's singularity (61, 91
-/// and 150: σ_min 0.037–0.047 on the lines, inside damped least squares' band): damped least
-/// squares keeps them within 0.5 mm of the vertical (9.6 mm while it damped the line's motion
-/// too), with and without the real-arm limits, and reaches both goals within its tolerance.
+/// and 150: σ_min 0.037–0.047 on the lines, inside damped least squares' band): resolved rate
+/// and damped least squares keep them within 0.1 mm of the vertical (dls 9.6 mm while it damped
+/// the line's motion too; both 0.12–0.47 mm while the lines ran at full speed past the joint
+/// limits there), with and without the real-arm limits, and reach both goals within their
+/// tolerance.
 #[test]
-fn damped_least_squares_keeps_its_lines_near_the_elbow_singularity() {
+fn rr_and_dls_keep_their_lines_near_the_elbow_singularity() {
     use ur5_core::task::MovePlace;
     let robot = Robot::ur5();
     for limits in [false, true] {
@@ -180,15 +182,19 @@ fn damped_least_squares_keeps_its_lines_near_the_elbow_singularity() {
             sweep.max_joint_acceleration = ur5_core::REAL_ARM_ACCELERATION;
             sweep.max_joint_jerk = ur5_core::REAL_ARM_JERK;
         }
-        for index in [61, 91, 150] {
+        let methods = [Method::ResolvedRate, Method::DampedLeastSquares];
+        for (index, method) in [61, 91, 150]
+            .into_iter()
+            .flat_map(|i| methods.map(|m| (i, m)))
+        {
             let p = pair(sweep.seed, index, 1.0);
             let task = MovePlace {
                 start: p.start,
                 target: p.target,
-                settings: sweep.settings(Method::DampedLeastSquares),
+                settings: sweep.settings(method),
                 home: sweep.home,
                 free_motion: sweep.free_motion,
-                ..MovePlace::new(Method::DampedLeastSquares)
+                ..MovePlace::new(method)
             };
             let mut run = task.run(&robot).expect("plans");
             run.by_ref().for_each(drop);
@@ -196,8 +202,8 @@ fn damped_least_squares_keeps_its_lines_near_the_elbow_singularity() {
             assert!(summary.converged, "pair {index}: {:?}", summary.stopped);
             let vertical = summary.max_vertical_deviation.expect("lines");
             assert!(
-                vertical <= 5e-4,
-                "pair {index} (limits {limits}): {vertical}"
+                vertical <= 1e-4,
+                "pair {index} by {method} (limits {limits}): {vertical}"
             );
             for end in [summary.errors.start, summary.errors.target] {
                 assert!(end.expect("reached").d_r3 <= 1e-4, "pair {index}");
