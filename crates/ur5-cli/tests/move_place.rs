@@ -137,20 +137,21 @@ fn goals_with_orientations_and_negative_numbers() {
     }
 }
 
+/// The overrides reach the controller: on fixed goals (`--free-motion direct`, where the gain
+/// and the tolerances set how long convergence takes; along the joint paths the arm keeps to
+/// the reference and the path's timing sets it) a looser tolerance or a higher gain and speed
+/// limit take fewer ticks, and a longer period fewer ticks for the same motion.
 #[test]
 fn overrides_change_the_run() {
-    let (base, _) = json(&["--method", "rr"], 0);
-    let (loose, _) = json(
-        &["--method", "rr", "--pos-tol", "1e-2", "--rot-tol", "1"],
-        0,
-    );
-    let steps = |v: &Value| v["steps"].as_u64().unwrap_or(0);
-    assert!(steps(&loose) < steps(&base));
-    let (fast, _) = json(&["--method", "rr", "--gain", "4", "--max-speed", "2"], 0);
-    assert!(steps(&fast) < steps(&base));
-    // A longer period, the same simulated motion in fewer ticks.
-    let (coarse, _) = json(&["--method", "rr", "--dt", "0.016"], 0);
-    assert!(steps(&coarse) < steps(&base));
+    let run = |extra: &[&str]| {
+        let mut args = vec!["--method", "rr", "--free-motion", "direct"];
+        args.extend_from_slice(extra);
+        json(&args, 0).0["steps"].as_u64().unwrap_or(0)
+    };
+    let base = run(&[]);
+    assert!(run(&["--pos-tol", "1e-2", "--rot-tol", "1"]) < base);
+    assert!(run(&["--gain", "4", "--max-speed", "2"]) < base);
+    assert!(run(&["--dt", "0.016"]) < base);
 }
 
 /// With the real-arm limits, ik, rr and dls still converge within the error tables' goals

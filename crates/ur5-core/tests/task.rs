@@ -261,7 +261,10 @@ fn a_task_longer_than_its_tick_cap_is_refused_before_it_starts() {
 #[test]
 fn a_run_stops_at_its_task_tick_cap() {
     let robot = Robot::ur5();
+    // Fixed goals, whose exponential convergence outlasts the estimate (along the joint paths
+    // the run takes the estimated ticks exactly).
     let mut task = MovePlace::new(Method::ResolvedRate);
+    task.free_motion = ur5_core::task::FreeMotion::Direct;
     let whole = task.run(&robot).unwrap().count();
     task.settings.max_task_steps = 1;
     let Err(Error::TooManySteps { ticks, .. }) = task.run(&robot) else {

@@ -1004,6 +1004,8 @@ mod tests {
     /// A run that spends the first segment's step budget.
     fn stopped_run() -> MovePlaceRun {
         let mut task = MovePlace::new(Method::ResolvedRate);
+        // A fixed goal: its step budget is `max_steps` alone (a path's adds the path's ticks).
+        task.free_motion = ur5_core::task::FreeMotion::Direct;
         task.settings.max_steps = 50;
         MovePlaceRun::run(task)
     }

@@ -191,14 +191,24 @@ pub struct JointPath {
     duration: f64,
 }
 
+impl JointPath {
+    /// The joints at time `t`: q₀ + s(t)·(q₁ − q₀).
+    fn joints(&self, t: f64) -> Joints {
+        self.q0 + (self.q1 - self.q0) * self.law.progress(t)
+    }
+}
+
 impl Reference for JointPath {
     fn pose(&self, t: f64) -> Pose {
-        self.robot
-            .fk(&(self.q0 + (self.q1 - self.q0) * self.law.progress(t)))
+        self.robot.fk(&self.joints(t))
     }
 
     fn end_time(&self) -> f64 {
         self.duration
+    }
+
+    fn joint_step(&self, t: f64, dt: f64) -> Option<Joints> {
+        Some((self.q1 - self.q0) * (self.law.progress(t + dt) - self.law.progress(t)))
     }
 }
 

@@ -52,6 +52,14 @@ pub trait Reference: Send + Sync {
     fn end_time(&self) -> f64 {
         0.0
     }
+    /// The joints' motion q(t + dt) − q(t) over the tick from `t` of a reference that is a
+    /// joint path's ([`super::JointPath`]); `None` (the default) for any other. With it the
+    /// feedforward is the body twist J_b·Δq, which the rules' J_b⁻¹ turns back into Δq
+    /// exactly; from the poses alone, ζ = log(g(t)⁻¹g(t+dt)), J_b⁻¹ζ misses Δq by the
+    /// second-order term of the exponential, about |Δq|² a tick (BENCHMARKS.md, "fifth session").
+    fn joint_step(&self, _t: f64, _dt: f64) -> Option<crate::Joints> {
+        None
+    }
 }
 
 impl Reference for Pose {

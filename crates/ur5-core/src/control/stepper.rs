@@ -198,7 +198,8 @@ impl<R: Rule> JacobianController<R> {
         let (pose, jacobian, _) = robot.fk_jacobian_and_floor_heights(q0);
         let state = State::new(*q0, pose, &jacobian, &reference.pose(0.0), &mut tracker);
         let next_goal = reference.pose(settings.dt);
-        let feedforward = feedforward(&state, &next_goal, 0.0 < end);
+        let joint_step = reference.joint_step(0.0, settings.dt);
+        let feedforward = feedforward(&state, &jacobian, &next_goal, 0.0 < end, joint_step);
         let command = rule.delta(&state.input(&jacobian, &feedforward), &settings);
         Ok(Self {
             robot,
@@ -249,12 +250,22 @@ impl<R: Rule> JacobianController<R> {
 }
 
 /// The reference's motion over the next tick, to `next` = g_d(t+dt), in the tool frame of
-/// `state`: ζ = log(g_d(t)⁻¹ g_d(t+dt)) taken to the tool by Ad_{g⁻¹g_d}; zero unless the
-/// reference is `moving`.
+/// `state`: ζ = log(g_d(t)⁻¹ g_d(t+dt)) taken to the tool by Ad_{g⁻¹g_d}, or J_b·Δq for a
+/// joint path's `joint_step` Δq ([`Reference::joint_step`]); zero unless the reference is
+/// `moving`.
 #[inline(always)]
-fn feedforward(state: &State, next: &Pose, moving: bool) -> Vector6<f64> {
+fn feedforward(
+    state: &State,
+    jacobian: &FactoredJacobian,
+    next: &Pose,
+    moving: bool,
+    joint_step: Option<Joints>,
+) -> Vector6<f64> {
     if !moving {
         return Vector6::zeros();
+    }
+    if let Some(dq) = joint_step {
+        return jacobian.mul(&dq);
     }
     let zeta = Twist::log(&state.desired.inv_mul(next)).to_vector();
     adjoint(&state.pose.inv_mul(&state.desired)) * zeta
@@ -302,7 +313,8 @@ impl<R: Rule> Iterator for JacobianController<R> {
         // The command for the next tick, towards the reference one tick further on.
         self.next_goal = self.reference.pose(t + s.dt);
         let moving = t < self.reference.end_time();
-        let feedforward = feedforward(&next, &self.next_goal, moving);
+        let joint_step = self.reference.joint_step(t, s.dt);
+        let feedforward = feedforward(&next, &jacobian, &self.next_goal, moving, joint_step);
         self.command = self.rule.delta(&next.input(&jacobian, &feedforward), s);
         self.state = next;
         self.t = t;

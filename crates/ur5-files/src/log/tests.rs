@@ -605,6 +605,8 @@ fn outcome_levels_follow_foxglove() {
 #[test]
 fn a_run_that_stops_early_is_logged_up_to_where_it_stopped() {
     let mut task = MovePlace::new(Method::ResolvedRate);
+    // A fixed goal: its step budget is `max_steps` alone (a path's adds the path's ticks).
+    task.free_motion = ur5_core::task::FreeMotion::Direct;
     task.settings.max_steps = 50;
     let run = MovePlaceRun::run(task);
     assert_eq!(run.reports.len(), 1);
