@@ -1,6 +1,6 @@
-"""A reference of one's own: the tool draws a horizontal circle (radius 5 cm, 10 s) by
-resolved-rate control, the pose a Python function of time; the run reports how far the tool
-strayed from the circle and writes its log and figure.
+"""A reference of one's own: the tool draws a horizontal circle (radius 5 cm, 10 s, from rest to
+rest) by resolved-rate control, the pose a Python function of time; the run reports how far the
+tool strayed from the circle and writes its log and figure.
 
     python examples/circle.py [--out circle.mcap] [--plot circle.png]
 """
@@ -21,7 +21,8 @@ RADIUS, PERIOD = 0.05, 10.0
 
 def point(t: float) -> NDArray[np.float64]:
     """The circle's point at time t (s), starting at the tool's position."""
-    angle = 2 * np.pi * min(max(t, 0.0), PERIOD) / PERIOD
+    u = min(max(t, 0.0), PERIOD) / PERIOD
+    angle = 2 * np.pi * u * u * (3.0 - 2.0 * u)  # from rest to rest, as the joint limits need
     offset = np.array([np.cos(angle) - 1.0, np.sin(angle), 0.0])
     p: NDArray[np.float64] = START[:3, 3] + RADIUS * offset
     return p

@@ -31,10 +31,15 @@ def shifted(q, dx=0.05, dy=-0.03, dz=0.04):
 GOAL = shifted(Q0)
 
 # name -> (constructor, goal argument for it)
+# Without acceleration or jerk limits: transpose-Jacobian control heads for the fixed goal
+# itself (within the limits it follows a line to it: test_motion_limits_hold_on_the_commanded_joints).
+UNLIMITED = {"max_joint_acceleration": math.inf, "max_joint_jerk": math.inf}
 CONTROLLERS = {
     "rr": lambda **kw: ur5.ResolvedRate(ROBOT, Q0, GOAL, **kw),
-    "tj": lambda **kw: ur5.TransposeJacobian(ROBOT, Q0, GOAL, **kw),
-    "tj adaptive": lambda **kw: ur5.TransposeJacobian(ROBOT, Q0, GOAL, step="adaptive", **kw),
+    "tj": lambda **kw: ur5.TransposeJacobian(ROBOT, Q0, GOAL, **{**UNLIMITED, **kw}),
+    "tj adaptive": lambda **kw: ur5.TransposeJacobian(
+        ROBOT, Q0, GOAL, step="adaptive", **{**UNLIMITED, **kw}
+    ),
     "dls": lambda **kw: ur5.DampedLeastSquares(ROBOT, Q0, GOAL, **kw),
     "joint move": lambda **kw: ur5.JointMove(ROBOT, Q0, Q1, **kw),
     "cartesian line": lambda **kw: ur5.CartesianLine(ROBOT, Q0, GOAL, **kw),
@@ -136,8 +141,8 @@ def test_presets_and_options_reach_the_settings():
         "rotation_tolerance": math.radians(0.01),
         "max_steps": 20000,
         "max_joint_speed": 1.0,
-        "max_joint_acceleration": math.inf,
-        "max_joint_jerk": math.inf,
+        "max_joint_acceleration": 5.0,
+        "max_joint_jerk": 50.0,
         "singularity_threshold": 0.003,
         "floor_margin": 0.01,
     }
@@ -151,8 +156,9 @@ def test_presets_and_options_reach_the_settings():
     ).settings
     assert (custom["gain"], custom["dt"], custom["rotation_tolerance"]) == (3.0, 0.004, 0.01)
     assert (custom["max_steps"], custom["floor_margin"]) == (7, -1.0)
-    slow = ur5.JointMove(ROBOT, Q0, Q1, max_joint_speed=0.5)
-    fast = ur5.JointMove(ROBOT, Q0, Q1)
+    # The quintic (no acceleration limit) takes twice as long at half the speed limit.
+    slow = ur5.JointMove(ROBOT, Q0, Q1, max_joint_speed=0.5, **UNLIMITED)
+    fast = ur5.JointMove(ROBOT, Q0, Q1, **UNLIMITED)
     assert slow.duration == pytest.approx(2 * fast.duration, abs=0.01)
     assert len(list(fast)) == round(fast.duration / 0.008)
     line = ur5.CartesianLine(ROBOT, Q0, GOAL, speed=0.1)
@@ -248,13 +254,15 @@ def test_unreachable_and_branch_jump_of_a_line():
     far = ROBOT.fk(Q0)
     far[:3, 3] = [0.0, -1.5, 0.3]
     # A speed limit too high to stop it earlier with a branch jump near the edge of the reach.
-    line = ur5.CartesianLine(ROBOT.with_max_speeds([1e6] * 6), Q0, far, max_joint_speed=1e6)
+    line = ur5.CartesianLine(
+        ROBOT.with_max_speeds([1e6] * 6), Q0, far, max_joint_speed=1e6, **UNLIMITED
+    )
     steps = list(line)
     outcome = line.outcome
     assert outcome.reason == "unreachable", outcome
     assert outcome.details["t"] == pytest.approx((len(steps) + 1) * 0.008)
     # A fast line needs a joint to move faster than the limit.
-    jump = ur5.CartesianLine(ROBOT, Q0, GOAL, speed=50.0)
+    jump = ur5.CartesianLine(ROBOT, Q0, GOAL, speed=50.0, **UNLIMITED)
     assert list(jump) == []
     assert jump.outcome.reason == "branch_jump"
     assert jump.outcome.details["joint"] in range(1, 7)

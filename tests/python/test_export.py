@@ -1,5 +1,6 @@
 """The run for a UR controller: result.to_urscript and result.to_csv, read back."""
 
+import math
 import os
 import re
 
@@ -17,7 +18,9 @@ def runs():
     return {
         "rr": ur5.move_place(method="rr", **LIMITS),
         "trace ur5e": ur5.trace(method="ik", robot=ur5.Robot.ur("ur5e"), **LIMITS),
-        "unlimited": ur5.move_place(method="ik"),
+        "unlimited": ur5.move_place(
+            method="ik", max_joint_acceleration=math.inf, max_joint_jerk=math.inf
+        ),
     }
 
 

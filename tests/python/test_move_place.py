@@ -273,13 +273,16 @@ def test_a_crawling_task_is_refused_before_it_starts():
 
 
 def test_a_run_stops_at_its_task_tick_cap():
-    whole = ur5.move_place(method="rr").steps
+    # Fixed goals, whose exponential convergence outlasts the estimate (along the joint paths
+    # the run takes the estimated ticks exactly).
+    direct = {"method": "rr", "free_motion": "direct"}
+    whole = ur5.move_place(**direct).steps
     with pytest.raises(ur5.Ur5Error) as info:
-        ur5.move_place(method="rr", max_task_steps=1)
+        ur5.move_place(**direct, max_task_steps=1)
     estimate = float(str(info.value).split("about ")[1].split(" ticks")[0])
     cap = math.ceil(estimate)
     assert cap < whole
-    result = ur5.move_place(method="rr", max_task_steps=cap)
+    result = ur5.move_place(**direct, max_task_steps=cap)
     assert result.steps == cap and not result.converged
     assert result.segments[-1].outcome.kind == "step_budget"
 
@@ -316,7 +319,8 @@ def test_a_transfer_function_is_followed_by_every_method(method, goal):
     result = ur5.move_place(method=method, transfer=ur5.PoseFunction(arc_over, TRANSFER_DURATION))
     assert result.converged, result.failure
     q, t = transfer_ticks(result, result.settings["dt"])
-    assert t[-1] == pytest.approx(TRANSFER_DURATION, abs=result.settings["dt"] * 1.001)
+    # Its duration and the few ticks that bring the arm to rest within the limits.
+    assert TRANSFER_DURATION - result.settings["dt"] <= t[-1] <= TRANSFER_DURATION + 0.1
     worst_position = worst_turn = 0.0
     for qk, tk in zip(q, t):
         gripper, wanted = ROBOT.tool_pose(ROBOT.fk(qk)), arc_over(tk)
@@ -341,7 +345,8 @@ def test_a_transfer_through_waypoints_keeps_their_rotation():
     result = ur5.move_place(method="ik", transfer=ur5.Waypoints(points, 0.05))
     assert result.converged, result.failure
     q, t = transfer_ticks(result, result.settings["dt"])
-    assert t[-1] == pytest.approx(0.8 / 0.05, abs=result.settings["dt"] * 1.001)
+    # 80 cm at 5 cm/s, stopping at the two corners within the limits.
+    assert t[-1] >= 0.8 / 0.05
     for qk in q:
         gripper = ROBOT.tool_pose(ROBOT.fk(qk))
         assert np.allclose(gripper[:3, :3], np.diag([1.0, -1.0, -1.0]), atol=1e-9)

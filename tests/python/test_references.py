@@ -16,7 +16,9 @@ K, DT = 2.0, 0.008  # the precise preset of resolved rate
 
 
 def circle_point(t, radius=0.05, period=10.0):
-    angle = 2 * math.pi * min(max(t, 0.0), period) / period
+    # From rest to rest (a smoothstep of time), as the joints' acceleration limits need.
+    u = min(max(t, 0.0), period) / period
+    angle = 2 * math.pi * u * u * (3.0 - 2.0 * u)
     return START[:3, 3] + radius * np.array([math.cos(angle) - 1.0, math.sin(angle), 0.0])
 
 
@@ -92,10 +94,28 @@ def test_waypoints_move_along_their_edges_at_the_speed():
     assert np.array_equal(down, np.diag([1.0, -1.0, -1.0]))
 
 
+def distance_to_polyline(p, points):
+    """The distance of p from the polyline through points (a plain segment-by-segment minimum)."""
+    best = math.inf
+    for a, b in zip(points[:-1], points[1:]):
+        s = np.clip(np.dot(p - a, b - a) / np.dot(b - a, b - a), 0.0, 1.0)
+        best = min(best, float(np.linalg.norm(p - (a + s * (b - a)))))
+    return best
+
+
 def test_resolved_rate_follows_waypoints():
     points = START[:3, 3] + np.array([[0, 0, 0], [0.1, 0, 0], [0.1, 0.05, 0]])
     path = ur5.Waypoints(points, 0.05, START[:3, :3])
     steps, outcome = run(ur5.ResolvedRate(ROBOT, Q0, path))
+    assert outcome.converged
+    # Within the default limits it stops at the corner: on the path, and longer than its
+    # constant-speed duration.
+    assert max(distance_to_polyline(s.pose[:3, 3], points) for s in steps) < 1e-4
+    assert steps[-1].t > path.duration
+    np.testing.assert_allclose(steps[-1].pose[:3, 3], points[-1], atol=1e-4)
+    # Without limits it keeps the constant speed of path.pose(t).
+    unlimited = {"max_joint_acceleration": math.inf, "max_joint_jerk": math.inf}
+    steps, outcome = run(ur5.ResolvedRate(ROBOT, Q0, path, **unlimited))
     assert outcome.converged
     assert largest_distance(steps, lambda t: path.pose(t)[:3, 3]) < 1e-4
 

@@ -83,7 +83,7 @@ def test_summary_has_the_keys_and_types_of_the_cli_json(request, which):
         "max_joint_jerk",
         "methods",
     ]
-    assert summary["max_joint_acceleration"] is None and summary["max_joint_jerk"] is None
+    assert summary["max_joint_acceleration"] == 5.0 and summary["max_joint_jerk"] == 50.0
     assert summary["n"] == result.n == 30
     assert type(summary["feasible"]) is int and 0 <= summary["feasible"] <= summary["n"]
     assert summary["feasible"] == result.feasible == 30 - len(result.infeasible)

@@ -35,15 +35,27 @@ pub struct SettingsArgs {
 /// `--max-accel` and `--max-jerk`.
 #[derive(Debug, Args)]
 pub struct LimitsArgs {
-    /// Largest joint acceleration commanded (rad/s²); none unless given. 5 is the limit of
-    /// Universal Robots' ROS 2 driver's MoveIt configuration. Joint moves, lines and paths
-    /// start and stop at rest within it, the Jacobian controllers' commands are shaped into
-    /// it; IK along a path stops where it would break it.
-    #[arg(long, value_name = "RAD_PER_S2", allow_hyphen_values = true)]
-    pub max_accel: Option<String>,
-    /// Largest joint jerk commanded (rad/s³); none unless given (50 reaches 5 rad/s² in 0.1 s).
-    #[arg(long, value_name = "RAD_PER_S3", allow_hyphen_values = true)]
-    pub max_jerk: Option<String>,
+    /// Largest joint acceleration commanded (rad/s²), or `none`. The default, 5, is the limit
+    /// of Universal Robots' ROS 2 driver's MoveIt configuration (UR publishes torque limits, no
+    /// acceleration limits). Joint moves, lines and paths start and stop at rest within it,
+    /// the Jacobian controllers' commands are shaped into it; IK along a path stops where it
+    /// would break it. `none` commands what the course project did, which a real arm rejects
+    #[arg(
+        long,
+        value_name = "RAD_PER_S2",
+        allow_hyphen_values = true,
+        default_value = "5"
+    )]
+    pub max_accel: String,
+    /// Largest joint jerk commanded (rad/s³), or `none`; the default, 50, reaches 5 rad/s² in
+    /// 0.1 s (UR publishes no jerk limit)
+    #[arg(
+        long,
+        value_name = "RAD_PER_S3",
+        allow_hyphen_values = true,
+        default_value = "50"
+    )]
+    pub max_jerk: String,
 }
 
 /// The acceleration and jerk limits for people: `max joint acceleration 5 rad/s², jerk 50
@@ -69,11 +81,11 @@ pub fn limits_text(s: &ur5_core::SafetyLimits) -> String {
 }
 
 impl LimitsArgs {
-    /// The acceleration and jerk limits given, infinite where not.
+    /// The acceleration and jerk limits, infinite for `none`.
     pub fn limits(&self) -> Result<(f64, f64), Failure> {
-        let limit = |text: &Option<String>, flag| {
-            text.as_deref()
-                .map_or(Ok(f64::INFINITY), |t| parse::positive(t, flag))
+        let limit = |text: &str, flag| match text {
+            "none" => Ok(f64::INFINITY),
+            t => parse::positive(t, flag),
         };
         Ok((
             limit(&self.max_accel, "--max-accel")?,

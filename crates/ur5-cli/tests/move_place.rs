@@ -468,8 +468,8 @@ fn help_explains_the_plot() {
     assert!(text.contains("errors against simulated time"), "{text}");
 }
 
-/// `--urscript` and `--csv`: written for a run within stated limits, refused (exit 2, one
-/// line, no file) without them or with servo options out of range.
+/// `--urscript` and `--csv`: written for a run within stated limits (the defaults), refused
+/// (exit 2, one line, no file) without them (`none`) or with servo options out of range.
 #[test]
 fn the_run_exports_to_urscript_and_csv() {
     let dir = MOVE_PLACE.scratch().join("export");
@@ -480,7 +480,11 @@ fn the_run_exports_to_urscript_and_csv() {
         script.to_str().expect("UTF-8"),
         csv.to_str().expect("UTF-8"),
     );
-    bad(&["--method", "rr", "--urscript", s], "--max-accel");
+    let unlimited = ["--max-accel", "none", "--max-jerk", "none"];
+    bad(
+        &[&["--method", "rr", "--urscript", s], &unlimited[..]].concat(),
+        "--max-accel",
+    );
     bad(
         &[
             "--max-accel",

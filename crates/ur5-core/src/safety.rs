@@ -21,10 +21,10 @@ pub struct SafetyLimits {
     /// π rad/s).
     pub max_joint_speed: f64,
     /// Largest joint acceleration (rad/s²) commanded, as the finite difference of the commanded
-    /// speeds; infinite for none. Default none. For a real arm, [`REAL_ARM_ACCELERATION`].
+    /// speeds; infinite for none. Default [`REAL_ARM_ACCELERATION`].
     pub max_joint_acceleration: f64,
     /// Largest joint jerk (rad/s³) commanded, as the finite difference of the commanded
-    /// accelerations; infinite for none. Default none. For a real arm, [`REAL_ARM_JERK`].
+    /// accelerations; infinite for none. Default [`REAL_ARM_JERK`].
     pub max_joint_jerk: f64,
 }
 
@@ -49,8 +49,8 @@ impl Default for SafetyLimits {
             singularity_threshold: 0.003,
             floor_margin: 0.01,
             max_joint_speed: 1.0,
-            max_joint_acceleration: f64::INFINITY,
-            max_joint_jerk: f64::INFINITY,
+            max_joint_acceleration: REAL_ARM_ACCELERATION,
+            max_joint_jerk: REAL_ARM_JERK,
         }
     }
 }

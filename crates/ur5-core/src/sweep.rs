@@ -44,15 +44,17 @@ pub struct Sweep {
     pub home: HomeRule,
     /// How the Jacobian methods move between configurations.
     pub free_motion: FreeMotion,
-    /// The joint-acceleration limit of every method (rad/s²; infinite for none, the default).
+    /// The joint-acceleration limit of every method (rad/s²; infinite for none;
+    /// [`crate::REAL_ARM_ACCELERATION`] by default).
     pub max_joint_acceleration: f64,
-    /// The joint-jerk limit of every method (rad/s³; infinite for none, the default).
+    /// The joint-jerk limit of every method (rad/s³; infinite for none; [`crate::REAL_ARM_JERK`]
+    /// by default).
     pub max_joint_jerk: f64,
 }
 
 impl Default for Sweep {
     /// 1000 pairs, seed 1, every method, the precise preset, the best home, free motion along
-    /// the joint path, no acceleration or jerk limit.
+    /// the joint path, the real-arm acceleration and jerk limits.
     fn default() -> Self {
         Self {
             n: 1000,
@@ -66,8 +68,8 @@ impl Default for Sweep {
             preset: Preset::Precise,
             home: HomeRule::Best,
             free_motion: FreeMotion::JointPath,
-            max_joint_acceleration: f64::INFINITY,
-            max_joint_jerk: f64::INFINITY,
+            max_joint_acceleration: crate::REAL_ARM_ACCELERATION,
+            max_joint_jerk: crate::REAL_ARM_JERK,
         }
     }
 }

@@ -79,7 +79,8 @@ fn check_steps(steps: &[Step], settings: &Settings) {
 
 #[test]
 fn resolved_rate_converges_across_the_workspace() {
-    let settings = Settings::precise(Method::ResolvedRate);
+    // The raw law (its error falls every tick), unshaped.
+    let settings = common::unlimited(Settings::precise(Method::ResolvedRate));
     let (mut converged, mut singular, mut limit) = (0, 0, 0);
     for (q0, goal) in pairs(100) {
         let mut rr = ResolvedRate::new(Robot::ur5(), &q0, goal, settings).unwrap();
@@ -113,7 +114,9 @@ fn resolved_rate_converges_across_the_workspace() {
 
 #[test]
 fn damped_least_squares_converges_across_the_workspace() {
-    let settings = Settings::precise(Method::DampedLeastSquares);
+    // The raw law, unshaped: within the limits a goal this near the floor can be reached
+    // along a line instead (the tasks' lines).
+    let settings = common::unlimited(Settings::precise(Method::DampedLeastSquares));
     let (mut converged, mut limit) = (0, 0);
     for (q0, goal) in pairs(100) {
         let mut dls =
@@ -234,7 +237,8 @@ fn error_twist_points_from_the_goal_to_the_tool() {
     let robot = Robot::ur5();
     let q0 = Joints::new(0.3, -1.2, 1.2, -1.6, -1.5, 0.2);
     let goal = robot.fk(&q0) * Pose::translation(0.0, 0.0, 0.01);
-    let mut rr = ResolvedRate::new(robot, &q0, goal, Settings::default()).unwrap();
+    let mut rr =
+        ResolvedRate::new(robot, &q0, goal, common::unlimited(Settings::default())).unwrap();
     let first = rr.next().unwrap();
     let xi = first.xi.to_vector();
     let expected = -0.01 * (1.0 - 2.0 * 0.008);

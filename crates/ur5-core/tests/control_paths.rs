@@ -33,7 +33,7 @@ fn tool0_down(x: f64, y: f64, z: f64) -> Pose {
 
 /// Settings whose floor is far away, so that only the motion itself is under test.
 fn no_floor() -> Settings {
-    let mut s = Settings::default();
+    let mut s = common::unlimited(Settings::default());
     s.safety.floor_margin = -1e3;
     s
 }
@@ -118,7 +118,13 @@ fn joint_move_errors_refer_to_the_final_pose() {
     let q0 = Joints::from(Q_SAFE);
     let q1 = Joints::new(1.0, -1.0, 1.0, -1.5, -1.4, 0.4);
     let goal = robot.fk(&q1);
-    let mut mv = JointMove::new(robot.clone(), &q0, &q1, Settings::default()).expect("valid");
+    let mut mv = JointMove::new(
+        robot.clone(),
+        &q0,
+        &q1,
+        common::unlimited(Settings::default()),
+    )
+    .expect("valid");
     assert_eq!(mv.goal(), &goal);
     let steps: Vec<Step> = mv.by_ref().collect();
     assert_eq!(mv.finish().expect("finished").outcome, Outcome::Converged);
@@ -151,7 +157,7 @@ fn joint_move_duration_is_not_rounded_up_by_a_tick() {
     q1[0] = 1.36;
     let s = Settings {
         dt: 0.01,
-        ..Settings::default()
+        ..common::unlimited(Settings::default())
     };
     let mut mv = JointMove::new(Robot::ur5(), &q0, &q1, s).expect("valid");
     assert_eq!(mv.ticks(), 255);
@@ -163,7 +169,8 @@ fn joint_move_duration_is_not_rounded_up_by_a_tick() {
 #[test]
 fn joint_move_of_nothing_is_one_resting_tick() {
     let q = Joints::from(Q_SAFE);
-    let mut mv = JointMove::new(Robot::ur5(), &q, &q, Settings::default()).expect("valid");
+    let mut mv = JointMove::new(Robot::ur5(), &q, &q, common::unlimited(Settings::default()))
+        .expect("valid");
     let steps: Vec<Step> = mv.by_ref().collect();
     assert_eq!(steps.len(), 1);
     assert_eq!(steps[0].q, q);
@@ -176,7 +183,7 @@ fn joint_move_of_nothing_is_one_resting_tick() {
 fn joint_move_ignores_singularities() {
     let q0 = Joints::new(0.3, -1.2, 1.2, -1.6, -0.5, 0.2);
     let q1 = Joints::new(0.3, -1.2, 1.2, -1.6, 0.5, 0.2);
-    let s = Settings::default();
+    let s = common::unlimited(Settings::default());
     let mut mv = JointMove::new(Robot::ur5(), &q0, &q1, s).expect("valid");
     let smallest = mv
         .by_ref()
@@ -191,7 +198,7 @@ fn joint_move_ignores_singularities() {
 #[test]
 fn joint_move_stops_at_the_floor() {
     let robot = Robot::ur5();
-    let s = Settings::default();
+    let s = common::unlimited(Settings::default());
     let q0 = Joints::new(0.0, -1.0, 1.25, -PI / 2.0, -PI / 2.0, 0.0);
     let q1 = Joints::new(0.0, 0.0, 3.0, -PI / 2.0, -PI / 2.0, 0.0);
     assert!(s.safety.check_configuration(&robot, &q0).is_ok());
@@ -227,7 +234,7 @@ fn joint_move_stops_at_the_floor() {
 fn joint_move_ends_on_the_step_budget() {
     let s = Settings {
         max_steps: 5,
-        ..Settings::default()
+        ..common::unlimited(Settings::default())
     };
     let q0 = Joints::from(Q_SAFE);
     let mut q1 = q0;
@@ -241,7 +248,7 @@ fn joint_move_ends_on_the_step_budget() {
 fn joint_move_refuses_bad_input() {
     let robot = Robot::ur5();
     let q = Joints::from(Q_SAFE);
-    let s = Settings::default();
+    let s = common::unlimited(Settings::default());
     let mut nan = q;
     nan[2] = f64::NAN;
     assert!(matches!(
@@ -303,7 +310,7 @@ fn cartesian_line_descends_vertically() {
         .expect("valid pose")
         .expect("reachable");
     assert_eq!(start.branch.elbow, Elbow::Up);
-    let s = Settings::default();
+    let s = common::unlimited(Settings::default());
     let speed = 0.05;
     let mut line =
         CartesianLine::new(robot.clone(), &start.q, &goal, speed, 0.5, s).expect("valid line");
@@ -366,7 +373,7 @@ fn cartesian_line_is_retimed_to_whole_ticks() {
         .expect("valid pose")
         .expect("reachable")
         .q;
-    let s = Settings::default();
+    let s = common::unlimited(Settings::default());
     let mut line = CartesianLine::new(robot, &q0, &goal, 0.03, 1.0, s).expect("valid line");
     assert_eq!(line.ticks(), 417);
     assert!((line.duration() - 417.0 * s.dt).abs() < 1e-12);
@@ -388,8 +395,15 @@ fn cartesian_line_turns_in_place() {
     let q0 = Joints::from(Q_SAFE);
     let from = robot.fk(&q0);
     let to = from * Pose::rotation(Vector3::new(0.0, 0.0, 0.5));
-    let mut line =
-        CartesianLine::new(robot, &q0, &to, 0.1, 0.25, Settings::default()).expect("valid line");
+    let mut line = CartesianLine::new(
+        robot,
+        &q0,
+        &to,
+        0.1,
+        0.25,
+        common::unlimited(Settings::default()),
+    )
+    .expect("valid line");
     // 0.5 rad at 0.25 rad/s: 2 s.
     assert_eq!(line.ticks(), 250);
     let steps: Vec<Step> = line.by_ref().collect();
@@ -409,7 +423,7 @@ fn cartesian_line_turns_in_place() {
 #[test]
 fn cartesian_line_stops_before_the_shoulder_singularity() {
     let robot = Robot::ur5();
-    let s = Settings::default();
+    let s = common::unlimited(Settings::default());
     let run = |y: f64| {
         let from = tool0_down(0.3, y, 0.3);
         let to = tool0_down(-0.3, y, 0.3);
@@ -462,7 +476,7 @@ fn cartesian_line_stops_where_there_is_no_solution() {
     let d4 = robot.ur_geometry().expect("UR geometry").d4;
     let edge = (d4 * d4 - 0.1 * 0.1).sqrt();
     let run = |max_joint_speed: f64| {
-        let mut s = Settings::default();
+        let mut s = common::unlimited(Settings::default());
         s.safety.max_joint_speed = max_joint_speed;
         let from = tool0_down(0.3, 0.1, 0.3);
         let to = tool0_down(-0.3, 0.1, 0.3);
@@ -511,7 +525,7 @@ fn cartesian_line_stops_where_there_is_no_solution() {
 #[test]
 fn cartesian_line_stops_at_the_floor() {
     let robot = Robot::ur5();
-    let s = Settings::default();
+    let s = common::unlimited(Settings::default());
     let from = gripper_down(0.3, -0.45, 0.15);
     let to = gripper_down(0.3, -0.45, -0.05);
     let q0 = robot
@@ -542,7 +556,7 @@ fn cartesian_line_stops_at_the_floor() {
 fn cartesian_line_refuses_bad_input() {
     let robot = Robot::ur5();
     let q = Joints::from(Q_SAFE);
-    let s = Settings::default();
+    let s = common::unlimited(Settings::default());
     let to = Pose::translation(0.0, 0.0, -0.05) * robot.fk(&q);
     let setting = |r: Result<CartesianLine, Error>| match r {
         Err(Error::InvalidSetting { name, .. }) => name,

@@ -86,8 +86,10 @@ fn resolved_rate_tracks_a_sampled_circle() {
     let robot = Robot::ur5();
     let q0 = Joints::from(Q0);
     let start = robot.fk(&q0);
+    // From rest to rest (a smoothstep of the time), as the joint limits need.
     let circle = |t: f64| {
-        let angle = TAU * t.clamp(0.0, 10.0) / 10.0;
+        let u = t.clamp(0.0, 10.0) / 10.0;
+        let angle = TAU * u * u * (3.0 - 2.0 * u);
         let offset = Vector3::new(angle.cos() - 1.0, angle.sin(), 0.0) * 0.05;
         start.translation.vector + offset
     };

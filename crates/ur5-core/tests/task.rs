@@ -334,9 +334,11 @@ fn every_method_follows_a_transfer_of_your_own() {
             })
             .fold(0.0_f64, f64::max);
         assert!(worst <= goal, "{method:?}: {worst:.3e} m off the transfer");
+        // The segment lasts the transfer's duration and the few ticks that bring the arm to
+        // rest within the limits.
         let last = over[over.len() - 1].step.t - start;
         assert!(
-            (last - duration).abs() <= 1.001 * task.settings.dt,
+            last >= duration - task.settings.dt && last <= duration + 0.1,
             "{method:?}: {last}"
         );
         // The rest of the task is unchanged: the goals reached within the default task's goals.

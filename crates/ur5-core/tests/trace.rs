@@ -379,10 +379,11 @@ fn every_method_traces_a_reference_that_turns_and_tilts_within_its_goal() {
             worst_turn <= 10.0 * goal,
             "{method:?}: {worst_turn:.3e} rad"
         );
-        // The traced segment lasts the reference's duration, to the tick.
+        // The traced segment lasts the reference's duration and the few ticks that bring the
+        // arm to rest within the limits.
         let last = traced[traced.len() - 1].step.t - start;
         assert!(
-            (last - duration).abs() <= trace.settings.dt * 1.001,
+            last >= duration - trace.settings.dt && last <= duration + 0.1,
             "{method:?}: {last}"
         );
     }

@@ -20,10 +20,13 @@ struct Run {
 impl Run {
     fn new(robot: Robot, method: Method, limited: bool) -> Self {
         let mut task = MovePlace::for_robot(&robot, method);
-        if limited {
-            task.settings.safety.max_joint_acceleration = REAL_ARM_ACCELERATION;
-            task.settings.safety.max_joint_jerk = REAL_ARM_JERK;
-        }
+        let (acceleration, jerk) = if limited {
+            (REAL_ARM_ACCELERATION, REAL_ARM_JERK)
+        } else {
+            (f64::INFINITY, f64::INFINITY)
+        };
+        task.settings.safety.max_joint_acceleration = acceleration;
+        task.settings.safety.max_joint_jerk = jerk;
         let mut run = task.run(&robot).expect("plans");
         let steps: Vec<TaskStep> = run.by_ref().collect();
         let converged = run.summary().converged;

@@ -538,9 +538,9 @@ controller!(
     /// 0.01°; "course": K = 0.2 /s, 2 cm and 1°), `gain` K (1/s), `dt` (s, 0.008),
     /// `position_tolerance` (m), `rotation_tolerance` (rad, on the error angle ‖ω‖), `max_steps`
     /// (20000 precise, 200000 course), `max_joint_speed` (rad/s, 1), `max_joint_acceleration`
-    /// (rad/s², None: no limit; 5 is the UR ROS 2 driver's MoveIt limit), `max_joint_jerk`
-    /// (rad/s³, None: no limit), `singularity_threshold` (on the smallest manipulability
-    /// measure, 0.003), `floor_margin` (m, 0.01).
+    /// (rad/s², 5, the UR ROS 2 driver's MoveIt limit; `math.inf` for none), `max_joint_jerk`
+    /// (rad/s³, 50; `math.inf` for none), `singularity_threshold` (on the smallest
+    /// manipulability measure, 0.003), `floor_margin` (m, 0.01).
     ///
     /// The iteration ends when both tolerances are met (`outcome.kind == "converged"`), before a
     /// step that would be unsafe ("aborted") or when the budget runs out ("step_budget").
@@ -578,7 +578,7 @@ controller!(
                 Method::ResolvedRate, &preset, gain, dt, position_tolerance, rotation_tolerance,
                 max_steps, [max_joint_speed, max_joint_acceleration, max_joint_jerk], singularity_threshold, floor_margin,
             )?;
-            let inner = ResolvedRate::new(robot.get().inner.clone(), &q0, goal, settings);
+            let inner = ResolvedRate::new(robot.get().inner.clone(), &q0, goal.within(&settings), settings);
             built(inner, callbacks)
         }
     }
@@ -640,7 +640,7 @@ controller!(
                 floor_margin,
             )?;
             let inner =
-                TransposeJacobian::new(robot.get().inner.clone(), &q0, goal, settings, step);
+                TransposeJacobian::new(robot.get().inner.clone(), &q0, goal.within(&settings), settings, step);
             built(inner, callbacks)
         }
     }
@@ -693,7 +693,7 @@ controller!(
                 max: damping_max,
             };
             let inner =
-                DampedLeastSquares::new(robot.get().inner.clone(), &q0, goal, settings, damping);
+                DampedLeastSquares::new(robot.get().inner.clone(), &q0, goal.within(&settings), settings, damping);
             built(inner, callbacks)
         }
     }
@@ -709,7 +709,8 @@ controller!(
     ///
     /// `robot`; `q0` and `q1` (6,), q1 within the joint limits. Keyword options (None keeps the
     /// default): `dt` (s, 0.008), `max_steps` (20000), `max_joint_speed` (rad/s, 1),
-    /// `max_joint_acceleration` (rad/s²) and `max_joint_jerk` (rad/s³) (None: no limit),
+    /// `max_joint_acceleration` (rad/s², 5) and `max_joint_jerk` (rad/s³, 50) (`math.inf`:
+    /// none),
     /// `floor_margin` (m, 0.01).
     PyJointMove, "JointMove", JointMove, {
         #[new]
@@ -879,7 +880,7 @@ controller!(
                 callbacks: callbacks.clone(),
             };
             let inner = JacobianController::with_rule(
-                robot.get().inner.clone(), &q0, goal, settings, rule,
+                robot.get().inner.clone(), &q0, goal.within(&settings), settings, rule,
             );
             built(inner, callbacks)
         }

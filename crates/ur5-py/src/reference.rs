@@ -10,7 +10,9 @@ use std::sync::{Arc, Mutex};
 
 use numpy::{PyArray1, PyArrayDyn};
 use pyo3::prelude::*;
-use ur5_core::control::{AbortReason, Polyline, Reference, Rule, RuleInput, Settings, Trajectory};
+use ur5_core::control::{
+    AbortReason, Polyline, Reference, Rule, RuleInput, Settings, Trajectory, ramp_duration,
+};
 use ur5_core::nalgebra::{Matrix3, Rotation3, Translation3, Vector3};
 use ur5_core::{Joints, Pose};
 
@@ -137,7 +139,9 @@ impl PyTrajectory {
 /// A Cartesian path of tool0 through `points` (N, 3) in base (at least two), at `speed` (m/s)
 /// along its straight edges, turning sharply at the corners, with the fixed orientation
 /// `rotation` (3, 3; default pointing down, tool0's z along −z of base); of the gripper (the
-/// robot's tool) for the tasks' `reference` and `transfer`. Raises Ur5Error
+/// robot's tool) for the tasks' `reference` and `transfer`. Within acceleration or jerk limits
+/// (the default) a controller or task runs it stopping at each corner over the limits' ramps,
+/// which takes longer than `duration`. Raises Ur5Error
 /// naming the argument for invalid input.
 #[pyclass(frozen, name = "Waypoints", module = "ur5")]
 #[derive(serde::Serialize, serde::Deserialize)]
@@ -331,18 +335,20 @@ impl Traced {
             .map_err(|e| error(format!("{name}: {e}")))
     }
 
-    /// The trajectory of the reference `name`: a Trajectory as it is, Waypoints' path sampled
-    /// at the ticks k·`dt`, the last sample at its end (where the controller asks for it), at
-    /// most `cap` ticks.
+    /// The trajectory of the reference `name` for a task with `settings`: a Trajectory as it
+    /// is, Waypoints' path (stopping at each corner over the limits' ramps, [`Goal::within`])
+    /// sampled at the ticks k·dt, the last sample at its end (where the controller asks for
+    /// it), at most `max_task_steps` ticks.
     pub(crate) fn into_trajectory(
         self,
-        dt: f64,
-        cap: usize,
+        settings: &Settings,
         name: &'static str,
     ) -> PyResult<Trajectory> {
+        let (dt, cap) = (settings.dt, settings.max_task_steps);
         match self {
             Self::Trajectory(t) => Ok(t),
             Self::Waypoints(path) => {
+                let path = path.with_ramp(ramp_duration(&settings.safety));
                 let times = tick_times(path.end_time(), dt, cap, name)?;
                 let poses = times.iter().map(|&t| path.pose(t)).collect();
                 Trajectory::new(times, poses).map_err(|e| error(format!("{name}: {e}")))
@@ -423,6 +429,20 @@ impl Goal {
             }));
         }
         Ok(Self::Pose(pose(goal, "goal")?))
+    }
+}
+
+impl Goal {
+    /// The goal as a controller with `settings` follows it: Waypoints stop at each corner
+    /// over the ramps of the settings' acceleration and jerk limits ([`ramp_duration`]; none
+    /// without limits), as the tasks' paths do.
+    pub(crate) fn within(self, settings: &Settings) -> Self {
+        match self {
+            Self::Waypoints(path) => {
+                Self::Waypoints(path.with_ramp(ramp_duration(&settings.safety)))
+            }
+            goal => goal,
+        }
     }
 }
 

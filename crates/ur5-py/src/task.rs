@@ -153,7 +153,7 @@ pub(crate) fn move_place(
     let transfer = transfer
         .map(|t| {
             let (dt, cap) = (settings.dt, settings.max_task_steps);
-            Traced::from_arg(py, t, dt, cap, "transfer")?.into_trajectory(dt, cap, "transfer")
+            Traced::from_arg(py, t, dt, cap, "transfer")?.into_trajectory(&settings, "transfer")
         })
         .transpose()?;
     let task = MovePlace {

@@ -26,13 +26,18 @@ pub(crate) enum TimeLaw {
     },
 }
 
+/// The most ticks a sampled profile holds (8 bytes each): a move longer than that at its tick
+/// (a tick far below a controller's) is timed by the quintic instead.
+pub(crate) const MAX_PROFILE_TICKS: usize = 1 << 22;
+
 impl TimeLaw {
     /// The law of a move by `distance` (rad, the largest joint's) within `limits` at the tick
     /// `dt`, with its number of ticks n ≥ 1: the quintic stretched to whole ticks when neither
     /// an acceleration nor a jerk limit is set; else Ruckig's time-optimal rest-to-rest profile
     /// of s within V/D, A/D and J/D (D = `distance`, so that every joint keeps V, A and J),
     /// sampled at the ticks, or the quintic of [`quintic_duration`] if Ruckig finds none (or
-    /// one with a sample that is not finite).
+    /// one with a sample that is not finite, or one of more than [`MAX_PROFILE_TICKS`] ticks,
+    /// which the quintic times without samples).
     pub(crate) fn for_move(distance: f64, limits: &SafetyLimits, dt: f64) -> (Self, usize) {
         let quintic_law = || {
             let ticks = super::whole_ticks(quintic_duration(distance, limits).max(dt) / dt);
@@ -45,7 +50,11 @@ impl TimeLaw {
         let Some(trajectory) = time_optimal(distance, limits) else {
             return quintic_law();
         };
-        let ticks = super::whole_ticks(trajectory.get_duration().max(dt) / dt);
+        let ticks = trajectory.get_duration().max(dt) / dt;
+        if ticks.is_nan() || ticks > MAX_PROFILE_TICKS as f64 {
+            return quintic_law();
+        }
+        let ticks = super::whole_ticks(ticks);
         let samples: Arc<[f64]> = (0..=ticks)
             .map(|k| {
                 if k == ticks {

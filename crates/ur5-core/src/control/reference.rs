@@ -11,7 +11,8 @@ use crate::{Error, Pose, Result};
 /// `pose(t)`; before it, it follows the moving reference, its motion over each tick fed
 /// forward. Built in: a fixed [`Pose`], [`StraightLine`], [`Polyline`], [`Trajectory`] (sampled
 /// poses) and [`super::JointPath`] (the tool path of a joint move); implement it for a path of
-/// your own, here a circle of radius 5 cm in 10 s tracked by resolved rate:
+/// your own, here a circle of radius 5 cm in 10 s, from rest to rest as the joints' acceleration
+/// limits need, tracked by resolved rate:
 ///
 /// ```
 /// use std::f64::consts::TAU;
@@ -27,7 +28,8 @@ use crate::{Error, Pose, Result};
 ///
 /// impl Reference for Circle {
 ///     fn pose(&self, t: f64) -> Pose {
-///         let angle = TAU * t.clamp(0.0, self.period) / self.period;
+///         let u = t.clamp(0.0, self.period) / self.period;
+///         let angle = TAU * u * u * (3.0 - 2.0 * u);
 ///         let offset = Vector3::new(angle.cos() - 1.0, angle.sin(), 0.0) * self.radius;
 ///         Pose::from_parts((self.centre.translation.vector + offset).into(), self.centre.rotation)
 ///     }

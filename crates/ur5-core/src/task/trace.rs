@@ -150,10 +150,11 @@ impl Trace {
     /// use ur5_core::task::{Trace, gripper_down};
     /// use ur5_core::Robot;
     ///
-    /// // A 5 cm line with the gripper turning by 0.5 rad about its pen on the way, in 2 s.
+    /// // A 5 cm line with the gripper turning by 0.5 rad about its pen on the way, from rest to
+    /// // rest over 0.5 s ramps (as the joints' acceleration limits need), sampled 100 times.
     /// let (from, to) = (gripper_down(0.3, -0.45, 0.2, 0.0), gripper_down(0.3, -0.4, 0.2, 0.5));
-    /// let line = StraightLine::new(&from, &to, 0.025, 0.25).unwrap();
-    /// let times: Vec<f64> = (0..=100).map(|k| k as f64 * 0.02).collect();
+    /// let line = StraightLine::new(&from, &to, 0.025, 0.25).unwrap().with_ramp(0.5);
+    /// let times: Vec<f64> = (0..=100).map(|k| line.duration() * k as f64 / 100.0).collect();
     /// let poses = times.iter().map(|&t| line.pose(t)).collect();
     /// let trace = Trace::following(Trajectory::new(times, poses).unwrap(), Method::ResolvedRate)
     ///     .unwrap();

@@ -139,3 +139,12 @@ pub fn sampled(
     let poses = times.iter().map(|&t| f(t)).collect();
     ur5_core::control::Trajectory::new(times, poses).expect("a trajectory")
 }
+
+/// `settings` without acceleration or jerk limits: for the tests of what the controllers do
+/// unshaped (the quintic joint moves, the constant-speed lines, the raw control laws);
+/// `motion_limits.rs` tests them within the limits.
+pub fn unlimited(mut settings: ur5_core::control::Settings) -> ur5_core::control::Settings {
+    settings.safety.max_joint_acceleration = f64::INFINITY;
+    settings.safety.max_joint_jerk = f64::INFINITY;
+    settings
+}

@@ -407,7 +407,8 @@ class Trajectory:
 class Waypoints:
     """A Cartesian tool0 path through points (N, 3) at speed (m/s), with the fixed rotation
     (3, 3; default pointing down, tool0's z along -z of base); the gripper's for the tasks'
-    reference and transfer."""
+    reference and transfer. Within acceleration or jerk limits (the default) it is run stopping
+    at each corner over the limits' ramps, longer than duration."""
 
     def __new__(
         cls, points: ArrayLike, speed: float, rotation: Optional[ArrayLike] = None
@@ -442,8 +443,8 @@ class ResolvedRate:
 
     Options left None take the preset's value: "precise" (K = 2 /s, 0.1 mm, 0.01 deg,
     20000 steps) or "course" (K = 0.2 /s, 2 cm, 1 deg, 200000 steps); dt 0.008 s,
-    max_joint_speed 1 rad/s, no max_joint_acceleration or max_joint_jerk limit (None; rad/s²
-    and rad/s³, 5 rad/s² is the UR ROS 2 driver's MoveIt limit), singularity_threshold 0.003,
+    max_joint_speed 1 rad/s, max_joint_acceleration 5 rad/s² (the UR ROS 2 driver's MoveIt
+    limit) and max_joint_jerk 50 rad/s³ (math.inf for none), singularity_threshold 0.003,
     floor_margin 0.01 m.
     rotation_tolerance is in radians.
     """
