@@ -1,6 +1,6 @@
-//! Controller benchmarks: one control tick (update, speed bound, safety checks, step), with
-//! the real-arm acceleration and jerk limits too (`*_step/limited`: the command shaped), and a
-//! whole run to the precise tolerances on a fixed pose pair.
+//! Controller benchmarks: one control tick (update, speed bound, safety checks, step; within
+//! the default real-arm acceleration and jerk limits, the command shaped), without them too
+//! (`*_step/unlimited`), and a whole run to the precise tolerances on a fixed pose pair.
 //!
 //! Run with `cargo bench --bench control`.
 
@@ -65,18 +65,18 @@ fn ticks(c: &mut Criterion) {
                 .expect("valid")
         })
     });
-    let (rr, tj, dls) = (limited(rr), limited(tj), limited(dls));
-    c.bench_function("rr_step/limited", |b| {
+    let (rr, tj, dls) = (unlimited(rr), unlimited(tj), unlimited(dls));
+    c.bench_function("rr_step/unlimited", |b| {
         run_ticks(b, || {
             ResolvedRate::new(robot.clone(), &q0, goal, rr).expect("valid")
         })
     });
-    c.bench_function("tj_step/limited", |b| {
+    c.bench_function("tj_step/unlimited", |b| {
         run_ticks(b, || {
             TransposeJacobian::new(robot.clone(), &q0, goal, tj, StepSize::Fixed).expect("valid")
         })
     });
-    c.bench_function("dls_step/limited", |b| {
+    c.bench_function("dls_step/unlimited", |b| {
         run_ticks(b, || {
             DampedLeastSquares::new(robot.clone(), &q0, goal, dls, Damping::default())
                 .expect("valid")
@@ -84,10 +84,10 @@ fn ticks(c: &mut Criterion) {
     });
 }
 
-/// `s` with the real-arm acceleration and jerk limits.
-fn limited(mut s: Settings) -> Settings {
-    s.safety.max_joint_acceleration = ur5::REAL_ARM_ACCELERATION;
-    s.safety.max_joint_jerk = ur5::REAL_ARM_JERK;
+/// `s` without the (default) real-arm acceleration and jerk limits.
+fn unlimited(mut s: Settings) -> Settings {
+    s.safety.max_joint_acceleration = f64::INFINITY;
+    s.safety.max_joint_jerk = f64::INFINITY;
     s
 }
 

@@ -1,5 +1,5 @@
 //! Task benchmarks: the whole default move-and-place task for each method, planning included,
-//! no logging (`move_place/*`); with the MCAP log written to memory (`log/*`); the built-in tree
+//! no logging (`move_place/*`; `move_place/*/unlimited` without the real-arm limits); with the MCAP log written to memory (`log/*`); the built-in tree
 //! traced by resolved rate (`trace/rr`); and a small robustness sweep on all cores, from which
 //! tasks per second follow (`sweep/100`, 100 pairs × 4 methods).
 //!
@@ -30,7 +30,8 @@ fn move_place(c: &mut Criterion) {
             b.iter(|| task.run(&robot).expect("the default task plans").count())
         });
     }
-    // With the real-arm acceleration and jerk limits.
+    // Without the (default) real-arm acceleration and jerk limits: the course project's
+    // unshaped commands.
     for method in [
         Method::Ik,
         Method::ResolvedRate,
@@ -38,9 +39,9 @@ fn move_place(c: &mut Criterion) {
         Method::DampedLeastSquares,
     ] {
         let mut task = MovePlace::new(method);
-        task.settings.safety.max_joint_acceleration = ur5::REAL_ARM_ACCELERATION;
-        task.settings.safety.max_joint_jerk = ur5::REAL_ARM_JERK;
-        group.bench_function(format!("{}/limited", method.name()), |b| {
+        task.settings.safety.max_joint_acceleration = f64::INFINITY;
+        task.settings.safety.max_joint_jerk = f64::INFINITY;
+        group.bench_function(format!("{}/unlimited", method.name()), |b| {
             b.iter(|| task.run(&robot).expect("the default task plans").count())
         });
     }

@@ -96,7 +96,10 @@ def test_defaults_are_the_clis():
     default = ur5.move_place()
     assert default.method == "tj" and default.preset == "precise"
     settings = default.settings
-    assert settings["approach_height"] == 0.10 and settings["line_speed"] == 0.02
+    # 0.05 m/s on the lines within the default limits; tj unlimited lags, so 0.02 m/s there.
+    assert settings["approach_height"] == 0.10 and settings["line_speed"] == 0.05
+    unlimited = ur5.move_place(max_joint_acceleration=math.inf, max_joint_jerk=math.inf)
+    assert unlimited.settings["line_speed"] == 0.02
     assert settings["gain"] == 40.0 and settings["position_tolerance"] == 1e-3
     # The same task spelled out as positions with the gripper pointing down.
     spelled = ur5.move_place([0.30, -0.45, 0.05], np.array([-0.30, -0.45, 0.05]), "tj")

@@ -143,6 +143,7 @@ impl MovePlaceArgs {
             approach_height: parse::positive(&self.approach_height, "--approach-height")?,
             home: self.home,
             free_motion: self.free_motion,
+            line_speed: MovePlace::default_line_speed(method, &settings.safety),
             settings,
             ..defaults
         };

@@ -242,6 +242,7 @@ impl Sweep {
         let task = |method| MovePlace {
             start,
             target,
+            line_speed: MovePlace::default_line_speed(method, &self.settings(method).safety),
             settings: self.settings(method),
             home: self.home,
             free_motion: self.free_motion,

@@ -1121,8 +1121,11 @@ mod tests {
 
     #[test]
     fn the_path_is_thinned_and_ends_at_the_last_step() {
-        // Transpose-Jacobian control takes the most steps of the methods.
-        let run = MovePlaceRun::run(MovePlace::new(Method::TransposeJacobian));
+        // Slow vertical lines: more steps than the path keeps.
+        let run = MovePlaceRun::run(MovePlace {
+            line_speed: 0.01,
+            ..MovePlace::new(Method::ResolvedRate)
+        });
         assert!(run.steps.len() > PATH_POINTS);
         let robot = Robot::ur5();
         let path = gripper_path(&robot, &run.steps);

@@ -69,7 +69,7 @@ fn task_error(e: Error) -> PyErr {
 /// `max_joint_speed`, `max_joint_acceleration`, `max_joint_jerk`, `singularity_threshold`,
 /// `floor_margin` as for the controllers,
 /// `approach_height` (m, 0.10) and `line_speed` (tool speed on the vertical lines, m/s; None:
-/// 0.02 for "tj", 0.05 otherwise), `home` (how home is chosen: "average", the course
+/// 0.05, and 0.02 for "tj" without acceleration and jerk limits), `home` (how home is chosen: "average", the course
 /// project's wrapped mean of the above-pose configurations lifted; "upright", the upright
 /// posture facing the goals; "best", the safest of five candidates) and `free_motion` (how "rr",
 /// "tj" and "dls" move between configurations: "joint-path" along the joint move's tool path,
@@ -160,7 +160,10 @@ pub(crate) fn move_place(
         start,
         target,
         approach_height,
-        line_speed: line_speed.map_or(defaults.line_speed, Real::get),
+        line_speed: line_speed.map_or_else(
+            || MovePlace::default_line_speed(method, &settings.safety),
+            Real::get,
+        ),
         method,
         settings,
         home,

@@ -155,12 +155,14 @@ pub fn upright_home(a: &Joints, b: &Joints) -> Joints {
 }
 
 impl MovePlace {
-    /// The default tool speed on the vertical lines (m/s): 0.05, and 0.02 for transpose-Jacobian
-    /// control, which lags a moving reference sideways in proportion to its speed (2.1 mm at
-    /// 0.05 m/s, 0.85 mm at 0.02 m/s on the default task) and must stay within 1 mm of the line.
-    pub fn default_line_speed(method: Method) -> f64 {
+    /// The default tool speed on the vertical lines (m/s) within `limits`: 0.05, and 0.02 for
+    /// transpose-Jacobian control without acceleration or jerk limits, which then lags a moving
+    /// reference sideways in proportion to its speed (2.1 mm at 0.05 m/s, 0.85 mm at 0.02 m/s on
+    /// the default task) and must stay within 1 mm of the line; within such limits it feeds the
+    /// line's motion forward exactly and keeps to it at 0.05 m/s too.
+    pub fn default_line_speed(method: Method, limits: &crate::SafetyLimits) -> f64 {
         match method {
-            Method::TransposeJacobian => 0.02,
+            Method::TransposeJacobian if !limits.limits_acceleration_or_jerk() => 0.02,
             _ => 0.05,
         }
     }
@@ -171,7 +173,7 @@ impl MovePlace {
             start: gripper_down(DEFAULT_GOAL[0], DEFAULT_GOAL[1], DEFAULT_GOAL[2], 0.0),
             target: gripper_down(-DEFAULT_GOAL[0], DEFAULT_GOAL[1], DEFAULT_GOAL[2], 0.0),
             approach_height: 0.10,
-            line_speed: Self::default_line_speed(method),
+            line_speed: Self::default_line_speed(method, &Settings::precise(method).safety),
             method,
             settings: Settings::precise(method),
             home: HomeRule::Average,
