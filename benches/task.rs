@@ -41,6 +41,8 @@ fn move_place(c: &mut Criterion) {
         let mut task = MovePlace::new(method);
         task.settings.safety.max_joint_acceleration = f64::INFINITY;
         task.settings.safety.max_joint_jerk = f64::INFINITY;
+        // Its line speed as the CLI's for these settings (0.02 m/s for tj).
+        task.line_speed = MovePlace::default_line_speed(method, &task.settings.safety);
         group.bench_function(format!("{}/unlimited", method.name()), |b| {
             b.iter(|| task.run(&robot).expect("the default task plans").count())
         });

@@ -409,7 +409,7 @@ def test_bad_references_raise_before_any_motion():
     with pytest.raises(ur5.Ur5Error, match="reference: 1000000000000 s at dt = 0.008 s takes more than max_task_steps"):
         ur5.trace(reference=ur5.PoseFunction(failing, 1e12))
     assert calls == []
-    with pytest.raises(ur5.Ur5Error, match="cannot trace the outline: .*max_task_steps|more than"):
+    with pytest.raises(ur5.Ur5Error, match="more than max task steps = 1000000: outline alone takes"):
         ur5.trace(reference=ur5.Trajectory([0.0, 1e12], np.array([tilted_circle(0.0)] * 2)))
     # Out of reach: the samples are named.
     far = np.array([tilted_circle(0.0)] * 4)

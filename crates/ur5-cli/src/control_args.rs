@@ -83,8 +83,8 @@ pub fn limits_text(s: &ur5_core::SafetyLimits) -> String {
 impl LimitsArgs {
     /// The acceleration and jerk limits, infinite for `none`.
     pub fn limits(&self) -> Result<(f64, f64), Failure> {
-        let limit = |text: &str, flag| match text {
-            "none" => Ok(f64::INFINITY),
+        let limit = |text: &str, flag| match text.trim() {
+            t if t.eq_ignore_ascii_case("none") => Ok(f64::INFINITY),
             t => parse::positive(t, flag),
         };
         Ok((

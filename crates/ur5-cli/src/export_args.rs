@@ -82,8 +82,8 @@ impl ExportArgs {
             .transpose()?;
         if urscript.is_some() && !settings.safety.limits_acceleration_and_jerk() {
             return Err(Failure::Input(
-                "--urscript needs --max-accel and --max-jerk (5 and 50 for a real arm): a UR \
-                 controller stops on commands beyond what the arm can follow"
+                "--urscript needs --max-accel and --max-jerk limits (not none; 5 and 50 by \
+                 default): a UR controller stops on commands beyond what the arm can follow"
                     .into(),
             ));
         }

@@ -178,9 +178,9 @@ fn rr_and_dls_keep_their_lines_near_the_elbow_singularity() {
     let robot = Robot::ur5();
     for limits in [false, true] {
         let mut sweep = Sweep::default();
-        if limits {
-            sweep.max_joint_acceleration = ur5_core::REAL_ARM_ACCELERATION;
-            sweep.max_joint_jerk = ur5_core::REAL_ARM_JERK;
+        if !limits {
+            sweep.max_joint_acceleration = f64::INFINITY;
+            sweep.max_joint_jerk = f64::INFINITY;
         }
         let methods = [Method::ResolvedRate, Method::DampedLeastSquares];
         for (index, method) in [61, 91, 150]

@@ -185,8 +185,8 @@ impl Replay<'_> {
         let l = &self.settings.safety;
         if !l.limits_acceleration_and_jerk() {
             return Err(ExportError::Refused(
-                "the run states no acceleration and jerk limits (--max-accel, --max-jerk; 5 \
-                 rad/s^2 and 50 rad/s^3 for a real arm): a UR controller stops on commands \
+                "the run states no acceleration and jerk limits (--max-accel, --max-jerk: not \
+                 none; 5 rad/s^2 and 50 rad/s^3 by default): a UR controller stops on commands \
                  beyond what the arm can follow"
                     .into(),
             ));

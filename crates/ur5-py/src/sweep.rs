@@ -122,7 +122,7 @@ fn methods(obj: &Bound<'_, PyAny>) -> PyResult<Vec<Method>> {
 /// method), `home` ("average", "upright" or "best", how each task chooses home; "best") and
 /// `free_motion` ("joint-path" or "direct", how "rr", "tj" and "dls" move between
 /// configurations; "joint-path"), `max_joint_acceleration` and `max_joint_jerk` (rad/s² and
-/// rad/s³ for every method; None: no limit), `robot` (a Robot with UR geometry, the UR5 by
+/// rad/s³ for every method; None: 5 and 50, `math.inf` for none), `robot` (a Robot with UR geometry, the UR5 by
 /// default; the radii and the separation scale with its reach over the UR5's), `threads` (the
 /// threads the pairs run on: None, every core; k, a pool of k; the calling thread only waits
 /// and watches for Ctrl-C). Bad input raises Ur5Error naming the argument.

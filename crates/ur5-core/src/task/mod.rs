@@ -197,6 +197,10 @@ fn with_headroom(mut s: Settings) -> Settings {
 /// Probes of [`followable_speed`] before it settles for the speed it has.
 const LINE_PROBES: usize = 6;
 
+/// The most samples [`followable_speed`] probes a line at: a line slower than that many ticks
+/// keeps the speed it has (and its step budget stops it).
+const LINE_PROBE_SAMPLES: usize = 1 << 20;
+
 /// Spacing (m) of [`followable_speed`]'s first, coarse look along a line.
 const LINE_COARSE_SPACING: f64 = 0.005;
 
@@ -223,9 +227,14 @@ fn followable_speed(
 ) -> f64 {
     let from = robot.fk(q);
     let length = (to.translation.vector - from.translation.vector).norm();
+    // At unit speed (and ten radians a metre): its duration is the line's length in metres of
+    // travel, or of turn over ten.
     let Ok(line) = StraightLine::new(&from, to, 1.0, 10.0) else {
         return speed;
     };
+    if line.duration() == 0.0 {
+        return speed;
+    }
     let limit = [
         limits.max_joint_speed,
         limits.max_joint_acceleration,
@@ -235,13 +244,16 @@ fn followable_speed(
     // A coarse look first: far from any singularity the joints turn slowly enough at any
     // spacing, and the fine probes are not needed.
     let coarse = (length / LINE_COARSE_SPACING).ceil().max(1.0) as usize;
-    let rates = joint_rates(robot, q, &line, length, coarse, speed);
+    let rates = joint_rates(robot, q, &line, coarse, speed);
     if rates.is_some_and(|r| (0..3).all(|i| r[i] <= 0.5 * limit[i])) {
         return speed;
     }
     for _ in 0..LINE_PROBES {
-        let samples = (length / (speed * dt)).ceil().max(1.0) as usize;
-        let Some(rates) = joint_rates(robot, q, &line, length, samples, speed) else {
+        let samples = (line.duration() / (speed * dt)).ceil().max(1.0);
+        if samples > LINE_PROBE_SAMPLES as f64 {
+            return speed;
+        }
+        let Some(rates) = joint_rates(robot, q, &line, samples as usize, speed) else {
             return speed;
         };
         // The rates grow as the speed to the powers 1, 2, 3.
@@ -258,23 +270,26 @@ fn followable_speed(
 }
 
 /// The largest joint speed, acceleration and jerk (rad/s, rad/s², rad/s³) of following `line`
-/// (of `length`, at unit speed) from `q` at `speed` by IK at `samples` evenly spaced points:
-/// the first, second and third finite differences of the joints over the samples' time, `q`
-/// the first sample; `None` if a point is out of reach.
+/// (at unit speed) from `q` at `speed` by IK at `samples` evenly spaced points: the first,
+/// second and third finite differences of the joints over the samples' time, `q` the first
+/// sample; `None` if a point is out of reach or a step between samples is a branch jump
+/// ([`BRANCH_JUMP`](walk::BRANCH_JUMP)), which no speed makes smooth.
 fn joint_rates(
     robot: &Robot,
     q: &Joints,
     line: &StraightLine,
-    length: f64,
     samples: usize,
     speed: f64,
 ) -> Option<[f64; 3]> {
-    let h = (length / speed).max(f64::MIN_POSITIVE) / samples as f64;
+    let h = line.duration() / speed / samples as f64;
     let (mut last, mut largest) = (*q, [0.0_f64; 3]);
     let (mut velocity, mut acceleration): (Option<Joints>, Option<Joints>) = (None, None);
     for k in 1..=samples {
         let t = line.duration() * k as f64 / samples as f64;
         let next = robot.ik_nearest(&line.pose(t), &last).ok()??;
+        if (next.q - last).amax() > walk::BRANCH_JUMP {
+            return None;
+        }
         let v = (next.q - last) / h;
         largest[0] = largest[0].max(v.amax());
         if let Some(v0) = velocity {

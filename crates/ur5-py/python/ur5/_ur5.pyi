@@ -561,11 +561,13 @@ class DampedLeastSquares:
 
 @final
 class JointMove:
-    """A quintic point-to-point move in joint space from q0 to q1, the last step exactly q1.
+    """A point-to-point move in joint space from q0 to q1, the last step exactly q1: Ruckig's
+    time-optimal jerk-limited profile (the quintic without acceleration and jerk limits).
 
     Checked against the joint limits and the floor, not against singularities; errors are to
-    fk(q1). Defaults: dt 0.008 s, max_steps 20000, max_joint_speed 1 rad/s, no acceleration or
-    jerk limit, floor_margin 0.01 m.
+    fk(q1). Defaults: dt 0.008 s, max_steps 20000, max_joint_speed 1 rad/s,
+    max_joint_acceleration 5 rad/s², max_joint_jerk 50 rad/s³ (math.inf for none), floor_margin
+    0.01 m.
     """
 
     def __new__(
