@@ -11,7 +11,7 @@ use ur5_core::nalgebra::Vector3;
 use ur5_core::{Joints, Pose, Robot};
 
 /// A circle in the horizontal plane through `start`'s position, starting there and keeping its
-/// orientation, once around in `period` seconds.
+/// orientation, once around in `period` seconds, from rest to rest.
 #[derive(Debug, Clone, Copy)]
 struct Circle {
     start: Pose,
@@ -22,7 +22,9 @@ struct Circle {
 impl Circle {
     /// The point at time `t` (held at the start before 0 and after one turn).
     fn point(&self, t: f64) -> Vector3<f64> {
-        let angle = TAU * t.clamp(0.0, self.period) / self.period;
+        // From rest to rest (a smoothstep of the time), as the joints' acceleration limits need.
+        let u = t.clamp(0.0, self.period) / self.period;
+        let angle = TAU * u * u * (3.0 - 2.0 * u);
         let offset = Vector3::new(angle.cos() - 1.0, angle.sin(), 0.0) * self.radius;
         self.start.translation.vector + offset
     }
