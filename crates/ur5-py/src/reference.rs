@@ -12,6 +12,7 @@ use numpy::{PyArray1, PyArrayDyn};
 use pyo3::prelude::*;
 use ur5_core::control::{
     AbortReason, Polyline, Reference, Rule, RuleInput, Settings, Trajectory, ramp_duration,
+    tick_times,
 };
 use ur5_core::nalgebra::{Matrix3, Rotation3, Translation3, Vector3};
 use ur5_core::{Joints, Pose};
@@ -325,7 +326,7 @@ impl Traced {
             )));
         };
         let f = f.get();
-        let times = tick_times(f.duration, dt, cap, name)?;
+        let times = sample_times(f.duration, dt, cap, name)?;
         let poses = times
             .iter()
             .map(|&t| call_pose(py, &f.function, t, name))
@@ -349,7 +350,7 @@ impl Traced {
             Self::Trajectory(t) => Ok(t),
             Self::Waypoints(path) => {
                 let path = path.with_ramp(ramp_duration(&settings.safety));
-                let times = tick_times(path.end_time(), dt, cap, name)?;
+                let times = sample_times(path.end_time(), dt, cap, name)?;
                 let poses = times.iter().map(|&t| path.pose(t)).collect();
                 Trajectory::new(times, poses).map_err(|e| error(format!("{name}: {e}")))
             }
@@ -360,7 +361,7 @@ impl Traced {
 /// The ticks 0, dt, 2·dt, … of a reference `name` of `duration` (s), the last at its end (0
 /// alone for a duration of 0); an error naming `max_task_steps` when that is more than `cap`
 /// ticks.
-fn tick_times(duration: f64, dt: f64, cap: usize, name: &str) -> PyResult<Vec<f64>> {
+fn sample_times(duration: f64, dt: f64, cap: usize, name: &str) -> PyResult<Vec<f64>> {
     if duration / dt > cap as f64 {
         return Err(error(format!(
             "{name}: {duration} s at dt = {dt} s takes more than max_task_steps = {cap} ticks"
@@ -369,9 +370,8 @@ fn tick_times(duration: f64, dt: f64, cap: usize, name: &str) -> PyResult<Vec<f6
     if duration == 0.0 {
         return Ok(vec![0.0]);
     }
-    let ticks = ((duration / dt * (1.0 - 1e-12)).ceil() as usize).max(1);
-    Ok((0..=ticks)
-        .map(|k| if k == ticks { duration } else { k as f64 * dt })
+    Ok(std::iter::once(0.0)
+        .chain(tick_times(duration, dt))
         .collect())
 }
 

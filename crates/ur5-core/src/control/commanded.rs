@@ -16,6 +16,15 @@ pub(crate) fn whole_ticks(ratio: f64) -> usize {
     ((ratio * (1.0 - 1e-12)).ceil() as usize).max(1)
 }
 
+/// The times of a controller's ticks over a motion of `duration` (s) at the tick `dt`: k·dt for
+/// k = 1 … n − 1 and `duration` itself at the last, n the whole ticks of duration/dt (at least
+/// one, a ratio within 1e-12 of a whole number not rounded up): the times at which a controller
+/// following a reference asks for it.
+pub fn tick_times(duration: f64, dt: f64) -> impl Iterator<Item = f64> {
+    let ticks = whole_ticks(duration / dt);
+    (1..=ticks).map(move |k| if k == ticks { duration } else { k as f64 * dt })
+}
+
 /// A run of `ticks` commanded ticks: where the arm is, its errors at the last tick, how many
 /// ticks were taken and how the run ended.
 #[derive(Debug, Clone)]

@@ -27,6 +27,7 @@ mod stepper;
 mod transpose_jacobian;
 
 pub use cartesian_line::{CartesianLine, IkFollower};
+pub use commanded::tick_times;
 pub(crate) use commanded::whole_ticks;
 pub use damped_least_squares::{DampedLeastSquares, DampedLeastSquaresRule, Damping};
 pub use joint_move::{

@@ -330,9 +330,9 @@ impl Trace {
     /// paths through its samples.
     fn reference_path(&self, robot: &Robot, reference: &Trajectory) -> Result<Traced> {
         let gripper = reference.poses();
-        let tool_poses: Vec<Pose> = gripper.iter().map(|g| robot.tool0_goal(g)).collect();
-        let branch = self.branch(robot, &tool_poses, &|i| i + 1, "out of reach")?;
         let tool_reference = super::tool_reference(robot, reference)?;
+        let tool_poses = tool_reference.poses();
+        let branch = self.branch(robot, tool_poses, &|i| i + 1, "out of reach")?;
         let safety = &self.settings.safety;
         let (dt, cap) = (self.settings.dt, self.settings.max_task_steps);
         let samples = reference_samples(&tool_reference, dt, cap, TRACE_SEGMENTS[OUTLINE_SEGMENT])?;
@@ -342,7 +342,7 @@ impl Trace {
             ends: [gripper[0], gripper[gripper.len() - 1]],
             configurations: [branch[0], branch[branch.len() - 1]],
             gripper_path: Polyline::new(positions(gripper), gripper[0].rotation, self.speed)?,
-            tool_path: Polyline::new(positions(&tool_poses), tool_poses[0].rotation, self.speed)?,
+            tool_path: Polyline::new(positions(tool_poses), tool_poses[0].rotation, self.speed)?,
             tool_reference: Some(tool_reference),
         })
     }

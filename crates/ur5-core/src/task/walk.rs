@@ -2,7 +2,7 @@
 //! naming the points where the arm would jump branches, meet the floor, come near a singularity
 //! or pass the joint-speed limit.
 
-use crate::control::{Reference, Trajectory, whole_ticks};
+use crate::control::{Reference, Trajectory, tick_times};
 use crate::error::short;
 use crate::safety::SafetyLimits;
 use crate::{Error, Joints, ManipulabilityTracker, Pose, Result, Robot};
@@ -95,17 +95,13 @@ pub(crate) fn reference_samples<'a>(
             ),
         });
     }
-    let ticks = whole_ticks(end / dt);
     let times = reference.times();
     let number = move |t: f64| {
         times
             .partition_point(|&tk| tk < t)
             .clamp(1, times.len().saturating_sub(1).max(1))
     };
-    Ok((1..=ticks).map(move |k| {
-        let t = if k == ticks { end } else { k as f64 * dt };
-        (reference.pose(t), dt, number(t))
-    }))
+    Ok(tick_times(end, dt).map(move |t| (reference.pose(t), dt, number(t))))
 }
 
 /// `x > 0` rounded down to `digits` significant digits, so that the printed figure still holds
