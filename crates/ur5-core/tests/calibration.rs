@@ -161,7 +161,7 @@ fn well_conditioned(nominal: &Robot, q: &Joints) -> bool {
 /// unconverged; where the solutions are clear of singularities and label boundaries their
 /// branches are distinct and those the nominal arm reads off the joints; every well-conditioned
 /// configuration comes back (itself, or a solution on its branch), at least 99 % of all do, and
-/// at most 0.5 % are neither found nor reported unconverged.
+/// every one that does not has its branch reported unconverged.
 #[test]
 fn ik_round_trips_on_calibrated_arms() {
     use rand::{RngExt, SeedableRng};
@@ -219,7 +219,7 @@ fn ik_round_trips_on_calibrated_arms() {
             let back = solutions
                 .iter()
                 .any(|s| s.branch == own || (s.q - q).iter().all(|d| wrap_angle(*d).abs() < 1e-8));
-            // What does not come back is, nearly always, reported by its branch.
+            // What does not come back is reported by its branch.
             silent += usize::from(!back && !solutions.unconverged().any(|b| b == own));
             found += usize::from(back);
             if well_conditioned(&nominal, &q) {
@@ -227,14 +227,10 @@ fn ik_round_trips_on_calibrated_arms() {
                 conditioned_found += usize::from(back);
             }
         }
-        // Measured: the real-sized file 1997 of 2000 found (none missing unreported), the
-        // cancelling one 1986 (3 neither found nor reported: a seed's solution read as another
-        // branch there); near the shoulder's and the elbow's boundaries some branches of the
-        // chain have no solution near the fitted arm's seed.
-        assert!(
-            silent * 200 <= cases,
-            "{name}: {silent} neither found nor reported"
-        );
+        // Measured: the real-sized file 1997 of 2000 found, the cancelling one 1988, the others
+        // reported; near the shoulder's and the elbow's boundaries some branches of the chain
+        // have no solution near the fitted arm's seed.
+        assert_eq!(silent, 0, "{name}: neither found nor reported");
         assert!(
             found * 100 >= cases * 99,
             "{name}: {found} of {cases} found again"

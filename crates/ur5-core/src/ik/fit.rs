@@ -187,12 +187,11 @@ impl UrFit {
     pub(crate) fn ik(&self, pose: &Pose, q6_preferred: f64) -> IkSolutions {
         let goal = self.base.inverse() * pose * self.tip.inverse();
         let q6 = self.signs[5] * q6_preferred;
-        let exact = self
-            .geometry
-            .ik_lanes(&goal, q6)
-            .expect("a rigid pose and a finite q6 are valid input");
         if self.is_exact() {
-            let mut out = exact;
+            let mut out = self
+                .geometry
+                .ik_lanes(&goal, q6)
+                .expect("a rigid pose and a finite q6 are valid input");
             for s in &mut out.solutions[..out.len] {
                 s.q = self.ur_joints(&s.q);
             }
@@ -200,6 +199,7 @@ impl UrFit {
         }
         // The seeds: the fitted arm's solutions, and for the branches it lacks, its candidates
         // a little past its reach boundaries (the chain's boundaries lie elsewhere).
+        let exact = self.geometry.ik_seeds(&goal, q6);
         let mut seeds = exact.solutions;
         let mut count = exact.len;
         let mut unreachable = exact.unreachable;
@@ -226,35 +226,36 @@ impl UrFit {
             return out;
         }
         let mut worst: Option<(f64, f64)> = None;
-        // The seeds whose steps reached no solution of their own (none, or one already found).
-        let mut lost = [false; 8];
         // Newton steps for every seed side by side (the lanes past the seeds repeat the last
         // one); a lane still short goes to the damped plain form from its seed.
         let starts: [Joints; LANES] =
             std::array::from_fn(|k| self.ur_joints(&seeds[k.min(count - 1)].q));
         let lanes = std::array::from_fn(|i| std::array::from_fn(|k| starts[k][i]));
         let (refined, done) = refine_lanes::refine(&self.chain, lanes, pose);
+        let labels = (self.geometry).branches_and_clearances(&std::array::from_fn(|i| {
+            refined[i].map(|x| self.signs[i] * x)
+        }));
         for (k, s) in seeds[..count].iter().enumerate() {
             let result = if done[k] {
-                Ok(refine_lanes::lane(&refined, k))
+                Ok((refine_lanes::lane(&refined, k), labels[k]))
             } else {
-                self.refine(starts[k], pose)
+                self.refine(starts[k], pose).map(|q| (q, self.label(&q)))
             };
-            lost[k] = match result {
-                Ok(q) => !self.add(&mut out, q, s.branch),
-                Err(d) => {
-                    worst = Some(worst.map_or(d, |w| (w.0.max(d.0), w.1.max(d.1))));
-                    true
-                }
-            };
+            match result {
+                Ok((q, label)) => self.add(&mut out, q, label, s.branch),
+                Err(d) => worst = Some(worst.map_or(d, |w| (w.0.max(d.0), w.1.max(d.1)))),
+            }
         }
-        // A lost seed beside its other elbow's solution: start again from that solution's
-        // mirror (the same wrist 1, the elbow on the other side).
-        for k in 0..count {
-            if !lost[k] {
+        // A seed's branch that no solution carries (its steps did not converge, reached a
+        // solution already found, or one read as another branch), beside its other elbow's
+        // solution: start again from that solution's mirror (the same wrist 1, the elbow on the
+        // other side). Still missing at the end, it is reported.
+        let carried = |out: &IkSolutions, b: Branch| out.iter().any(|t| t.branch == b);
+        for s in &seeds[..count] {
+            let b = s.branch;
+            if carried(&out, b) {
                 continue;
             }
-            let b = seeds[k].branch;
             let other = Branch {
                 elbow: b.elbow.other(),
                 ..b
@@ -263,15 +264,13 @@ impl UrFit {
             if let Some(partner) = partner {
                 let mirror = self.ur_joints(&self.geometry.elbow_mirror(&self.ur_joints(&partner)));
                 if let Ok(q) = self.refine(mirror, pose) {
-                    lost[k] = !self.add(&mut out, q, b);
+                    self.add(&mut out, q, self.label(&q), b);
                 }
             }
         }
-        // A lost seed's branch is unconverged unless another seed's solution reads as it.
-        for k in (0..count).filter(|&k| lost[k]) {
-            let b = seeds[k].branch;
-            if !out.iter().any(|t| t.branch == b) {
-                out.unconverged |= 1 << b.index();
+        for s in &seeds[..count] {
+            if !carried(&out, s.branch) {
+                out.unconverged |= 1 << s.branch.index();
             }
         }
         if let (None, Some((d_so3, d_r3))) = (out.unreachable, worst)
@@ -282,14 +281,20 @@ impl UrFit {
         out
     }
 
-    /// Adds the refined solution q (wrapped) to `out` unless `out` has it already; whether it
-    /// was added. Its branch is read off its joints on the fitted arm ([`UrGeometry::branch_at`])
-    /// where each label is clear of its boundary by [`LABEL_CLEARANCE`] and no solution in
-    /// `out` has that branch, and is `seed` (the branch it was sought for) otherwise: near a
+    /// The branch of the chain's joints q read on the fitted arm, with each label's clearance
+    /// ([`UrGeometry::branch_and_clearance`]).
+    fn label(&self, q: &Joints) -> (Branch, [f64; 3]) {
+        self.geometry.branch_and_clearance(&self.ur_joints(q))
+    }
+
+    /// Adds the refined solution q (wrapped) to `out` unless `out` has it already. Its branch is
+    /// the one read off its joints on the fitted arm (`label`, see [`UrFit::label`]) where each
+    /// label is clear of its boundary by [`LABEL_CLEARANCE`] and no solution in `out` has that
+    /// branch, and is `seed` (the branch it was sought for) otherwise: near a
     /// boundary the fitted arm's reading may differ from the chain's (a tool pointing straight
     /// down is level only to the calibration). Where even the analytic solver gives two
     /// solutions one label (a level wrist, wrist 1 near the base axis), both are kept.
-    fn add(&self, out: &mut IkSolutions, q: Joints, seed: Branch) -> bool {
+    fn add(&self, out: &mut IkSolutions, q: Joints, label: (Branch, [f64; 3]), seed: Branch) {
         let q = q.map(wrap_angle);
         let same = |t: &IkSolution| {
             (t.q - q)
@@ -297,9 +302,9 @@ impl UrFit {
                 .all(|d| wrap_angle(*d).abs() < DUPLICATE_TOL)
         };
         if out.len == out.solutions.len() || out.iter().any(same) {
-            return false;
+            return;
         }
-        let (read, clearance) = self.geometry.branch_and_clearance(&self.ur_joints(&q));
+        let (read, clearance) = label;
         let clear = clearance.map(|c| c >= LABEL_CLEARANCE);
         let read = Branch {
             shoulder: if clear[0] {
@@ -317,7 +322,6 @@ impl UrFit {
         };
         out.solutions[out.len] = IkSolution { q, branch };
         out.len += 1;
-        true
     }
 
     /// How far past the fitted arm's reach boundaries seeds are still taken: ten times the

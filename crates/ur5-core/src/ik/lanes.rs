@@ -60,18 +60,38 @@ impl UrGeometry {
             }
         }
         Ok(IkSolutions {
-            solutions: std::array::from_fn(|n| {
-                if n < len {
-                    candidates.solution(taken[n])
-                } else {
-                    IkSolution::PLACEHOLDER
-                }
-            }),
+            solutions: candidates.solutions(&taken[..len]),
             len,
             unreachable,
             radius,
             unconverged: 0,
         })
+    }
+}
+
+impl UrGeometry {
+    /// The candidates of [`UrGeometry::ik_lanes`] unverified, each solution once, in slot
+    /// order: the seeds of a chain near this arm ([`super::fit`]), refined on the chain itself,
+    /// so that a check on this arm would be work thrown away.
+    #[inline(always)]
+    pub(super) fn ik_seeds(&self, pose: &Pose, q6_preferred: f64) -> IkSolutions {
+        let mut unreachable = None;
+        let candidates = self.ik_candidates(pose, q6_preferred, &mut unreachable);
+        let distinct = candidates.distinct();
+        let (mut taken, mut len) = ([0; 8], 0);
+        for k in (0..8).filter(|&k| candidates.present[k]) {
+            if distinct || !taken[..len].iter().any(|&t| candidates.same(t, k)) {
+                taken[len] = k;
+                len += 1;
+            }
+        }
+        IkSolutions {
+            solutions: candidates.solutions(&taken[..len]),
+            len,
+            unreachable,
+            radius: pose.translation.vector.xy().norm(),
+            unconverged: 0,
+        }
     }
 }
 
@@ -157,6 +177,16 @@ impl Candidates {
             q: self.joints(k),
             branch: self.branch[k],
         }
+    }
+
+    /// The solutions of the slots `taken`, in order, placeholders after them.
+    #[inline(always)]
+    fn solutions(&self, taken: &[usize]) -> [IkSolution; 8] {
+        std::array::from_fn(|n| {
+            taken
+                .get(n)
+                .map_or(IkSolution::PLACEHOLDER, |&k| self.solution(k))
+        })
     }
 
     /// The present candidates with their slots.

@@ -210,32 +210,47 @@ impl UrGeometry {
     /// distance x + d₅ sin q₂₃₄ (m) for the shoulder, the least of |x| (m) and |sin q₃| for the
     /// elbow, and |cos q₂₃₄| for the wrist.
     pub(crate) fn branch_and_clearance(&self, q: &Joints) -> (Branch, [f64; 3]) {
-        let angles = [q[1], q[1] + q[2], q[1] + q[2] + q[3], q[2]];
-        let (sin, cos) = crate::trig::sin_cos_any(&angles);
-        let x = self.a2 * cos[0] + self.a3 * cos[1];
-        let (s234, c234) = (sin[2], cos[2]);
-        let s3 = sin[3];
-        let outward = if x >= 0.0 { 1.0 } else { -1.0 };
-        let level = c234.abs() <= LABEL_TOL;
-        let along = x + self.d5 * s234;
-        let branch = Branch {
-            shoulder: if self.d4 * along < 0.0 {
-                Shoulder::Left
-            } else {
-                Shoulder::Right
-            },
-            elbow: if -outward * self.a2 * self.a3 * s3 > 0.0 {
-                Elbow::Up
-            } else {
-                Elbow::Down
-            },
-            wrist: if -c234 > LABEL_TOL || (level && outward * s234 > 0.0) {
-                Wrist::Up
-            } else {
-                Wrist::Down
-            },
-        };
-        (branch, [along.abs(), x.abs().min(s3.abs()), c234.abs()])
+        self.branches_and_clearances(&std::array::from_fn(|i| [q[i]]))[0]
+    }
+
+    /// [`UrGeometry::branch_and_clearance`] of N configurations side by side, `q[i][k]` joint
+    /// i + 1 of configuration k (the sines and cosines of all of them at once).
+    #[inline(always)]
+    pub(crate) fn branches_and_clearances<const N: usize>(
+        &self,
+        q: &[[f64; N]; 6],
+    ) -> [(Branch, [f64; 3]); N] {
+        let q23: [f64; N] = std::array::from_fn(|k| q[1][k] + q[2][k]);
+        let q234: [f64; N] = std::array::from_fn(|k| q23[k] + q[3][k]);
+        let (_, c2) = crate::trig::sin_cos_any(&q[1]);
+        let (_, c23) = crate::trig::sin_cos_any(&q23);
+        let (s234, c234) = crate::trig::sin_cos_any(&q234);
+        let (s3, _) = crate::trig::sin_cos_any(&q[2]);
+        std::array::from_fn(|k| {
+            let x = self.a2 * c2[k] + self.a3 * c23[k];
+            let (s234, c234, s3) = (s234[k], c234[k], s3[k]);
+            let outward = if x >= 0.0 { 1.0 } else { -1.0 };
+            let level = c234.abs() <= LABEL_TOL;
+            let along = x + self.d5 * s234;
+            let branch = Branch {
+                shoulder: if self.d4 * along < 0.0 {
+                    Shoulder::Left
+                } else {
+                    Shoulder::Right
+                },
+                elbow: if -outward * self.a2 * self.a3 * s3 > 0.0 {
+                    Elbow::Up
+                } else {
+                    Elbow::Down
+                },
+                wrist: if -c234 > LABEL_TOL || (level && outward * s234 > 0.0) {
+                    Wrist::Up
+                } else {
+                    Wrist::Down
+                },
+            };
+            (branch, [along.abs(), x.abs().min(s3.abs()), c234.abs()])
+        })
     }
 
     /// The other elbow's configuration for the same wrist 1 and wrist: q₃ → −q₃,

@@ -3,8 +3,14 @@
 //! where a step gets no nearer, is `UrFit::refine`; a lane that has not converged here goes to
 //! it from its seed.
 //!
-//! Each step is the same as the plain one but solved by the normal equations: Δq = (JᵀJ)⁻¹ Jᵀ e
-//! by a Cholesky factorisation, which needs no pivoting and so runs the same in every lane.
+//! Each step is the plain one solved by the normal equations: Δq = (JᵀJ)⁻¹ Jᵀ e by the
+//! factorisation JᵀJ = L D Lᵀ, which needs no pivoting and so runs the same in every lane. Once
+//! every lane is within [`CHORD_BELOW`] the last factorisation is used again (the chord
+//! method): a step then misses Newton's by ‖ΔJ‖·‖Δq‖, the change of J since it was factored
+//! times the step, about 1e-5 · 1e-10 here.
+//!
+//! The workspaces are filled in place, not returned, so that no step copies them (see
+//! BENCHMARKS.md).
 
 use super::fit::REFINE_TOL;
 use crate::chain::JointChain;
@@ -17,70 +23,66 @@ pub(crate) const LANES: usize = 8;
 /// Newton steps taken side by side before the lanes still short go to the damped plain form.
 pub(crate) const LANE_STEPS: usize = 5;
 
+/// The pose distance (d_SO3, and d_R3 in metres) within which, in every lane, a step reuses the
+/// last factorisation instead of a fresh Jacobian's: 1e-6.
+pub(crate) const CHORD_BELOW: f64 = 1e-6;
+
+/// One value per lane.
+type L = [f64; LANES];
 /// `[component][lane]`.
-type V3 = [[f64; LANES]; 3];
+type V3 = [L; 3];
 /// `[row][column][lane]`.
-type M3 = [[[f64; LANES]; 3]; 3];
+type M3 = [[L; 3]; 3];
+/// `[row][column][lane]`.
+type M6 = [[L; 6]; 6];
+
+/// The chain at the lanes' joints, in base axes: the tip's rotation `r` and position `p`, each
+/// joint's axis ωᵢ (`w[i]`) and origin oᵢ (`o[i]`).
+struct Frames {
+    r: M3,
+    p: V3,
+    w: [V3; 6],
+    o: [V3; 6],
+}
+
+/// The normal equations' factorisation JᵀJ = L D Lᵀ of every lane and the Jacobian J it is
+/// of: `l` holds L below its unit diagonal, `inv_d` the inverse of D's diagonal (NaN where
+/// JᵀJ is not positive definite, so that the lane gets no finite step).
+struct Normal {
+    j: M6,
+    l: M6,
+    inv_d: [L; 6],
+}
 
 /// The seeds' joints after at most [`LANE_STEPS`] Newton steps towards `goal`, and which lanes
 /// reached both pose distances within [`REFINE_TOL`]. `q[i][k]` is joint i of seed k; lanes
 /// past the seeds' count may hold anything finite.
 #[inline(always)]
-pub(crate) fn refine(
-    chain: &JointChain,
-    mut q: [[f64; LANES]; 6],
-    goal: &Pose,
-) -> ([[f64; LANES]; 6], [bool; LANES]) {
-    let g = goal.rotation.matrix();
-    let pg = goal.translation.vector;
+pub(crate) fn refine(chain: &JointChain, mut q: [L; 6], goal: &Pose) -> ([L; 6], [bool; LANES]) {
+    let mut frames = Frames {
+        r: [[[0.0; LANES]; 3]; 3],
+        p: [[0.0; LANES]; 3],
+        w: [[[0.0; LANES]; 3]; 6],
+        o: [[[0.0; LANES]; 3]; 6],
+    };
+    let mut normal = Normal {
+        j: [[[0.0; LANES]; 6]; 6],
+        l: [[[0.0; LANES]; 6]; 6],
+        inv_d: [[0.0; LANES]; 6],
+    };
+    let mut e = [[0.0; LANES]; 6];
     let mut done = [false; LANES];
     for step in 0..=LANE_STEPS {
-        let (r, p, axes) = chain_lanes(chain, &q);
-        // Squared distances, and the error e = (p_goal − p, ω).
-        let (mut so3, mut r3) = ([0.0; LANES], [0.0; LANES]);
-        let mut e = [[0.0; LANES]; 6];
-        for a in 0..3 {
-            for b in 0..3 {
-                let gab = g[(a, b)];
-                for k in 0..LANES {
-                    let d = r[a][b][k] - gab;
-                    so3[k] += d * d;
-                }
-            }
-            let pa = pg[a];
-            for k in 0..LANES {
-                let d = pa - p[a][k];
-                r3[k] += d * d;
-                e[a][k] = d;
-            }
-        }
-        // R_e = R_goal Rᵀ: entry (a, b) = Σ_c G[a][c] R[b][c]; ω = vee(R_e − R_eᵀ)/2.
-        let re = |a: usize, b: usize| {
-            let mut out = [0.0; LANES];
-            for c in 0..3 {
-                let gac = g[(a, c)];
-                for k in 0..LANES {
-                    out[k] += gac * r[b][c][k];
-                }
-            }
-            out
-        };
-        let pairs = [((2, 1), (1, 2)), ((0, 2), (2, 0)), ((1, 0), (0, 1))];
-        for (n, ((a, b), (c, d))) in pairs.into_iter().enumerate() {
-            let (x, y) = (re(a, b), re(c, d));
-            for k in 0..LANES {
-                e[3 + n][k] = 0.5 * (x[k] - y[k]);
-            }
-        }
-        let tol = REFINE_TOL * REFINE_TOL;
-        for k in 0..LANES {
-            done[k] = so3[k] <= tol && r3[k] <= tol;
-        }
+        chain_lanes(chain, &q, &mut frames);
+        let near = error(&frames, goal, &mut e, &mut done);
         if step == LANE_STEPS || done.iter().all(|&d| d) {
             break;
         }
-        let j = hybrid_jacobian(&axes, &p);
-        let dq = solve_normal(&j, &e);
+        if step == 0 || !near {
+            hybrid_jacobian(&frames, &mut normal.j);
+            normal.factor();
+        }
+        let dq = normal.solve(&e);
         // A lane moves only with a finite step in every joint (else it stops short and goes to
         // the plain form).
         let finite: [bool; LANES] = std::array::from_fn(|k| (0..6).all(|i| dq[i][k].is_finite()));
@@ -95,20 +97,78 @@ pub(crate) fn refine(
     (q, done)
 }
 
-/// The tip's rotation and position, and each joint's axis ωᵢ and origin oᵢ, of every lane: the
-/// product O₁ Rz(q₁) ··· O₆ Rz(q₆) T of [`JointChain`], lane by lane.
+/// The error e = (p_goal − p, ω) of every lane, ω = vee(R_e − R_eᵀ)/2 for R_e = R_goal Rᵀ,
+/// into `e`; which lanes have both pose distances within [`REFINE_TOL`] into `done`; whether
+/// every lane not done is within [`CHORD_BELOW`].
 #[inline(always)]
-fn chain_lanes(chain: &JointChain, q: &[[f64; LANES]; 6]) -> (M3, V3, [(V3, V3); 6]) {
-    let mut r: M3 = [[[0.0; LANES]; 3]; 3];
-    for (a, row) in r.iter_mut().enumerate() {
-        row[a] = [1.0; LANES];
+fn error(frames: &Frames, goal: &Pose, e: &mut [L; 6], done: &mut [bool; LANES]) -> bool {
+    let (r, p) = (&frames.r, &frames.p);
+    let g = goal.rotation.matrix();
+    let pg = goal.translation.vector;
+    // Squared distances.
+    let (mut so3, mut r3) = ([0.0; LANES], [0.0; LANES]);
+    for a in 0..3 {
+        for b in 0..3 {
+            let gab = g[(a, b)];
+            for k in 0..LANES {
+                let d = r[a][b][k] - gab;
+                so3[k] += d * d;
+            }
+        }
+        let pa = pg[a];
+        for k in 0..LANES {
+            let d = pa - p[a][k];
+            r3[k] += d * d;
+            e[a][k] = d;
+        }
     }
-    let mut p: V3 = [[0.0; LANES]; 3];
-    let mut axes = [([[0.0; LANES]; 3], [[0.0; LANES]; 3]); 6];
+    // R_e = R_goal Rᵀ: entry (a, b) = Σ_c G[a][c] R[b][c].
+    let re = |a: usize, b: usize| {
+        let mut out = [0.0; LANES];
+        for c in 0..3 {
+            let gac = g[(a, c)];
+            for k in 0..LANES {
+                out[k] += gac * r[b][c][k];
+            }
+        }
+        out
+    };
+    let pairs = [((2, 1), (1, 2)), ((0, 2), (2, 0)), ((1, 0), (0, 1))];
+    for (n, ((a, b), (c, d))) in pairs.into_iter().enumerate() {
+        let (x, y) = (re(a, b), re(c, d));
+        for k in 0..LANES {
+            e[3 + n][k] = 0.5 * (x[k] - y[k]);
+        }
+    }
+    let (tol, chord) = (REFINE_TOL * REFINE_TOL, CHORD_BELOW * CHORD_BELOW);
+    let mut near = true;
+    for k in 0..LANES {
+        done[k] = so3[k] <= tol && r3[k] <= tol;
+        near &= done[k] || (so3[k] <= chord && r3[k] <= chord);
+    }
+    near
+}
+
+/// The tip's rotation and position, and each joint's axis ωᵢ and origin oᵢ, of every lane: the
+/// product O₁ Rz(q₁) ··· O₆ Rz(q₆) T of [`JointChain`], lane by lane, into `frames`.
+#[inline(always)]
+fn chain_lanes(chain: &JointChain, q: &[L; 6], frames: &mut Frames) {
     let (origins, tip) = chain.parts();
+    let (r, p) = (&mut frames.r, &mut frames.p);
+    // (R, p) = O₁, then every joint and origin in turn.
+    let (r1, t1) = (origins[0].rotation.matrix(), origins[0].translation.vector);
+    for a in 0..3 {
+        for b in 0..3 {
+            r[a][b] = [r1[(a, b)]; LANES];
+        }
+        p[a] = [t1[a]; LANES];
+    }
     for i in 0..6 {
-        times(&mut r, &mut p, &origins[i]);
-        axes[i] = ([r[0][2], r[1][2], r[2][2]], p);
+        if i > 0 {
+            times(r, p, &origins[i]);
+        }
+        frames.w[i] = [r[0][2], r[1][2], r[2][2]];
+        frames.o[i] = *p;
         let (s, c) = crate::trig::sin_cos_any(&q[i]);
         // R ← R · Rz(qᵢ): x' = c x + s y, y' = −s x + c y (columns).
         for row in r.iter_mut() {
@@ -119,8 +179,7 @@ fn chain_lanes(chain: &JointChain, q: &[[f64; LANES]; 6]) -> (M3, V3, [(V3, V3);
             }
         }
     }
-    times(&mut r, &mut p, tip);
-    (r, p, axes)
+    times(r, p, tip);
 }
 
 /// (R, p) ← (R, p) · o in every lane: p ← p + R t, R ← R R_o.
@@ -142,11 +201,14 @@ fn times(r: &mut M3, p: &mut V3, o: &Pose) {
     }
 }
 
-/// The hybrid Jacobian of every lane, `[row][column][lane]`: column i = (ωᵢ × (p − oᵢ), ωᵢ).
+/// The hybrid Jacobian of every lane into `j`: column i = (ωᵢ × (p − oᵢ), ωᵢ).
+// Indices as in the formula: column i of row r.
+#[allow(clippy::needless_range_loop)]
 #[inline(always)]
-fn hybrid_jacobian(axes: &[(V3, V3); 6], p: &V3) -> [[[f64; LANES]; 6]; 6] {
-    let mut j = [[[0.0; LANES]; 6]; 6];
-    for (i, (w, o)) in axes.iter().enumerate() {
+fn hybrid_jacobian(frames: &Frames, j: &mut M6) {
+    let p = &frames.p;
+    for i in 0..6 {
+        let (w, o) = (&frames.w[i], &frames.o[i]);
         for k in 0..LANES {
             let d = [p[0][k] - o[0][k], p[1][k] - o[1][k], p[2][k] - o[2][k]];
             j[0][i][k] = w[1][k] * d[2] - w[2][k] * d[1];
@@ -157,83 +219,98 @@ fn hybrid_jacobian(axes: &[(V3, V3); 6], p: &V3) -> [[[f64; LANES]; 6]; 6] {
             j[5][i][k] = w[2][k];
         }
     }
-    j
 }
 
-/// x = (JᵀJ)⁻¹ Jᵀ e in every lane, by the Cholesky factorisation JᵀJ = L Lᵀ and two triangular
-/// solves; a lane whose JᵀJ is not positive definite gets no finite step.
-// Indices as in the formulas: entry (r, c) of a matrix, m summed over.
+// Indices as in the formulas: entry (r, c) of a matrix, m summed over; the lane index k
+// innermost throughout, so that every loop runs over the lanes at once.
 #[allow(clippy::needless_range_loop)]
-#[inline(always)]
-fn solve_normal(j: &[[[f64; LANES]; 6]; 6], e: &[[f64; LANES]; 6]) -> [[f64; LANES]; 6] {
-    // A = JᵀJ (lower triangle) and b = Jᵀe.
-    let mut a = [[[0.0; LANES]; 6]; 6];
-    let mut b = [[0.0; LANES]; 6];
-    for r in 0..6 {
-        for c in 0..=r {
-            for m in 0..6 {
-                for k in 0..LANES {
-                    a[r][c][k] += j[m][r][k] * j[m][c][k];
+impl Normal {
+    /// JᵀJ = L D Lᵀ of `self.j` in every lane: dᵢ = aᵢᵢ − Σₘ lᵢₘ² dₘ and
+    /// lᵣᵢ = (aᵣᵢ − Σₘ lᵣₘ lᵢₘ dₘ) / dᵢ for r > i, m < i, with A = JᵀJ.
+    #[inline(always)]
+    fn factor(&mut self) {
+        let j = &self.j;
+        // A = JᵀJ, its lower triangle into l.
+        for r in 0..6 {
+            for c in 0..=r {
+                let mut s = [0.0; LANES];
+                for m in 0..6 {
+                    for k in 0..LANES {
+                        s[k] += j[m][r][k] * j[m][c][k];
+                    }
                 }
+                self.l[r][c] = s;
             }
         }
-        for m in 0..6 {
-            for k in 0..LANES {
-                b[r][k] += j[m][r][k] * e[m][k];
-            }
-        }
-    }
-    // A = L Lᵀ in place (lower triangle), L's diagonal kept as its inverse; the lane index
-    // innermost throughout, so that every loop runs over the lanes at once.
-    for c in 0..6 {
-        let mut d = a[c][c];
-        for m in 0..c {
-            for k in 0..LANES {
-                d[k] -= a[c][m][k] * a[c][m][k];
-            }
-        }
-        // Not finite unless positive: the lane's solve then gives no finite step.
-        let inv = d.map(|x| 1.0 / x.sqrt());
-        a[c][c] = inv;
-        for r in c + 1..6 {
-            let mut s = a[r][c];
+        // Column by column; u = lᵣₘ dₘ saves a product in the inner sums.
+        let mut d = [[0.0; LANES]; 6];
+        for c in 0..6 {
+            let mut u = [[0.0; LANES]; 6];
             for m in 0..c {
                 for k in 0..LANES {
-                    s[k] -= a[r][m][k] * a[c][m][k];
+                    u[m][k] = self.l[c][m][k] * d[m][k];
                 }
             }
-            for k in 0..LANES {
-                a[r][c][k] = s[k] * inv[k];
+            let mut dc = self.l[c][c];
+            for m in 0..c {
+                for k in 0..LANES {
+                    dc[k] -= u[m][k] * self.l[c][m][k];
+                }
+            }
+            d[c] = dc;
+            // NaN unless positive: the lane's solve then gives no finite step.
+            let inv = dc.map(|x| if x > 0.0 { 1.0 / x } else { f64::NAN });
+            self.inv_d[c] = inv;
+            for r in c + 1..6 {
+                let mut s = self.l[r][c];
+                for m in 0..c {
+                    for k in 0..LANES {
+                        s[k] -= self.l[r][m][k] * u[m][k];
+                    }
+                }
+                for k in 0..LANES {
+                    self.l[r][c][k] = s[k] * inv[k];
+                }
             }
         }
     }
-    // L y = b, then Lᵀ x = y.
-    for r in 0..6 {
-        let mut s = b[r];
-        for m in 0..r {
-            for k in 0..LANES {
-                s[k] -= a[r][m][k] * b[m][k];
+
+    /// x = (JᵀJ)⁻¹ Jᵀ e in every lane: b = Jᵀe, then L y = b, z = D⁻¹ y and Lᵀ x = z.
+    #[inline(always)]
+    fn solve(&self, e: &[L; 6]) -> [L; 6] {
+        let (j, l) = (&self.j, &self.l);
+        let mut b = [[0.0; LANES]; 6];
+        for r in 0..6 {
+            for m in 0..6 {
+                for k in 0..LANES {
+                    b[r][k] += j[m][r][k] * e[m][k];
+                }
             }
         }
-        for k in 0..LANES {
-            b[r][k] = s[k] * a[r][r][k];
-        }
-    }
-    for r in (0..6).rev() {
-        let mut s = b[r];
-        for m in r + 1..6 {
-            for k in 0..LANES {
-                s[k] -= a[m][r][k] * b[m][k];
+        for r in 0..6 {
+            for m in 0..r {
+                for k in 0..LANES {
+                    b[r][k] -= l[r][m][k] * b[m][k];
+                }
             }
         }
-        for k in 0..LANES {
-            b[r][k] = s[k] * a[r][r][k];
+        for r in 0..6 {
+            for k in 0..LANES {
+                b[r][k] *= self.inv_d[r][k];
+            }
         }
+        for r in (0..6).rev() {
+            for m in r + 1..6 {
+                for k in 0..LANES {
+                    b[r][k] -= l[m][r][k] * b[m][k];
+                }
+            }
+        }
+        b
     }
-    b
 }
 
 /// Joints of lane `k`.
-pub(crate) fn lane(q: &[[f64; LANES]; 6], k: usize) -> Joints {
+pub(crate) fn lane(q: &[L; 6], k: usize) -> Joints {
     Joints::from_fn(|i, _| q[i][k])
 }
