@@ -10,7 +10,9 @@ use clap::{Args, ValueEnum};
 use serde::Serialize;
 use ur5_core::control::Method;
 use ur5_core::nalgebra::Vector3;
-use ur5_core::task::{MAX_OUTLINE_BYTES, Outline, Plane, TaskStep, Trace, TraceReport, tree};
+use ur5_core::task::{
+    MAX_OUTLINE_BYTES, Outline, Plane, TaskStep, Trace, TraceReport, trajectory_from_csv_str, tree,
+};
 use ur5_core::{Choice, Robot};
 use ur5_files::{Replay, TraceLog, write_mcap, write_trace_plot};
 
@@ -23,7 +25,11 @@ use crate::{Failure, Outcome, parse};
 #[derive(Debug, Args)]
 #[command(after_help = "\
 A CSV outline has one point per line: x,y in the drawing plane (metres, placed by --plane,
---origin and --scale) or x,y,z in the base frame; `#` starts a comment.
+--origin and --scale) or x,y,z in the base frame; `#` starts a comment. A CSV reference
+(--reference) has one timed tool pose per line, t,x,y,z,rx,ry,rz: seconds from the start, then
+the pose in base as the teach pendant shows it (metres, a rotation vector in radians; the
+pendant's `t, p[x, y, z, rx, ry, rz]` reads the same). The tool follows it in time, approached
+and left along the pen axes of its first and last poses.
 
 Exit codes: 0 every segment converged, 1 a segment aborted or spent its step budget (stderr names it;
 the report is still printed), 2 bad input (a malformed CSV line, fewer than two points, an
@@ -33,7 +39,8 @@ nothing is printed and no file is written).
 Examples:
   ur5 trace
   ur5 trace --method ik --json --out tree.mcap --plot tree.png
-  ur5 trace --path heart.csv --closed --origin 0.1,-0.4,0.2 --scale 0.5")]
+  ur5 trace --path heart.csv --closed --origin 0.1,-0.4,0.2 --scale 0.5
+  ur5 trace --reference weld.csv --robot ur5e --tool 0,0,0.15,0,0,0")]
 pub struct TraceArgs {
     /// The robot.
     #[command(flatten)]
@@ -47,6 +54,10 @@ pub struct TraceArgs {
     /// Join the last point of a CSV outline back to the first (the tree is always closed).
     #[arg(long)]
     closed: bool,
+    /// A reference of your own from a CSV file, timed tool poses (see below), instead of an
+    /// outline: its times set the speed, its poses the orientation.
+    #[arg(long, value_name = "FILE.csv", conflicts_with_all = ["shape", "path", "closed", "plane", "origin", "scale", "speed"])]
+    reference: Option<PathBuf>,
     /// The drawing plane of a 2D outline: xz and yz are vertical (drawing y is up), xy is the
     /// table. The gripper points into the plane, away from the base.
     #[arg(long, default_value_t = Plane::Xz, value_parser = choice::<Plane>())]
@@ -98,6 +109,22 @@ impl TraceArgs {
     /// Reads the outline and builds the task (not yet planned).
     fn validate(&self, robot: &Robot) -> Result<(Trace, String), Failure> {
         let method = self.method;
+        if let Some(path) = &self.reference {
+            let text = read_outline_text(path).map_err(|e| {
+                Failure::Input(format!(
+                    "--reference {}: cannot read it: {e}",
+                    path.display()
+                ))
+            })?;
+            let bad =
+                |e: ur5_core::Error| Failure::Input(format!("--reference {}: {e}", path.display()));
+            let reference = trajectory_from_csv_str(&text).map_err(bad)?;
+            let trace = Trace {
+                settings: self.settings.settings(method)?,
+                ..Trace::following(reference, method).map_err(bad)?
+            };
+            return Ok((trace, path.display().to_string()));
+        }
         let (outline, closed, name) = match &self.path {
             Some(path) => {
                 let text = read_outline_text(path).map_err(|e| {
@@ -250,6 +277,34 @@ fn write_human(
     compute_time: f64,
     out: &mut impl Write,
 ) -> std::io::Result<()> {
+    if let Some(reference) = &trace.reference {
+        let duration = reference.times().last().copied().unwrap_or(0.0);
+        writeln!(
+            out,
+            "trace {name}: {} timed poses over {duration:.3} s (your reference), method {}",
+            trace.outline.len(),
+            trace.method
+        )?;
+    } else {
+        write_plan_line(trace, name, out)?;
+    }
+    write!(out, "{}", report.segment_table())?;
+    writeln!(
+        out,
+        "outline: max deviation {:.4} mm, rms {:.4} mm, max rotation error {:.4}°",
+        report.max_deviation * 1e3,
+        report.rms_deviation * 1e3,
+        report.max_rot_error.to_degrees()
+    )?;
+    writeln!(
+        out,
+        "run: {} steps, {:.3} s simulated, {:.3} s compute",
+        report.steps, report.sim_time, compute_time
+    )
+}
+
+/// The first line of the report for an outline: what is traced, where and how fast.
+fn write_plan_line(trace: &Trace, name: &str, out: &mut impl Write) -> std::io::Result<()> {
     let o = &trace.origin;
     writeln!(
         out,
@@ -263,18 +318,5 @@ fn write_human(
         trace.scale,
         trace.method,
         trace.speed
-    )?;
-    write!(out, "{}", report.segment_table())?;
-    writeln!(
-        out,
-        "outline: max deviation {:.4} mm, rms {:.4} mm, max rotation error {:.4}°",
-        report.max_deviation * 1e3,
-        report.rms_deviation * 1e3,
-        report.max_rot_error.to_degrees()
-    )?;
-    writeln!(
-        out,
-        "run: {} steps, {:.3} s simulated, {:.3} s compute",
-        report.steps, report.sim_time, compute_time
     )
 }

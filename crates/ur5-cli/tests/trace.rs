@@ -96,6 +96,55 @@ fn a_csv_outline_is_traced() {
     assert_eq!(json(&["--path", &spatial, "--method", "ik"])["points"], 2);
 }
 
+/// A reference of one's own from a CSV file (a 3 cm circle in 8 s, 161 samples, from rest to
+/// rest, the gripper down; half the lines in the teach pendant's form) is traced as the core
+/// traces the same samples built here from their closed form.
+#[test]
+fn a_reference_from_a_csv_file_is_traced_as_the_core_traces_it() {
+    use ur5_core::control::{Method, Trajectory};
+    use ur5_core::nalgebra::{Matrix3, Rotation3, Vector3};
+    use ur5_core::task::Trace;
+    use ur5_core::{Pose, Robot};
+    let n = 161;
+    let (mut lines, mut times, mut poses) =
+        (String::from("# t, x, y, z, rx, ry, rz\n"), vec![], vec![]);
+    // Gripper down: Ry(π), the rotation vector (0, π, 0).
+    let down = Rotation3::from_matrix_unchecked(Matrix3::new(
+        -1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, -1.0,
+    ));
+    for k in 0..n {
+        let t = 8.0 * k as f64 / (n - 1) as f64;
+        let u = t / 8.0;
+        let angle = std::f64::consts::TAU * u * u * (3.0 - 2.0 * u);
+        let p = Vector3::new(0.27 + 0.03 * angle.cos(), -0.4 + 0.03 * angle.sin(), 0.3);
+        let pi = std::f64::consts::PI;
+        lines += &if k % 2 == 0 {
+            format!("{t:e}, p[{:e}, {:e}, {:e}, 0, {pi:e}, 0]\n", p.x, p.y, p.z)
+        } else {
+            format!("{t:e},{:e},{:e},{:e},0,{pi:e},0\n", p.x, p.y, p.z)
+        };
+        times.push(t);
+        poses.push(Pose::from_parts(p.into(), down));
+    }
+    let path = csv("circle.csv", &lines);
+    let reference = Trajectory::new(times, poses).expect("a trajectory");
+    let trace = Trace::following(reference, Method::ResolvedRate).expect("a trace");
+    let mut run = trace.run(&Robot::ur5()).expect("plans");
+    run.by_ref().count();
+    let core = run.report();
+    let v = json(&["--reference", &path, "--method", "rr"]);
+    assert_eq!(v["converged"], true);
+    assert_eq!(v["points"], n);
+    assert_eq!(v["steps"], core.steps);
+    let deviation = v["max_deviation"].as_f64().expect("a number");
+    assert!(
+        (deviation - core.max_deviation).abs() < 1e-9,
+        "{deviation} {}",
+        core.max_deviation
+    );
+    assert!(deviation < 1e-4, "{deviation}");
+}
+
 #[test]
 fn bad_input_exits_2_with_one_line_and_no_output() {
     let cases: Vec<(Vec<String>, &str)> = vec![
@@ -124,6 +173,32 @@ fn bad_input_exits_2_with_one_line_and_no_output() {
         (vec!["--speed".into(), "-1".into()], "--speed"),
         (vec!["--origin".into(), "0,1".into()], "--origin"),
         (vec!["--plane".into(), "zz".into()], "zz"),
+        (
+            vec![
+                "--reference".into(),
+                csv(
+                    "back.csv",
+                    "0,0.3,-0.4,0.3,0,3.1,0\n1,p[0.3,-0.4,0.3,0,3.1,0]\n1,0.3,-0.4,0.3,0,3.1,0\n",
+                ),
+            ],
+            "line 3",
+        ),
+        (
+            vec![
+                "--reference".into(),
+                csv("six.csv", "0,0.3,-0.4,0.3,0,3.1\n"),
+            ],
+            "a sample is t, x, y, z, rx, ry, rz",
+        ),
+        (
+            vec![
+                "--reference".into(),
+                csv("both.csv", "0,0.3,-0.4,0.3,0,3.1,0\n"),
+                "--path".into(),
+                csv("both-path.csv", "0,0\n0.1,0\n"),
+            ],
+            "cannot be used with",
+        ),
     ];
     for (args, needle) in cases {
         let args: Vec<&str> = args.iter().map(String::as_str).collect();

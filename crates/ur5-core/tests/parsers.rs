@@ -1,12 +1,13 @@
-//! Random input for the core's text parsers: CSV outlines and URDF documents. Any text gives an
-//! answer or a typed error, never a panic; text written from known values reads back exactly.
+//! Random input for the core's text parsers: CSV outlines, CSV references and URDF documents.
+//! Any text gives an answer or a typed error, never a panic; text written from known values
+//! reads back exactly.
 //! `UR5_RANDOM_CASES` sets the number of cases of each property (default 2,000) for a long run.
 
 mod common;
 
 use proptest::prelude::*;
-use ur5_core::nalgebra::Vector3;
-use ur5_core::task::Outline;
+use ur5_core::nalgebra::{Matrix3, Vector3};
+use ur5_core::task::{Outline, trajectory_from_csv_str};
 use ur5_core::urdf::MAX_URDF_DEPTH;
 use ur5_core::{Error, Robot};
 
@@ -98,6 +99,62 @@ proptest! {
             a.iter().zip(b.iter()).all(|(x, y)| x.to_bits() == y.to_bits())
         });
         prop_assert!(same_bits && outline.len() == expected.len());
+    }
+
+    /// Timed poses written with Rust's shortest round-trip formatting, plain or in the teach
+    /// pendant's `p[…]` form, read back: the times bit for bit, the positions bit for bit, the
+    /// rotations as Rodrigues' formula R = I + (sin θ/θ) [r]× + ((1 − cos θ)/θ²) [r]×² gives
+    /// them (θ = |r|), to 1e-12.
+    #[test]
+    fn a_reference_written_from_poses_reads_back(
+        samples in proptest::collection::vec(
+            (0.001..10.0f64, proptest::array::uniform3(-2.0..2.0f64), proptest::array::uniform3(-1.8..1.8f64)),
+            1..30,
+        ),
+        styles in proptest::collection::vec(any::<u8>(), 30),
+    ) {
+        let (mut text, mut t) = (String::new(), 0.0);
+        let mut times = Vec::new();
+        for ((dt, p, r), style) in samples.iter().zip(&styles) {
+            t += dt;
+            times.push(t);
+            let pose = format!("{},{},{},{},{},{}", p[0], p[1], p[2], r[0], r[1], r[2]);
+            let line = if style & 4 == 0 { format!("{t},{pose}") } else { format!("{t}, p[{pose}]") };
+            text.push_str(&decorated(&line, *style));
+        }
+        let reference = trajectory_from_csv_str(&text);
+        prop_assert!(reference.is_ok(), "{:?}", reference.err());
+        let reference = reference.map_err(|e| TestCaseError::fail(e.to_string()))?;
+        prop_assert!(reference.times().iter().zip(&times).all(|(a, b)| a.to_bits() == b.to_bits()));
+        for (g, (_, p, r)) in reference.poses().iter().zip(&samples) {
+            let position = g.translation.vector;
+            prop_assert!((0..3).all(|i| position[i].to_bits() == p[i].to_bits()));
+            let r = Vector3::from(*r);
+            let theta = r.norm();
+            let k = Matrix3::new(0.0, -r.z, r.y, r.z, 0.0, -r.x, -r.y, r.x, 0.0);
+            let rodrigues = Matrix3::identity() + k * (theta.sin() / theta)
+                + k * k * ((1.0 - theta.cos()) / (theta * theta));
+            prop_assert!((g.rotation.matrix() - rodrigues).amax() < 1e-12);
+        }
+    }
+
+    /// Any text: a reference of finite samples at increasing times, or an outline error whose
+    /// line (if any) is a line of the text.
+    #[test]
+    fn any_text_gives_a_reference_or_an_outline_error(text in outline_like_text()) {
+        match trajectory_from_csv_str(&text) {
+            Ok(reference) => {
+                prop_assert!(reference.times().windows(2).all(|w| w[0] < w[1]));
+                prop_assert!(reference.poses().iter().all(|g| g.to_homogeneous().iter().all(|x| x.is_finite())));
+            }
+            Err(Error::Outline { line, problem }) => {
+                prop_assert!(!problem.is_empty());
+                if let Some(line) = line {
+                    prop_assert!(line >= 1 && line <= text.lines().count(), "line {}", line);
+                }
+            }
+            Err(other) => prop_assert!(false, "not an outline error: {other:?}"),
+        }
     }
 
     /// Any text: an outline of at least two finite points, or an outline error whose line (if

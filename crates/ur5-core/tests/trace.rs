@@ -9,7 +9,9 @@ use ur5_core::Robot;
 use ur5_core::control::Method;
 use ur5_core::control::{Polyline, Reference};
 use ur5_core::nalgebra::{Rotation3, Vector3};
-use ur5_core::task::{OUTLINE_SEGMENT, Outline, Plane, TRACE_SEGMENTS, Trace, tree};
+use ur5_core::task::{
+    OUTLINE_SEGMENT, Outline, Plane, TRACE_SEGMENTS, Trace, trajectory_from_csv_str, tree,
+};
 
 /// Traces the tree by `method`; the report, and the number of steps the iterator yielded.
 fn trace_tree(method: Method) -> (ur5_core::task::TraceReport, usize) {
@@ -137,6 +139,48 @@ fn bad_csv_is_refused_with_its_line() {
             other => panic!("{text:?}: {other:?}"),
         }
     }
+}
+
+#[test]
+fn malformed_references_are_refused_naming_the_line() {
+    let ok = "0,0.3,-0.4,0.3,0,3.1,0\n";
+    let cases = [
+        (format!("{ok}1,0.3,-0.4,0.3,0,3.1\n"), Some(2), "6 values"),
+        (
+            format!("{ok}0,0.3,-0.4,0.3,0,3.1,0\n"),
+            Some(2),
+            "must increase",
+        ),
+        (
+            "-1,0.3,-0.4,0.3,0,3.1,0\n".to_owned(),
+            Some(1),
+            "at least 0",
+        ),
+        (
+            format!("{ok}1,p[0.3,-0.4,nan,0,3.1,0]\n"),
+            Some(2),
+            "finite",
+        ),
+        (
+            format!("{ok}1,0.3,-0.4,0.3,1e300,1e300,0\n"),
+            Some(2),
+            "rotation vector",
+        ),
+        ("# nothing\n".to_owned(), None, "no points"),
+    ];
+    for (text, line, what) in cases {
+        match trajectory_from_csv_str(&text) {
+            Err(e @ Error::Outline { line: l, .. }) => {
+                assert_eq!(l, line, "{text:?}: {e}");
+                assert!(e.to_string().contains(what), "{text:?}: {e}");
+            }
+            other => panic!("{text:?}: {other:?}"),
+        }
+    }
+    // One sample reads, but is no reference to trace.
+    let one = trajectory_from_csv_str(ok).expect("one sample");
+    let e = Trace::following(one, Method::ResolvedRate).expect_err("too short");
+    assert!(e.to_string().contains("at least two"), "{e}");
 }
 
 #[test]

@@ -10,13 +10,16 @@
 //! times sin θ of R_e = R_goal Rᵀ, damped where a step gets no nearer, until both pose distances
 //! are at most [`REFINE_TOL`]. The seeds are the fitted arm's solutions and, for the branches
 //! it lacks, its candidates a little past its reach boundaries (the chain's boundaries lie
-//! elsewhere). A refined solution is labelled
-//! by where its joints are ([`UrGeometry::branch_at`]); a branch no seed reached, beside its
-//! other elbow's solution, is sought again from that solution's mirror
-//! ([`UrGeometry::elbow_mirror`]); one still missing is reported in
-//! [`IkSolutions::unconverged`]. Near singularities and reach
-//! boundaries that happens to a few per cent of configurations (see the tests in
-//! `tests/calibration.rs`); it is not yet every configuration that comes back.
+//! elsewhere). The seeds are refined eight side by side (`ik::refine_lanes`). A refined
+//! solution is labelled by where its joints are ([`UrGeometry::branch_at`]); a seed's branch
+//! that no solution carries (its steps did not converge, or reached a solution already found or
+//! one read as another branch), beside its other elbow's solution, is sought again from that
+//! solution's mirror ([`UrGeometry::elbow_mirror`]); one still missing is reported in
+//! [`IkSolutions::unconverged`], never dropped. Near singularities and reach boundaries the
+//! chain may have no solution beside the fitted arm's there: in the tests
+//! (`tests/calibration.rs`, 2,000 random configurations) 3 configurations of a real-sized
+//! calibration and 12 of one with large cancelling offsets are not found again, each reported
+//! by its branch.
 
 use nalgebra::{Matrix3, Rotation3, Vector3, Vector6};
 

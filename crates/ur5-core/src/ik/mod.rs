@@ -373,7 +373,7 @@ pub struct IkSolutions {
     len: usize,
     unreachable: Option<Unreachable>,
     radius: f64,
-    /// Bit [`Branch::index`] set: that branch's refinement did not converge.
+    /// Bit [`Branch::index`] set: that branch's refinement reached no solution of its own.
     unconverged: u8,
 }
 
@@ -416,7 +416,8 @@ impl IkSolutions {
     }
 
     /// The branches whose analytic solution of the fitted arm did not refine to a solution of
-    /// the chain (robots near a UR arm, [`fit`]); none for a UR arm itself.
+    /// the chain carrying that branch (robots near a UR arm, [`fit`]); none for a UR arm
+    /// itself. Every branch the fitted arm has is either among the solutions or here.
     pub fn unconverged(&self) -> impl Iterator<Item = Branch> + '_ {
         Branch::ALL
             .into_iter()

@@ -16,7 +16,9 @@ pub use move_place::{
     SegmentReport, TRANSFER_SEGMENT, TRANSFER_TOLERANCE, UPRIGHT_POSTURE, VERTICAL_SEGMENTS,
     gripper_down, upright_home,
 };
-pub use outline::{MAX_OUTLINE_BYTES, MAX_OUTLINE_POINTS, Outline, Plane, tree};
+pub use outline::{
+    MAX_OUTLINE_BYTES, MAX_OUTLINE_POINTS, Outline, Plane, trajectory_from_csv_str, tree,
+};
 pub use summary::{
     ErrorTable, GoalError, MovePlaceSummary, SegmentEnd, SegmentTable, stop_message,
 };

@@ -1,8 +1,10 @@
 //! Outlines to trace: polylines drawn in a plane (or given in the base frame), the built-in
-//! Christmas tree, and the CSV form they are read from and written to.
+//! Christmas tree, and the CSV form they are read from and written to; the CSV form of a
+//! reference to trace (timed tool poses).
 
 use nalgebra::Vector3;
 
+use crate::control::Trajectory;
 use crate::{Error, Result};
 
 /// A plane of the base frame to draw in: the drawing's x and y axes and the plane's normal.
@@ -110,49 +112,25 @@ impl Outline {
     /// the 1-based line; a text over [`MAX_OUTLINE_BYTES`] or with more than
     /// [`MAX_OUTLINE_POINTS`] points is refused.
     pub fn from_csv_str(text: &str) -> Result<Self> {
-        if text.len() > MAX_OUTLINE_BYTES {
-            return Err(Error::Outline {
-                line: None,
-                problem: format!(
-                    "the text is over {} MiB, the largest outline accepted",
-                    MAX_OUTLINE_BYTES >> 20
-                ),
-            });
-        }
-        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-        let mut points = Vec::new();
-        let mut arity = None;
-        for (n, raw) in text.lines().enumerate() {
-            let line = raw.split('#').next().unwrap_or("").trim();
-            if line.is_empty() {
-                continue;
-            }
+        let rows = csv_rows(text, false)?;
+        let mut points = Vec::with_capacity(rows.len());
+        for (line, values) in &rows {
             let bad = |problem: String| Error::Outline {
-                line: Some(n + 1),
+                line: Some(*line),
                 problem,
             };
-            let values = line
-                .split(',')
-                .map(|field| parse_coordinate(field.trim()))
-                .collect::<std::result::Result<Vec<f64>, String>>()
-                .map_err(bad)?;
             if !matches!(values.len(), 2 | 3) {
                 return Err(bad(format!(
                     "{} values, a point is x,y or x,y,z",
                     values.len()
                 )));
             }
-            match arity {
-                Some(a) if a != values.len() => {
-                    return Err(bad(format!(
-                        "{} values after lines of {a}: mixed 2D and 3D points",
-                        values.len()
-                    )));
-                }
-                _ => arity = Some(values.len()),
-            }
-            if points.len() == MAX_OUTLINE_POINTS {
-                return Err(too_many_points(MAX_OUTLINE_POINTS + 1));
+            if values.len() != rows[0].1.len() {
+                return Err(bad(format!(
+                    "{} values after lines of {}: mixed 2D and 3D points",
+                    values.len(),
+                    rows[0].1.len()
+                )));
             }
             points.push(Vector3::new(
                 values[0],
@@ -160,13 +138,7 @@ impl Outline {
                 *values.get(2).unwrap_or(&0.0),
             ));
         }
-        if points.is_empty() {
-            return Err(Error::Outline {
-                line: None,
-                problem: "no points (empty, or only comments)".into(),
-            });
-        }
-        Self::checked(points, arity == Some(2))
+        Self::checked(points, rows[0].1.len() == 2)
     }
 
     /// The CSV form read by [`from_csv_str`](Self::from_csv_str), with 17 significant digits
@@ -217,6 +189,102 @@ impl Outline {
             .map(|p| origin + (u * p.x + v * p.y) * scale)
             .collect()
     }
+}
+
+/// The numbers of every line of CSV text that has any, with its 1-based line: `#` starts a
+/// comment, blank lines are skipped, so is a UTF-8 byte-order mark at the start; with
+/// `pose_form`, `p[` and `]` are dropped first (a pose pasted from the teach pendant). Refused: a
+/// text over [`MAX_OUTLINE_BYTES`], more than [`MAX_OUTLINE_POINTS`] lines of numbers, none, or
+/// a field that is not a finite number.
+fn csv_rows(text: &str, pose_form: bool) -> Result<Vec<(usize, Vec<f64>)>> {
+    if text.len() > MAX_OUTLINE_BYTES {
+        return Err(Error::Outline {
+            line: None,
+            problem: format!(
+                "the text is over {} MiB, the largest accepted",
+                MAX_OUTLINE_BYTES >> 20
+            ),
+        });
+    }
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let mut rows = Vec::new();
+    for (n, raw) in text.lines().enumerate() {
+        let mut line = raw.split('#').next().unwrap_or("").trim().to_owned();
+        if pose_form {
+            line = line.replace("p[", "").replace(']', "");
+        }
+        if line.is_empty() {
+            continue;
+        }
+        if rows.len() == MAX_OUTLINE_POINTS {
+            return Err(too_many_points(MAX_OUTLINE_POINTS + 1));
+        }
+        let values = line
+            .split(',')
+            .map(|field| parse_coordinate(field.trim()))
+            .collect::<std::result::Result<Vec<f64>, String>>()
+            .map_err(|problem| Error::Outline {
+                line: Some(n + 1),
+                problem,
+            })?;
+        rows.push((n + 1, values));
+    }
+    if rows.is_empty() {
+        return Err(Error::Outline {
+            line: None,
+            problem: "no points (empty, or only comments)".into(),
+        });
+    }
+    Ok(rows)
+}
+
+/// Reads a reference to trace ([`Trace::following`](super::Trace::following)) from CSV text:
+/// one sample per line, `t, x, y, z, rx, ry, rz` — the time (s, from the start of the run,
+/// strictly increasing) and the tool's pose in base as the teach pendant shows it (metres and
+/// a rotation vector in radians, [`crate::se3::from_ur_pose`]); `t, p[x, y, z, rx, ry, rz]`,
+/// pasted from the pendant, is read the same. Comments, blank lines, the byte-order mark and the
+/// limits are those of [`Outline::from_csv_str`]; errors name the 1-based line.
+///
+/// ```
+/// use ur5_core::task::trajectory_from_csv_str;
+/// let text = "# t, pose\n0, p[0.3, -0.4, 0.3, 0, 3.1416, 0]\n2.5, 0.3, -0.35, 0.3, 0, 3.1416, 0\n";
+/// let reference = trajectory_from_csv_str(text).unwrap();
+/// assert_eq!(reference.times(), [0.0, 2.5]);
+/// ```
+pub fn trajectory_from_csv_str(text: &str) -> Result<Trajectory> {
+    let rows = csv_rows(text, true)?;
+    let mut times = Vec::with_capacity(rows.len());
+    let mut poses = Vec::with_capacity(rows.len());
+    for (line, values) in &rows {
+        let bad = |problem: String| Error::Outline {
+            line: Some(*line),
+            problem,
+        };
+        let [t, x, y, z, rx, ry, rz] = values[..] else {
+            return Err(bad(format!(
+                "{} values, a sample is t, x, y, z, rx, ry, rz",
+                values.len()
+            )));
+        };
+        if let Some(&before) = times.last()
+            && t <= before
+        {
+            return Err(bad(format!(
+                "time {} after {}: the times must increase",
+                crate::error::short(t),
+                crate::error::short(before)
+            )));
+        }
+        if t < 0.0 {
+            return Err(bad(format!("time {}: at least 0", crate::error::short(t))));
+        }
+        if !(rx * rx + ry * ry + rz * rz).is_finite() {
+            return Err(bad("the rotation vector's length is not finite".into()));
+        }
+        times.push(t);
+        poses.push(crate::se3::from_ur_pose(&[x, y, z, rx, ry, rz]));
+    }
+    Trajectory::new(times, poses)
 }
 
 /// One CSV field as a finite number, or what is wrong with it.
