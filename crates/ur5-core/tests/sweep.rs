@@ -211,3 +211,39 @@ fn rr_and_dls_keep_their_lines_near_the_elbow_singularity() {
         }
     }
 }
+
+/// A line that is slowed near the elbow singularity (pair 61's target lines) counts at its
+/// slowed speed in the task's estimate of its ticks: a cap a tenth below what the run takes is
+/// refused before any motion, naming the slowed speed, instead of stopping the run on the way.
+#[test]
+fn a_slowed_line_counts_at_its_speed_before_the_run() {
+    use ur5_core::Error;
+    use ur5_core::task::MovePlace;
+    let robot = Robot::ur5();
+    let sweep = Sweep::default();
+    let p = pair(sweep.seed, 61, 1.0);
+    for method in [Method::Ik, Method::ResolvedRate] {
+        let task = |cap: Option<usize>| {
+            let mut settings = sweep.settings(method);
+            settings.max_task_steps = cap.unwrap_or(settings.max_task_steps);
+            MovePlace {
+                start: p.start,
+                target: p.target,
+                settings,
+                home: sweep.home,
+                free_motion: sweep.free_motion,
+                ..MovePlace::new(method)
+            }
+        };
+        let mut run = task(None).run(&robot).expect("plans");
+        let steps = run.by_ref().count();
+        assert!(run.summary().converged, "{method}");
+        match task(Some(steps * 9 / 10)).run(&robot) {
+            Err(e @ Error::TooManySteps { .. }) => {
+                assert!(e.to_string().contains("slowed to"), "{method}: {e}");
+            }
+            Err(e) => panic!("{method}: {e}"),
+            Ok(_) => panic!("{method}: planned with a cap below its {steps} steps"),
+        }
+    }
+}

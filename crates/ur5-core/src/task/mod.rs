@@ -151,20 +151,17 @@ pub(crate) fn start_segment(
                 Damping::default(),
             )?),
         },
-        Motion::Line { from, to, speed } => match method {
-            Method::Ik => {
-                let speed = followable_speed(&robot, q, to, *speed, &s.safety, s.dt);
-                Box::new(CartesianLine::new(robot, q, to, speed, 10.0 * speed, s)?)
+        Motion::Line { from, to, speed } => {
+            let speed = line_speed(&robot, method, &s, q, to, *speed);
+            match method {
+                Method::Ik => Box::new(CartesianLine::new(robot, q, to, speed, 10.0 * speed, s)?),
+                _ => {
+                    let line = StraightLine::new(from, to, speed, 10.0 * speed)?
+                        .with_ramp(ramp_duration(&s.safety));
+                    moving(robot, method, s, q, line)?
+                }
             }
-            _ => {
-                // The reference within the feedback's headroom of the limits.
-                let limits = with_headroom(s).safety;
-                let speed = followable_speed(&robot, q, to, *speed, &limits, s.dt);
-                let line = StraightLine::new(from, to, speed, 10.0 * speed)?
-                    .with_ramp(ramp_duration(&s.safety));
-                moving(robot, method, s, q, line)?
-            }
-        },
+        }
         Motion::Path(path) => {
             let path = path.with_ramp(ramp_duration(&s.safety));
             match method {
@@ -194,6 +191,24 @@ fn with_headroom(mut s: Settings) -> Settings {
     s.safety.max_joint_acceleration *= FEEDBACK_HEADROOM;
     s.safety.max_joint_jerk *= FEEDBACK_HEADROOM;
     s
+}
+
+/// The speed a line of `method` from `q` to `to` runs at, at most `speed`: the
+/// [`followable_speed`] within the settings' limits for `ik`, within the feedback's headroom of
+/// them ([`with_headroom`]) for the Jacobian methods, whose reference it times.
+fn line_speed(
+    robot: &Robot,
+    method: Method,
+    s: &Settings,
+    q: &Joints,
+    to: &Pose,
+    speed: f64,
+) -> f64 {
+    let limits = match method {
+        Method::Ik => s.safety,
+        _ => with_headroom(*s).safety,
+    };
+    followable_speed(robot, q, to, speed, &limits, s.dt)
 }
 
 /// Probes of [`followable_speed`] before it settles for the speed it has.
@@ -458,11 +473,18 @@ pub(crate) fn next_step(run: &mut impl TaskRun) -> Option<TaskStep> {
     }
 }
 
-/// The ticks `motion` takes from `q` at the least, and why (the settings it depends on), by
+/// The ticks `motion` takes from `q`, estimated, and why (the settings it depends on), by
 /// the timing its controller uses: a joint move's [`quintic_duration`] of max|Δq|, a
-/// line's or path's duration at its speed, over dt. A fixed goal of a Jacobian method is
-/// counted as the joint move to its configuration.
-fn estimated_ticks(robot: &Robot, s: &Settings, q: &Joints, motion: &Motion) -> (f64, String) {
+/// line's duration at the speed `method` follows it at ([`line_speed`]), a path's at its
+/// speed, over dt. A fixed goal of a Jacobian method is counted as the joint move to its
+/// configuration.
+fn estimated_ticks(
+    robot: &Robot,
+    method: Method,
+    s: &Settings,
+    q: &Joints,
+    motion: &Motion,
+) -> (f64, String) {
     let dt = s.dt;
     match motion {
         Motion::Configuration(target) | Motion::Direct(target, _) => {
@@ -482,14 +504,20 @@ fn estimated_ticks(robot: &Robot, s: &Settings, q: &Joints, motion: &Motion) -> 
             )
         }
         Motion::Line { from, to, speed } => {
-            let duration = StraightLine::new(from, to, *speed, 10.0 * speed)
+            let followed = line_speed(robot, method, s, q, to, *speed);
+            let duration = StraightLine::new(from, to, followed, 10.0 * followed)
                 .map_or(f64::INFINITY, |line| {
                     line.with_ramp(ramp_duration(&s.safety)).duration()
                 });
+            let slowed = if followed < *speed {
+                format!(", slowed to {} m/s along this line", short(followed))
+            } else {
+                String::new()
+            };
             (
                 duration / dt,
                 format!(
-                    "dt = {} s and tool speed = {} m/s",
+                    "dt = {} s and tool speed = {} m/s{slowed}",
                     short(dt),
                     short(*speed)
                 ),
@@ -518,6 +546,7 @@ fn estimated_ticks(robot: &Robot, s: &Settings, q: &Joints, motion: &Motion) -> 
 /// naming the longest segment; the arm is taken to reach each configuration it is sent to.
 fn check_length(
     robot: &Robot,
+    method: Method,
     settings: &Settings,
     q0: &Joints,
     motions: &[Motion],
@@ -525,7 +554,7 @@ fn check_length(
 ) -> Result<()> {
     let (mut q, mut total, mut longest) = (*q0, 0.0, (0.0, 0, String::new()));
     for (i, motion) in motions.iter().enumerate() {
-        let (ticks, cause) = estimated_ticks(robot, settings, &q, motion);
+        let (ticks, cause) = estimated_ticks(robot, method, settings, &q, motion);
         total += ticks;
         if ticks >= longest.0 {
             longest = (ticks, i, cause);
@@ -610,7 +639,7 @@ impl Runner {
         names: &'static [&'static str],
     ) -> Result<Self> {
         settings.validate_for(robot)?;
-        check_length(robot, settings, q0, &motions, names)?;
+        check_length(robot, method, settings, q0, &motions, names)?;
         let first = match motions.first() {
             Some(m) => start_segment(robot, method, &entry(method, settings, &motions, 0), q0, m)?,
             None => {
