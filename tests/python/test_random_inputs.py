@@ -1664,6 +1664,45 @@ TRACE_ODD.update(
 )
 
 
+reference_lines = st.one_of(
+    st.tuples(st.floats(0, 10), *[small_floats] * 6).map(
+        lambda v: f"{v[0]!r},{','.join(repr(x) for x in v[1:])}"
+    ),
+    st.tuples(st.floats(0, 10), *[small_floats] * 6).map(
+        lambda v: f"{v[0]!r}, p[{', '.join(repr(x) for x in v[1:])}]"
+    ),
+    csv_lines,
+    st.sampled_from(["0,p[", "p[]", "0,1,2,3,4,5,6]", "0,1e308,0,0,1e308,1e308,0"]),
+)
+reference_files = st.one_of(
+    st.builds(
+        File,
+        st.lists(reference_lines, max_size=8).map(
+            lambda lines: "\n".join(lines).encode("utf-8", "surrogatepass")
+        ),
+        path_kinds,
+        st.one_of(st.none(), names),
+    ),
+    csv_paths,
+    anything,
+)
+
+
+@SETTINGS
+@given(path=reference_files)
+@seeded
+def test_trajectory_read_csv(scratch, path):
+    if isinstance(path, File):
+        path = path.path(scratch / "in", "reference.csv")
+    result = call(ur5.Trajectory.read_csv, path)
+    if result is not REFUSED:
+        assert isinstance(result, ur5.Trajectory)
+        n = len(result.times)
+        check_array(result.times, (n,))
+        check_array(result.poses, (n, 4, 4))
+        assert np.all(np.diff(result.times) > 0)
+
+
 def check_trace(result):
     assert isinstance(result, ur5.TraceResult)
     n = len(result)

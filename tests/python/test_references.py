@@ -81,6 +81,33 @@ def test_a_trajectory_passes_its_samples_and_follows_the_screw_motion_between():
         assert np.allclose(path.pose(1.0 + 2.0 * s), expected, atol=1e-14)
 
 
+def test_a_trajectory_reads_from_a_csv_file_of_pendant_poses(tmp_path):
+    # Rotation vectors of known rotations: (0, pi, 0) is the gripper down, diag(-1, 1, -1);
+    # (0, 0, pi/2) is a quarter turn about z; (pi/2, 0, 0) one about x.
+    rotations = {
+        (0.0, math.pi, 0.0): np.diag([-1.0, 1.0, -1.0]),
+        (0.0, 0.0, math.pi / 2): np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]),
+        (math.pi / 2, 0.0, 0.0): np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]]),
+    }
+    lines = ["# t, p[x, y, z, rx, ry, rz]"]
+    for k, r in enumerate(rotations):
+        pose = f"{0.3 + 0.01 * k!r}, -0.4, 0.3, {r[0]!r}, {r[1]!r}, {r[2]!r}"
+        lines.append(f"{0.5 * k!r}, p[{pose}]" if k % 2 else f"{0.5 * k!r}, {pose}")
+    path = tmp_path / "reference.csv"
+    path.write_text("\n".join(lines) + "\n")
+    reference = ur5.Trajectory.read_csv(path)
+    assert reference.times.tolist() == [0.0, 0.5, 1.0]
+    for k, expected in enumerate(rotations.values()):
+        g = reference.poses[k]
+        assert np.allclose(g[:3, :3], expected, atol=1e-15)
+        assert g[:3, 3].tolist() == [0.3 + 0.01 * k, -0.4, 0.3]
+    path.write_text("0, 0.3, -0.4, 0.3, 0, 3.1, 0\n0, 0.3, -0.4, 0.3, 0, 3.1, 0\n")
+    with pytest.raises(ur5.Ur5Error, match="line 2: .*must increase"):
+        ur5.Trajectory.read_csv(str(path))
+    with pytest.raises(FileNotFoundError):
+        ur5.Trajectory.read_csv(tmp_path / "missing.csv")
+
+
 def test_waypoints_move_along_their_edges_at_the_speed():
     points = START[:3, 3] + np.array([[0, 0, 0], [0.1, 0, 0], [0.1, 0.05, 0]])
     path = ur5.Waypoints(points, 0.05, START[:3, :3])

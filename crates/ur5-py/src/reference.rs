@@ -96,6 +96,28 @@ impl PyTrajectory {
         Ok(Self { inner })
     }
 
+    /// The trajectory in the CSV file at `path`, the form `ur5 trace --reference` reads: one
+    /// timed gripper pose per line, `t,x,y,z,rx,ry,rz` (seconds from the start, then the pose
+    /// in base as the teach pendant shows it, metres and a rotation vector in radians;
+    /// `t, p[x, y, z, rx, ry, rz]` reads the same); `#` starts a comment. A file that cannot be
+    /// read raises the OSError of its errno; one that is not UTF-8 text or not such a
+    /// trajectory raises Ur5Error naming the file and the line.
+    #[staticmethod]
+    fn read_csv(path: crate::text::FsPath) -> PyResult<Self> {
+        let path = path.0;
+        let shown = path.display();
+        let bytes = crate::read_capped(&path, ur5_core::task::MAX_OUTLINE_BYTES)?;
+        let text = String::from_utf8(bytes)
+            .map_err(|e| error(format!("path: {shown}: not UTF-8 text ({e})")))?;
+        let inner = ur5_core::task::trajectory_from_csv_str(&text).map_err(|e| {
+            error(format!(
+                "path: {shown}: {}",
+                crate::trace::outline_problem(&e)
+            ))
+        })?;
+        Ok(Self { inner })
+    }
+
     /// The sample times (s), shape (N,).
     #[getter]
     fn times<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {

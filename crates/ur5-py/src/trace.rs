@@ -44,7 +44,7 @@ impl Source {
 }
 
 /// The problem of a core outline error, without its `outline: ` prefix.
-fn outline_problem(e: &Error) -> String {
+pub(crate) fn outline_problem(e: &Error) -> String {
     let message = e.to_string();
     match message.strip_prefix("outline: ") {
         Some(rest) => rest.to_owned(),

@@ -391,6 +391,12 @@ class Trajectory:
     first pose held before the first time and the last from the last time (its end) on."""
 
     def __new__(cls, times: ArrayLike, poses: ArrayLike) -> Trajectory: ...
+    @staticmethod
+    def read_csv(path: Union[str, bytes, os.PathLike[str]]) -> Trajectory:
+        """The trajectory in the CSV file at path, the form `ur5 trace --reference` reads: one
+        timed gripper pose per line, t,x,y,z,rx,ry,rz (seconds from the start, then the pose in
+        base as the teach pendant shows it; `t, p[x, y, z, rx, ry, rz]` reads the same). OSError
+        for a file that cannot be read, Ur5Error naming the line for bad content."""
     @property
     def times(self) -> NDArray[np.float64]:
         """The sample times (s), shape (N,)."""
