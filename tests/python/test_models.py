@@ -155,7 +155,7 @@ def test_unconverged_branches_are_reported():
     assert (len(solutions), len(missing)) == (2, 6)
     found = {(s.shoulder, s.elbow, s.wrist) for s in solutions}
     assert not found & set(missing)
-    assert calibrated.ik_reason(goal, q6_preferred=q[5]).startswith("the refinement on the chain stopped")
+    assert calibrated.ik_reason(goal, q6_preferred=q[5]).startswith("the refinement on the chain reached no solution of its own")
     assert ur5.Robot.ur5().ik_unconverged(ur5.Robot.ur5().fk(q)) == []
 
 

@@ -32,8 +32,8 @@ pub struct IkArgs {
     frame: Frame,
     /// Print one JSON object {frame, solutions: [{q, shoulder, elbow, wrist}, …]}; with no
     /// solution, "solutions": [] and "unreachable": the reason; with `--kinematics`, the
-    /// branches whose refinement did not converge as "unconverged": ["shoulder …, elbow …,
-    /// wrist …", …].
+    /// branches whose refinement reached no solution of their own as "unconverged":
+    /// ["shoulder …, elbow …, wrist …", …].
     #[arg(long)]
     json: bool,
     /// The goal as a homogeneous 4×4 matrix in base, its 16 entries row by row, comma-separated
@@ -90,8 +90,8 @@ struct Report {
     /// Why there is no solution; only present when there is none.
     #[serde(skip_serializing_if = "Option::is_none")]
     unreachable: Option<String>,
-    /// The branches whose refinement on a calibrated chain did not converge ("shoulder left,
-    /// elbow up, wrist up"); only present when there are some.
+    /// The branches whose refinement on a calibrated chain reached no solution of their own
+    /// ("shoulder left, elbow up, wrist up"); only present when there are some.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     unconverged: Vec<String>,
 }
@@ -222,7 +222,10 @@ fn write_human(
         writeln!(out, "other branches are missing: {why}")?;
     }
     for branch in &report.unconverged {
-        writeln!(out, "not converged on the calibrated chain: {branch}")?;
+        writeln!(
+            out,
+            "no solution of its own on the calibrated chain: {branch}"
+        )?;
     }
     Ok(())
 }

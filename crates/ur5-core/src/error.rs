@@ -175,6 +175,15 @@ pub enum Error {
         /// What is wrong.
         problem: String,
     },
+    /// The CSV text of a reference to trace is unusable: a malformed line, a non-finite value,
+    /// times that do not increase.
+    #[error("reference: {}{problem}", line.map_or(String::new(), |l| format!("line {l}: ")))]
+    Reference {
+        /// The 1-based line of the text, if any.
+        line: Option<usize>,
+        /// What is wrong.
+        problem: String,
+    },
     /// Some points of an outline cannot be traced: out of reach, below the floor, near a
     /// singularity, or only on another IK branch.
     #[error("cannot trace the outline: {reason} at point{} {}", if points.len() == 1 { "" } else { "s" }, list(points))]

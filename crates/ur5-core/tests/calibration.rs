@@ -176,6 +176,11 @@ fn ik_round_trips_on_calibrated_arms() {
             let q = Joints::from_fn(|_, _| rng.random_range(-PI..PI));
             let goal = robot.fk(&q);
             let solutions = robot.ik(&goal, q[5]).unwrap();
+            // A reported branch comes with the reason.
+            assert!(
+                solutions.unconverged().next().is_none() || solutions.unreachable().is_some(),
+                "{name}: branches reported without a reason at {q:?}"
+            );
             // Distinct branches where every solution is clear of singularities and of the
             // labels' boundaries (a wrist within 2 cm of level, say: there even the analytic
             // solver may give two solutions one label).

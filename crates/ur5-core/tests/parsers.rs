@@ -56,6 +56,33 @@ fn outline_like_text() -> impl Strategy<Value = String> {
     proptest::collection::vec(piece, 0..60).prop_map(|p| p.concat())
 }
 
+/// Text made of what references are made of: lines of seven numbers (times mostly
+/// increasing), the teach pendant's `p[` and `]` in and out of place, mixed with the pieces of
+/// [`outline_like_text`].
+fn reference_like_text() -> impl Strategy<Value = String> {
+    let sample = (
+        0u32..50,
+        proptest::collection::vec(-2.0..2.0f64, 6),
+        any::<bool>(),
+    )
+        .prop_map(|(t, pose, pendant)| {
+            let pose: Vec<String> = pose.iter().map(f64::to_string).collect();
+            if pendant {
+                format!("{t}, p[{}]\n", pose.join(", "))
+            } else {
+                format!("{t},{}\n", pose.join(","))
+            }
+        });
+    let piece = prop_oneof![
+        3 => sample,
+        1 => Just("p[".to_owned()),
+        1 => Just("]".to_owned()),
+        1 => Just(", ".to_owned()),
+        2 => outline_like_text(),
+    ];
+    proptest::collection::vec(piece, 0..12).prop_map(|p| p.concat())
+}
+
 /// One way of writing a line around its content: spaces, a comment, a line end.
 fn decorated(content: &str, style: u8) -> String {
     match style % 4 {
@@ -138,22 +165,22 @@ proptest! {
         }
     }
 
-    /// Any text: a reference of finite samples at increasing times, or an outline error whose
+    /// Any text: a reference of finite samples at increasing times, or a reference error whose
     /// line (if any) is a line of the text.
     #[test]
-    fn any_text_gives_a_reference_or_an_outline_error(text in outline_like_text()) {
+    fn any_text_gives_a_reference_or_a_reference_error(text in reference_like_text()) {
         match trajectory_from_csv_str(&text) {
             Ok(reference) => {
                 prop_assert!(reference.times().windows(2).all(|w| w[0] < w[1]));
                 prop_assert!(reference.poses().iter().all(|g| g.to_homogeneous().iter().all(|x| x.is_finite())));
             }
-            Err(Error::Outline { line, problem }) => {
+            Err(Error::Reference { line, problem }) => {
                 prop_assert!(!problem.is_empty());
                 if let Some(line) = line {
                     prop_assert!(line >= 1 && line <= text.lines().count(), "line {}", line);
                 }
             }
-            Err(other) => prop_assert!(false, "not an outline error: {other:?}"),
+            Err(other) => prop_assert!(false, "not a reference error: {other:?}"),
         }
     }
 

@@ -166,11 +166,37 @@ fn malformed_references_are_refused_naming_the_line() {
             Some(2),
             "rotation vector",
         ),
-        ("# nothing\n".to_owned(), None, "no points"),
+        ("# nothing\n".to_owned(), None, "no samples"),
+        (
+            format!("{ok}1,p[0.3,-0.4,0.3,0,3.1,0\n"),
+            Some(2),
+            "without the `]`",
+        ),
+        (
+            format!("{ok}1,0.3,-0.4,0.3,0,3.1,0]\n"),
+            Some(2),
+            "`0]` is not a number",
+        ),
+        (
+            format!("{ok}1,-0.3]5,-0.4,0.3,0,3.1,0\n"),
+            Some(2),
+            "not a number",
+        ),
+        (
+            format!("{ok}1,-0.p[35,-0.4,0.3,0,3.1,0\n"),
+            Some(2),
+            "not a number",
+        ),
+        (format!("{ok}p[]\n"), Some(2), "not a number"),
+        (
+            "1.0000001,0.3,-0.4,0.3,0,3.1,0\n1,0.3,-0.4,0.3,0,3.1,0\n".to_owned(),
+            Some(2),
+            "time 1 after 1.0000001",
+        ),
     ];
     for (text, line, what) in cases {
         match trajectory_from_csv_str(&text) {
-            Err(e @ Error::Outline { line: l, .. }) => {
+            Err(e @ Error::Reference { line: l, .. }) => {
                 assert_eq!(l, line, "{text:?}: {e}");
                 assert!(e.to_string().contains(what), "{text:?}: {e}");
             }

@@ -823,7 +823,8 @@ impl PyRobot {
     /// `base_frame`): a list of at most 8 IkSolution, each verified by forward kinematics
     /// (d_SO3 and d_R3 at most 1e-9; on a calibrated arm or a URDF near a UR arm refined to
     /// 1e-12), angles wrapped to [-π, π], no two alike. An unreachable pose gives [];
-    /// `ik_reason` says why, `ik_unconverged` which refinements did not converge.
+    /// `ik_reason` says why, `ik_unconverged` which refinements reached no solution of their
+    /// own.
     ///
     /// q6_preferred: the value joint 6 takes where the wrist is singular (sin q5 ≈ 0); pass
     /// the current q6. Raises Ur5Error for an invalid pose or a chain that is no UR arm.
@@ -855,7 +856,8 @@ impl PyRobot {
     }
 
     /// The branches of `ik(pose)` whose refinement on a calibrated chain (or a URDF near a UR
-    /// arm) did not converge, as (shoulder, elbow, wrist) tuples of "left"/"right", "up"/"down"
+    /// arm) reached no solution of their own (stopped short, or reached a solution of another
+    /// branch), as (shoulder, elbow, wrist) tuples of "left"/"right", "up"/"down"
     /// and "up"/"down"; [] for a UR arm of its own, whose solutions are analytic.
     #[pyo3(signature = (pose, *, q6_preferred = 0.0))]
     fn ik_unconverged(

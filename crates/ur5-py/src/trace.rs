@@ -43,10 +43,14 @@ impl Source {
     }
 }
 
-/// The problem of a core outline error, without its `outline: ` prefix.
+/// The problem of a core outline or reference error, without its `outline: ` or `reference: `
+/// prefix.
 pub(crate) fn outline_problem(e: &Error) -> String {
     let message = e.to_string();
-    match message.strip_prefix("outline: ") {
+    let problem = ["outline: ", "reference: "]
+        .iter()
+        .find_map(|prefix| message.strip_prefix(prefix));
+    match problem {
         Some(rest) => rest.to_owned(),
         None => message,
     }
@@ -767,6 +771,9 @@ mod tests {
     #[test]
     fn outline_problems_drop_the_prefix() {
         let e = Outline::from_csv_str("0,0\n1,x\n").unwrap_err();
+        assert_eq!(outline_problem(&e), "line 2: `x` is not a number");
+        let e =
+            ur5_core::task::trajectory_from_csv_str("0,0,0,0,0,0,0\n1,x,0,0,0,0,0\n").unwrap_err();
         assert_eq!(outline_problem(&e), "line 2: `x` is not a number");
     }
 

@@ -200,10 +200,16 @@ impl std::fmt::Display for AbortReason {
                 joint,
                 quantity,
                 value,
-            } => write!(
-                f,
-                "motion limit: joint {joint} would need a {quantity} of {value:.4}, above the limit"
-            ),
+            } => {
+                let unit = match quantity {
+                    MotionQuantity::Acceleration => "rad/s²",
+                    MotionQuantity::Jerk => "rad/s³",
+                };
+                write!(
+                    f,
+                    "motion limit: joint {joint} would need {quantity} {value:.4} {unit}, above the limit"
+                )
+            }
             Self::Unreachable { t } => write!(
                 f,
                 "unreachable: no joint solution for the path at t = {t:.3} s"

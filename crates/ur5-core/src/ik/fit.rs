@@ -12,7 +12,7 @@
 //! it lacks, its candidates a little past its reach boundaries (the chain's boundaries lie
 //! elsewhere). The seeds are refined eight side by side (`ik::refine_lanes`). A refined
 //! solution is labelled by where its joints are ([`UrGeometry::branch_at`]); a seed's branch
-//! that no solution carries (its steps did not converge, or reached a solution already found or
+//! that no solution carries (its steps stopped short, or reached a solution already found or
 //! one read as another branch), beside its other elbow's solution, is sought again from that
 //! solution's mirror ([`UrGeometry::elbow_mirror`]); one still missing is reported in
 //! [`IkSolutions::unconverged`], never dropped. Near singularities and reach boundaries the
@@ -183,8 +183,8 @@ impl UrFit {
     }
 
     /// Every solution of the chain at `pose` (a rigid pose in its base): the fitted arm's
-    /// analytic ones, each refined unless the fit is exact, a refinement that does not
-    /// converge reported by its branch ([`IkSolutions::unconverged`]).
+    /// analytic ones, each refined unless the fit is exact, a refinement that reaches no
+    /// solution of its own reported by its branch ([`IkSolutions::unconverged`]).
     // Inlined into `Robot::ik`, so that its AVX2 build covers the lanes too.
     #[inline(always)]
     pub(crate) fn ik(&self, pose: &Pose, q6_preferred: f64) -> IkSolutions {
@@ -228,7 +228,12 @@ impl UrFit {
         if count == 0 {
             return out;
         }
-        let mut worst: Option<(f64, f64)> = None;
+        // Where each branch's steps stopped short of the pose (d_SO3, d_R3), the farthest.
+        let mut short = [None::<(f64, f64)>; 8];
+        let mut stopped = |b: Branch, d: (f64, f64)| {
+            let w = short[b.index()].get_or_insert(d);
+            *w = (w.0.max(d.0), w.1.max(d.1));
+        };
         // Newton steps for every seed side by side (the lanes past the seeds repeat the last
         // one); a lane still short goes to the damped plain form from its seed.
         let starts: [Joints; LANES] =
@@ -246,19 +251,21 @@ impl UrFit {
             };
             match result {
                 Ok((q, label)) => self.add(&mut out, q, label, s.branch),
-                Err(d) => worst = Some(worst.map_or(d, |w| (w.0.max(d.0), w.1.max(d.1)))),
+                Err(d) => stopped(s.branch, d),
             }
         }
-        // A seed's branch that no solution carries (its steps did not converge, reached a
-        // solution already found, or one read as another branch), beside its other elbow's
-        // solution: start again from that solution's mirror (the same wrist 1, the elbow on the
+        // A seed's branch that no solution carries (its steps stopped short, reached a solution
+        // already found, or one read as another branch), beside its other elbow's solution:
+        // start again, once, from that solution's mirror (the same wrist 1, the elbow on the
         // other side). Still missing at the end, it is reported.
         let carried = |out: &IkSolutions, b: Branch| out.iter().any(|t| t.branch == b);
+        let mut retried = 0u8;
         for s in &seeds[..count] {
             let b = s.branch;
-            if carried(&out, b) {
+            if carried(&out, b) || retried & (1 << b.index()) != 0 {
                 continue;
             }
+            retried |= 1 << b.index();
             let other = Branch {
                 elbow: b.elbow.other(),
                 ..b
@@ -266,20 +273,25 @@ impl UrFit {
             let partner = out.iter().find(|t| t.branch == other).map(|t| t.q);
             if let Some(partner) = partner {
                 let mirror = self.ur_joints(&self.geometry.elbow_mirror(&self.ur_joints(&partner)));
-                if let Ok(q) = self.refine(mirror, pose) {
-                    self.add(&mut out, q, self.label(&q), b);
+                match self.refine(mirror, pose) {
+                    Ok(q) => self.add(&mut out, q, self.label(&q), b),
+                    Err(d) => stopped(b, d),
                 }
             }
         }
+        let mut worst = (0.0_f64, 0.0_f64);
         for s in &seeds[..count] {
             if !carried(&out, s.branch) {
                 out.unconverged |= 1 << s.branch.index();
+                let d = short[s.branch.index()].unwrap_or((0.0, 0.0));
+                worst = (worst.0.max(d.0), worst.1.max(d.1));
             }
         }
-        if let (None, Some((d_so3, d_r3))) = (out.unreachable, worst)
-            && out.unconverged != 0
-        {
-            out.unreachable = Some(Unreachable::NotConverged { d_so3, d_r3 });
+        if out.unconverged != 0 && out.unreachable.is_none() {
+            out.unreachable = Some(Unreachable::NotConverged {
+                d_so3: worst.0,
+                d_r3: worst.1,
+            });
         }
         out
     }

@@ -308,12 +308,14 @@ pub enum Unreachable {
         /// Longest reach |a₂| + |a₃| (m).
         max: f64,
     },
-    /// The Newton steps of a chain near a UR arm ([`fit`]) did not reach the pose from some
-    /// analytic solution of the fitted arm ([`IkSolutions::unconverged`] names the branches).
+    /// The Newton steps of a chain near a UR arm ([`fit`]) reached no solution of their own
+    /// from some analytic solutions of the fitted arm ([`IkSolutions::unconverged`] names the
+    /// branches): they stopped short of the pose, or reached a solution already found or one
+    /// read as another branch (the distances are then 0).
     NotConverged {
-        /// The largest d_SO3 to the goal where the steps stopped.
+        /// The largest d_SO3 to the goal where the steps of those branches stopped.
         d_so3: f64,
-        /// The largest d_R3 to the goal where the steps stopped (m).
+        /// The largest d_R3 to the goal where the steps of those branches stopped (m).
         d_r3: f64,
     },
     /// A candidate failed the forward-kinematics check (numerically too close to a boundary).
@@ -343,7 +345,8 @@ impl std::fmt::Display for Unreachable {
             ),
             Self::NotConverged { d_so3, d_r3 } => write!(
                 f,
-                "the refinement on the chain stopped at d_SO3 = {d_so3:.2e}, d_R3 = {d_r3:.2e} m"
+                "the refinement on the chain reached no solution of its own for some branches \
+                 (stopped at d_SO3 = {d_so3:.2e}, d_R3 = {d_r3:.2e} m at the farthest)"
             ),
             Self::Inaccurate { d_so3, d_r3 } => write!(
                 f,
@@ -417,7 +420,9 @@ impl IkSolutions {
 
     /// The branches whose analytic solution of the fitted arm did not refine to a solution of
     /// the chain carrying that branch (robots near a UR arm, [`fit`]); none for a UR arm
-    /// itself. Every branch the fitted arm has is either among the solutions or here.
+    /// itself. Every branch of the fitted arm's distinct solutions is either among the
+    /// solutions or here (where two of its solutions are one, as at a stretched elbow, the
+    /// branch of the second is neither).
     pub fn unconverged(&self) -> impl Iterator<Item = Branch> + '_ {
         Branch::ALL
             .into_iter()
@@ -484,7 +489,8 @@ impl Robot {
     ///
     /// A robot without a [`UrGeometry`] of its own but near one (a calibrated arm, a URDF of a UR
     /// arm) is solved through the fitted arm of [`fit`]: refined to [`fit::REFINE_TOL`] unless
-    /// it is exact, with the branches that did not converge in [`IkSolutions::unconverged`].
+    /// it is exact, with the branches whose refinement reached no solution of its own in
+    /// [`IkSolutions::unconverged`].
     ///
     /// On an x86-64 CPU with AVX2 the same arithmetic runs compiled for AVX2 (four lanes where
     /// SSE2 has two); the answer is bit for bit the same, as no operation is fused or reordered.

@@ -5,9 +5,10 @@
 //!
 //! Each step is the plain one solved by the normal equations: Δq = (JᵀJ)⁻¹ Jᵀ e by the
 //! factorisation JᵀJ = L D Lᵀ, which needs no pivoting and so runs the same in every lane. Once
-//! every lane is within [`CHORD_BELOW`] the last factorisation is used again (the chord
-//! method): a step then misses Newton's by ‖ΔJ‖·‖Δq‖, the change of J since it was factored
-//! times the step, about 1e-5 · 1e-10 here.
+//! every lane is within [`CHORD_BELOW`], and was within [`CHORD_FACTORED_BELOW`] where the last
+//! factorisation was made, that factorisation is used again (the chord method): a step then
+//! misses Newton's by about ‖ΔJ‖·‖Δq‖, the change of J since it was factored (of the order of
+//! the error there) times the step, 1e-4 · 1e-6 at most.
 //!
 //! The workspaces are filled in place, not returned, so that no step copies them (see
 //! BENCHMARKS.md).
@@ -24,8 +25,13 @@ pub(crate) const LANES: usize = 8;
 pub(crate) const LANE_STEPS: usize = 5;
 
 /// The pose distance (d_SO3, and d_R3 in metres) within which, in every lane, a step reuses the
-/// last factorisation instead of a fresh Jacobian's: 1e-6.
+/// last factorisation instead of a fresh Jacobian's: 1e-6 (if that factorisation was made
+/// within [`CHORD_FACTORED_BELOW`]).
 pub(crate) const CHORD_BELOW: f64 = 1e-6;
+
+/// The pose distance within which, in every lane, a factorisation must have been made to be
+/// used again: 1e-4.
+pub(crate) const CHORD_FACTORED_BELOW: f64 = 1e-4;
 
 /// One value per lane.
 type L = [f64; LANES];
@@ -72,15 +78,20 @@ pub(crate) fn refine(chain: &JointChain, mut q: [L; 6], goal: &Pose) -> ([L; 6],
     };
     let mut e = [[0.0; LANES]; 6];
     let mut done = [false; LANES];
+    // Whether the last factorisation was made within CHORD_FACTORED_BELOW.
+    let mut factored_near = false;
     for step in 0..=LANE_STEPS {
         chain_lanes(chain, &q, &mut frames);
-        let near = error(&frames, goal, &mut e, &mut done);
+        let farthest = error(&frames, goal, &mut e, &mut done);
+        let within = |d: f64| farthest <= d * d;
+        let (near, factorable) = (within(CHORD_BELOW), within(CHORD_FACTORED_BELOW));
         if step == LANE_STEPS || done.iter().all(|&d| d) {
             break;
         }
-        if step == 0 || !near {
+        if !(near && factored_near) {
             hybrid_jacobian(&frames, &mut normal.j);
             normal.factor();
+            factored_near = factorable;
         }
         let dq = normal.solve(&e);
         // A lane moves only with a finite step in every joint (else it stops short and goes to
@@ -98,10 +109,10 @@ pub(crate) fn refine(chain: &JointChain, mut q: [L; 6], goal: &Pose) -> ([L; 6],
 }
 
 /// The error e = (p_goal − p, ω) of every lane, ω = vee(R_e − R_eᵀ)/2 for R_e = R_goal Rᵀ,
-/// into `e`; which lanes have both pose distances within [`REFINE_TOL`] into `done`; whether
-/// every lane not done is within [`CHORD_BELOW`].
+/// into `e`; which lanes have both pose distances within [`REFINE_TOL`] into `done`; the
+/// largest squared pose distance of a lane not done (0 if every lane is, infinite for a NaN).
 #[inline(always)]
-fn error(frames: &Frames, goal: &Pose, e: &mut [L; 6], done: &mut [bool; LANES]) -> bool {
+fn error(frames: &Frames, goal: &Pose, e: &mut [L; 6], done: &mut [bool; LANES]) -> f64 {
     let (r, p) = (&frames.r, &frames.p);
     let g = goal.rotation.matrix();
     let pg = goal.translation.vector;
@@ -140,13 +151,20 @@ fn error(frames: &Frames, goal: &Pose, e: &mut [L; 6], done: &mut [bool; LANES])
             e[3 + n][k] = 0.5 * (x[k] - y[k]);
         }
     }
-    let (tol, chord) = (REFINE_TOL * REFINE_TOL, CHORD_BELOW * CHORD_BELOW);
-    let mut near = true;
+    let tol = REFINE_TOL * REFINE_TOL;
+    let mut farthest = 0.0_f64;
     for k in 0..LANES {
         done[k] = so3[k] <= tol && r3[k] <= tol;
-        near &= done[k] || (so3[k] <= chord && r3[k] <= chord);
+        if !done[k] {
+            let d = if so3[k].is_nan() || r3[k].is_nan() {
+                f64::INFINITY
+            } else {
+                so3[k].max(r3[k])
+            };
+            farthest = farthest.max(d);
+        }
     }
-    near
+    farthest
 }
 
 /// The tip's rotation and position, and each joint's axis ωᵢ and origin oᵢ, of every lane: the

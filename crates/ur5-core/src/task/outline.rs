@@ -112,7 +112,7 @@ impl Outline {
     /// the 1-based line; a text over [`MAX_OUTLINE_BYTES`] or with more than
     /// [`MAX_OUTLINE_POINTS`] points is refused.
     pub fn from_csv_str(text: &str) -> Result<Self> {
-        let rows = csv_rows(text, false)?;
+        let rows = csv_rows(text, CsvForm::Outline)?;
         let mut points = Vec::with_capacity(rows.len());
         for (line, values) in &rows {
             let bad = |problem: String| Error::Outline {
@@ -191,49 +191,84 @@ impl Outline {
     }
 }
 
+/// What a CSV text is read as: an outline's points, or a reference's timed poses (whose pose
+/// may be written `p[…]`, as the teach pendant shows it).
+#[derive(Clone, Copy, PartialEq)]
+enum CsvForm {
+    Outline,
+    Reference,
+}
+
+impl CsvForm {
+    /// The error at `line` (of the whole text if `None`).
+    fn error(self, line: Option<usize>, problem: String) -> Error {
+        match self {
+            Self::Outline => Error::Outline { line, problem },
+            Self::Reference => Error::Reference { line, problem },
+        }
+    }
+
+    /// What a line holds.
+    fn items(self) -> &'static str {
+        match self {
+            Self::Outline => "points",
+            Self::Reference => "samples",
+        }
+    }
+}
+
+/// The fields of a line, trimmed; of a reference, `t, p[x, …, rz]` is taken as
+/// `t, x, …, rz` (`p[` only opening the second field, `]` only closing the last).
+fn fields(line: &str, form: CsvForm) -> std::result::Result<Vec<&str>, String> {
+    let mut fields: Vec<&str> = line.split(',').map(str::trim).collect();
+    let last = fields.len() - 1;
+    if form == CsvForm::Reference
+        && last >= 1
+        && let Some(first) = fields[1].strip_prefix("p[")
+    {
+        fields[1] = first.trim_start();
+        let Some(end) = fields[last].strip_suffix(']') else {
+            return Err("`p[` without the `]` that closes the last field".into());
+        };
+        fields[last] = end.trim_end();
+    }
+    Ok(fields)
+}
+
 /// The numbers of every line of CSV text that has any, with its 1-based line: `#` starts a
-/// comment, blank lines are skipped, so is a UTF-8 byte-order mark at the start; with
-/// `pose_form`, `p[` and `]` are dropped first (a pose pasted from the teach pendant). Refused: a
+/// comment, blank lines are skipped, so is a UTF-8 byte-order mark at the start. Refused: a
 /// text over [`MAX_OUTLINE_BYTES`], more than [`MAX_OUTLINE_POINTS`] lines of numbers, none, or
 /// a field that is not a finite number.
-fn csv_rows(text: &str, pose_form: bool) -> Result<Vec<(usize, Vec<f64>)>> {
+fn csv_rows(text: &str, form: CsvForm) -> Result<Vec<(usize, Vec<f64>)>> {
     if text.len() > MAX_OUTLINE_BYTES {
-        return Err(Error::Outline {
-            line: None,
-            problem: format!(
+        return Err(form.error(
+            None,
+            format!(
                 "the text is over {} MiB, the largest accepted",
                 MAX_OUTLINE_BYTES >> 20
             ),
-        });
+        ));
     }
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut rows = Vec::new();
     for (n, raw) in text.lines().enumerate() {
-        let mut line = raw.split('#').next().unwrap_or("").trim().to_owned();
-        if pose_form {
-            line = line.replace("p[", "").replace(']', "");
-        }
+        let line = raw.split('#').next().unwrap_or("").trim();
         if line.is_empty() {
             continue;
         }
         if rows.len() == MAX_OUTLINE_POINTS {
-            return Err(too_many_points(MAX_OUTLINE_POINTS + 1));
+            return Err(form.error(None, too_many(MAX_OUTLINE_POINTS + 1, form.items())));
         }
-        let values = line
-            .split(',')
-            .map(|field| parse_coordinate(field.trim()))
-            .collect::<std::result::Result<Vec<f64>, String>>()
-            .map_err(|problem| Error::Outline {
-                line: Some(n + 1),
-                problem,
-            })?;
+        let values = fields(line, form)
+            .and_then(|fields| fields.into_iter().map(parse_coordinate).collect())
+            .map_err(|problem| form.error(Some(n + 1), problem))?;
         rows.push((n + 1, values));
     }
     if rows.is_empty() {
-        return Err(Error::Outline {
-            line: None,
-            problem: "no points (empty, or only comments)".into(),
-        });
+        return Err(form.error(
+            None,
+            format!("no {} (empty, or only comments)", form.items()),
+        ));
     }
     Ok(rows)
 }
@@ -243,7 +278,8 @@ fn csv_rows(text: &str, pose_form: bool) -> Result<Vec<(usize, Vec<f64>)>> {
 /// strictly increasing) and the tool's pose in base as the teach pendant shows it (metres and
 /// a rotation vector in radians, [`crate::se3::from_ur_pose`]); `t, p[x, y, z, rx, ry, rz]`,
 /// pasted from the pendant, is read the same. Comments, blank lines, the byte-order mark and the
-/// limits are those of [`Outline::from_csv_str`]; errors name the 1-based line.
+/// limits are those of [`Outline::from_csv_str`]; errors ([`Error::Reference`]) name the
+/// 1-based line.
 ///
 /// ```
 /// use ur5_core::task::trajectory_from_csv_str;
@@ -252,14 +288,11 @@ fn csv_rows(text: &str, pose_form: bool) -> Result<Vec<(usize, Vec<f64>)>> {
 /// assert_eq!(reference.times(), [0.0, 2.5]);
 /// ```
 pub fn trajectory_from_csv_str(text: &str) -> Result<Trajectory> {
-    let rows = csv_rows(text, true)?;
+    let rows = csv_rows(text, CsvForm::Reference)?;
     let mut times = Vec::with_capacity(rows.len());
     let mut poses = Vec::with_capacity(rows.len());
     for (line, values) in &rows {
-        let bad = |problem: String| Error::Outline {
-            line: Some(*line),
-            problem,
-        };
+        let bad = |problem: String| CsvForm::Reference.error(Some(*line), problem);
         let [t, x, y, z, rx, ry, rz] = values[..] else {
             return Err(bad(format!(
                 "{} values, a sample is t, x, y, z, rx, ry, rz",
@@ -270,13 +303,11 @@ pub fn trajectory_from_csv_str(text: &str) -> Result<Trajectory> {
             && t <= before
         {
             return Err(bad(format!(
-                "time {} after {}: the times must increase",
-                crate::error::short(t),
-                crate::error::short(before)
+                "time {t} after {before}: the times must increase"
             )));
         }
         if t < 0.0 {
-            return Err(bad(format!("time {}: at least 0", crate::error::short(t))));
+            return Err(bad(format!("time {t}: at least 0")));
         }
         if !(rx * rx + ry * ry + rz * rz).is_finite() {
             return Err(bad("the rotation vector's length is not finite".into()));
@@ -334,6 +365,11 @@ pub fn tree() -> Outline {
 fn too_many_points(count: usize) -> Error {
     Error::Outline {
         line: None,
-        problem: format!("{count} points or more, at most {MAX_OUTLINE_POINTS} are accepted"),
+        problem: too_many(count, "points"),
     }
+}
+
+/// That `count` `items` (or more) are too many.
+fn too_many(count: usize, items: &str) -> String {
+    format!("{count} {items} or more, at most {MAX_OUTLINE_POINTS} are accepted")
 }

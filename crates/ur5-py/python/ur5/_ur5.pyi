@@ -218,7 +218,7 @@ class Robot:
     def ik_unconverged(
         self, pose: ArrayLike, *, q6_preferred: float = 0.0
     ) -> list[tuple[str, str, str]]:
-        """The (shoulder, elbow, wrist) branches whose refinement did not converge."""
+        """The (shoulder, elbow, wrist) branches whose refinement reached no solution of its own."""
     def ik_nearest(self, pose: ArrayLike, current: ArrayLike) -> Optional[IkSolution]:
         """The solution nearest to current within the joint limits, or None."""
     def ik_course(
