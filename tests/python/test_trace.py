@@ -414,5 +414,5 @@ def test_bad_references_raise_before_any_motion():
     # Out of reach: the samples are named.
     far = np.array([tilted_circle(0.0)] * 4)
     far[1:3, 0, 3] = 2.0
-    with pytest.raises(ur5.Ur5Error, match=r"reference: cannot trace the outline: .* at points 2, 3"):
+    with pytest.raises(ur5.Ur5Error, match=r"reference: cannot trace the reference: .* at samples 2, 3"):
         ur5.trace(reference=ur5.Trajectory([0.0, 1.0, 2.0, 3.0], far))

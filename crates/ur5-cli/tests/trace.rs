@@ -193,6 +193,23 @@ fn bad_input_exits_2_with_one_line_and_no_output() {
         (
             vec![
                 "--reference".into(),
+                csv("single.csv", "0,0.3,-0.4,0.3,0,3.1,0\n"),
+            ],
+            "single.csv: reference: 1 sample, a reference to trace needs at least two",
+        ),
+        (
+            vec![
+                "--reference".into(),
+                csv(
+                    "far.csv",
+                    "0,0.3,-0.4,0.3,0,3.1,0\n1,3,-0.4,0.3,0,3.1,0\n2,0.3,-0.4,0.3,0,3.1,0\n",
+                ),
+            ],
+            "cannot trace the reference: out of reach at sample 2",
+        ),
+        (
+            vec![
+                "--reference".into(),
                 csv("both.csv", "0,0.3,-0.4,0.3,0,3.1,0\n"),
                 "--path".into(),
                 csv("both-path.csv", "0,0\n0.1,0\n"),

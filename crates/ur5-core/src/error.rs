@@ -175,14 +175,23 @@ pub enum Error {
         /// What is wrong.
         problem: String,
     },
-    /// The CSV text of a reference to trace is unusable: a malformed line, a non-finite value,
-    /// times that do not increase.
+    /// A reference to trace is unusable: in its CSV text a malformed line, a non-finite value,
+    /// times that do not increase; fewer than two samples.
     #[error("reference: {}{problem}", line.map_or(String::new(), |l| format!("line {l}: ")))]
     Reference {
         /// The 1-based line of the text, if any.
         line: Option<usize>,
         /// What is wrong.
         problem: String,
+    },
+    /// Some samples of a reference to trace cannot be followed: out of reach, below the floor,
+    /// near a singularity, only on another IK branch, or too fast at the reference's timing.
+    #[error("cannot trace the reference: {reason} at sample{} {}", if samples.len() == 1 { "" } else { "s" }, list(samples))]
+    ReferenceUnreachable {
+        /// The samples concerned, 1-based in the reference's order.
+        samples: Vec<usize>,
+        /// What is wrong there.
+        reason: String,
     },
     /// Some points of an outline cannot be traced: out of reach, below the floor, near a
     /// singularity, or only on another IK branch.

@@ -494,7 +494,7 @@ fn a_reference_too_fast_for_the_joints_names_a_slowdown_that_works() {
             .plan(&robot)
     };
     let message = match at(0.4).err() {
-        Some(e @ Error::OutlineUnreachable { .. }) => e.to_string(),
+        Some(e @ Error::ReferenceUnreachable { .. }) => e.to_string(),
         other => panic!("{other:?}"),
     };
     let factor: f64 = message
@@ -526,13 +526,16 @@ fn a_reference_partly_out_of_reach_is_refused_with_its_samples() {
     let reference = ur5_core::control::Trajectory::new(times, poses).unwrap();
     let trace = Trace::following(reference, Method::ResolvedRate).unwrap();
     match trace.plan(&Robot::ur5()) {
-        Err(Error::OutlineUnreachable { points, .. }) => assert_eq!(points, vec![3, 4]),
+        Err(e @ Error::ReferenceUnreachable { .. }) => {
+            assert!(e.to_string().ends_with("at samples 3, 4"), "{e}");
+            assert!(matches!(e, Error::ReferenceUnreachable { samples, .. } if samples == [3, 4]));
+        }
         other => panic!("{other:?}"),
     }
     let single = ur5_core::control::Trajectory::new(vec![0.0], vec![down(0.3)]).unwrap();
     assert!(matches!(
         Trace::following(single, Method::ResolvedRate),
-        Err(Error::Outline { .. })
+        Err(Error::Reference { line: None, .. })
     ));
 }
 
@@ -549,8 +552,8 @@ fn a_reference_too_fast_between_two_samples_names_the_first_of_them() {
     let reference = ur5_core::control::Trajectory::new(times, poses).unwrap();
     let trace = Trace::following(reference, Method::ResolvedRate).unwrap();
     match trace.plan(&Robot::ur5()) {
-        Err(Error::OutlineUnreachable { points, reason }) => {
-            assert_eq!(points, vec![3], "{reason}");
+        Err(Error::ReferenceUnreachable { samples, reason }) => {
+            assert_eq!(samples, vec![3], "{reason}");
             let factor: f64 = reason
                 .split_once("rad/s (")
                 .and_then(|(_, rest)| rest.split_once(" times slower keeps it)"))

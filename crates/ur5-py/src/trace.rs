@@ -174,6 +174,7 @@ fn trace_error(e: Error, source: Source, planar: bool) -> PyErr {
     };
     match &e {
         Error::OutlineUnreachable { .. } => error(format!("{outline}: {e}")),
+        Error::ReferenceUnreachable { .. } => error(format!("{}: {e}", source.as_str())),
         Error::Outline { .. } => error(format!("{}: {}", source.as_str(), outline_problem(&e))),
         Error::Unplannable { reason }
             if reason.starts_with("the approach pose")

@@ -166,11 +166,12 @@ impl Trace {
     pub fn following(reference: Trajectory, method: Method) -> Result<Self> {
         let poses = reference.poses();
         if poses.len() < 2 {
-            return Err(Error::Outline {
+            return Err(Error::Reference {
                 line: None,
                 problem: format!(
-                    "{} samples, a reference to trace needs at least two",
-                    poses.len()
+                    "{} sample{}, a reference to trace needs at least two",
+                    poses.len(),
+                    if poses.len() == 1 { "" } else { "s" }
                 ),
             });
         }
@@ -226,8 +227,8 @@ impl Trace {
     }
 
     /// Validates the inputs and plans the task, refusing an outline or reference that cannot
-    /// be traced ([`Error::OutlineUnreachable`] lists the points, a reference's samples) or
-    /// unsafe approach poses or home.
+    /// be traced ([`Error::OutlineUnreachable`] lists the points,
+    /// [`Error::ReferenceUnreachable`] a reference's samples) or unsafe approach poses or home.
     pub fn plan(&self, robot: &Robot) -> Result<TracePlan> {
         self.settings.validate()?;
         crate::error::check_positive(&[
@@ -237,7 +238,13 @@ impl Trace {
         ])?;
         let traced = match &self.reference {
             None => self.outline_path(robot)?,
-            Some(reference) => self.reference_path(robot, reference)?,
+            Some(reference) => self.reference_path(robot, reference).map_err(|e| match e {
+                Error::OutlineUnreachable { points, reason } => Error::ReferenceUnreachable {
+                    samples: points,
+                    reason,
+                },
+                e => e,
+            })?,
         };
         let off = |g: &Pose| {
             let pen = g.rotation * Vector3::z();
