@@ -8,7 +8,7 @@ use std::time::Instant;
 
 use clap::{Args, ValueEnum};
 use serde::Serialize;
-use ur5_core::control::Method;
+use ur5_core::control::{Method, Reference};
 use ur5_core::nalgebra::Vector3;
 use ur5_core::task::{
     MAX_OUTLINE_BYTES, Outline, Plane, TaskStep, Trace, TraceReport, trajectory_from_csv_str, tree,
@@ -278,7 +278,7 @@ fn write_human(
     out: &mut impl Write,
 ) -> std::io::Result<()> {
     if let Some(reference) = &trace.reference {
-        let duration = reference.times().last().copied().unwrap_or(0.0);
+        let duration = reference.end_time();
         writeln!(
             out,
             "trace {name}: {} timed poses over {duration:.3} s (your reference), method {}",

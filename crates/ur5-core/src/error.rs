@@ -186,7 +186,10 @@ pub enum Error {
     },
     /// Some samples of a reference to trace cannot be followed: out of reach, below the floor,
     /// near a singularity, only on another IK branch, or too fast at the reference's timing.
-    #[error("cannot trace the reference: {reason} at sample{} {}", if samples.len() == 1 { "" } else { "s" }, list(samples))]
+    #[error(
+        "cannot trace the reference: {reason} at {}",
+        numbered("sample", samples)
+    )]
     ReferenceUnreachable {
         /// The samples concerned, 1-based in the reference's order.
         samples: Vec<usize>,
@@ -195,7 +198,7 @@ pub enum Error {
     },
     /// Some points of an outline cannot be traced: out of reach, below the floor, near a
     /// singularity, or only on another IK branch.
-    #[error("cannot trace the outline: {reason} at point{} {}", if points.len() == 1 { "" } else { "s" }, list(points))]
+    #[error("cannot trace the outline: {reason} at {}", numbered("point", points))]
     OutlineUnreachable {
         /// The points concerned, 1-based in the outline's order.
         points: Vec<usize>,
@@ -305,13 +308,12 @@ fn ticks_text(ticks: f64) -> String {
     }
 }
 
-/// "1, 2, 5": the numbers separated by commas.
-fn list(points: &[usize]) -> String {
-    points
-        .iter()
-        .map(|p| p.to_string())
-        .collect::<Vec<_>>()
-        .join(", ")
+/// "point 3" or "points 1, 2, 5": `item`, plural unless there is one number, then the numbers
+/// separated by commas.
+pub(crate) fn numbered(item: &str, numbers: &[usize]) -> String {
+    let list: Vec<String> = numbers.iter().map(|n| n.to_string()).collect();
+    let plural = if numbers.len() == 1 { "" } else { "s" };
+    format!("{item}{plural} {}", list.join(", "))
 }
 
 /// Refuses each `(name, value)` whose value is not finite and positive, with

@@ -388,14 +388,9 @@ impl MovePlace {
         let walked = walk(robot, safety, &q[0], samples)?
             .reference_verdict(safety)
             .map_err(|e| match e {
-                Error::OutlineUnreachable { points, reason } => unplannable(format!(
-                    "cannot be followed: {reason} at sample{} {}",
-                    if points.len() == 1 { "" } else { "s" },
-                    points
-                        .iter()
-                        .map(|p| p.to_string())
-                        .collect::<Vec<_>>()
-                        .join(", ")
+                Error::ReferenceUnreachable { samples, reason } => unplannable(format!(
+                    "cannot be followed: {reason} at {}",
+                    crate::error::numbered("sample", &samples)
                 )),
                 e => e,
             })?;

@@ -17,7 +17,7 @@ use nalgebra::{Rotation3, Vector3};
 
 use super::outline::{Outline, Plane, tree};
 use super::summary::{SegmentEnd, SegmentTable, stop_message};
-use super::walk::{floor_to_digits, reference_samples, walk};
+use super::walk::{as_reference, floor_to_digits, reference_samples, walk};
 use super::{Method, Motion, Runner, TaskRun, TaskStep, lifted_home, next_step};
 use crate::control::{Finish, Polyline, Reference, Settings, Step, Trajectory};
 use crate::error::short;
@@ -238,13 +238,7 @@ impl Trace {
         ])?;
         let traced = match &self.reference {
             None => self.outline_path(robot)?,
-            Some(reference) => self.reference_path(robot, reference).map_err(|e| match e {
-                Error::OutlineUnreachable { points, reason } => Error::ReferenceUnreachable {
-                    samples: points,
-                    reason,
-                },
-                e => e,
-            })?,
+            Some(reference) => self.reference_path(robot, reference)?,
         };
         let off = |g: &Pose| {
             let pen = g.rotation * Vector3::z();
@@ -339,7 +333,9 @@ impl Trace {
         let gripper = reference.poses();
         let tool_reference = super::tool_reference(robot, reference)?;
         let tool_poses = tool_reference.poses();
-        let branch = self.branch(robot, tool_poses, &|i| i + 1, "out of reach")?;
+        // The outline's branch check, on the samples.
+        let branch =
+            (self.branch(robot, tool_poses, &|i| i + 1, "out of reach")).map_err(as_reference)?;
         let safety = &self.settings.safety;
         let (dt, cap) = (self.settings.dt, self.settings.max_task_steps);
         let samples = reference_samples(&tool_reference, dt, cap, TRACE_SEGMENTS[OUTLINE_SEGMENT])?;

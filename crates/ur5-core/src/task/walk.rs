@@ -141,8 +141,9 @@ impl Walk {
         Err(Error::OutlineUnreachable { points, reason })
     }
 
-    /// [`Walk::verdict`] of a reference at its own timing: too fast names how many times
-    /// slower it keeps the speed limit.
+    /// [`Walk::verdict`] of a reference at its own timing, as
+    /// [`Error::ReferenceUnreachable`] naming its samples: too fast names how many times slower
+    /// it keeps the speed limit.
     pub(crate) fn reference_verdict(self, safety: &SafetyLimits) -> Result<Self> {
         self.verdict(|slack| {
             format!(
@@ -151,5 +152,18 @@ impl Walk {
                 short(ceil_to_digits(1.0 / slack, 3)),
             )
         })
+        .map_err(as_reference)
+    }
+}
+
+/// An outline's [`Error::OutlineUnreachable`] of a reference's samples as
+/// [`Error::ReferenceUnreachable`]; any other error as it is.
+pub(crate) fn as_reference(e: Error) -> Error {
+    match e {
+        Error::OutlineUnreachable { points, reason } => Error::ReferenceUnreachable {
+            samples: points,
+            reason,
+        },
+        e => e,
     }
 }
