@@ -63,6 +63,23 @@ fn calibrated(c: &mut Criterion) {
     c.bench_function("ik_calibrated", |b| {
         b.iter(|| robot.ik(black_box(&pose), 0.0))
     });
+    // `ik_calibrated/spread`: the mean of a call over 2,000 poses of configurations spread over
+    // the joints' ranges, one after another; near the chain's reach boundaries some branches
+    // have no solution and are sought and reported.
+    let poses: Vec<_> = (0..2000)
+        .map(|m| {
+            robot.fk(&Joints::from_fn(|i, _| {
+                ((m * 6 + i) as f64 * 0.618_033_988_7 + 0.3).sin() * 3.1
+            }))
+        })
+        .collect();
+    let mut next = 0;
+    c.bench_function("ik_calibrated/spread", |b| {
+        b.iter(|| {
+            next = (next + 1) % poses.len();
+            robot.ik(black_box(&poses[next]), 0.0)
+        })
+    });
 }
 
 fn k_crate(c: &mut Criterion) {

@@ -59,6 +59,13 @@ pub const MIN_DAMPING: f64 = 1e-9;
 /// not converged.
 pub const MAX_NEWTON_EVALUATIONS: usize = 100;
 
+/// The largest damping λ of a damped step (rad²): a step that gets no nearer even damped this
+/// much (a step about ‖Jᵀe‖/λ long) began where the distance is stationary, a minimum that is
+/// no solution, and the refinement stops there. A million times the largest damping that a
+/// refinement which converged took over the 2,000 poses of the `ik_calibrated/spread` bench
+/// (1e-3; BENCHMARKS.md).
+pub const MAX_DAMPING: f64 = 1e3;
+
 /// The configurations (rad) at which a fit is compared with its chain: q = 0 and spread
 /// values of every joint.
 pub const FIT_CONFIGURATIONS: [[f64; 6]; 4] = [
@@ -360,10 +367,10 @@ impl UrFit {
     /// are within [`REFINE_TOL`], or the distances where it stopped. Where a step leaves the
     /// pose no nearer (d_SO3 + d_R3), as near a singularity, it is taken again from where it
     /// began damped (Levenberg–Marquardt: Δq = (JᵀJ + λI)⁻¹ Jᵀ e, λ ten times larger each
-    /// time, a tenth after a step that gets nearer, back to Newton's below [`MIN_DAMPING`]).
+    /// time, a tenth after a step that gets nearer, back to Newton's below [`MIN_DAMPING`]),
+    /// up to [`MAX_DAMPING`].
     fn refine(&self, mut q: Joints, goal: &Pose) -> Result<Joints, (f64, f64)> {
-        // Where the last step began: the joints, their distance, Jacobian and error.
-        let mut from: Option<(Joints, f64, Jacobian, Vector6<f64>)> = None;
+        let mut from: Option<StepStart> = None;
         let mut damping = 0.0;
         for _ in 0..MAX_NEWTON_EVALUATIONS {
             let (g, j) = self.chain.fk_and_hybrid_jacobian(&q);
@@ -372,10 +379,14 @@ impl UrFit {
                 return Ok(q);
             }
             let total = distance.0 + distance.1;
-            if let Some((start, before, j0, e0)) = &from {
-                if total.partial_cmp(before) != Some(std::cmp::Ordering::Less) {
+            if let Some(start) = &from {
+                let before = start.distance;
+                if total.partial_cmp(&(before.0 + before.1)) != Some(std::cmp::Ordering::Less) {
                     damping = f64::max(damping * 10.0, MIN_DAMPING * 10.0);
-                    q = *start + damped_step(j0, e0, damping).ok_or(distance)?;
+                    if damping > MAX_DAMPING {
+                        return Err(before);
+                    }
+                    q = start.q + damped_step(&start.j, &start.e, damping).ok_or(distance)?;
                     continue;
                 }
                 damping = if damping < MIN_DAMPING * 10.0 {
@@ -392,12 +403,21 @@ impl UrFit {
             } else {
                 damped_step(&j, &e, damping)
             };
-            from = Some((q, total, j, e));
+            from = Some(StepStart { q, distance, j, e });
             q += step.ok_or(distance)?;
         }
         let (g, _) = self.chain.fk_and_hybrid_jacobian(&q);
         Err(pose_distance(&g, goal))
     }
+}
+
+/// Where a step of [`UrFit::refine`] began: the joints, their pose distances (d_SO3, d_R3),
+/// the Jacobian and the error there.
+struct StepStart {
+    q: Joints,
+    distance: (f64, f64),
+    j: Jacobian,
+    e: Vector6<f64>,
 }
 
 /// The error e = (p_goal − p, ω) of the pose `g` from `goal`, ω = vee(R_e − R_eᵀ)/2 for
