@@ -210,6 +210,18 @@ fn bad_input_exits_2_with_one_line_and_no_output() {
         (
             vec![
                 "--reference".into(),
+                csv(
+                    "abrupt.csv",
+                    "0,0.3,-0.4,0.3,0,3.1,0\n2,0.33,-0.4,0.3,0,3.1,0\n",
+                ),
+                "--method".into(),
+                "ik".into(),
+            ],
+            "followed by ik at its timing, joint 3 would need jerk",
+        ),
+        (
+            vec![
+                "--reference".into(),
                 csv("both.csv", "0,0.3,-0.4,0.3,0,3.1,0\n"),
                 "--path".into(),
                 csv("both-path.csv", "0,0\n0.1,0\n"),

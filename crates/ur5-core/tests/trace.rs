@@ -539,6 +539,15 @@ fn a_reference_partly_out_of_reach_is_refused_with_its_samples() {
     ));
 }
 
+/// The number in `reason` between `before` and `after`.
+fn number_between(reason: &str, before: &str, after: &str) -> f64 {
+    reason
+        .split_once(before)
+        .and_then(|(_, rest)| rest.split_once(after))
+        .and_then(|(number, _)| number.parse().ok())
+        .unwrap_or_else(|| panic!("a number after {before:?} in {reason}"))
+}
+
 #[test]
 fn a_reference_too_fast_between_two_samples_names_the_first_of_them() {
     // Samples a second apart, the gripper turning 3 rad about its pen between samples 3 and 4:
@@ -554,15 +563,56 @@ fn a_reference_too_fast_between_two_samples_names_the_first_of_them() {
     match trace.plan(&Robot::ur5()) {
         Err(Error::ReferenceUnreachable { samples, reason }) => {
             assert_eq!(samples, vec![3], "{reason}");
-            let factor: f64 = reason
-                .split_once("rad/s (")
-                .and_then(|(_, rest)| rest.split_once(" times slower keeps it)"))
-                .and_then(|(f, _)| f.parse().ok())
-                .unwrap_or_else(|| panic!("a factor in {reason}"));
+            let factor = number_between(&reason, "rad/s (", " times slower keeps it)");
             assert!((3.0..3.1).contains(&factor), "{reason}");
         }
         other => panic!("{other:?}"),
     }
+}
+
+/// Two samples 2 s and 3 cm apart: the reference moves at 15 mm/s from its first tick, which
+/// `ik` would command from rest. It is refused before any motion, naming sample 1 and the
+/// jerk of the first tick, recomputed here from the IK of the tick's pose: max |q₁ − q₀| / dt³
+/// (the acceleration max |q₁ − q₀| / dt² stays within its limit). Resolved-rate control, which
+/// follows behind within the limits, traces it.
+#[test]
+fn a_reference_too_abrupt_for_ik_is_refused_before_any_motion() {
+    let robot = Robot::ur5();
+    let poses = [0.3, 0.33]
+        .iter()
+        .map(|&x| ur5_core::task::gripper_down(x, -0.4, 0.3, 0.0))
+        .collect();
+    let reference = ur5_core::control::Trajectory::new(vec![0.0, 2.0], poses).unwrap();
+    let rr = Trace::following(reference.clone(), Method::ResolvedRate).unwrap();
+    let plan = rr.plan(&robot).expect("rr plans");
+    let dt = rr.settings.dt;
+    let tool = plan.tool_reference.as_ref().expect("a reference");
+    let q0 = plan.configurations[1];
+    let q1 = robot
+        .ik_nearest(&tool.pose(dt), &q0)
+        .unwrap()
+        .expect("a solution")
+        .q;
+    let step = (q1 - q0).amax();
+    let safety = &rr.settings.safety;
+    assert!(step / dt.powi(2) <= safety.max_joint_acceleration, "{step}");
+    let jerk = step / dt.powi(3);
+    let ik = Trace::following(reference, Method::Ik).unwrap();
+    match ik.plan(&robot) {
+        Err(Error::ReferenceUnreachable { samples, reason }) => {
+            assert_eq!(samples, vec![1], "{reason}");
+            let value = number_between(
+                &reason,
+                "would need jerk ",
+                " rad/s³, above the limit of 50 rad/s³",
+            );
+            assert!((value - jerk).abs() <= 1e-5 * jerk, "{value} {jerk}");
+        }
+        other => panic!("{other:?}"),
+    }
+    let mut run = rr.run(&robot).expect("rr plans");
+    run.by_ref().count();
+    assert!(run.report().converged, "{:?}", run.report().stopped);
 }
 
 #[test]

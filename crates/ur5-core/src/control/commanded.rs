@@ -7,7 +7,7 @@
 
 use super::{AbortReason, Finish, MotionQuantity, Outcome, Settings, Step};
 use crate::metrics::pose_distance;
-use crate::{Joints, ManipulabilityTracker, Pose, Robot, Twist};
+use crate::{Joints, ManipulabilityTracker, Pose, Robot, SafetyLimits, Twist};
 
 /// The whole number of ticks n ≥ 1 covering `ratio` = duration/dt: ⌈ratio⌉, less a relative
 /// 1e-12 so that a ratio meant to be whole (2 s / 0.008 s = 250.00000000000003) is not
@@ -135,6 +135,60 @@ impl CommandedRun {
     }
 }
 
+/// The joint velocity, acceleration and jerk of a tick from `previous` (the joints, their
+/// velocity and acceleration at the last tick) to `q`, `dt` later, by backward differences:
+/// q̇ = (q − q₋)/dt, q̈ = (q̇ − q̇₋)/dt, jerk = (q̈ − q̈₋)/dt.
+pub(crate) fn backward_differences(
+    (previous, previous_qd, previous_qdd): (&Joints, &Joints, &Joints),
+    q: &Joints,
+    dt: f64,
+) -> [Joints; 3] {
+    let qd = (q - previous) / dt;
+    let qdd = (qd - previous_qd) / dt;
+    let jerk = (qdd - previous_qdd) / dt;
+    [qd, qdd, jerk]
+}
+
+/// The first of the acceleration and jerk limits of `safety` that a tick of `dt` to `q` with
+/// the acceleration `qdd` and `jerk` ([`backward_differences`]) passes, as the reason to stop
+/// before it; `None` within both.
+pub(crate) fn motion_limit_passed(
+    q: &Joints,
+    [qdd, jerk]: [&Joints; 2],
+    safety: &SafetyLimits,
+    dt: f64,
+) -> Option<AbortReason> {
+    // The rounding of the joints (16 ε |q| a sample) divided by dt² or dt³, on top of a
+    // relative 1e-9, so that a motion at its limit is not stopped for rounding.
+    let rounding = 16.0 * f64::EPSILON * (1.0 + q.amax());
+    let limits = [
+        (
+            MotionQuantity::Acceleration,
+            qdd,
+            safety.max_joint_acceleration,
+            dt.powi(2),
+        ),
+        (
+            MotionQuantity::Jerk,
+            jerk,
+            safety.max_joint_jerk,
+            dt.powi(3),
+        ),
+    ];
+    limits
+        .into_iter()
+        .find_map(|(quantity, values, limit, dt_power)| {
+            let joint = values.iamax();
+            (values[joint].abs() > limit * (1.0 + 1e-9) + rounding / dt_power).then_some(
+                AbortReason::MotionLimit {
+                    joint: joint + 1,
+                    quantity,
+                    value: values[joint],
+                },
+            )
+        })
+}
+
 /// The step of a controller that commands the configuration itself (a joint move, IK along a
 /// path): from the `previous` joints and their velocity to `q` at time `t`, checked ([`crate::SafetyLimits::checked_kinematics`]),
 /// with the errors to `desired` and the manipulability; why not, if a check fails or a value is
@@ -143,7 +197,7 @@ fn commanded_step(
     robot: &Robot,
     s: &Settings,
     tracker: &mut ManipulabilityTracker,
-    (previous, previous_qd, previous_qdd): (&Joints, &Joints, &Joints),
+    previous: (&Joints, &Joints, &Joints),
     q: Joints,
     desired: &Pose,
     t: f64,
@@ -151,35 +205,9 @@ fn commanded_step(
     let (pose, jacobian) = s.safety.checked_kinematics(robot, &q)?;
     let xi = Twist::log(&desired.inv_mul(&pose));
     let (d_so3, d_r3) = pose_distance(&pose, desired);
-    let qd = (q - previous) / s.dt;
-    let qdd = (qd - previous_qd) / s.dt;
-    let jerk = (qdd - previous_qdd) / s.dt;
-    // The rounding of the joints (16 ε |q| a sample) divided by dt² or dt³, on top of a
-    // relative 1e-9, so that a motion at its limit is not stopped for rounding.
-    let rounding = 16.0 * f64::EPSILON * (1.0 + q.amax());
-    let limits = [
-        (
-            MotionQuantity::Acceleration,
-            &qdd,
-            s.safety.max_joint_acceleration,
-            s.dt.powi(2),
-        ),
-        (
-            MotionQuantity::Jerk,
-            &jerk,
-            s.safety.max_joint_jerk,
-            s.dt.powi(3),
-        ),
-    ];
-    for (quantity, values, limit, dt_power) in limits {
-        let joint = values.iamax();
-        if values[joint].abs() > limit * (1.0 + 1e-9) + rounding / dt_power {
-            return Err(AbortReason::MotionLimit {
-                joint: joint + 1,
-                quantity,
-                value: values[joint],
-            });
-        }
+    let [qd, qdd, jerk] = backward_differences(previous, &q, s.dt);
+    if let Some(reason) = motion_limit_passed(&q, [&qdd, &jerk], &s.safety, s.dt) {
+        return Err(reason);
     }
     let finite = xi.to_vector().iter().all(|x| x.is_finite())
         && qdd.iter().all(|x| x.is_finite())

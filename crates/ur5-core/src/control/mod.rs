@@ -16,7 +16,7 @@
 //! | [`DampedLeastSquares`] | q ← q − K·dt·J_bᵀ(J_b J_bᵀ + λ²I)⁻¹ ξ, λ growing near singularities |
 
 mod cartesian_line;
-mod commanded;
+pub(crate) mod commanded;
 mod damped_least_squares;
 mod joint_move;
 mod profile;
@@ -139,6 +139,14 @@ impl MotionQuantity {
             Self::Jerk => "jerk",
         }
     }
+
+    /// Its unit: `rad/s²` or `rad/s³`.
+    pub fn unit(self) -> &'static str {
+        match self {
+            Self::Acceleration => "rad/s²",
+            Self::Jerk => "rad/s³",
+        }
+    }
 }
 
 impl std::fmt::Display for MotionQuantity {
@@ -201,13 +209,10 @@ impl std::fmt::Display for AbortReason {
                 quantity,
                 value,
             } => {
-                let unit = match quantity {
-                    MotionQuantity::Acceleration => "rad/s²",
-                    MotionQuantity::Jerk => "rad/s³",
-                };
                 write!(
                     f,
-                    "motion limit: joint {joint} would need {quantity} {value:.4} {unit}, above the limit"
+                    "motion limit: joint {joint} would need {quantity} {value:.4} {}, above the limit",
+                    quantity.unit()
                 )
             }
             Self::Unreachable { t } => write!(

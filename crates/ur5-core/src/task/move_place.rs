@@ -386,7 +386,7 @@ impl MovePlace {
         let (dt, cap) = (self.settings.dt, self.settings.max_task_steps);
         let samples = reference_samples(&tool, dt, cap, SEGMENTS[TRANSFER_SEGMENT])?;
         let walked = walk(robot, safety, &q[0], samples)?
-            .reference_verdict(safety)
+            .reference_verdict(safety, self.method)
             .map_err(|e| match e {
                 Error::ReferenceUnreachable { samples, reason } => unplannable(format!(
                     "cannot be followed: {reason} at {}",

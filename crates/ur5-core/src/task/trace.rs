@@ -339,7 +339,7 @@ impl Trace {
         let safety = &self.settings.safety;
         let (dt, cap) = (self.settings.dt, self.settings.max_task_steps);
         let samples = reference_samples(&tool_reference, dt, cap, TRACE_SEGMENTS[OUTLINE_SEGMENT])?;
-        walk(robot, safety, &branch[0], samples)?.reference_verdict(safety)?;
+        walk(robot, safety, &branch[0], samples)?.reference_verdict(safety, self.method)?;
         let positions = |poses: &[Pose]| poses.iter().map(|g| g.translation.vector).collect();
         Ok(Traced {
             ends: [gripper[0], gripper[gripper.len() - 1]],

@@ -1,8 +1,10 @@
 //! Checking a path before any motion: following its samples by IK, each from the last, and
 //! naming the points where the arm would jump branches, meet the floor, come near a singularity
-//! or pass the joint-speed limit.
+//! or pass the joint-speed limit, and, for a reference that `ik` commands tick by tick, the
+//! acceleration or jerk limit.
 
-use crate::control::{Reference, Trajectory, tick_times};
+use crate::control::commanded::{backward_differences, motion_limit_passed};
+use crate::control::{AbortReason, Method, MotionQuantity, Reference, Trajectory, tick_times};
 use crate::error::short;
 use crate::safety::SafetyLimits;
 use crate::{Error, Joints, ManipulabilityTracker, Pose, Result, Robot};
@@ -12,23 +14,33 @@ use crate::{Error, Joints, ManipulabilityTracker, Pose, Result, Robot};
 pub(crate) const BRANCH_JUMP: f64 = 0.5;
 
 /// What [`walk`] found: the points (1-based, as the samples name them) where a sample is out of
-/// reach, blocked (a branch jump, below the floor, near a singularity) or too fast for the
-/// speed limit, the slack min v_max·Δt / max|Δq| over the samples (below 1 where a joint is too
-/// fast), and the configuration at the last sample.
+/// reach, blocked (a branch jump, below the floor, near a singularity), too fast for the speed
+/// limit or too abrupt for the acceleration or jerk limit, the slack min v_max·Δt / max|Δq| over
+/// the samples (below 1 where a joint is too fast), and the configuration at the last sample.
 #[derive(Debug, Clone)]
 pub(crate) struct Walk {
     unreachable: Vec<usize>,
     blocked: Vec<usize>,
     too_fast: Vec<usize>,
+    /// Where commanding each sample as a tick of its Δt, from rest, passes the acceleration or
+    /// jerk limit (as `ik` commands a reference: [`crate::control::IkFollower`]), and the first
+    /// such tick's reason.
+    abrupt: Vec<usize>,
+    first_abrupt: Option<AbortReason>,
     slack: f64,
     /// The configuration reached at the last sample.
     pub(crate) last: Joints,
+    /// The joint velocity and acceleration at the last sample by backward differences (zero
+    /// before the first: a run starts at rest).
+    qd: Joints,
+    qdd: Joints,
 }
 
 /// Follows `samples` (a tool0 goal, the time Δt from the last sample, the number of the point
 /// it belongs to) by IK from `q0`: each sample must have a solution near the last (no jump of
 /// [`BRANCH_JUMP`]), within the limits, above the floor and clear of singularities; it is too
-/// fast where a joint turns by more than v_max·Δt.
+/// fast where a joint turns by more than v_max·Δt, too abrupt where the joints' backward
+/// differences over the Δt pass the acceleration or jerk limit.
 pub(crate) fn walk(
     robot: &Robot,
     safety: &SafetyLimits,
@@ -40,8 +52,12 @@ pub(crate) fn walk(
         unreachable: Vec::new(),
         blocked: Vec::new(),
         too_fast: Vec::new(),
+        abrupt: Vec::new(),
+        first_abrupt: None,
         slack: f64::INFINITY,
         last: *q0,
+        qd: Joints::zeros(),
+        qdd: Joints::zeros(),
     };
     for (goal, dt, point) in samples {
         let q = walk.last;
@@ -56,6 +72,12 @@ pub(crate) fn walk(
                 if step > safety.max_joint_speed * dt {
                     walk.too_fast.push(point);
                 }
+                let [qd, qdd, jerk] = backward_differences((&q, &walk.qd, &walk.qdd), &next.q, dt);
+                if let Some(reason) = motion_limit_passed(&next.q, [&qdd, &jerk], safety, dt) {
+                    walk.abrupt.push(point);
+                    walk.first_abrupt.get_or_insert(reason);
+                }
+                (walk.qd, walk.qdd) = (qd, qdd);
                 walk.last = next.q;
                 safety
                     .checked_kinematics(robot, &next.q)
@@ -143,16 +165,45 @@ impl Walk {
 
     /// [`Walk::verdict`] of a reference at its own timing, as
     /// [`Error::ReferenceUnreachable`] naming its samples: too fast names how many times slower
-    /// it keeps the speed limit.
-    pub(crate) fn reference_verdict(self, safety: &SafetyLimits) -> Result<Self> {
-        self.verdict(|slack| {
-            format!(
-                "at its timing a joint would pass the speed limit of {} rad/s ({} times slower keeps it)",
-                short(safety.max_joint_speed),
-                short(ceil_to_digits(1.0 / slack, 3)),
-            )
+    /// it keeps the speed limit. Followed by [`Method::Ik`], which commands every tick's joints
+    /// as the reference times them, the samples too abrupt for the acceleration or jerk limit
+    /// are refused too, naming the first tick's need (the Jacobian methods keep to those limits
+    /// by following behind).
+    pub(crate) fn reference_verdict(self, safety: &SafetyLimits, method: Method) -> Result<Self> {
+        let walk = self
+            .verdict(|slack| {
+                format!(
+                    "at its timing a joint would pass the speed limit of {} rad/s ({} times slower keeps it)",
+                    short(safety.max_joint_speed),
+                    short(ceil_to_digits(1.0 / slack, 3)),
+                )
+            })
+            .map_err(as_reference)?;
+        let Some(AbortReason::MotionLimit {
+            joint,
+            quantity,
+            value,
+        }) = walk.first_abrupt.filter(|_| method == Method::Ik)
+        else {
+            return Ok(walk);
+        };
+        let limit = match quantity {
+            MotionQuantity::Acceleration => safety.max_joint_acceleration,
+            MotionQuantity::Jerk => safety.max_joint_jerk,
+        };
+        let mut samples = walk.abrupt;
+        samples.dedup();
+        Err(Error::ReferenceUnreachable {
+            samples,
+            reason: format!(
+                "followed by ik at its timing, joint {joint} would need {quantity} {} {unit}, above \
+                 the limit of {} {unit} (ik commands the reference as timed: give it more time or \
+                 finer samples, or follow it by rr, tj or dls, which keep to the limits)",
+                short(value.abs()),
+                short(limit),
+                unit = quantity.unit(),
+            ),
         })
-        .map_err(as_reference)
     }
 }
 
