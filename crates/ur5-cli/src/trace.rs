@@ -33,8 +33,9 @@ and left along the pen axes of its first and last poses.
 
 Exit codes: 0 every segment converged, 1 a segment aborted or spent its step budget (stderr names it;
 the report is still printed), 2 bad input (a malformed CSV line, fewer than two points, an
-outline partly out of reach, below the floor or across a singularity: found before any motion,
-nothing is printed and no file is written).
+outline partly out of reach, below the floor or across a singularity, a reference that ik would
+command past the acceleration or jerk limit: found before any motion, nothing is printed and no
+file is written).
 
 Examples:
   ur5 trace

@@ -185,7 +185,8 @@ pub enum Error {
         problem: String,
     },
     /// Some samples of a reference to trace cannot be followed: out of reach, below the floor,
-    /// near a singularity, only on another IK branch, or too fast at the reference's timing.
+    /// near a singularity, only on another IK branch, too fast at the reference's timing, or,
+    /// followed by `ik`, past the acceleration or jerk limit at it.
     #[error(
         "cannot trace the reference: {reason} at {}",
         numbered("sample", samples)

@@ -215,6 +215,14 @@ impl Robot {
 }
 
 impl SafetyLimits {
+    /// The limit of `quantity`: `max_joint_acceleration` (rad/s²) or `max_joint_jerk` (rad/s³).
+    pub fn limit_of(&self, quantity: crate::control::MotionQuantity) -> f64 {
+        match quantity {
+            crate::control::MotionQuantity::Acceleration => self.max_joint_acceleration,
+            crate::control::MotionQuantity::Jerk => self.max_joint_jerk,
+        }
+    }
+
     /// Whether an acceleration or a jerk limit is set (either finite).
     pub fn limits_acceleration_or_jerk(&self) -> bool {
         self.max_joint_acceleration.is_finite() || self.max_joint_jerk.is_finite()

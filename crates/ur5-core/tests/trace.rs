@@ -570,49 +570,60 @@ fn a_reference_too_fast_between_two_samples_names_the_first_of_them() {
     }
 }
 
-/// Two samples 2 s and 3 cm apart: the reference moves at 15 mm/s from its first tick, which
-/// `ik` would command from rest. It is refused before any motion, naming sample 1 and the
-/// jerk of the first tick, recomputed here from the IK of the tick's pose: max |q₁ − q₀| / dt³
-/// (the acceleration max |q₁ − q₀| / dt² stays within its limit). Resolved-rate control, which
-/// follows behind within the limits, traces it.
+/// References that `ik` would command past the jerk limit: moving at 15 mm/s from the first
+/// tick (two samples 2 s and 3 cm apart), and at rest for 2 s, then moving from one tick to the
+/// next (a kink at sample 3). Each is refused before any motion, naming its sample and the
+/// first tick's joint and jerk; the oracle is the run itself, `IkFollower` on the same tool
+/// reference from the same configuration, which aborts there for that joint and value.
+/// Resolved-rate control, which follows behind within the limits, traces both.
 #[test]
-fn a_reference_too_abrupt_for_ik_is_refused_before_any_motion() {
+fn a_reference_past_the_motion_limits_for_ik_is_refused_before_any_motion() {
+    use ur5_core::control::{AbortReason, Controller, IkFollower, MotionQuantity, Outcome};
     let robot = Robot::ur5();
-    let poses = [0.3, 0.33]
-        .iter()
-        .map(|&x| ur5_core::task::gripper_down(x, -0.4, 0.3, 0.0))
-        .collect();
-    let reference = ur5_core::control::Trajectory::new(vec![0.0, 2.0], poses).unwrap();
-    let rr = Trace::following(reference.clone(), Method::ResolvedRate).unwrap();
-    let plan = rr.plan(&robot).expect("rr plans");
-    let dt = rr.settings.dt;
-    let tool = plan.tool_reference.as_ref().expect("a reference");
-    let q0 = plan.configurations[1];
-    let q1 = robot
-        .ik_nearest(&tool.pose(dt), &q0)
-        .unwrap()
-        .expect("a solution")
-        .q;
-    let step = (q1 - q0).amax();
-    let safety = &rr.settings.safety;
-    assert!(step / dt.powi(2) <= safety.max_joint_acceleration, "{step}");
-    let jerk = step / dt.powi(3);
-    let ik = Trace::following(reference, Method::Ik).unwrap();
-    match ik.plan(&robot) {
-        Err(Error::ReferenceUnreachable { samples, reason }) => {
-            assert_eq!(samples, vec![1], "{reason}");
-            let value = number_between(
-                &reason,
-                "would need jerk ",
-                " rad/s³, above the limit of 50 rad/s³",
-            );
-            assert!((value - jerk).abs() <= 1e-5 * jerk, "{value} {jerk}");
+    let cases = [
+        (vec![0.0, 2.0], vec![0.3, 0.33], 1),
+        (vec![0.0, 1.0, 2.0, 4.0], vec![0.3, 0.3, 0.3, 0.33], 3),
+    ];
+    for (times, xs, sample) in cases {
+        let poses = xs
+            .iter()
+            .map(|&x| ur5_core::task::gripper_down(x, -0.4, 0.3, 0.0))
+            .collect();
+        let reference = ur5_core::control::Trajectory::new(times, poses).unwrap();
+        let ik = Trace::following(reference.clone(), Method::Ik).unwrap();
+        let rr = Trace::following(reference, Method::ResolvedRate).unwrap();
+        let plan = rr.plan(&robot).expect("rr plans");
+        let tool = plan.tool_reference.clone().expect("a reference");
+        let mut run = IkFollower::follow(robot.clone(), &plan.configurations[1], tool, ik.settings)
+            .expect("a follower");
+        run.by_ref().count();
+        let Some(Outcome::Aborted {
+            reason:
+                AbortReason::MotionLimit {
+                    joint,
+                    quantity: MotionQuantity::Jerk,
+                    value,
+                },
+        }) = run.finish().map(|f| f.outcome)
+        else {
+            panic!("{:?}", run.finish());
+        };
+        match ik.plan(&robot) {
+            Err(Error::ReferenceUnreachable { samples, reason }) => {
+                assert_eq!(samples, vec![sample], "{reason}");
+                let need = number_between(
+                    &reason,
+                    &format!("ik would command joint {joint} a jerk of "),
+                    " rad/s³, above the limit of 50 rad/s³",
+                );
+                assert!((need - value.abs()).abs() <= 1e-5 * need, "{need} {value}");
+            }
+            other => panic!("{other:?}"),
         }
-        other => panic!("{other:?}"),
+        let mut run = rr.run(&robot).expect("rr plans");
+        run.by_ref().count();
+        assert!(run.report().converged, "{:?}", run.report().stopped);
     }
-    let mut run = rr.run(&robot).expect("rr plans");
-    run.by_ref().count();
-    assert!(run.report().converged, "{:?}", run.report().stopped);
 }
 
 #[test]

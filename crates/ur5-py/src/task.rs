@@ -83,7 +83,8 @@ fn task_error(e: Error) -> PyErr {
 /// start raised by `approach_height`) and its last the above-target pose, within 1e-6 m and
 /// rad. It is checked before any motion as the trace's outline is (reachable on the goals' IK
 /// branch, no joint past the speed limit, above the floor, clear of singularities: the
-/// failing samples named). With acceleration or jerk limits it should start and end at rest.
+/// failing samples named). With acceleration or jerk limits it should start and end at rest:
+/// "ik" commands it as timed and refuses it where that passes a limit.
 ///
 /// Planning refuses unreachable or unsafe goals with Ur5Error before any motion; a run that
 /// stops on the way returns normally with `converged` False. The run takes place without the GIL.

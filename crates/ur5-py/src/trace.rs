@@ -209,7 +209,8 @@ fn trace_error(e: Error, source: Source, planar: bool) -> PyErr {
 /// figures of merit are then the tip's distance and angle from where the reference is at each
 /// tick; `outline` holds its samples' positions (at most 100,000). `plane`, `closed`, `origin`
 /// and `scale` do not apply.
-/// With acceleration or jerk limits a reference should start and end at rest.
+/// With acceleration or jerk limits a reference should start and end at rest: "ik" commands it
+/// as timed and refuses it before any motion where that passes a limit (Ur5Error).
 ///
 /// `method`: "ik", "rr" (resolved rate, the default), "tj" or "dls"; `speed` the tool speed
 /// along the outline and the approach lines (m/s; None: 0.05, 0.005 for "tj");

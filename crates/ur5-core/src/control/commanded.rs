@@ -1,6 +1,7 @@
 //! What the controllers that command each tick's configuration themselves ([`JointMove`],
 //! [`IkFollower`]) share: the run of ticks 1 to n, each configuration checked before it is
-//! yielded.
+//! yielded; its motion-limit check is also the one a reference gets before any motion
+//! (`task::walk`).
 //!
 //! [`JointMove`]: super::JointMove
 //! [`IkFollower`]: super::IkFollower
@@ -162,35 +163,24 @@ pub(crate) fn motion_limit_passed(
     // relative 1e-9, so that a motion at its limit is not stopped for rounding.
     let rounding = 16.0 * f64::EPSILON * (1.0 + q.amax());
     let limits = [
-        (
-            MotionQuantity::Acceleration,
-            qdd,
-            safety.max_joint_acceleration,
-            dt.powi(2),
-        ),
-        (
-            MotionQuantity::Jerk,
-            jerk,
-            safety.max_joint_jerk,
-            dt.powi(3),
-        ),
+        (MotionQuantity::Acceleration, qdd, dt.powi(2)),
+        (MotionQuantity::Jerk, jerk, dt.powi(3)),
     ];
-    limits
-        .into_iter()
-        .find_map(|(quantity, values, limit, dt_power)| {
-            let joint = values.iamax();
-            (values[joint].abs() > limit * (1.0 + 1e-9) + rounding / dt_power).then_some(
-                AbortReason::MotionLimit {
-                    joint: joint + 1,
-                    quantity,
-                    value: values[joint],
-                },
-            )
-        })
+    limits.into_iter().find_map(|(quantity, values, dt_power)| {
+        let joint = values.iamax();
+        let limit = safety.limit_of(quantity);
+        (values[joint].abs() > limit * (1.0 + 1e-9) + rounding / dt_power).then_some(
+            AbortReason::MotionLimit {
+                joint: joint + 1,
+                quantity,
+                value: values[joint],
+            },
+        )
+    })
 }
 
 /// The step of a controller that commands the configuration itself (a joint move, IK along a
-/// path): from the `previous` joints and their velocity to `q` at time `t`, checked ([`crate::SafetyLimits::checked_kinematics`]),
+/// path): from the `previous` joints, their velocity and acceleration to `q` at time `t`, checked ([`crate::SafetyLimits::checked_kinematics`]),
 /// with the errors to `desired` and the manipulability; why not, if a check fails or a value is
 /// not finite.
 fn commanded_step(

@@ -51,17 +51,17 @@ pub const LABEL_CLEARANCE: f64 = 0.02;
 /// two elbows' (or shoulders') seeds start this far apart, off the singularity.
 pub const SEED_MIN_SINE: f64 = 1e-3;
 
-/// The smallest damping λ of a damped step (rad², the Jacobian's units squared); below it the
-/// steps are Newton's.
+/// The smallest damping λ of a damped step (in the units of JᵀJ); below it the steps are
+/// Newton's.
 pub const MIN_DAMPING: f64 = 1e-9;
 
-/// Evaluations of the chain (Newton steps and halved steps) before a solution is reported as
-/// not converged.
+/// Evaluations of the chain (Newton steps and damped steps) before a solution is reported as
+/// not converged (a refinement stops sooner at [`MAX_DAMPING`]).
 pub const MAX_NEWTON_EVALUATIONS: usize = 100;
 
-/// The largest damping λ of a damped step (rad²): a step that gets no nearer even damped this
-/// much (a step about ‖Jᵀe‖/λ long) began where the distance is stationary, a minimum that is
-/// no solution, and the refinement stops there. A million times the largest damping that a
+/// The largest damping λ of a damped step (in the units of JᵀJ): a step that gets no nearer
+/// even damped this much (about Jᵀe/λ, a short step down the squared error) began where the
+/// distance is (nearly) stationary, taken as no solution, and the refinement stops there. A million times the largest damping that a
 /// refinement which converged took over the 2,000 poses of the `ik_calibrated/spread` bench
 /// (1e-3; BENCHMARKS.md).
 pub const MAX_DAMPING: f64 = 1e3;
@@ -386,7 +386,7 @@ impl UrFit {
                     if damping > MAX_DAMPING {
                         return Err(before);
                     }
-                    q = start.q + damped_step(&start.j, &start.e, damping).ok_or(distance)?;
+                    q = start.q + damped_step(&start.j, &start.e, damping).ok_or(before)?;
                     continue;
                 }
                 damping = if damping < MIN_DAMPING * 10.0 {

@@ -86,8 +86,9 @@ pub struct MovePlace {
     /// A moving reference from above start to above target followed instead of the free
     /// motion of [`TRANSFER_SEGMENT`], by every method: gripper poses in base over time,
     /// t = 0 where the segment starts, its first pose the above-start pose and its last the
-    /// above-target one (within [`TRANSFER_TOLERANCE`]), at the goals' IK branch all the way.
-    /// `None`: the free motion.
+    /// above-target one (within [`TRANSFER_TOLERANCE`]), at the goals' IK branch all the way;
+    /// with acceleration or jerk limits, from rest to rest (`ik` commands it as timed and
+    /// refuses it before any motion where that passes a limit). `None`: the free motion.
     pub transfer: Option<Trajectory>,
 }
 
@@ -357,7 +358,8 @@ impl MovePlace {
     /// Refuses a transfer that does not start at above start and end at above target, or
     /// that IK cannot follow at the ticks from the above-start configuration to the
     /// above-target one (out of reach, a branch jump or a joint faster than the speed limit,
-    /// below the floor, near a singularity: the samples named).
+    /// below the floor, near a singularity, and for `ik` past the acceleration or jerk limit:
+    /// the samples named).
     fn check_transfer(
         &self,
         robot: &Robot,

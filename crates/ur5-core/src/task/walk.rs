@@ -15,7 +15,7 @@ pub(crate) const BRANCH_JUMP: f64 = 0.5;
 
 /// What [`walk`] found: the points (1-based, as the samples name them) where a sample is out of
 /// reach, blocked (a branch jump, below the floor, near a singularity), too fast for the speed
-/// limit or too abrupt for the acceleration or jerk limit, the slack min v_max·Δt / max|Δq| over
+/// limit or past the acceleration or jerk limit, the slack min v_max·Δt / max|Δq| over
 /// the samples (below 1 where a joint is too fast), and the configuration at the last sample.
 #[derive(Debug, Clone)]
 pub(crate) struct Walk {
@@ -23,10 +23,11 @@ pub(crate) struct Walk {
     blocked: Vec<usize>,
     too_fast: Vec<usize>,
     /// Where commanding each sample as a tick of its Δt, from rest, passes the acceleration or
-    /// jerk limit (as `ik` commands a reference: [`crate::control::IkFollower`]), and the first
-    /// such tick's reason.
-    abrupt: Vec<usize>,
-    first_abrupt: Option<AbortReason>,
+    /// jerk limit (as `ik` commands a reference's ticks: [`crate::control::IkFollower`]; an
+    /// outline's samples are no ticks, and its verdict reads none of this), and the first such
+    /// tick's joint (1-based), quantity and value.
+    past_motion_limit: Vec<usize>,
+    first_motion_limit: Option<(usize, MotionQuantity, f64)>,
     slack: f64,
     /// The configuration reached at the last sample.
     pub(crate) last: Joints,
@@ -39,8 +40,8 @@ pub(crate) struct Walk {
 /// Follows `samples` (a tool0 goal, the time Δt from the last sample, the number of the point
 /// it belongs to) by IK from `q0`: each sample must have a solution near the last (no jump of
 /// [`BRANCH_JUMP`]), within the limits, above the floor and clear of singularities; it is too
-/// fast where a joint turns by more than v_max·Δt, too abrupt where the joints' backward
-/// differences over the Δt pass the acceleration or jerk limit.
+/// fast where a joint turns by more than v_max·Δt, past a motion limit where the joints'
+/// backward differences over the Δt pass the acceleration or jerk limit.
 pub(crate) fn walk(
     robot: &Robot,
     safety: &SafetyLimits,
@@ -52,8 +53,8 @@ pub(crate) fn walk(
         unreachable: Vec::new(),
         blocked: Vec::new(),
         too_fast: Vec::new(),
-        abrupt: Vec::new(),
-        first_abrupt: None,
+        past_motion_limit: Vec::new(),
+        first_motion_limit: None,
         slack: f64::INFINITY,
         last: *q0,
         qd: Joints::zeros(),
@@ -73,9 +74,15 @@ pub(crate) fn walk(
                     walk.too_fast.push(point);
                 }
                 let [qd, qdd, jerk] = backward_differences((&q, &walk.qd, &walk.qdd), &next.q, dt);
-                if let Some(reason) = motion_limit_passed(&next.q, [&qdd, &jerk], safety, dt) {
-                    walk.abrupt.push(point);
-                    walk.first_abrupt.get_or_insert(reason);
+                if let Some(AbortReason::MotionLimit {
+                    joint,
+                    quantity,
+                    value,
+                }) = motion_limit_passed(&next.q, [&qdd, &jerk], safety, dt)
+                {
+                    walk.past_motion_limit.push(point);
+                    walk.first_motion_limit
+                        .get_or_insert((joint, quantity, value));
                 }
                 (walk.qd, walk.qdd) = (qd, qdd);
                 walk.last = next.q;
@@ -166,9 +173,9 @@ impl Walk {
     /// [`Walk::verdict`] of a reference at its own timing, as
     /// [`Error::ReferenceUnreachable`] naming its samples: too fast names how many times slower
     /// it keeps the speed limit. Followed by [`Method::Ik`], which commands every tick's joints
-    /// as the reference times them, the samples too abrupt for the acceleration or jerk limit
-    /// are refused too, naming the first tick's need (the Jacobian methods keep to those limits
-    /// by following behind).
+    /// as the reference times them, the samples past the acceleration or jerk limit are refused
+    /// too, with the first one's joint and need (the Jacobian methods keep to those limits by
+    /// following behind).
     pub(crate) fn reference_verdict(self, safety: &SafetyLimits, method: Method) -> Result<Self> {
         let walk = self
             .verdict(|slack| {
@@ -179,28 +186,21 @@ impl Walk {
                 )
             })
             .map_err(as_reference)?;
-        let Some(AbortReason::MotionLimit {
-            joint,
-            quantity,
-            value,
-        }) = walk.first_abrupt.filter(|_| method == Method::Ik)
+        let Some((joint, quantity, value)) =
+            walk.first_motion_limit.filter(|_| method == Method::Ik)
         else {
             return Ok(walk);
         };
-        let limit = match quantity {
-            MotionQuantity::Acceleration => safety.max_joint_acceleration,
-            MotionQuantity::Jerk => safety.max_joint_jerk,
-        };
-        let mut samples = walk.abrupt;
+        let mut samples = walk.past_motion_limit;
         samples.dedup();
         Err(Error::ReferenceUnreachable {
             samples,
             reason: format!(
-                "followed by ik at its timing, joint {joint} would need {quantity} {} {unit}, above \
-                 the limit of {} {unit} (ik commands the reference as timed: give it more time or \
-                 finer samples, or follow it by rr, tj or dls, which keep to the limits)",
+                "at its timing ik would command joint {joint} a {quantity} of {} {unit}, above the \
+                 limit of {} {unit} (start and end it at rest, give it more time, or follow it by \
+                 rr, tj or dls, which keep to the limits)",
                 short(value.abs()),
-                short(limit),
+                short(safety.limit_of(quantity)),
                 unit = quantity.unit(),
             ),
         })
