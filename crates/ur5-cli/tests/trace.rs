@@ -217,7 +217,7 @@ fn bad_input_exits_2_with_one_line_and_no_output() {
                 "--method".into(),
                 "ik".into(),
             ],
-            "at its timing ik would command joint 3 a jerk of",
+            "at its timing ik would command jerk",
         ),
         (
             vec![

@@ -608,21 +608,71 @@ fn a_reference_past_the_motion_limits_for_ik_is_refused_before_any_motion() {
         else {
             panic!("{:?}", run.finish());
         };
-        match ik.plan(&robot) {
-            Err(Error::ReferenceUnreachable { samples, reason }) => {
-                assert_eq!(samples, vec![sample], "{reason}");
-                let need = number_between(
-                    &reason,
-                    &format!("ik would command joint {joint} a jerk of "),
-                    " rad/s³, above the limit of 50 rad/s³",
-                );
-                assert!((need - value.abs()).abs() <= 1e-5 * need, "{need} {value}");
-            }
-            other => panic!("{other:?}"),
-        }
+        let (samples, need) = refusal(
+            &ik,
+            &robot,
+            "ik would command jerk ",
+            &format!(" rad/s³ at joint {joint}, above the limit of 50 rad/s³"),
+        );
+        assert_eq!(samples, vec![sample]);
+        assert!((need - value.abs()).abs() <= 1e-5 * need, "{need} {value}");
         let mut run = rr.run(&robot).expect("rr plans");
         run.by_ref().count();
         assert!(run.report().converged, "{:?}", run.report().stopped);
+    }
+}
+
+/// A reference that ends moving: x = 0.3 + 0.01 t³ m over 1 s, sampled at every tick (its
+/// jerk is far within the limits), 3 cm/s at its end. The run itself, `IkFollower` from the
+/// planned configuration, follows it to its last tick; stopping there, as the next segment
+/// starts at rest, needs max |q̇| / dt of acceleration at that tick's fastest joint. `ik`
+/// refuses it before any motion naming its last sample and that need.
+#[test]
+fn a_reference_that_ends_moving_is_refused_for_ik() {
+    use ur5_core::control::{Controller, IkFollower, Outcome};
+    let robot = Robot::ur5();
+    let ticks = 125;
+    let ik_dt = ur5_core::control::Settings::precise(Method::Ik).dt;
+    let times: Vec<f64> = (0..=ticks).map(|k| k as f64 * ik_dt).collect();
+    let poses = times
+        .iter()
+        .map(|&t| ur5_core::task::gripper_down(0.3 + 0.01 * t.powi(3), -0.4, 0.3, 0.0))
+        .collect();
+    let reference = ur5_core::control::Trajectory::new(times, poses).unwrap();
+    let ik = Trace::following(reference.clone(), Method::Ik).unwrap();
+    let plan = Trace::following(reference, Method::ResolvedRate)
+        .unwrap()
+        .plan(&robot)
+        .expect("rr plans");
+    let tool = plan.tool_reference.clone().expect("a reference");
+    let mut run = IkFollower::follow(robot.clone(), &plan.configurations[1], tool, ik.settings)
+        .expect("a follower");
+    let last = run.by_ref().last().expect("ticks");
+    assert_eq!(run.finish().map(|f| f.outcome), Some(Outcome::Converged));
+    let joint = last.qd.iamax();
+    let stop = last.qd[joint].abs() / ik_dt;
+    assert!(stop > ik.settings.safety.max_joint_acceleration, "{stop}");
+    let (samples, need) = refusal(
+        &ik,
+        &robot,
+        "ik would command acceleration ",
+        &format!(
+            " rad/s² at joint {}, above the limit of 5 rad/s²",
+            joint + 1
+        ),
+    );
+    assert_eq!(samples, vec![ticks]);
+    assert!((need - stop).abs() <= 1e-5 * stop, "{need} {stop}");
+}
+
+/// The samples `trace`'s plan refuses as a reference on `robot`, and the number its reason
+/// gives between `before` and `after`.
+fn refusal(trace: &Trace, robot: &Robot, before: &str, after: &str) -> (Vec<usize>, f64) {
+    match trace.plan(robot) {
+        Err(Error::ReferenceUnreachable { samples, reason }) => {
+            (samples, number_between(&reason, before, after))
+        }
+        other => panic!("{other:?}"),
     }
 }
 

@@ -22,10 +22,11 @@ pub(crate) struct Walk {
     unreachable: Vec<usize>,
     blocked: Vec<usize>,
     too_fast: Vec<usize>,
-    /// Where commanding each sample as a tick of its Δt, from rest, passes the acceleration or
-    /// jerk limit (as `ik` commands a reference's ticks: [`crate::control::IkFollower`]; an
-    /// outline's samples are no ticks, and its verdict reads none of this), and the first such
-    /// tick's joint (1-based), quantity and value.
+    /// Where commanding each sample as a tick of its Δt, from rest, and holding the last for
+    /// one tick more (to rest), passes the acceleration or jerk limit (as `ik` commands a
+    /// reference's ticks: [`crate::control::IkFollower`]; an outline's samples are no ticks,
+    /// and its verdict reads none of this), and the first such tick's joint (1-based),
+    /// quantity and value.
     past_motion_limit: Vec<usize>,
     first_motion_limit: Option<(usize, MotionQuantity, f64)>,
     slack: f64,
@@ -41,7 +42,8 @@ pub(crate) struct Walk {
 /// it belongs to) by IK from `q0`: each sample must have a solution near the last (no jump of
 /// [`BRANCH_JUMP`]), within the limits, above the floor and clear of singularities; it is too
 /// fast where a joint turns by more than v_max·Δt, past a motion limit where the joints'
-/// backward differences over the Δt pass the acceleration or jerk limit.
+/// backward differences over the Δt pass the acceleration or jerk limit, there or at the tick
+/// that holds the last sample's joints (the next segment starts at rest).
 pub(crate) fn walk(
     robot: &Robot,
     safety: &SafetyLimits,
@@ -60,7 +62,9 @@ pub(crate) fn walk(
         qd: Joints::zeros(),
         qdd: Joints::zeros(),
     };
+    let mut last_tick = None;
     for (goal, dt, point) in samples {
+        last_tick = Some((dt, point));
         let q = walk.last;
         let ok = match robot.ik_nearest(&goal, &q)? {
             None => {
@@ -73,19 +77,7 @@ pub(crate) fn walk(
                 if step > safety.max_joint_speed * dt {
                     walk.too_fast.push(point);
                 }
-                let [qd, qdd, jerk] = backward_differences((&q, &walk.qd, &walk.qdd), &next.q, dt);
-                if let Some(AbortReason::MotionLimit {
-                    joint,
-                    quantity,
-                    value,
-                }) = motion_limit_passed(&next.q, [&qdd, &jerk], safety, dt)
-                {
-                    walk.past_motion_limit.push(point);
-                    walk.first_motion_limit
-                        .get_or_insert((joint, quantity, value));
-                }
-                (walk.qd, walk.qdd) = (qd, qdd);
-                walk.last = next.q;
+                walk.command(&next.q, dt, point, safety);
                 safety
                     .checked_kinematics(robot, &next.q)
                     .is_ok_and(|(_, j)| safety.check_manipulability(&tracker.measure(&j)).is_ok())
@@ -95,6 +87,12 @@ pub(crate) fn walk(
         if !ok {
             walk.blocked.push(point);
         }
+    }
+    // The run ends at the last sample and the next segment starts at rest: the tick after it
+    // holds the joints.
+    if let Some((dt, point)) = last_tick {
+        let held = walk.last;
+        walk.command(&held, dt, point, safety);
     }
     Ok(walk)
 }
@@ -148,6 +146,25 @@ fn ceil_to_digits(x: f64, digits: i32) -> f64 {
 }
 
 impl Walk {
+    /// Commands `q` as the tick `dt` after the last: its backward differences from the last
+    /// tick become the state, and `point` is noted where they pass the acceleration or jerk
+    /// limit.
+    fn command(&mut self, q: &Joints, dt: f64, point: usize, safety: &SafetyLimits) {
+        let [qd, qdd, jerk] = backward_differences((&self.last, &self.qd, &self.qdd), q, dt);
+        if let Some(AbortReason::MotionLimit {
+            joint,
+            quantity,
+            value,
+        }) = motion_limit_passed(q, [&qdd, &jerk], safety, dt)
+        {
+            self.past_motion_limit.push(point);
+            self.first_motion_limit
+                .get_or_insert((joint, quantity, value));
+        }
+        (self.qd, self.qdd) = (qd, qdd);
+        self.last = *q;
+    }
+
     /// `Ok` if no sample failed, else [`Error::OutlineUnreachable`] naming the points: the
     /// ones out of reach if any, else the blocked ones, else the too fast ones with
     /// `too_fast(slack)` as the reason.
@@ -196,7 +213,7 @@ impl Walk {
         Err(Error::ReferenceUnreachable {
             samples,
             reason: format!(
-                "at its timing ik would command joint {joint} a {quantity} of {} {unit}, above the \
+                "at its timing ik would command {quantity} {} {unit} at joint {joint}, above the \
                  limit of {} {unit} (start and end it at rest, give it more time, or follow it by \
                  rr, tj or dls, which keep to the limits)",
                 short(value.abs()),
