@@ -4,6 +4,7 @@
 //! A controller proposes the next configuration, asks [`SafetyLimits::check`] about it, and
 //! only yields the step if the answer is `Ok`; the [`Violation`] says what would have gone wrong.
 
+use crate::control::MotionQuantity;
 use crate::jacobian::FactoredJacobian;
 use crate::{Joints, Manipulability, Pose, Robot};
 
@@ -216,10 +217,10 @@ impl Robot {
 
 impl SafetyLimits {
     /// The limit of `quantity`: `max_joint_acceleration` (rad/s²) or `max_joint_jerk` (rad/s³).
-    pub fn limit_of(&self, quantity: crate::control::MotionQuantity) -> f64 {
+    pub fn limit_of(&self, quantity: MotionQuantity) -> f64 {
         match quantity {
-            crate::control::MotionQuantity::Acceleration => self.max_joint_acceleration,
-            crate::control::MotionQuantity::Jerk => self.max_joint_jerk,
+            MotionQuantity::Acceleration => self.max_joint_acceleration,
+            MotionQuantity::Jerk => self.max_joint_jerk,
         }
     }
 

@@ -180,9 +180,10 @@ pub(crate) fn motion_limit_passed(
 }
 
 /// The step of a controller that commands the configuration itself (a joint move, IK along a
-/// path): from the `previous` joints, their velocity and acceleration to `q` at time `t`, checked ([`crate::SafetyLimits::checked_kinematics`]),
-/// with the errors to `desired` and the manipulability; why not, if a check fails or a value is
-/// not finite.
+/// path): from the `previous` joints, their velocity and acceleration to `q` at time `t`,
+/// checked ([`crate::SafetyLimits::checked_kinematics`], [`motion_limit_passed`]), with the
+/// errors to `desired` and the manipulability; why not, if a check fails or a value is not
+/// finite.
 fn commanded_step(
     robot: &Robot,
     s: &Settings,

@@ -61,9 +61,9 @@ pub const MAX_NEWTON_EVALUATIONS: usize = 100;
 
 /// The largest damping λ of a damped step (in the units of JᵀJ): a step that gets no nearer
 /// even damped this much (about Jᵀe/λ, a short step down the squared error) began where the
-/// distance is (nearly) stationary, taken as no solution, and the refinement stops there. A million times the largest damping that a
-/// refinement which converged took over the 2,000 poses of the `ik_calibrated/spread` bench
-/// (1e-3; BENCHMARKS.md).
+/// distance is (nearly) stationary, taken as no solution, and the refinement stops there. A
+/// million times the largest damping that a refinement which converged took over the 2,000
+/// poses of the `ik_calibrated/spread` bench (1e-3; BENCHMARKS.md).
 pub const MAX_DAMPING: f64 = 1e3;
 
 /// The configurations (rad) at which a fit is compared with its chain: q = 0 and spread
